@@ -1,0 +1,300 @@
+//! Model and dynamics parameters (SPEC §5), with their defaults and validation.
+//!
+//! Every field is in the units of SPEC §1: lengths in d, energies in kB·T0, masses in m,
+//! time in τ. The structs derive serde with `deny_unknown_fields`, so any format the
+//! caller chooses (the CLI reads TOML) rejects misspelt keys; every field has a default,
+//! so an empty table is valid. To add a parameter: add the field with its doc, its default
+//! in `Default`, and its range check in `validate`.
+
+use serde::{Deserialize, Serialize};
+
+/// How each square of the lattice is split into triangles (SPEC §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum Diagonals {
+    /// Both diagonals in every square: two triangulated meshes (rising and falling), summed.
+    /// The only split symmetric under both mirrors; the default.
+    #[default]
+    Crossed,
+    /// Rising diagonal in the lower square of a dimer (even k), falling in the upper one.
+    Zigzag,
+    /// Rising diagonal in every square: a chiral lattice.
+    Uniform,
+}
+
+impl Diagonals {
+    /// The name used in configuration files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Diagonals::Crossed => "crossed",
+            Diagonals::Zigzag => "zigzag",
+            Diagonals::Uniform => "uniform",
+        }
+    }
+
+    /// How many triangulated meshes the split carries (2 for crossed, else 1): the number
+    /// of times each bending, hinge and cooperativity term is counted.
+    pub fn meshes(self) -> usize {
+        match self {
+            Diagonals::Crossed => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// The lattice and its energy: SPEC §5's `[model]` table, with exactly its names.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModelParams {
+    /// Number of protofilaments P (≥ 5).
+    #[serde(rename = "P")]
+    pub p: usize,
+    /// Number of sections (dimer rings) N (≥ 1); the tube has 2N+1 vertex rings.
+    #[serde(rename = "N")]
+    pub n: usize,
+    /// How the squares are split into triangles.
+    pub diagonals: Diagonals,
+    /// Stretching rigidity μs = μs1 = μs2 = μs3 of the B1, B2, B3 edges, in kB·T0/d².
+    pub mu_s: f64,
+    /// Stretching rigidity μs4 of the B4 diagonals, in kB·T0/d².
+    pub mu_s4: f64,
+    /// Bending rigidity μb1 across the B1 edges, in kB·T0.
+    pub mu_b1: f64,
+    /// Bending rigidity μb3 across the B3 edges, in kB·T0.
+    pub mu_b3: f64,
+    /// Bending rigidity μb4 across the B4 diagonals, in kB·T0.
+    pub mu_b4: f64,
+    /// Quartic coefficient A of the hinge potential A s⁴ + B s³ + C s², in kB·T0.
+    #[serde(rename = "A")]
+    pub a: f64,
+    /// Cubic coefficient B of the hinge potential, in kB·T0.
+    #[serde(rename = "B")]
+    pub b: f64,
+    /// Quadratic coefficient C of the hinge potential, in kB·T0.
+    #[serde(rename = "C")]
+    pub c: f64,
+    /// Cooperativity μc between consecutive hinges of a protofilament, in kB·T0.
+    pub mu_c: f64,
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        ModelParams {
+            p: 13,
+            n: 20,
+            diagonals: Diagonals::Crossed,
+            mu_s: 4.0e4,
+            mu_s4: 1000.0,
+            mu_b1: 0.0,
+            mu_b3: 1500.0,
+            mu_b4: 500.0,
+            a: 3350.0,
+            b: 2960.0,
+            c: 290.0,
+            mu_c: 50.0,
+        }
+    }
+}
+
+/// A parameter outside its range: the key (as written in the configuration) and what was
+/// expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("`{key}` = {value}: expected {expected}")]
+pub struct ParamError {
+    /// The parameter's name in the configuration (`model.P`, `dynamics.dt`, ...).
+    pub key: String,
+    /// The offending value, as text.
+    pub value: String,
+    /// What the value must be.
+    pub expected: String,
+}
+
+fn check(ok: bool, key: &str, value: impl ToString, expected: &str) -> Result<(), ParamError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ParamError {
+            key: key.to_string(),
+            value: value.to_string(),
+            expected: expected.to_string(),
+        })
+    }
+}
+
+fn finite_nonneg(x: f64, key: &str) -> Result<(), ParamError> {
+    check(x.is_finite() && x >= 0.0, key, x, "a finite number ≥ 0")
+}
+
+impl ModelParams {
+    /// Checks every range of SPEC §2 and §5: P ≥ 5, N ≥ 1, rigidities finite and ≥ 0,
+    /// hinge coefficients finite (A > 0 so that the hinge energy is bounded below).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check(
+            self.p >= 5,
+            "model.P",
+            self.p,
+            "an integer ≥ 5 (for P ≤ 4 the B3 reference angle 2π/P is 90° or more)",
+        )?;
+        check(self.p <= 1000, "model.P", self.p, "an integer ≤ 1000")?;
+        check(self.n >= 1, "model.N", self.n, "an integer ≥ 1")?;
+        check(self.n <= 100_000, "model.N", self.n, "an integer ≤ 100000")?;
+        finite_nonneg(self.mu_s, "model.mu_s")?;
+        finite_nonneg(self.mu_s4, "model.mu_s4")?;
+        finite_nonneg(self.mu_b1, "model.mu_b1")?;
+        finite_nonneg(self.mu_b3, "model.mu_b3")?;
+        finite_nonneg(self.mu_b4, "model.mu_b4")?;
+        finite_nonneg(self.mu_c, "model.mu_c")?;
+        check(
+            self.a.is_finite() && self.a >= 0.0,
+            "model.A",
+            self.a,
+            "a finite number ≥ 0",
+        )?;
+        check(self.b.is_finite(), "model.B", self.b, "a finite number")?;
+        check(self.c.is_finite(), "model.C", self.c, "a finite number")?;
+        Ok(())
+    }
+
+    /// Number of vertices, (2N+1)·P.
+    pub fn vertex_count(&self) -> usize {
+        (2 * self.n + 1) * self.p
+    }
+}
+
+/// The Langevin integrator (SPEC §6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorKind {
+    /// The paper's velocity Verlet with friction and noise (Brünger–Brooks–Karplus form,
+    /// Appendix A); runs cool by 1/(1 + γΔt/2).
+    #[default]
+    Bbk,
+    /// Leimkuhler–Matthews BAOAB splitting: exact configurational sampling to O(Δt²).
+    Baoab,
+    /// Grønbech-Jensen–Farago: correct diffusion and configurational sampling.
+    Gjf,
+}
+
+impl IntegratorKind {
+    /// The name used in configuration files.
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::Bbk => "bbk",
+            IntegratorKind::Baoab => "baoab",
+            IntegratorKind::Gjf => "gjf",
+        }
+    }
+}
+
+/// The dynamics: SPEC §5–6's `[dynamics]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DynamicsParams {
+    /// Temperature T in units of T0 (the thermal energy is kB·T = T). 0 runs deterministic.
+    #[serde(rename = "T")]
+    pub t: f64,
+    /// Damping rate γ, in 1/τ (≥ 0; 0 gives Newtonian dynamics).
+    pub gamma: f64,
+    /// Bead mass m, in units of m (> 0).
+    pub m: f64,
+    /// Time step Δt, in τ (> 0).
+    pub dt: f64,
+    /// Which integrator advances the beads.
+    pub integrator: IntegratorKind,
+    /// Seed of the noise stream; a run is a function of its seed alone.
+    pub seed: u64,
+    /// Rings held at their reference positions, from ring 0 up (0 = free tube; ≤ 2N+1).
+    pub clamp_rings: usize,
+    /// Number of steps of a run.
+    pub steps: u64,
+}
+
+impl Default for DynamicsParams {
+    fn default() -> Self {
+        DynamicsParams {
+            t: 3.0,
+            gamma: 1.0,
+            m: 1.0,
+            dt: 0.001,
+            integrator: IntegratorKind::Bbk,
+            seed: 1,
+            clamp_rings: 0,
+            steps: 100_000,
+        }
+    }
+}
+
+impl DynamicsParams {
+    /// Checks the ranges of SPEC §5–6 against the model (clamp_rings ≤ 2N+1).
+    pub fn validate(&self, model: &ModelParams) -> Result<(), ParamError> {
+        finite_nonneg(self.t, "dynamics.T")?;
+        finite_nonneg(self.gamma, "dynamics.gamma")?;
+        check(
+            self.m.is_finite() && self.m > 0.0,
+            "dynamics.m",
+            self.m,
+            "a finite number > 0",
+        )?;
+        check(
+            self.dt.is_finite() && self.dt > 0.0,
+            "dynamics.dt",
+            self.dt,
+            "a finite number > 0",
+        )?;
+        check(
+            self.clamp_rings <= 2 * model.n + 1,
+            "dynamics.clamp_rings",
+            self.clamp_rings,
+            &format!("an integer ≤ 2N+1 = {}", 2 * model.n + 1),
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_spec() {
+        let m = ModelParams::default();
+        m.validate().unwrap();
+        assert_eq!((m.p, m.n, m.mu_s, m.mu_c), (13, 20, 4.0e4, 50.0));
+        DynamicsParams::default().validate(&m).unwrap();
+    }
+
+    #[test]
+    fn ranges_are_enforced() {
+        let m = ModelParams {
+            p: 4,
+            ..ModelParams::default()
+        };
+        assert_eq!(m.validate().unwrap_err().key, "model.P");
+        let m = ModelParams {
+            mu_b3: -1.0,
+            ..ModelParams::default()
+        };
+        assert_eq!(m.validate().unwrap_err().key, "model.mu_b3");
+        let d = DynamicsParams {
+            clamp_rings: 42,
+            ..DynamicsParams::default()
+        };
+        assert!(d.validate(&ModelParams::default()).is_ok());
+        let d = DynamicsParams {
+            clamp_rings: 43,
+            ..DynamicsParams::default()
+        };
+        assert_eq!(
+            d.validate(&ModelParams::default()).unwrap_err().key,
+            "dynamics.clamp_rings"
+        );
+        let d = DynamicsParams {
+            dt: 0.0,
+            ..DynamicsParams::default()
+        };
+        assert_eq!(
+            d.validate(&ModelParams::default()).unwrap_err().key,
+            "dynamics.dt"
+        );
+    }
+}
