@@ -276,12 +276,12 @@ mod tests {
         };
         assert_eq!(m.validate().unwrap_err().key, "model.mu_b3");
         let d = DynamicsParams {
-            clamp_rings: 42,
+            clamp_rings: 41,
             ..DynamicsParams::default()
         };
         assert!(d.validate(&ModelParams::default()).is_ok());
         let d = DynamicsParams {
-            clamp_rings: 43,
+            clamp_rings: 42,
             ..DynamicsParams::default()
         };
         assert_eq!(
