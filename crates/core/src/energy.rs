@@ -1,0 +1,484 @@
+//! The energy of the polymorphic tube and its exact forces (SPEC §3–4, paper Sec. II).
+//!
+//! E = Σ stretching + Σ harmonic bending + Σ hinge + Σ cooperativity:
+//! - stretching of every edge of type i: ½ μsi (|d| − di0)² (paper eq. 1), with
+//!   μs1 = μs2 = μs3 = `mu_s`, μs4 = `mu_s4`, d10 = d20 = d30 = d, d40 = √2 d;
+//! - harmonic bending of every interior B1, B3, B4 edge: ½ μbi (s − si0)² (paper eq. 2),
+//!   s10 = s40 = 0, s30 = sin(2π/P);
+//! - the hinge double well of every B2 edge: A s⁴ + B s³ + C s² (paper eq. 3);
+//! - cooperativity of consecutive hinges of a protofilament: μc (s2(n, j) − s2(n+1, j))²
+//!   (paper eq. 4, every pair once).
+//!
+//! Each bending term, hinge and cooperativity term is applied once per mesh (twice with
+//! the `crossed` split). s is the bending sine of SPEC §3, s = (na × nb)·(v − u)/|v − u|.
+//!
+//! The geometry is computed once per call: every triangle's normal first (shared by its
+//! three edges), then every interior edge's sine together with its gradient, which the
+//! term's scalar law dE/ds turns into forces. The scalar laws live in [`laws`], apart
+//! from the geometry. To add a term: give it a [`Term`], a field in [`EnergyTerms`], a
+//! law, and a loop over the edges it acts on in [`ForceField::compute`].
+
+use crate::lattice::{BendEdge, Lattice};
+use crate::params::{ModelParams, ParamError};
+use crate::vec3::{add_scaled, cross, dot, norm2, sub, V3};
+use serde::{Deserialize, Serialize};
+
+/// The energy terms, for masks and breakdowns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Term {
+    /// Stretching of B1 edges.
+    StretchB1,
+    /// Stretching of B2 edges.
+    StretchB2,
+    /// Stretching of B3 edges.
+    StretchB3,
+    /// Stretching of B4 edges.
+    StretchB4,
+    /// Harmonic bending across B1 edges.
+    BendB1,
+    /// Harmonic bending across B3 edges.
+    BendB3,
+    /// Harmonic bending across B4 edges.
+    BendB4,
+    /// The hinge double well on B2 edges.
+    Hinge,
+    /// Cooperativity between consecutive hinges.
+    Coop,
+}
+
+impl Term {
+    /// Every term, in breakdown order.
+    pub const ALL: [Term; 9] = [
+        Term::StretchB1,
+        Term::StretchB2,
+        Term::StretchB3,
+        Term::StretchB4,
+        Term::BendB1,
+        Term::BendB3,
+        Term::BendB4,
+        Term::Hinge,
+        Term::Coop,
+    ];
+
+    /// The term's key in breakdowns (`stretch_b1`, …, `coop`).
+    pub fn key(self) -> &'static str {
+        EnergyTerms::KEYS[self as usize]
+    }
+}
+
+/// The energy broken down by term; `total` is their sum. In kB·T0.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct EnergyTerms {
+    /// Stretching of B1 edges.
+    pub stretch_b1: f64,
+    /// Stretching of B2 edges.
+    pub stretch_b2: f64,
+    /// Stretching of B3 edges.
+    pub stretch_b3: f64,
+    /// Stretching of B4 edges.
+    pub stretch_b4: f64,
+    /// Bending across B1 edges.
+    pub bend_b1: f64,
+    /// Bending across B3 edges.
+    pub bend_b3: f64,
+    /// Bending across B4 edges.
+    pub bend_b4: f64,
+    /// Hinge double well.
+    pub hinge: f64,
+    /// Cooperativity.
+    pub coop: f64,
+    /// Sum of the nine terms.
+    pub total: f64,
+}
+
+impl EnergyTerms {
+    /// The ten keys, in order: the nine terms, then `total`.
+    pub const KEYS: [&'static str; 10] = [
+        "stretch_b1",
+        "stretch_b2",
+        "stretch_b3",
+        "stretch_b4",
+        "bend_b1",
+        "bend_b3",
+        "bend_b4",
+        "hinge",
+        "coop",
+        "total",
+    ];
+
+    /// The ten values in the order of [`EnergyTerms::KEYS`].
+    pub fn values(&self) -> [f64; 10] {
+        [
+            self.stretch_b1,
+            self.stretch_b2,
+            self.stretch_b3,
+            self.stretch_b4,
+            self.bend_b1,
+            self.bend_b3,
+            self.bend_b4,
+            self.hinge,
+            self.coop,
+            self.total,
+        ]
+    }
+
+    /// The value of one term.
+    pub fn get(&self, term: Term) -> f64 {
+        self.values()[term as usize]
+    }
+
+    fn add(&mut self, term: Term, e: f64) {
+        let slot = match term {
+            Term::StretchB1 => &mut self.stretch_b1,
+            Term::StretchB2 => &mut self.stretch_b2,
+            Term::StretchB3 => &mut self.stretch_b3,
+            Term::StretchB4 => &mut self.stretch_b4,
+            Term::BendB1 => &mut self.bend_b1,
+            Term::BendB3 => &mut self.bend_b3,
+            Term::BendB4 => &mut self.bend_b4,
+            Term::Hinge => &mut self.hinge,
+            Term::Coop => &mut self.coop,
+        };
+        *slot += e;
+    }
+
+    fn finish(&mut self) {
+        self.total = self.values()[..9].iter().sum();
+    }
+}
+
+/// The scalar laws of the terms: energy and its derivative, returned together.
+pub mod laws {
+    /// Harmonic spring ½ μ (x − x0)²: returns (energy, dE/dx).
+    #[inline(always)]
+    pub fn harmonic(mu: f64, x: f64, x0: f64) -> (f64, f64) {
+        let dx = x - x0;
+        (0.5 * mu * dx * dx, mu * dx)
+    }
+
+    /// Hinge double well A s⁴ + B s³ + C s² (no factor ½): returns (energy, dE/ds).
+    #[inline(always)]
+    pub fn hinge(a: f64, b: f64, c: f64, s: f64) -> (f64, f64) {
+        let s2 = s * s;
+        (
+            s2 * (a * s2 + b * s + c),
+            s * (4.0 * a * s2 + 3.0 * b * s + 2.0 * c),
+        )
+    }
+
+    /// Cooperativity μc (s1 − s2)²: returns (energy, dE/ds1); dE/ds2 is its negative.
+    #[inline(always)]
+    pub fn coop(mu_c: f64, s1: f64, s2: f64) -> (f64, f64) {
+        let ds = s1 - s2;
+        (mu_c * ds * ds, 2.0 * mu_c * ds)
+    }
+}
+
+/// The geometry of one bending edge: its sine and the gradient of the dihedral angle θ
+/// (s = sin θ) with respect to the four vertices.
+#[derive(Debug, Clone, Copy, Default)]
+struct BendGeom {
+    s: f64,
+    /// cos θ = na·nb, so that ∂s/∂x = cos θ ∂θ/∂x.
+    c: f64,
+    /// ∂θ/∂wa = −|e| Na / |Na|².
+    ga: V3,
+    /// ∂θ/∂wb = −|e| Nb / |Nb|².
+    gb: V3,
+    /// Projection parameters of wa and wb on the edge, (w − u)·e/|e|².
+    ta: f64,
+    tb: f64,
+}
+
+/// Sine and angle gradient of an interior edge. Rotating wa about the edge by δ turns na
+/// by δ and so θ (the angle from na to nb about e) by −δ; wa moves by δ·ha, ha = |Na|/|e|,
+/// which gives ∂θ/∂wa = −(e/|e| × (wa−u))/ha² = −|e| Na/|Na|², and likewise for wb.
+/// The edge vertices take the rest so that the gradient is invariant under translations
+/// and rotations (the projections ta, tb share it out).
+#[inline(always)]
+fn bend_geometry(x: &[V3], tn: &[V3], tinv2: &[f64], e: &BendEdge) -> BendGeom {
+    let u = x[e.u as usize];
+    let v = x[e.v as usize];
+    let ed = sub(v, u);
+    let l2 = norm2(ed);
+    let inv_l = 1.0 / l2.sqrt();
+    let na = tn[e.ta as usize];
+    let nb = tn[e.tb as usize];
+    let ia2 = tinv2[e.ta as usize];
+    let ib2 = tinv2[e.tb as usize];
+    let inv_ab = (ia2 * ib2).sqrt();
+    let s = dot(cross(na, nb), ed) * inv_l * inv_ab;
+    let c = dot(na, nb) * inv_ab;
+    let l = l2 * inv_l;
+    let ga = [-l * ia2 * na[0], -l * ia2 * na[1], -l * ia2 * na[2]];
+    let gb = [-l * ib2 * nb[0], -l * ib2 * nb[1], -l * ib2 * nb[2]];
+    let inv_l2 = inv_l * inv_l;
+    let ta = dot(sub(x[e.wa as usize], u), ed) * inv_l2;
+    let tb = dot(sub(x[e.wb as usize], u), ed) * inv_l2;
+    BendGeom {
+        s,
+        c,
+        ga,
+        gb,
+        ta,
+        tb,
+    }
+}
+
+/// Adds −dE/ds · ∂s/∂x to the four vertices of the edge.
+#[inline(always)]
+fn scatter(f: &mut [V3], e: &BendEdge, g: &BendGeom, de_ds: f64) {
+    let k = -de_ds * g.c;
+    add_scaled(&mut f[e.wa as usize], k, g.ga);
+    add_scaled(&mut f[e.wb as usize], k, g.gb);
+    add_scaled(&mut f[e.u as usize], -k * (1.0 - g.ta), g.ga);
+    add_scaled(&mut f[e.u as usize], -k * (1.0 - g.tb), g.gb);
+    add_scaled(&mut f[e.v as usize], -k * g.ta, g.ga);
+    add_scaled(&mut f[e.v as usize], -k * g.tb, g.gb);
+}
+
+/// Reusable buffers of [`ForceField::compute`]; after a call they hold that
+/// configuration's triangle normals and hinge sines.
+#[derive(Debug, Clone, Default)]
+pub struct Scratch {
+    tri_n: Vec<V3>,
+    tri_inv2: Vec<f64>,
+    hinge: Vec<BendGeom>,
+    /// Hinge sines of the last call, mesh by mesh: `hinge_s[m·N·P + n·P + j]`.
+    pub hinge_s: Vec<f64>,
+}
+
+/// The model's energy over its lattice: parameters and topology, immutable.
+#[derive(Debug, Clone)]
+pub struct ForceField {
+    lattice: Lattice,
+    params: ModelParams,
+    s30: f64,
+    enabled: [bool; 9],
+}
+
+impl ForceField {
+    /// Builds the lattice and the energy for valid parameters.
+    pub fn new(params: &ModelParams) -> Result<ForceField, ParamError> {
+        params.validate()?;
+        let lattice = Lattice::new(params.p, params.n, params.diagonals);
+        Ok(ForceField {
+            s30: (2.0 * std::f64::consts::PI / params.p as f64).sin(),
+            lattice,
+            params: params.clone(),
+            enabled: [true; 9],
+        })
+    }
+
+    /// The same energy restricted to the given terms (for tests and breakdowns).
+    pub fn with_terms(mut self, terms: &[Term]) -> ForceField {
+        self.enabled = [false; 9];
+        for &t in terms {
+            self.enabled[t as usize] = true;
+        }
+        self
+    }
+
+    /// The lattice.
+    pub fn lattice(&self) -> &Lattice {
+        &self.lattice
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ModelParams {
+        &self.params
+    }
+
+    /// The B3 reference sine sin(2π/P).
+    pub fn s30(&self) -> f64 {
+        self.s30
+    }
+
+    fn on(&self, t: Term) -> bool {
+        self.enabled[t as usize]
+    }
+
+    /// Energy and forces (−∇E, overwriting `forces`) at positions `x`, in one pass.
+    pub fn compute(&self, x: &[V3], forces: &mut [V3], scratch: &mut Scratch) -> EnergyTerms {
+        let lat = &self.lattice;
+        let p = &self.params;
+        assert_eq!(x.len(), lat.vertex_count(), "position count");
+        assert_eq!(forces.len(), x.len(), "force count");
+        forces.iter_mut().for_each(|f| *f = [0.0; 3]);
+        let mut en = EnergyTerms::default();
+
+        let sqrt2 = std::f64::consts::SQRT_2;
+        for (term, list, mu, l0) in [
+            (Term::StretchB1, &lat.b1, p.mu_s, 1.0),
+            (Term::StretchB2, &lat.b2, p.mu_s, 1.0),
+            (Term::StretchB3, &lat.b3, p.mu_s, 1.0),
+            (Term::StretchB4, &lat.b4, p.mu_s4, sqrt2),
+        ] {
+            if !self.on(term) {
+                continue;
+            }
+            let mut sum = 0.0;
+            for &[a, b] in list.iter() {
+                let d = sub(x[b as usize], x[a as usize]);
+                let len = norm2(d).sqrt();
+                let (e, de) = laws::harmonic(mu, len, l0);
+                sum += e;
+                let k = de / len;
+                add_scaled(&mut forces[a as usize], k, d);
+                add_scaled(&mut forces[b as usize], -k, d);
+            }
+            en.add(term, sum);
+        }
+
+        let np = lat.n * lat.p;
+        scratch.hinge_s.resize(np * lat.meshes.len(), 0.0);
+        for (m, mesh) in lat.meshes.iter().enumerate() {
+            let nt = mesh.triangles.len();
+            scratch.tri_n.resize(nt, [0.0; 3]);
+            scratch.tri_inv2.resize(nt, 0.0);
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                let a = x[tri[0] as usize];
+                let nrm = cross(sub(x[tri[1] as usize], a), sub(x[tri[2] as usize], a));
+                scratch.tri_n[t] = nrm;
+                scratch.tri_inv2[t] = 1.0 / norm2(nrm);
+            }
+            let (tn, ti) = (&scratch.tri_n[..], &scratch.tri_inv2[..]);
+            for (term, list, mu, s0) in [
+                (Term::BendB1, &mesh.b1, p.mu_b1, 0.0),
+                (Term::BendB3, &mesh.b3, p.mu_b3, self.s30),
+                (Term::BendB4, &mesh.b4, p.mu_b4, 0.0),
+            ] {
+                if !self.on(term) {
+                    continue;
+                }
+                let mut sum = 0.0;
+                for e in list.iter() {
+                    let g = bend_geometry(x, tn, ti, e);
+                    let (en_e, de) = laws::harmonic(mu, g.s, s0);
+                    sum += en_e;
+                    scatter(forces, e, &g, de);
+                }
+                en.add(term, sum);
+            }
+            // Hinges: the sine of every hinge first, since cooperativity couples them.
+            scratch.hinge.resize(np, BendGeom::default());
+            for (i, e) in mesh.b2.iter().enumerate() {
+                let g = bend_geometry(x, tn, ti, e);
+                scratch.hinge_s[m * np + i] = g.s;
+                scratch.hinge[i] = g;
+            }
+            let hs = &scratch.hinge_s[m * np..(m + 1) * np];
+            let (hinge_on, coop_on) = (self.on(Term::Hinge), self.on(Term::Coop));
+            let (mut e_h, mut e_c) = (0.0, 0.0);
+            for (i, e) in mesh.b2.iter().enumerate() {
+                let s = hs[i];
+                let mut de = 0.0;
+                if hinge_on {
+                    let (eh, dh) = laws::hinge(p.a, p.b, p.c, s);
+                    e_h += eh;
+                    de += dh;
+                }
+                if coop_on {
+                    // Pair (i, i+P) counted once, from its lower hinge.
+                    if i + lat.p < np {
+                        let (ec, dc) = laws::coop(p.mu_c, s, hs[i + lat.p]);
+                        e_c += ec;
+                        de += dc;
+                    }
+                    if i >= lat.p {
+                        let (_, dc) = laws::coop(p.mu_c, hs[i - lat.p], s);
+                        de -= dc;
+                    }
+                }
+                if hinge_on || coop_on {
+                    scatter(forces, e, &scratch.hinge[i], de);
+                }
+            }
+            if hinge_on {
+                en.add(Term::Hinge, e_h);
+            }
+            if coop_on {
+                en.add(Term::Coop, e_c);
+            }
+        }
+        en.finish();
+        en
+    }
+
+    /// The energy alone (allocates; for reports and tests).
+    pub fn energy(&self, x: &[V3]) -> EnergyTerms {
+        let mut f = vec![[0.0; 3]; x.len()];
+        self.compute(x, &mut f, &mut Scratch::default())
+    }
+
+    /// Energy and forces (allocates; for reports and tests).
+    pub fn energy_forces(&self, x: &[V3]) -> (EnergyTerms, Vec<V3>) {
+        let mut f = vec![[0.0; 3]; x.len()];
+        let e = self.compute(x, &mut f, &mut Scratch::default());
+        (e, f)
+    }
+
+    /// The sine of every interior edge of every mesh, by type: (B1, B2, B3, B4) lists,
+    /// each mesh after the other.
+    pub fn sines(&self, x: &[V3]) -> [Vec<f64>; 4] {
+        let mut out: [Vec<f64>; 4] = Default::default();
+        let mut tn = Vec::new();
+        let mut ti = Vec::new();
+        for mesh in &self.lattice.meshes {
+            tn.clear();
+            ti.clear();
+            for tri in &mesh.triangles {
+                let a = x[tri[0] as usize];
+                let nrm = cross(sub(x[tri[1] as usize], a), sub(x[tri[2] as usize], a));
+                tn.push(nrm);
+                ti.push(1.0 / norm2(nrm));
+            }
+            for (slot, list) in [&mesh.b1, &mesh.b2, &mesh.b3, &mesh.b4].iter().enumerate() {
+                out[slot].extend(list.iter().map(|e| bend_geometry(x, &tn, &ti, e).s));
+            }
+        }
+        out
+    }
+
+    /// One sine per hinge, `n·P + j`: the mean over the meshes (SPEC §2).
+    pub fn hinge_sines(&self, x: &[V3]) -> Vec<f64> {
+        let np = self.lattice.n * self.lattice.p;
+        let all = &self.sines(x)[1];
+        mean_over_meshes(all, np)
+    }
+
+    /// A hinge sine per vertex, for trajectories and pictures: on a hinge ring the mean
+    /// of the two hinges that meet at the vertex; on a boundary ring the mean of the
+    /// values of the same column on the neighbouring hinge rings.
+    pub fn vertex_hinge_sines(&self, hinge_s: &[f64]) -> Vec<f64> {
+        let (p, n) = (self.lattice.p, self.lattice.n);
+        let mut out = vec![0.0; self.lattice.vertex_count()];
+        let at = |nn: usize, j: usize| {
+            0.5 * (hinge_s[nn * p + j] + hinge_s[nn * p + (j + p - 1) % p])
+        };
+        for k in 0..=2 * n {
+            for j in 0..p {
+                out[k * p + j] = if k % 2 == 1 {
+                    at(k / 2, j)
+                } else {
+                    let below = (k >= 2).then(|| at(k / 2 - 1, j));
+                    let above = (k / 2 < n).then(|| at(k / 2, j));
+                    match (below, above) {
+                        (Some(a), Some(b)) => 0.5 * (a + b),
+                        (Some(a), None) | (None, Some(a)) => a,
+                        (None, None) => 0.0,
+                    }
+                };
+            }
+        }
+        out
+    }
+}
+
+/// Averages per-mesh values laid out mesh after mesh, `np` values a mesh.
+pub fn mean_over_meshes(all: &[f64], np: usize) -> Vec<f64> {
+    let meshes = all.len() / np.max(1);
+    (0..np)
+        .map(|i| (0..meshes).map(|m| all[m * np + i]).sum::<f64>() / meshes as f64)
+        .collect()
+}

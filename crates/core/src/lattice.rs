@@ -1,0 +1,315 @@
+//! The tubular lattice (SPEC §2): vertices, the four edge types, the triangulated
+//! meshes and their interior (bending) edges, built once.
+//!
+//! Vertex (k, j), ring k = 0…2N, column j = 0…P−1, has index `k·P + j`. Even rings are
+//! dimer boundaries, odd ring 2n+1 carries the hinges of dimer n. Each square (k, j)
+//! between rings k, k+1 and columns j, j+1 is split by a rising or a falling diagonal;
+//! the `diagonals` parameter says which, or both (`crossed`: two meshes).
+//!
+//! A [`Mesh`] is one triangulation of the whole tube. Its interior edges are stored as
+//! [`BendEdge`]s with their two wing vertices, oriented as SPEC §3 requires (u → v in
+//! the cyclic order of triangle a), grouped by type. Hinges (B2) are indexed `n·P + j`,
+//! so that the cooperativity term finds a hinge's neighbour along its protofilament at
+//! `(n+1)·P + j`. To add a new split: build its triangle list in [`Lattice::new`]; the
+//! interior edges and their orientation follow from the triangles.
+
+use crate::params::Diagonals;
+use std::collections::HashMap;
+
+/// The four edge types of SPEC §2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EdgeKind {
+    /// Horizontal edge on an even ring (dimer boundary). Rest length d.
+    B1,
+    /// Horizontal edge on an odd ring: the hinge of a dimer. Rest length d.
+    B2,
+    /// Vertical edge along a protofilament. Rest length d.
+    B3,
+    /// Diagonal of a square. Rest length √2·d.
+    B4,
+}
+
+/// An interior edge u → v of a mesh with its two triangles a = (u, v, wa) and
+/// b = (v, u, wb) (cyclic orders), by vertex index and triangle index in the mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BendEdge {
+    /// Tail vertex u.
+    pub u: u32,
+    /// Head vertex v.
+    pub v: u32,
+    /// Third vertex of triangle a (the one in which the edge runs u → v).
+    pub wa: u32,
+    /// Third vertex of triangle b (the one in which the edge runs v → u).
+    pub wb: u32,
+    /// Index of triangle a in the mesh.
+    pub ta: u32,
+    /// Index of triangle b in the mesh.
+    pub tb: u32,
+}
+
+/// One triangulation of the tube, with its interior edges by type.
+#[derive(Debug, Clone)]
+pub struct Mesh {
+    /// Triangles [a, b, c], ordered so that (b−a)×(c−a) points outward on the reference.
+    pub triangles: Vec<[u32; 3]>,
+    /// Interior B1 edges (even rings 2…2N−2).
+    pub b1: Vec<BendEdge>,
+    /// Hinges, index `n·P + j` for the hinge of dimer (n, j).
+    pub b2: Vec<BendEdge>,
+    /// B3 edges (all interior: the tube is closed around).
+    pub b3: Vec<BendEdge>,
+    /// This mesh's diagonals (each interior to its square).
+    pub b4: Vec<BendEdge>,
+}
+
+/// The lattice: sizes, reference geometry, edges for stretching, and the mesh(es).
+#[derive(Debug, Clone)]
+pub struct Lattice {
+    /// Protofilaments P.
+    pub p: usize,
+    /// Sections N.
+    pub n: usize,
+    /// The split of the squares.
+    pub diagonals: Diagonals,
+    /// Tube radius R = d / (2 sin(π/P)).
+    pub radius: f64,
+    /// Reference (straight cylinder) positions, in vertex order.
+    pub reference: Vec<[f64; 3]>,
+    /// B1 edges (k, j)–(k, j+1), k even: (N+1)·P.
+    pub b1: Vec<[u32; 2]>,
+    /// B2 edges, index n·P + j: N·P.
+    pub b2: Vec<[u32; 2]>,
+    /// B3 edges (k, j)–(k+1, j): 2N·P.
+    pub b3: Vec<[u32; 2]>,
+    /// B4 diagonals: 2N·P, or 4N·P for crossed (the rising mesh's first).
+    pub b4: Vec<[u32; 2]>,
+    /// One mesh (zigzag, uniform) or two (crossed: rising, then falling).
+    pub meshes: Vec<Mesh>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Split {
+    Rising,
+    Falling,
+}
+
+impl Lattice {
+    /// Builds the lattice for P ≥ 3 columns and N ≥ 1 sections (the model itself asks
+    /// P ≥ 5: see [`crate::ModelParams::validate`]).
+    pub fn new(p: usize, n: usize, diagonals: Diagonals) -> Lattice {
+        assert!(p >= 3 && n >= 1, "lattice needs P ≥ 3 and N ≥ 1");
+        let rings = 2 * n + 1;
+        let radius = 1.0 / (2.0 * (std::f64::consts::PI / p as f64).sin());
+        let idx = |k: usize, j: usize| (k * p + (j % p)) as u32;
+        let mut reference = Vec::with_capacity(rings * p);
+        for k in 0..rings {
+            for j in 0..p {
+                let th = 2.0 * std::f64::consts::PI * j as f64 / p as f64;
+                reference.push([radius * th.cos(), radius * th.sin(), k as f64]);
+            }
+        }
+        let mut b1 = Vec::new();
+        let mut b2 = Vec::new();
+        for k in 0..rings {
+            for j in 0..p {
+                let e = [idx(k, j), idx(k, j + 1)];
+                if k % 2 == 0 {
+                    b1.push(e);
+                } else {
+                    b2.push(e);
+                }
+            }
+        }
+        let mut b3 = Vec::new();
+        for k in 0..2 * n {
+            for j in 0..p {
+                b3.push([idx(k, j), idx(k + 1, j)]);
+            }
+        }
+        let splits: Vec<Box<dyn Fn(usize) -> Split>> = match diagonals {
+            Diagonals::Crossed => vec![Box::new(|_| Split::Rising), Box::new(|_| Split::Falling)],
+            Diagonals::Zigzag => vec![Box::new(|k| {
+                if k % 2 == 0 {
+                    Split::Rising
+                } else {
+                    Split::Falling
+                }
+            })],
+            Diagonals::Uniform => vec![Box::new(|_| Split::Rising)],
+        };
+        let mut b4 = Vec::new();
+        let mut meshes = Vec::new();
+        for split_of in &splits {
+            let mut triangles = Vec::with_capacity(4 * n * p);
+            let mut diag = Vec::with_capacity(2 * n * p);
+            for k in 0..2 * n {
+                for j in 0..p {
+                    let (a, b, c, d) = (idx(k, j), idx(k, j + 1), idx(k + 1, j + 1), idx(k + 1, j));
+                    match split_of(k) {
+                        Split::Rising => {
+                            triangles.push([a, b, c]);
+                            triangles.push([a, c, d]);
+                            diag.push([a, c]);
+                        }
+                        Split::Falling => {
+                            triangles.push([a, b, d]);
+                            triangles.push([b, c, d]);
+                            diag.push([d, b]);
+                        }
+                    }
+                }
+            }
+            // Directed edge → (triangle, third vertex), from each triangle's cyclic order.
+            let mut directed: HashMap<(u32, u32), (u32, u32)> = HashMap::new();
+            for (t, tri) in triangles.iter().enumerate() {
+                for r in 0..3 {
+                    let (x, y, w) = (tri[r], tri[(r + 1) % 3], tri[(r + 2) % 3]);
+                    directed.insert((x, y), (t as u32, w));
+                }
+            }
+            let bend = |list: &[[u32; 2]]| -> Vec<BendEdge> {
+                list.iter()
+                    .filter_map(|&[u, v]| {
+                        let (ta, wa) = *directed.get(&(u, v))?;
+                        let (tb, wb) = *directed.get(&(v, u))?;
+                        Some(BendEdge {
+                            u,
+                            v,
+                            wa,
+                            wb,
+                            ta,
+                            tb,
+                        })
+                    })
+                    .collect()
+            };
+            let mesh = Mesh {
+                b1: bend(&b1),
+                b2: bend(&b2),
+                b3: bend(&b3),
+                b4: bend(&diag),
+                triangles,
+            };
+            debug_assert_eq!(mesh.b2.len(), n * p);
+            debug_assert_eq!(mesh.b3.len(), 2 * n * p);
+            debug_assert_eq!(mesh.b4.len(), 2 * n * p);
+            debug_assert_eq!(mesh.b1.len(), (n - 1) * p);
+            b4.extend_from_slice(&diag);
+            meshes.push(mesh);
+        }
+        Lattice {
+            p,
+            n,
+            diagonals,
+            radius,
+            reference,
+            b1,
+            b2,
+            b3,
+            b4,
+            meshes,
+        }
+    }
+
+    /// Number of vertex rings, 2N+1.
+    pub fn rings(&self) -> usize {
+        2 * self.n + 1
+    }
+
+    /// Number of vertices, (2N+1)·P.
+    pub fn vertex_count(&self) -> usize {
+        self.rings() * self.p
+    }
+
+    /// Index of vertex (k, j); j is taken mod P.
+    pub fn vertex(&self, k: usize, j: usize) -> usize {
+        k * self.p + j % self.p
+    }
+
+    /// The triangles to draw (the first mesh's), as vertex indices.
+    pub fn display_triangles(&self) -> Vec<[usize; 3]> {
+        self.meshes[0]
+            .triangles
+            .iter()
+            .map(|t| [t[0] as usize, t[1] as usize, t[2] as usize])
+            .collect()
+    }
+
+    /// Every edge with its type, in the order B1, B2, B3, B4.
+    pub fn edges(&self) -> impl Iterator<Item = (EdgeKind, [u32; 2])> + '_ {
+        let tag = |kind: EdgeKind| move |e: &[u32; 2]| (kind, *e);
+        self.b1
+            .iter()
+            .map(tag(EdgeKind::B1))
+            .chain(self.b2.iter().map(tag(EdgeKind::B2)))
+            .chain(self.b3.iter().map(tag(EdgeKind::B3)))
+            .chain(self.b4.iter().map(tag(EdgeKind::B4)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+    }
+    fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    }
+
+    #[test]
+    fn counts_match_spec() {
+        for (p, n) in [(13, 3), (5, 2), (13, 1)] {
+            for d in [Diagonals::Crossed, Diagonals::Zigzag, Diagonals::Uniform] {
+                let l = Lattice::new(p, n, d);
+                let m = d.meshes();
+                assert_eq!(l.vertex_count(), (2 * n + 1) * p);
+                assert_eq!(l.b1.len(), (n + 1) * p);
+                assert_eq!(l.b2.len(), n * p);
+                assert_eq!(l.b3.len(), 2 * n * p);
+                assert_eq!(l.b4.len(), 2 * n * p * m);
+                let tris: usize = l.meshes.iter().map(|x| x.triangles.len()).sum();
+                assert_eq!(tris, 4 * n * p * m);
+                for mesh in &l.meshes {
+                    assert_eq!(mesh.b1.len(), (n - 1) * p);
+                    assert_eq!(mesh.b2.len(), n * p);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn reference_edges_have_rest_lengths_and_normals_point_out() {
+        let l = Lattice::new(13, 3, Diagonals::Crossed);
+        let r = &l.reference;
+        for (kind, [u, v]) in l.edges() {
+            let d = sub(r[v as usize], r[u as usize]);
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let want = if kind == EdgeKind::B4 { 2f64.sqrt() } else { 1.0 };
+            assert!((len - want).abs() < 1e-12, "{kind:?} {len}");
+        }
+        for mesh in &l.meshes {
+            for t in &mesh.triangles {
+                let [a, b, c] = t.map(|i| r[i as usize]);
+                let nrm = cross(sub(b, a), sub(c, a));
+                let centre = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0];
+                assert!(nrm[0] * centre[0] + nrm[1] * centre[1] > 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn zigzag_diagonals_meet_at_the_right_end_of_the_hinge() {
+        // Both diagonals of dimer (0, j) end at (1, j+1).
+        let l = Lattice::new(13, 2, Diagonals::Zigzag);
+        let lower = l.b4[0];
+        let upper = l.b4[13];
+        let hinge_right = l.vertex(1, 1) as u32;
+        assert!(lower.contains(&hinge_right) && upper.contains(&hinge_right));
+    }
+}

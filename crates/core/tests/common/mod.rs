@@ -1,0 +1,41 @@
+//! Shared test helpers: perturbed and folded configurations.
+#![allow(dead_code)]
+
+use polytube_core::lattice::Lattice;
+use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// The reference positions with every coordinate displaced by a Gaussian of width `sigma`.
+pub fn perturbed(lat: &Lattice, sigma: f64, seed: u64) -> Vec<[f64; 3]> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    lat.reference
+        .iter()
+        .map(|r| {
+            let mut q = *r;
+            for c in q.iter_mut() {
+                let g: f64 = rng.sample(StandardNormal);
+                *c += sigma * g;
+            }
+            q
+        })
+        .collect()
+}
+
+/// A partly folded tube: on every other dimer, the hinge-ring vertices of a cluster of
+/// columns are pulled towards the axis by `depth` (a partial confoplex), then noise.
+pub fn partly_folded(lat: &Lattice, depth: f64, sigma: f64, seed: u64) -> Vec<[f64; 3]> {
+    let mut x = perturbed(lat, sigma, seed);
+    let p = lat.p;
+    for n in (0..lat.n).step_by(2) {
+        let k = 2 * n + 1;
+        for j in 0..p.div_ceil(2) {
+            let i = k * p + (j + n) % p;
+            let r = x[i];
+            let rho = (r[0] * r[0] + r[1] * r[1]).sqrt();
+            let f = (rho - depth) / rho;
+            x[i] = [r[0] * f, r[1] * f, r[2]];
+        }
+    }
+    x
+}
