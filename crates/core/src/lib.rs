@@ -3,13 +3,19 @@
 //!
 //! Layers, bottom up: [`params`] (the numbers), [`lattice`] (topology and reference
 //! geometry, built once), [`energy`] (every energy term and its exact forces in one
-//! pass). Nothing here reads files or prints.
+//! pass), [`dynamics`] (Langevin integrators and the run state), [`minimize`] and
+//! [`ground_state`] (zero temperature). Nothing here
+//! reads files or prints.
 
+pub mod dynamics;
 pub mod energy;
+pub mod ground_state;
 pub mod lattice;
+pub mod minimize;
 pub mod params;
 pub mod vec3;
 
+pub use dynamics::{Checkpoint, DynamicsError, Simulation};
 pub use energy::{EnergyTerms, ForceField, Term};
 pub use lattice::Lattice;
 pub use params::{Diagonals, DynamicsParams, IntegratorKind, ModelParams, ParamError};

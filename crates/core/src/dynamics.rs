@@ -1,0 +1,426 @@
+//! Langevin dynamics of the beads (SPEC §6, paper Appendix A): m r̈ = f − mγṙ + Γ.
+//!
+//! A [`Simulation`] owns the state (positions, velocities, forces, the pending noise and
+//! the noise stream) and advances it with one of three integrators, each a fixed sequence
+//! of half-steps documented on [`IntegratorKind`]'s variants and in [`Simulation::step`]:
+//!
+//! - `bbk` (the paper's): v½ = v + (f − mγv + Γn) Δt/2m; r' = r + v½ Δt;
+//!   v' = (v½ + (f' + Γn+1) Δt/2m)/(1 + γΔt/2), with Γ of variance 2 kB T m γ/Δt per
+//!   component and Γn+1 kept for the next step's first half-kick.
+//! - `baoab` (Leimkuhler–Matthews): B v += f Δt/2m; A r += v Δt/2;
+//!   O v = e^(−γΔt) v + √((1 − e^(−2γΔt)) kB T/m) ξ; A r += v Δt/2; (forces); B v += f Δt/2m.
+//! - `gjf` (Grønbech-Jensen–Farago 2013), with b = 1/(1 + γΔt/2), a = (1 − γΔt/2) b and
+//!   β of variance 2 m γ kB T Δt: r' = r + bΔt v + bΔt²/(2m) f + bΔt/(2m) β;
+//!   v' = a v + Δt/(2m) (a f + f') + (b/m) β.
+//!
+//! The first `clamp_rings` rings never move. Noise comes from one xoshiro256++ stream per
+//! replica, derived from (seed, replica) alone, drawn in vertex order: a run is the same
+//! whatever the thread count, and a [`Checkpoint`] (which holds the stream's state and the
+//! pending noise) continues it bit for bit. At T = 0 no noise is drawn: the run is
+//! deterministic.
+
+use crate::energy::{EnergyTerms, ForceField, Scratch};
+use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
+use crate::vec3::{norm2, sub, V3};
+use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
+
+/// Errors of a run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DynamicsError {
+    /// A parameter out of range.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The initial positions do not fit the lattice.
+    #[error("initial positions: expected {expected} vertices, got {got}")]
+    Shape {
+        /// Vertices the lattice has.
+        expected: usize,
+        /// Vertices given.
+        got: usize,
+    },
+    /// The run blew up (non-finite energy, or an edge stretched past twice its rest length).
+    #[error("the run blew up at step {step}: {reason}")]
+    BlowUp {
+        /// The step at which it was detected.
+        step: u64,
+        /// What was seen.
+        reason: String,
+    },
+    /// A checkpoint of another format version.
+    #[error("checkpoint format {found}: this build reads format {expected}")]
+    Format {
+        /// The format found.
+        found: u32,
+        /// The format this build reads.
+        expected: u32,
+    },
+}
+
+/// Everything needed to continue a run bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Format version of this struct.
+    pub format: u32,
+    /// The model.
+    pub model: ModelParams,
+    /// The dynamics.
+    pub dynamics: DynamicsParams,
+    /// Replica index (selects the noise stream).
+    pub replica: u64,
+    /// Steps taken.
+    pub step: u64,
+    /// Positions.
+    pub x: Vec<V3>,
+    /// Velocities.
+    pub v: Vec<V3>,
+    /// The noise force Γn+1 waiting for the next step (bbk only; empty otherwise).
+    pub pending: Vec<V3>,
+    /// The noise stream.
+    pub rng: Xoshiro256PlusPlus,
+}
+
+/// The checkpoint format this build writes and reads.
+pub const CHECKPOINT_FORMAT: u32 = 1;
+
+/// The noise stream of replica `replica` of a run with seed `seed`: seeded by SplitMix64 of
+/// the pair, so that streams of different replicas are unrelated.
+pub fn noise_stream(seed: u64, replica: u64) -> Xoshiro256PlusPlus {
+    let mixed = splitmix64(seed ^ splitmix64(replica.wrapping_add(0x9E37_79B9_7F4A_7C15)));
+    Xoshiro256PlusPlus::seed_from_u64(mixed)
+}
+
+fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A run: the force field, the dynamics parameters and the state.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    ff: ForceField,
+    dynamics: DynamicsParams,
+    replica: u64,
+    step: u64,
+    x: Vec<V3>,
+    v: Vec<V3>,
+    f: Vec<V3>,
+    pending: Vec<V3>,
+    rng: Xoshiro256PlusPlus,
+    energy: EnergyTerms,
+    scratch: Scratch,
+    free_start: usize,
+}
+
+impl Simulation {
+    /// A run from `initial` positions (the reference cylinder if `None`), at rest.
+    pub fn new(
+        model: &ModelParams,
+        dynamics: &DynamicsParams,
+        replica: u64,
+        initial: Option<Vec<V3>>,
+    ) -> Result<Simulation, DynamicsError> {
+        let ff = ForceField::new(model)?;
+        dynamics.validate(model)?;
+        let nv = ff.lattice().vertex_count();
+        let x = match initial {
+            Some(x) if x.len() != nv => {
+                return Err(DynamicsError::Shape {
+                    expected: nv,
+                    got: x.len(),
+                })
+            }
+            Some(mut x) => {
+                // Clamped rings sit at their reference positions, whatever was given.
+                let c = dynamics.clamp_rings * model.p;
+                x[..c].copy_from_slice(&ff.lattice().reference[..c]);
+                x
+            }
+            None => ff.lattice().reference.clone(),
+        };
+        let mut sim = Simulation {
+            free_start: dynamics.clamp_rings * model.p,
+            v: vec![[0.0; 3]; nv],
+            f: vec![[0.0; 3]; nv],
+            pending: Vec::new(),
+            rng: noise_stream(dynamics.seed, replica),
+            energy: EnergyTerms::default(),
+            scratch: Scratch::default(),
+            dynamics: dynamics.clone(),
+            replica,
+            step: 0,
+            x,
+            ff,
+        };
+        sim.energy = sim.ff.compute(&sim.x, &mut sim.f, &mut sim.scratch);
+        if sim.dynamics.integrator == IntegratorKind::Bbk {
+            sim.pending = vec![[0.0; 3]; nv];
+            let sigma = sim.bbk_sigma();
+            sim.draw_pending(sigma);
+        }
+        sim.check(false)?;
+        Ok(sim)
+    }
+
+    /// Continues a run from its checkpoint.
+    pub fn from_checkpoint(cp: Checkpoint) -> Result<Simulation, DynamicsError> {
+        if cp.format != CHECKPOINT_FORMAT {
+            return Err(DynamicsError::Format {
+                found: cp.format,
+                expected: CHECKPOINT_FORMAT,
+            });
+        }
+        let mut sim = Simulation::new(&cp.model, &cp.dynamics, cp.replica, Some(cp.x))?;
+        let nv = sim.x.len();
+        if cp.v.len() != nv || (!cp.pending.is_empty() && cp.pending.len() != nv) {
+            return Err(DynamicsError::Shape {
+                expected: nv,
+                got: cp.v.len(),
+            });
+        }
+        sim.v = cp.v;
+        sim.pending = cp.pending;
+        sim.rng = cp.rng;
+        sim.step = cp.step;
+        Ok(sim)
+    }
+
+    /// The state as a checkpoint.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            format: CHECKPOINT_FORMAT,
+            model: self.ff.params().clone(),
+            dynamics: self.dynamics.clone(),
+            replica: self.replica,
+            step: self.step,
+            x: self.x.clone(),
+            v: self.v.clone(),
+            pending: self.pending.clone(),
+            rng: self.rng.clone(),
+        }
+    }
+
+    fn bbk_sigma(&self) -> f64 {
+        let d = &self.dynamics;
+        (2.0 * d.t * d.m * d.gamma / d.dt).sqrt()
+    }
+
+    fn draw_pending(&mut self, sigma: f64) {
+        let fs = self.free_start;
+        if sigma == 0.0 {
+            self.pending.iter_mut().for_each(|g| *g = [0.0; 3]);
+            return;
+        }
+        for g in self.pending[fs..].iter_mut() {
+            for c in g.iter_mut() {
+                let z: f64 = self.rng.sample(StandardNormal);
+                *c = sigma * z;
+            }
+        }
+    }
+
+    /// Advances one step of the chosen integrator; an error if the run blew up.
+    pub fn step(&mut self) -> Result<(), DynamicsError> {
+        let d = self.dynamics.clone();
+        let (dt, m, g) = (d.dt, d.m, d.gamma);
+        let fs = self.free_start;
+        match d.integrator {
+            IntegratorKind::Bbk => {
+                let h = dt / (2.0 * m);
+                for i in fs..self.x.len() {
+                    for c in 0..3 {
+                        let v = self.v[i][c]
+                            + (self.f[i][c] - m * g * self.v[i][c] + self.pending[i][c]) * h;
+                        self.v[i][c] = v;
+                        self.x[i][c] += v * dt;
+                    }
+                }
+                self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
+                let sigma = self.bbk_sigma();
+                self.draw_pending(sigma);
+                let damp = 1.0 / (1.0 + 0.5 * g * dt);
+                for i in fs..self.x.len() {
+                    for c in 0..3 {
+                        self.v[i][c] =
+                            (self.v[i][c] + (self.f[i][c] + self.pending[i][c]) * h) * damp;
+                    }
+                }
+            }
+            IntegratorKind::Baoab => {
+                let h = dt / (2.0 * m);
+                let c1 = (-g * dt).exp();
+                let c2 = ((1.0 - c1 * c1) * d.t / m).sqrt();
+                for i in fs..self.x.len() {
+                    for c in 0..3 {
+                        let mut v = self.v[i][c] + self.f[i][c] * h;
+                        self.x[i][c] += 0.5 * dt * v;
+                        let z: f64 = if c2 > 0.0 {
+                            self.rng.sample(StandardNormal)
+                        } else {
+                            0.0
+                        };
+                        v = c1 * v + c2 * z;
+                        self.x[i][c] += 0.5 * dt * v;
+                        self.v[i][c] = v;
+                    }
+                }
+                self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
+                for i in fs..self.x.len() {
+                    for c in 0..3 {
+                        self.v[i][c] += self.f[i][c] * h;
+                    }
+                }
+            }
+            IntegratorKind::Gjf => {
+                let b = 1.0 / (1.0 + 0.5 * g * dt);
+                let a = (1.0 - 0.5 * g * dt) * b;
+                let sigma = (2.0 * m * g * d.t * dt).sqrt();
+                for i in fs..self.x.len() {
+                    for c in 0..3 {
+                        let z: f64 = if sigma > 0.0 {
+                            self.rng.sample(StandardNormal)
+                        } else {
+                            0.0
+                        };
+                        let beta = sigma * z;
+                        self.x[i][c] += b * dt * self.v[i][c]
+                            + b * dt * dt / (2.0 * m) * self.f[i][c]
+                            + b * dt / (2.0 * m) * beta;
+                        // The old force's share of the new velocity, before f is replaced.
+                        self.v[i][c] = a * self.v[i][c]
+                            + dt / (2.0 * m) * a * self.f[i][c]
+                            + b / m * beta;
+                    }
+                }
+                self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
+                for i in fs..self.x.len() {
+                    for c in 0..3 {
+                        self.v[i][c] += dt / (2.0 * m) * self.f[i][c];
+                    }
+                }
+            }
+        }
+        self.step += 1;
+        self.check(self.step % 64 == 0)
+    }
+
+    /// Advances `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<(), DynamicsError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    fn check(&self, edges: bool) -> Result<(), DynamicsError> {
+        if !self.energy.total.is_finite() {
+            return Err(DynamicsError::BlowUp {
+                step: self.step,
+                reason: format!("the energy is {}", self.energy.total),
+            });
+        }
+        if edges {
+            if let Some(r) = self.overstretched() {
+                return Err(DynamicsError::BlowUp {
+                    step: self.step,
+                    reason: r,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// An edge longer than twice its rest length, if any, described.
+    pub fn overstretched(&self) -> Option<String> {
+        let lat = self.ff.lattice();
+        for (kind, [a, b]) in lat.edges() {
+            let l0 = if kind == crate::lattice::EdgeKind::B4 {
+                std::f64::consts::SQRT_2
+            } else {
+                1.0
+            };
+            let len = norm2(sub(self.x[b as usize], self.x[a as usize])).sqrt();
+            if len.is_nan() || len > 2.0 * l0 {
+                return Some(format!(
+                    "{kind:?} edge {a}–{b} has length {len:.3} (rest length {l0:.3})"
+                ));
+            }
+        }
+        None
+    }
+
+    /// The force field.
+    pub fn force_field(&self) -> &ForceField {
+        &self.ff
+    }
+
+    /// The dynamics parameters.
+    pub fn dynamics(&self) -> &DynamicsParams {
+        &self.dynamics
+    }
+
+    /// Replica index.
+    pub fn replica(&self) -> u64 {
+        self.replica
+    }
+
+    /// Steps taken.
+    pub fn steps_done(&self) -> u64 {
+        self.step
+    }
+
+    /// Time elapsed, step·Δt.
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dynamics.dt
+    }
+
+    /// Positions.
+    pub fn positions(&self) -> &[V3] {
+        &self.x
+    }
+
+    /// Velocities.
+    pub fn velocities(&self) -> &[V3] {
+        &self.v
+    }
+
+    /// Forces at the current positions.
+    pub fn forces(&self) -> &[V3] {
+        &self.f
+    }
+
+    /// The energy at the current positions, by term.
+    pub fn energy(&self) -> &EnergyTerms {
+        &self.energy
+    }
+
+    /// Hinge sines at the current positions, mesh after mesh (see [`Scratch::hinge_s`]).
+    pub fn hinge_sines_per_mesh(&self) -> &[f64] {
+        &self.scratch.hinge_s
+    }
+
+    /// One hinge sine per hinge `n·P + j`: the mean over meshes.
+    pub fn hinge_sines(&self) -> Vec<f64> {
+        let lat = self.ff.lattice();
+        crate::energy::mean_over_meshes(&self.scratch.hinge_s, lat.n * lat.p)
+    }
+
+    /// Index of the first free vertex (clamp_rings·P).
+    pub fn free_start(&self) -> usize {
+        self.free_start
+    }
+
+    /// Kinetic temperature Σ m v² / (3 kB n_free) over the free vertices.
+    pub fn kinetic_temperature(&self) -> f64 {
+        let free = &self.v[self.free_start..];
+        if free.is_empty() {
+            return 0.0;
+        }
+        let s: f64 = free.iter().map(|v| norm2(*v)).sum();
+        self.dynamics.m * s / (3.0 * free.len() as f64)
+    }
+}

@@ -1,0 +1,132 @@
+//! Energy minimisation at T = 0 with FIRE (Bitzek et al., PRL 97, 170201 (2006)).
+//!
+//! FIRE is damped molecular dynamics whose velocity is steered towards the force and whose
+//! time step grows while the power P = F·v stays positive; on P ≤ 0 it stops, halves the
+//! step and starts again. It needs only forces, copes with the stiff stretching modes of
+//! this lattice (μs ≈ 10⁴–10⁵ against bending ≈ 10³), and its convergence test is the
+//! largest force component over the free vertices, the criterion the issue asks for.
+
+use crate::energy::{EnergyTerms, ForceField, Scratch};
+use crate::vec3::{dot, norm2, V3};
+use serde::{Deserialize, Serialize};
+
+/// Settings of the minimiser.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MinimizeOptions {
+    /// Converged when every force component on a free vertex is below this (kB·T0/d).
+    pub ftol: f64,
+    /// Give up after this many iterations.
+    pub max_steps: usize,
+    /// Initial time step (τ, with unit masses).
+    pub dt: f64,
+    /// Largest time step.
+    pub dt_max: f64,
+}
+
+impl Default for MinimizeOptions {
+    fn default() -> Self {
+        MinimizeOptions {
+            ftol: 1e-6,
+            max_steps: 2_000_000,
+            dt: 1e-3,
+            dt_max: 5e-3,
+        }
+    }
+}
+
+/// What a minimisation reached.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MinimizeReport {
+    /// The energy at the end, by term.
+    pub energy: EnergyTerms,
+    /// Largest force component on a free vertex at the end.
+    pub max_force: f64,
+    /// Iterations taken.
+    pub steps: usize,
+    /// Whether `max_force < ftol`.
+    pub converged: bool,
+}
+
+fn max_component(f: &[V3]) -> f64 {
+    f.iter()
+        .flat_map(|v| v.iter())
+        .fold(0.0f64, |m, c| if c.is_nan() { f64::NAN } else { m.max(c.abs()) })
+}
+
+/// Minimises the energy from `x` in place, holding the first `fixed` vertices still.
+pub fn minimize(
+    ff: &ForceField,
+    x: &mut [V3],
+    fixed: usize,
+    opts: &MinimizeOptions,
+) -> MinimizeReport {
+    const N_MIN: usize = 5;
+    const F_INC: f64 = 1.1;
+    const F_DEC: f64 = 0.5;
+    const ALPHA0: f64 = 0.1;
+    const F_ALPHA: f64 = 0.99;
+    let nv = x.len();
+    let mut f = vec![[0.0; 3]; nv];
+    let mut v = vec![[0.0; 3]; nv];
+    let mut scratch = Scratch::default();
+    let mut energy = ff.compute(x, &mut f, &mut scratch);
+    let mut dt = opts.dt;
+    let mut alpha = ALPHA0;
+    let mut since_negative = 0usize;
+    let mut steps = 0;
+    let mut fmax = max_component(&f[fixed..]);
+    while steps < opts.max_steps && !(fmax < opts.ftol) {
+        if !fmax.is_finite() {
+            break;
+        }
+        // Semi-implicit Euler MD step, then the FIRE mixing of v towards F.
+        for i in fixed..nv {
+            for c in 0..3 {
+                v[i][c] += dt * f[i][c];
+                x[i][c] += dt * v[i][c];
+            }
+        }
+        energy = ff.compute(x, &mut f, &mut scratch);
+        fmax = max_component(&f[fixed..]);
+        let (mut power, mut vv, mut ff2) = (0.0, 0.0, 0.0);
+        for i in fixed..nv {
+            power += dot(f[i], v[i]);
+            vv += norm2(v[i]);
+            ff2 += norm2(f[i]);
+        }
+        if power > 0.0 {
+            let k = if ff2 > 0.0 { alpha * (vv / ff2).sqrt() } else { 0.0 };
+            for i in fixed..nv {
+                for c in 0..3 {
+                    v[i][c] = (1.0 - alpha) * v[i][c] + k * f[i][c];
+                }
+            }
+            since_negative += 1;
+            if since_negative > N_MIN {
+                dt = (dt * F_INC).min(opts.dt_max);
+                alpha *= F_ALPHA;
+            }
+        } else {
+            // Uphill: stop, step back half of the last move, shrink the step.
+            for i in fixed..nv {
+                for c in 0..3 {
+                    x[i][c] -= 0.5 * dt * v[i][c];
+                }
+                v[i] = [0.0; 3];
+            }
+            energy = ff.compute(x, &mut f, &mut scratch);
+            fmax = max_component(&f[fixed..]);
+            dt *= F_DEC;
+            alpha = ALPHA0;
+            since_negative = 0;
+        }
+        steps += 1;
+    }
+    MinimizeReport {
+        energy,
+        max_force: fmax,
+        steps,
+        converged: fmax < opts.ftol,
+    }
+}
