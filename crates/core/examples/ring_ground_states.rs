@@ -16,7 +16,11 @@ fn main() {
             };
             let t = std::time::Instant::now();
             let gs = search(&model, &SearchOptions::default()).expect("valid parameters");
-            println!("{} mu_s = {mu_s:e}  ({:.2} s)", diagonals.name(), t.elapsed().as_secs_f64());
+            println!(
+                "{} mu_s = {mu_s:e}  ({:.2} s)",
+                diagonals.name(),
+                t.elapsed().as_secs_f64()
+            );
             for (i, c) in gs.candidates.iter().enumerate() {
                 println!(
                     "  {} {:>14} E = {:>12.4} {:?} {} conv={} steps={} fmax={:.1e}",

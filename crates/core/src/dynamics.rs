@@ -291,9 +291,8 @@ impl Simulation {
                             + b * dt * dt / (2.0 * m) * self.f[i][c]
                             + b * dt / (2.0 * m) * beta;
                         // The old force's share of the new velocity, before f is replaced.
-                        self.v[i][c] = a * self.v[i][c]
-                            + dt / (2.0 * m) * a * self.f[i][c]
-                            + b / m * beta;
+                        self.v[i][c] =
+                            a * self.v[i][c] + dt / (2.0 * m) * a * self.f[i][c] + b / m * beta;
                     }
                 }
                 self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
@@ -305,7 +304,7 @@ impl Simulation {
             }
         }
         self.step += 1;
-        self.check(self.step % 64 == 0)
+        self.check(self.step.is_multiple_of(64))
     }
 
     /// Advances `n` steps.
@@ -334,15 +333,19 @@ impl Simulation {
         Ok(())
     }
 
-    /// An edge longer than twice its rest length, if any, described.
+    /// An edge with a stretching rigidity that is longer than twice its rest length (or
+    /// not a number), if any, described.
     pub fn overstretched(&self) -> Option<String> {
         let lat = self.ff.lattice();
+        let p = self.ff.params();
         for (kind, [a, b]) in lat.edges() {
-            let l0 = if kind == crate::lattice::EdgeKind::B4 {
-                std::f64::consts::SQRT_2
-            } else {
-                1.0
+            let (mu, l0) = match kind {
+                crate::lattice::EdgeKind::B4 => (p.mu_s4, std::f64::consts::SQRT_2),
+                _ => (p.mu_s, 1.0),
             };
+            if mu == 0.0 {
+                continue;
+            }
             let len = norm2(sub(self.x[b as usize], self.x[a as usize])).sqrt();
             if len.is_nan() || len > 2.0 * l0 {
                 return Some(format!(

@@ -262,15 +262,29 @@ impl ForceField {
     pub fn new(params: &ModelParams) -> Result<ForceField, ParamError> {
         params.validate()?;
         let lattice = Lattice::new(params.p, params.n, params.diagonals);
+        // A term whose coefficients are all zero contributes nothing: skip its loop.
+        let p = params;
+        let enabled = [
+            p.mu_s != 0.0,
+            p.mu_s != 0.0,
+            p.mu_s != 0.0,
+            p.mu_s4 != 0.0,
+            p.mu_b1 != 0.0,
+            p.mu_b3 != 0.0,
+            p.mu_b4 != 0.0,
+            p.a != 0.0 || p.b != 0.0 || p.c != 0.0,
+            p.mu_c != 0.0,
+        ];
         Ok(ForceField {
             s30: (2.0 * std::f64::consts::PI / params.p as f64).sin(),
             lattice,
             params: params.clone(),
-            enabled: [true; 9],
+            enabled,
         })
     }
 
-    /// The same energy restricted to the given terms (for tests and breakdowns).
+    /// The same energy restricted to the given terms (for tests and breakdowns); a term
+    /// listed here is evaluated even if its coefficients are zero.
     pub fn with_terms(mut self, terms: &[Term]) -> ForceField {
         self.enabled = [false; 9];
         for &t in terms {
@@ -453,9 +467,8 @@ impl ForceField {
     pub fn vertex_hinge_sines(&self, hinge_s: &[f64]) -> Vec<f64> {
         let (p, n) = (self.lattice.p, self.lattice.n);
         let mut out = vec![0.0; self.lattice.vertex_count()];
-        let at = |nn: usize, j: usize| {
-            0.5 * (hinge_s[nn * p + j] + hinge_s[nn * p + (j + p - 1) % p])
-        };
+        let at =
+            |nn: usize, j: usize| 0.5 * (hinge_s[nn * p + j] + hinge_s[nn * p + (j + p - 1) % p]);
         for k in 0..=2 * n {
             for j in 0..p {
                 out[k * p + j] = if k % 2 == 1 {

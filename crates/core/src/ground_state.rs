@@ -161,7 +161,9 @@ pub fn start_shapes(ff: &ForceField, opts: &SearchOptions) -> Vec<(String, Vec<V
         .map(|f| ((f * p as f64).round() as usize).clamp(1, p - 1))
         .collect();
     widths.dedup();
-    let patterns: &[(&str, fn(usize, usize) -> usize)] = if n == 1 {
+    // (suffix, centre column of ring n's cluster as a function of (n, P)).
+    type Pattern = (&'static str, fn(usize, usize) -> usize);
+    let patterns: &[Pattern] = if n == 1 {
         &[("", |_, _| 0)]
     } else {
         &[

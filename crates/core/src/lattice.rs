@@ -290,7 +290,11 @@ mod tests {
         for (kind, [u, v]) in l.edges() {
             let d = sub(r[v as usize], r[u as usize]);
             let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let want = if kind == EdgeKind::B4 { 2f64.sqrt() } else { 1.0 };
+            let want = if kind == EdgeKind::B4 {
+                2f64.sqrt()
+            } else {
+                1.0
+            };
             assert!((len - want).abs() < 1e-12, "{kind:?} {len}");
         }
         for mesh in &l.meshes {

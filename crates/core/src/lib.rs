@@ -4,7 +4,7 @@
 //! Layers, bottom up: [`params`] (the numbers), [`lattice`] (topology and reference
 //! geometry, built once), [`energy`] (every energy term and its exact forces in one
 //! pass), [`dynamics`] (Langevin integrators and the run state), [`minimize`] and
-//! [`ground_state`] (zero temperature). Nothing here
+//! [`ground_state`] (zero temperature), [`thermo`] (temperature estimators). Nothing here
 //! reads files or prints.
 
 pub mod dynamics;
@@ -13,6 +13,7 @@ pub mod ground_state;
 pub mod lattice;
 pub mod minimize;
 pub mod params;
+pub mod thermo;
 pub mod vec3;
 
 pub use dynamics::{Checkpoint, DynamicsError, Simulation};

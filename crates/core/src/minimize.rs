@@ -49,9 +49,10 @@ pub struct MinimizeReport {
 }
 
 fn max_component(f: &[V3]) -> f64 {
-    f.iter()
-        .flat_map(|v| v.iter())
-        .fold(0.0f64, |m, c| if c.is_nan() { f64::NAN } else { m.max(c.abs()) })
+    f.iter().flat_map(|v| v.iter()).fold(
+        0.0f64,
+        |m, c| if c.is_nan() { f64::NAN } else { m.max(c.abs()) },
+    )
 }
 
 /// Minimises the energy from `x` in place, holding the first `fixed` vertices still.
@@ -76,10 +77,8 @@ pub fn minimize(
     let mut since_negative = 0usize;
     let mut steps = 0;
     let mut fmax = max_component(&f[fixed..]);
-    while steps < opts.max_steps && !(fmax < opts.ftol) {
-        if !fmax.is_finite() {
-            break;
-        }
+    // A NaN force ends the loop: it is neither finite nor below the tolerance.
+    while steps < opts.max_steps && fmax.is_finite() && fmax >= opts.ftol {
         // Semi-implicit Euler MD step, then the FIRE mixing of v towards F.
         for i in fixed..nv {
             for c in 0..3 {
@@ -96,7 +95,11 @@ pub fn minimize(
             ff2 += norm2(f[i]);
         }
         if power > 0.0 {
-            let k = if ff2 > 0.0 { alpha * (vv / ff2).sqrt() } else { 0.0 };
+            let k = if ff2 > 0.0 {
+                alpha * (vv / ff2).sqrt()
+            } else {
+                0.0
+            };
             for i in fixed..nv {
                 for c in 0..3 {
                     v[i][c] = (1.0 - alpha) * v[i][c] + k * f[i][c];

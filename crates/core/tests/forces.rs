@@ -81,10 +81,16 @@ fn reference_cylinder_is_stress_free() {
         let ff = ForceField::new(&params(13, 3, d)).unwrap();
         let x = ff.lattice().reference.clone();
         let (e, f) = ff.energy_forces(&x);
-        for (k, v) in polytube_core::energy::EnergyTerms::KEYS.iter().zip(e.values()) {
+        for (k, v) in polytube_core::energy::EnergyTerms::KEYS
+            .iter()
+            .zip(e.values())
+        {
             assert!(v.abs() < 1e-18, "{d:?} {k} = {v}");
         }
-        let fmax = f.iter().flat_map(|v| v.iter()).fold(0.0f64, |m, c| m.max(c.abs()));
+        let fmax = f
+            .iter()
+            .flat_map(|v| v.iter())
+            .fold(0.0f64, |m, c| m.max(c.abs()));
         assert!(fmax < 1e-9, "{d:?}: force {fmax}");
         let [s1, s2, s3, s4] = ff.sines(&x);
         let s30 = (2.0 * std::f64::consts::PI / 13.0).sin();
@@ -130,7 +136,10 @@ fn energy_is_invariant_under_rigid_motions_and_forces_are_balanced() {
             e1.total,
             e0.total
         );
-        let fmax = f.iter().flat_map(|v| v.iter()).fold(0.0f64, |m, c| m.max(c.abs()));
+        let fmax = f
+            .iter()
+            .flat_map(|v| v.iter())
+            .fold(0.0f64, |m, c| m.max(c.abs()));
         let mut sum = [0.0; 3];
         let mut torque = [0.0; 3];
         for (r, fi) in x.iter().zip(&f) {
@@ -143,7 +152,10 @@ fn energy_is_invariant_under_rigid_motions_and_forces_are_balanced() {
         }
         for c in 0..3 {
             assert!(sum[c].abs() < 1e-9 * fmax, "{d:?}: net force {sum:?}");
-            assert!(torque[c].abs() < 1e-8 * fmax, "{d:?}: net torque {torque:?}");
+            assert!(
+                torque[c].abs() < 1e-8 * fmax,
+                "{d:?}: net torque {torque:?}"
+            );
         }
     }
 }
@@ -175,7 +187,10 @@ fn a_single_folded_hinge_has_the_double_well_energy_of_its_sine() {
             let axis = [v[0] - u[0], v[1] - u[1], v[2] - u[2]];
             // Outward is the sense that moves the lower wing away from the axis of the
             // tube; the upper wing turns the opposite way about the same hinge line.
-            let (lo, hi) = (lat.vertex(wings[0].0, wings[0].1), lat.vertex(wings[1].0, wings[1].1));
+            let (lo, hi) = (
+                lat.vertex(wings[0].0, wings[0].1),
+                lat.vertex(wings[1].0, wings[1].1),
+            );
             let mut best = None;
             for sense in [1.0, -1.0] {
                 let w = rotate_about(x[lo], u, axis, sense * alpha / 2.0);
