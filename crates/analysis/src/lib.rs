@@ -1,1 +1,3 @@
-pub fn x(){}
+//! Observables of polymorphic tube trajectories and the paper's phenomenological theory.
+
+pub mod observables;

@@ -1,0 +1,539 @@
+//! The periodic barrier of the wobbling mode (SPEC §7, paper Sec. IV A 2, Fig. 7): the
+//! histogram of φ mod 2π/P gives V(φ)/k_BT = −ln p(φ) + const, and ΔE = max V − min V.
+//!
+//! Method, stated once:
+//! - φ (wrapped or unwrapped, any branch) is reduced to the phase u = φ mod 2π/P in
+//!   [0, 2π/P); u = 0 is the direction θ_j of a protofilament. `bins` equal bins
+//!   (default 50); V_i = −ln(count_i) shifted so that min V = 0. V is **not smoothed**;
+//! - the extremes are refined: a parabola is fitted (weights = counts, since
+//!   var(ln count) ≈ 1/count) to V on the 2w + 1 bins (w = 3 by default) around the raw
+//!   extreme bin, and its vertex gives the value and the position of the extreme. This
+//!   removes most of the upward bias that the maximum of noisy bins has and gives positions
+//!   finer than a bin. A vertex outside the window falls back to the raw bin;
+//! - the error is a block bootstrap: the samples are kept as per-block histograms of
+//!   `block_len` consecutive samples (blocks never span two series), blocks are drawn with
+//!   replacement (seeded, reproducible) and ΔE and the positions recomputed; SE = sd of the
+//!   replicates. Blocks longer than the correlation time keep the correlation inside them;
+//! - an empty bin makes V infinite: the estimate is then an error asking for fewer bins;
+//!   bootstrap replicates with an empty bin are dropped and counted.
+//!
+//! Transition states (SPEC §7): frames with φ within ±0.05 rad (mod 2π/P) of the maximum.
+//! To add another barrier estimator (e.g. from a Fourier fit of V), compute it from the
+//! same per-block histograms so that the bootstrap carries over.
+
+use serde::Serialize;
+
+use super::stats::{wrap_period, RunningStats, SplitMix64};
+use super::{ObservablesError, Result};
+
+/// Half-width (rad) of the transition-state window around the maximum of V (SPEC §7).
+pub const TRANSITION_HALF_WIDTH: f64 = 0.05;
+
+/// Options of the barrier estimate.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct BarrierOptions {
+    /// Number of protofilaments P; the period is 2π/P.
+    pub p: usize,
+    /// Thermal energy k_B T (= T in SPEC units), to convert ΔE/k_BT into energy.
+    pub kt: f64,
+    /// Histogram bins per period (default 50).
+    pub bins: usize,
+    /// Samples per bootstrap block (default 1000); make it longer than the correlation
+    /// time of φ, i.e. several well-escape times.
+    pub block_len: usize,
+    /// Bootstrap replicates (default 400).
+    pub bootstrap: usize,
+    /// Seed of the bootstrap resampling.
+    pub seed: u64,
+    /// Half-width w, in bins, of the parabola fitted around each extreme (default 3).
+    pub fit_half_width: usize,
+}
+
+impl BarrierOptions {
+    /// Defaults for P protofilaments at thermal energy `kt`.
+    pub fn new(p: usize, kt: f64) -> Self {
+        Self {
+            p,
+            kt,
+            bins: 50,
+            block_len: 1000,
+            bootstrap: 400,
+            seed: 0x5eed,
+            fit_half_width: 3,
+        }
+    }
+}
+
+/// The barrier V(φ) and its extremes.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct BarrierEstimate {
+    /// The period 2π/P.
+    pub period: f64,
+    /// Bin centres (phase in [0, 2π/P), 0 = a protofilament direction θ_j).
+    pub bin_centres: Vec<f64>,
+    /// Samples per bin.
+    pub counts: Vec<u64>,
+    /// V/k_BT per bin, −ln(count) shifted so its minimum is 0 (unsmoothed).
+    pub v_kt: Vec<f64>,
+    /// ΔE/k_BT = V_max − V_min from the refined extremes.
+    pub delta_e_kt: f64,
+    /// Block-bootstrap SE of `delta_e_kt`.
+    pub delta_e_kt_se: f64,
+    /// ΔE in energy units (× k_BT).
+    pub delta_e: f64,
+    /// SE of `delta_e`.
+    pub delta_e_se: f64,
+    /// Phase of the minimum of V relative to the nearest θ_j, in [−π/P, π/P).
+    pub phase_min: f64,
+    /// Bootstrap SE of `phase_min`.
+    pub phase_min_se: f64,
+    /// Phase of the maximum of V relative to the nearest θ_j, in [−π/P, π/P).
+    pub phase_max: f64,
+    /// Bootstrap SE of `phase_max`.
+    pub phase_max_se: f64,
+    /// Number of samples.
+    pub samples: u64,
+    /// Number of bootstrap blocks.
+    pub blocks: usize,
+    /// Bootstrap replicates used (those without an empty bin).
+    pub bootstrap_used: usize,
+}
+
+impl BarrierEstimate {
+    /// Whether φ lies within `half_width` (rad, mod 2π/P) of the maximum of V; SPEC §7 uses
+    /// [`TRANSITION_HALF_WIDTH`].
+    pub fn is_transition(&self, phi: f64, half_width: f64) -> bool {
+        wrap_period(phi - self.phase_max, self.period).abs() <= half_width
+    }
+
+    /// Indices of the transition states of a φ series.
+    pub fn transition_indices(&self, phi: &[f64], half_width: f64) -> Vec<usize> {
+        phi.iter()
+            .enumerate()
+            .filter(|(_, &p)| self.is_transition(p, half_width))
+            .map(|(i, _)| i)
+            .collect()
+    }
+}
+
+/// Streaming histogram of φ mod 2π/P, kept per block for the bootstrap.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct BarrierAccumulator {
+    opts: BarrierOptions,
+    period: f64,
+    /// Closed blocks as sparse (bin, count) lists: resampling short blocks then costs
+    /// only their occupied bins.
+    blocks: Vec<Vec<(usize, u64)>>,
+    current: Vec<u64>,
+    current_n: usize,
+}
+
+impl BarrierAccumulator {
+    /// An empty accumulator; checks the options.
+    pub fn new(opts: BarrierOptions) -> Result<Self> {
+        let bad = |name, reason: &str| {
+            Err(ObservablesError::InvalidParameter {
+                name,
+                reason: reason.into(),
+            })
+        };
+        if opts.p < 5 {
+            return bad("p", "need P >= 5");
+        }
+        if !(opts.kt > 0.0 && opts.kt.is_finite()) {
+            return bad("kt", "must be positive and finite");
+        }
+        if opts.bins < 2 * opts.fit_half_width + 1 || opts.bins < 3 {
+            return bad("bins", "need at least 2·fit_half_width + 1 (and 3) bins");
+        }
+        if opts.block_len == 0 {
+            return bad("block_len", "must be at least 1");
+        }
+        if opts.bootstrap < 2 {
+            return bad("bootstrap", "need at least 2 replicates");
+        }
+        Ok(Self {
+            period: std::f64::consts::TAU / opts.p as f64,
+            current: vec![0; opts.bins],
+            current_n: 0,
+            blocks: Vec::new(),
+            opts,
+        })
+    }
+
+    /// Adds one sample of φ (any branch).
+    pub fn push(&mut self, phi: f64) -> Result<()> {
+        if !phi.is_finite() {
+            return Err(ObservablesError::NonFinite { what: "φ" });
+        }
+        let u = phi.rem_euclid(self.period);
+        let bin = ((u / self.period * self.opts.bins as f64) as usize).min(self.opts.bins - 1);
+        self.current[bin] += 1;
+        self.current_n += 1;
+        if self.current_n == self.opts.block_len {
+            self.close_block();
+        }
+        Ok(())
+    }
+
+    /// Adds a whole series and closes its last, partial block (so that blocks never span
+    /// two series).
+    pub fn push_series(&mut self, phi: &[f64]) -> Result<()> {
+        for &p in phi {
+            self.push(p)?;
+        }
+        self.end_series();
+        Ok(())
+    }
+
+    /// Ends the current series: a partial block becomes a (shorter) block of its own.
+    pub fn end_series(&mut self) {
+        if self.current_n > 0 {
+            self.close_block();
+        }
+    }
+
+    fn close_block(&mut self) {
+        let sparse = self
+            .current
+            .iter()
+            .enumerate()
+            .filter(|(_, &c)| c > 0)
+            .map(|(i, &c)| (i, c))
+            .collect();
+        self.blocks.push(sparse);
+        self.current.iter_mut().for_each(|c| *c = 0);
+        self.current_n = 0;
+    }
+
+    /// The estimate from every sample pushed so far (a pending partial block included).
+    pub fn estimate(&self) -> Result<BarrierEstimate> {
+        let pending: Vec<(usize, u64)> = self
+            .current
+            .iter()
+            .enumerate()
+            .filter(|(_, &c)| c > 0)
+            .map(|(i, &c)| (i, c))
+            .collect();
+        let mut blocks: Vec<&[(usize, u64)]> = self.blocks.iter().map(|b| b.as_slice()).collect();
+        if self.current_n > 0 {
+            blocks.push(&pending);
+        }
+        if blocks.len() < 2 {
+            return Err(ObservablesError::TooFew {
+                what: "bootstrap blocks",
+                needed: 2,
+                got: blocks.len(),
+            });
+        }
+        let bins = self.opts.bins;
+        let mut counts = vec![0u64; bins];
+        for b in &blocks {
+            for &(i, c) in b.iter() {
+                counts[i] += c;
+            }
+        }
+        if let Some(bin) = counts.iter().position(|&c| c == 0) {
+            return Err(ObservablesError::EmptyBin { bin, bins });
+        }
+        let h = self.period / bins as f64;
+        let (v_kt, ext) = extremes(&counts, h, self.opts.fit_half_width);
+
+        let mut rng = SplitMix64::new(self.opts.seed);
+        let (mut de, mut pmin, mut pmax) = (
+            RunningStats::new(),
+            RunningStats::new(),
+            RunningStats::new(),
+        );
+        let mut rep = vec![0u64; bins];
+        for _ in 0..self.opts.bootstrap {
+            rep.iter_mut().for_each(|c| *c = 0);
+            for _ in 0..blocks.len() {
+                for &(i, c) in blocks[rng.below(blocks.len())] {
+                    rep[i] += c;
+                }
+            }
+            if rep.contains(&0) {
+                continue;
+            }
+            let (_, e) = extremes(&rep, h, self.opts.fit_half_width);
+            de.push(e.v_max - e.v_min);
+            pmin.push(wrap_period(e.u_min - ext.u_min, self.period));
+            pmax.push(wrap_period(e.u_max - ext.u_max, self.period));
+        }
+        if de.count() < 2 {
+            return Err(ObservablesError::TooFew {
+                what: "bootstrap replicates without an empty bin",
+                needed: 2,
+                got: de.count(),
+            });
+        }
+        let delta_e_kt = ext.v_max - ext.v_min;
+        let delta_e_kt_se = de.variance().sqrt();
+        Ok(BarrierEstimate {
+            period: self.period,
+            bin_centres: (0..bins).map(|i| (i as f64 + 0.5) * h).collect(),
+            counts: counts.clone(),
+            v_kt,
+            delta_e_kt,
+            delta_e_kt_se,
+            delta_e: delta_e_kt * self.opts.kt,
+            delta_e_se: delta_e_kt_se * self.opts.kt,
+            phase_min: wrap_period(ext.u_min, self.period),
+            phase_min_se: pmin.variance().sqrt(),
+            phase_max: wrap_period(ext.u_max, self.period),
+            phase_max_se: pmax.variance().sqrt(),
+            samples: counts.iter().sum(),
+            blocks: blocks.len(),
+            bootstrap_used: de.count(),
+        })
+    }
+}
+
+/// Barrier of one or more φ series (replicas), each closed as its own set of blocks.
+pub fn barrier_from_series<S: AsRef<[f64]>>(
+    series: &[S],
+    opts: BarrierOptions,
+) -> Result<BarrierEstimate> {
+    let mut acc = BarrierAccumulator::new(opts)?;
+    for s in series {
+        acc.push_series(s.as_ref())?;
+    }
+    acc.estimate()
+}
+
+struct Extremes {
+    v_min: f64,
+    u_min: f64,
+    v_max: f64,
+    u_max: f64,
+}
+
+/// V/kT per bin (min 0) and the parabola-refined extremes; every count must be positive.
+fn extremes(counts: &[u64], h: f64, w: usize) -> (Vec<f64>, Extremes) {
+    let raw: Vec<f64> = counts.iter().map(|&c| -(c as f64).ln()).collect();
+    let vmin_raw = raw.iter().copied().fold(f64::INFINITY, f64::min);
+    let v: Vec<f64> = raw.iter().map(|x| x - vmin_raw).collect();
+    let arg = |better: fn(f64, f64) -> bool| {
+        let mut best = 0;
+        for i in 1..v.len() {
+            if better(v[i], v[best]) {
+                best = i;
+            }
+        }
+        best
+    };
+    let imin = arg(|a, b| a < b);
+    let imax = arg(|a, b| a > b);
+    let (u_min, v_min) = refine(&v, counts, imin, h, w, false);
+    let (u_max, v_max) = refine(&v, counts, imax, h, w, true);
+    (
+        v,
+        Extremes {
+            v_min,
+            u_min,
+            v_max,
+            u_max,
+        },
+    )
+}
+
+/// Weighted parabola through the 2w + 1 bins around bin `i` (circularly); returns the
+/// vertex (phase, value), or the bin itself if the vertex is not an extreme of the right
+/// kind inside the window.
+fn refine(v: &[f64], counts: &[u64], i: usize, h: f64, w: usize, is_max: bool) -> (f64, f64) {
+    let n = v.len() as isize;
+    let centre = (i as f64 + 0.5) * h;
+    let fallback = (centre, v[i]);
+    if w == 0 {
+        return fallback;
+    }
+    // Normal equations of Σ c_m (a + b x + q x² − y)², x in units of bins.
+    let mut m = [[0.0; 3]; 3];
+    let mut r = [0.0; 3];
+    for d in -(w as isize)..=(w as isize) {
+        let k = (i as isize + d).rem_euclid(n) as usize;
+        let (x, y, wt) = (d as f64, v[k], counts[k] as f64);
+        let basis = [1.0, x, x * x];
+        for a in 0..3 {
+            for b in 0..3 {
+                m[a][b] += wt * basis[a] * basis[b];
+            }
+            r[a] += wt * basis[a] * y;
+        }
+    }
+    let Some([a, b, q]) = solve3(m, r) else {
+        return fallback;
+    };
+    if (is_max && q >= 0.0) || (!is_max && q <= 0.0) {
+        return fallback;
+    }
+    let xv = -b / (2.0 * q);
+    if !xv.is_finite() || xv.abs() > w as f64 {
+        return fallback;
+    }
+    (centre + xv * h, a + b * xv + q * xv * xv)
+}
+
+/// Solves a 3×3 system by Gaussian elimination with partial pivoting.
+fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
+    for c in 0..3 {
+        let p = (c..3).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
+        if m[p][c].abs() < 1e-300 {
+            return None;
+        }
+        m.swap(c, p);
+        r.swap(c, p);
+        for row in c + 1..3 {
+            let f = m[row][c] / m[c][c];
+            for col in c..3 {
+                m[row][col] -= f * m[c][col];
+            }
+            r[row] -= f * r[c];
+        }
+    }
+    let mut x = [0.0; 3];
+    for c in (0..3).rev() {
+        let s: f64 = (c + 1..3).map(|k| m[c][k] * x[k]).sum();
+        x[c] = (r[c] - s) / m[c][c];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+    use std::f64::consts::TAU;
+
+    const P: usize = 13;
+
+    /// V/kT = (ΔE/2) cos(P(φ − φ0)): maximum at φ0, minimum at φ0 + π/P.
+    fn v(phi: f64, de: f64, phi0: f64) -> f64 {
+        0.5 * de * (P as f64 * (phi - phi0)).cos()
+    }
+
+    fn iid_sample(n: usize, de: f64, phi0: f64, seed: u64) -> Vec<f64> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let period = TAU / P as f64;
+        let mut out = Vec::with_capacity(n);
+        while out.len() < n {
+            let u: f64 = rng.gen::<f64>() * period;
+            // Accept with exp(−(V − V_min)), V_min = −ΔE/2: exact rejection sampling.
+            if rng.gen::<f64>() < (-(v(u, de, phi0) + 0.5 * de)).exp() {
+                // Put it on a random branch: the estimator must reduce mod 2π/P.
+                let m = rng.gen_range(-40..40) as f64;
+                out.push(u + m * period);
+            }
+        }
+        out
+    }
+
+    fn metropolis(n: usize, de: f64, phi0: f64, step: f64, seed: u64) -> Vec<f64> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut x = phi0 + 0.5 * TAU / P as f64;
+        (0..n)
+            .map(|_| {
+                let y = x + step * (2.0 * rng.gen::<f64>() - 1.0);
+                if rng.gen::<f64>() < (v(x, de, phi0) - v(y, de, phi0)).exp() {
+                    x = y;
+                }
+                x
+            })
+            .collect()
+    }
+
+    #[test]
+    fn iid_cosine_barrier_is_recovered() {
+        let (de, kt) = (4.0, 1.0);
+        let period = TAU / P as f64;
+        let phi0 = 0.1 * period;
+        let phis = iid_sample(200_000, de, phi0, 11);
+        let est = barrier_from_series(std::slice::from_ref(&phis), BarrierOptions::new(P, kt)).unwrap();
+        eprintln!(
+            "iid barrier: ΔE truth {de}, est {:.4} ± {:.4}; max phase truth {phi0:.5} est {:.5} ± {:.5}; min phase truth {:.5} est {:.5} ± {:.5}",
+            est.delta_e_kt, est.delta_e_kt_se, est.phase_max, est.phase_max_se,
+            phi0 - 0.5 * period, est.phase_min, est.phase_min_se
+        );
+        assert_eq!(est.samples, 200_000);
+        assert_eq!(est.blocks, 200);
+        assert!((est.delta_e_kt - de).abs() < 4.0 * est.delta_e_kt_se);
+        assert!(est.delta_e_kt_se < 0.05 * de);
+        assert!(wrap_period(est.phase_max - phi0, period).abs() < 4.0 * est.phase_max_se);
+        let min_truth = phi0 + 0.5 * period;
+        assert!(wrap_period(est.phase_min - min_truth, period).abs() < 4.0 * est.phase_min_se);
+        // The profile itself follows the cosine within the counting noise of each bin.
+        for ((u, vk), c) in est.bin_centres.iter().zip(&est.v_kt).zip(&est.counts) {
+            let truth = v(*u, de, phi0) + 0.5 * de;
+            // The bin average of p, not of V: the offset is O(h²), far below the noise.
+            let shift = est.v_kt.iter().copied().fold(f64::INFINITY, f64::min);
+            assert!((vk - shift - truth).abs() < 5.0 / (*c as f64).sqrt() + 0.05);
+        }
+        // In energy units at kT = 3 everything scales.
+        let est3 = barrier_from_series(&[phis], BarrierOptions::new(P, 3.0)).unwrap();
+        assert!((est3.delta_e - 3.0 * est.delta_e_kt).abs() < 1e-12);
+        // Transition states: within ±0.05 rad of the maximum, any branch.
+        assert!(est.is_transition(phi0 + 3.0 * period + 0.04, TRANSITION_HALF_WIDTH));
+        assert!(!est.is_transition(phi0 + 0.5 * period, TRANSITION_HALF_WIDTH));
+        let idx = est.transition_indices(&[phi0, phi0 + 0.2, phi0 - period], 0.05);
+        assert_eq!(idx, vec![0, 2]);
+    }
+
+    #[test]
+    fn correlated_walk_block_error_is_not_an_underestimate() {
+        // Small steps make the walk slow: a barrier crossing takes ~10⁴ steps.
+        let (de, chains, n) = (3.0, 16, 1_000_000);
+        let period = TAU / P as f64;
+        let phi0 = -0.3 * period;
+        let run = |block_len: usize| {
+            let mut ests = Vec::new();
+            let mut ses = Vec::new();
+            for c in 0..chains {
+                let x = metropolis(n, de, phi0, 0.02 * period, 500 + c);
+                let opts = BarrierOptions {
+                    block_len,
+                    bootstrap: 100,
+                    ..BarrierOptions::new(P, 1.0)
+                };
+                let e = barrier_from_series(&[x], opts).unwrap();
+                ests.push(e.delta_e_kt);
+                ses.push(e.delta_e_kt_se);
+            }
+            let mean = ests.iter().sum::<f64>() / chains as f64;
+            let sd =
+                (ests.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (chains - 1) as f64).sqrt();
+            let rms_se = (ses.iter().map(|s| s * s).sum::<f64>() / chains as f64).sqrt();
+            (ests[0], ses[0], mean, sd, rms_se)
+        };
+        let (e0, se0, mean, sd, rms_se) = run(20_000);
+        eprintln!(
+            "Metropolis barrier: ΔE truth {de}, chain 0 {e0:.4} ± {se0:.4}, mean of chains {mean:.4}, scatter {sd:.4}, rms block SE {rms_se:.4}"
+        );
+        assert!((e0 - de).abs() < 4.0 * se0);
+        assert!((mean - de).abs() < 4.0 * sd / (chains as f64).sqrt());
+        assert!(
+            sd / rms_se < 1.5,
+            "block SE underestimates: {sd} vs {rms_se}"
+        );
+        // The check has teeth: blocks far shorter than the correlation time fail it.
+        let (_, _, _, sd1, rms_se1) = run(100);
+        eprintln!("  with block_len 100: scatter {sd1:.4}, rms SE {rms_se1:.4}");
+        assert!(sd1 / rms_se1 > 1.5);
+    }
+
+    #[test]
+    fn bad_inputs_are_errors() {
+        assert!(BarrierAccumulator::new(BarrierOptions::new(4, 1.0)).is_err());
+        assert!(BarrierAccumulator::new(BarrierOptions::new(13, 0.0)).is_err());
+        let mut acc = BarrierAccumulator::new(BarrierOptions::new(13, 1.0)).unwrap();
+        assert!(acc.push(f64::NAN).is_err());
+        // All samples in one place: empty bins.
+        acc.push_series(&[0.01; 3000]).unwrap();
+        assert!(matches!(
+            acc.estimate(),
+            Err(ObservablesError::EmptyBin { .. })
+        ));
+        assert!(solve3([[0.0; 3]; 3], [1.0; 3]).is_none());
+    }
+}

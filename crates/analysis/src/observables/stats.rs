@@ -1,0 +1,433 @@
+//! Statistics shared by the observables: means with standard errors, block averaging,
+//! the delete-one jackknife, least-squares lines, and circular helpers.
+//!
+//! Every error bar of [`crate::observables`] is built from these pieces, so their
+//! conventions hold everywhere:
+//! - a standard error (SE) is the standard deviation of the estimator, estimated from the
+//!   sample standard deviation with the n − 1 divisor;
+//! - correlated data get their SE from blocks (batch means): the series is cut into
+//!   consecutive blocks, one value per block, SE = sd(blocks)/√B;
+//! - nonlinear estimators get theirs from the delete-one-block jackknife.
+//!
+//! To add a helper: keep it a pure function or a small accumulator with no I/O, return
+//! [`Result`] when the input can be too short, and test it against a closed form.
+
+use serde::Serialize;
+
+use super::{ObservablesError, Result};
+
+/// A mean with its standard error.
+#[derive(Serialize, Debug, Clone, Copy, PartialEq)]
+pub struct MeanSe {
+    /// Sample mean.
+    pub mean: f64,
+    /// Standard error of the mean, sd/√n (n − 1 in the variance).
+    pub se: f64,
+    /// Number of values averaged.
+    pub n: usize,
+}
+
+/// Mean and SE = sd/√n of independent values. Needs at least two values.
+pub fn mean_se(xs: &[f64]) -> Result<MeanSe> {
+    let mut r = RunningStats::new();
+    for &x in xs {
+        r.push(x);
+    }
+    r.mean_se()
+}
+
+/// Welford's running mean and variance: O(1) memory, numerically stable.
+#[derive(Serialize, Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunningStats {
+    n: usize,
+    mean: f64,
+    m2: f64,
+}
+
+impl RunningStats {
+    /// An empty accumulator.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds one value.
+    pub fn push(&mut self, x: f64) {
+        self.n += 1;
+        let delta = x - self.mean;
+        self.mean += delta / self.n as f64;
+        self.m2 += delta * (x - self.mean);
+    }
+
+    /// Number of values pushed.
+    pub fn count(&self) -> usize {
+        self.n
+    }
+
+    /// Mean of the values (0 when empty).
+    pub fn mean(&self) -> f64 {
+        self.mean
+    }
+
+    /// Sample variance with the n − 1 divisor (0 for fewer than two values).
+    pub fn variance(&self) -> f64 {
+        if self.n < 2 {
+            0.0
+        } else {
+            self.m2 / (self.n - 1) as f64
+        }
+    }
+
+    /// Mean and SE assuming independent values; needs two values.
+    pub fn mean_se(&self) -> Result<MeanSe> {
+        if self.n < 2 {
+            return Err(ObservablesError::TooFew {
+                what: "values for a standard error",
+                needed: 2,
+                got: self.n,
+            });
+        }
+        Ok(MeanSe {
+            mean: self.mean,
+            se: (self.variance() / self.n as f64).sqrt(),
+            n: self.n,
+        })
+    }
+}
+
+/// Streaming block average (batch means) for correlated series.
+///
+/// Values are grouped into consecutive blocks of `block_len`; the mean is over all values,
+/// the SE is sd(block means)/√B over the complete blocks. Blocks longer than the
+/// correlation time make the SE honest; `block_len = 1` is the independent-sample SE.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct BlockedStats {
+    block_len: usize,
+    all: RunningStats,
+    current: RunningStats,
+    blocks: RunningStats,
+}
+
+impl BlockedStats {
+    /// An empty accumulator with blocks of `block_len` values (at least 1).
+    pub fn new(block_len: usize) -> Result<Self> {
+        if block_len == 0 {
+            return Err(ObservablesError::InvalidParameter {
+                name: "block_len",
+                reason: "must be at least 1".into(),
+            });
+        }
+        Ok(Self {
+            block_len,
+            all: RunningStats::new(),
+            current: RunningStats::new(),
+            blocks: RunningStats::new(),
+        })
+    }
+
+    /// Adds one value.
+    pub fn push(&mut self, x: f64) {
+        self.all.push(x);
+        self.current.push(x);
+        if self.current.count() == self.block_len {
+            self.blocks.push(self.current.mean());
+            self.current = RunningStats::new();
+        }
+    }
+
+    /// Number of values pushed.
+    pub fn count(&self) -> usize {
+        self.all.count()
+    }
+
+    /// Mean over all values pushed (0 when empty), whatever the number of blocks.
+    pub fn plain_mean(&self) -> f64 {
+        self.all.mean()
+    }
+
+    /// Number of complete blocks.
+    pub fn blocks(&self) -> usize {
+        self.blocks.count()
+    }
+
+    /// Mean over all values and SE from the complete blocks (needs two blocks).
+    pub fn mean_se(&self) -> Result<MeanSe> {
+        let b = self
+            .blocks
+            .mean_se()
+            .map_err(|_| ObservablesError::TooFew {
+                what: "complete blocks",
+                needed: 2,
+                got: self.blocks.count(),
+            })?;
+        Ok(MeanSe {
+            mean: self.all.mean(),
+            se: b.se,
+            n: self.all.count(),
+        })
+    }
+}
+
+/// Means of `n_blocks` consecutive blocks of equal length (a remainder at the end is
+/// dropped). Needs at least one value per block.
+pub fn block_means(xs: &[f64], n_blocks: usize) -> Result<Vec<f64>> {
+    if n_blocks == 0 || xs.len() < n_blocks {
+        return Err(ObservablesError::TooFew {
+            what: "values for the blocks",
+            needed: n_blocks.max(1),
+            got: xs.len(),
+        });
+    }
+    let len = xs.len() / n_blocks;
+    Ok(xs
+        .chunks_exact(len)
+        .take(n_blocks)
+        .map(|c| c.iter().sum::<f64>() / len as f64)
+        .collect())
+}
+
+/// Delete-one jackknife SE from the leave-one-out estimates θ₍₋ᵢ₎:
+/// SE² = (B − 1)/B · Σ (θ₍₋ᵢ₎ − θ̄)². Needs two estimates.
+pub fn jackknife_se(leave_one_out: &[f64]) -> Result<f64> {
+    let b = leave_one_out.len();
+    if b < 2 {
+        return Err(ObservablesError::TooFew {
+            what: "jackknife replicates",
+            needed: 2,
+            got: b,
+        });
+    }
+    let mean = leave_one_out.iter().sum::<f64>() / b as f64;
+    let ss: f64 = leave_one_out.iter().map(|t| (t - mean).powi(2)).sum();
+    Ok((ss * (b - 1) as f64 / b as f64).sqrt())
+}
+
+/// A straight-line least-squares fit y = slope·x + intercept.
+#[derive(Serialize, Debug, Clone, Copy, PartialEq)]
+pub struct LinearFit {
+    /// Fitted slope.
+    pub slope: f64,
+    /// Fitted intercept (0 for a fit through the origin).
+    pub intercept: f64,
+    /// SE of the slope from the residuals, assuming independent equal-variance errors.
+    pub slope_se: f64,
+    /// SE of the intercept, same assumption (0 for a fit through the origin).
+    pub intercept_se: f64,
+    /// Number of points.
+    pub n: usize,
+}
+
+fn check_xy(x: &[f64], y: &[f64], needed: usize) -> Result<()> {
+    if x.len() != y.len() {
+        return Err(ObservablesError::WrongLength {
+            what: "y values of the fit",
+            expected: x.len(),
+            got: y.len(),
+        });
+    }
+    if x.len() < needed {
+        return Err(ObservablesError::TooFew {
+            what: "points for the fit",
+            needed,
+            got: x.len(),
+        });
+    }
+    if x.iter().chain(y).any(|v| !v.is_finite()) {
+        return Err(ObservablesError::NonFinite {
+            what: "points of the fit",
+        });
+    }
+    Ok(())
+}
+
+/// Ordinary least squares y = a·x + b. Needs two points with distinct x; the SEs need
+/// three points (they are 0 with two).
+pub fn fit_line(x: &[f64], y: &[f64]) -> Result<LinearFit> {
+    check_xy(x, y, 2)?;
+    let n = x.len() as f64;
+    let mx = x.iter().sum::<f64>() / n;
+    let my = y.iter().sum::<f64>() / n;
+    let sxx: f64 = x.iter().map(|xi| (xi - mx).powi(2)).sum();
+    if sxx <= 0.0 {
+        return Err(ObservablesError::Undefined(
+            "all x values of the line fit are equal".into(),
+        ));
+    }
+    let sxy: f64 = x.iter().zip(y).map(|(xi, yi)| (xi - mx) * (yi - my)).sum();
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    let (slope_se, intercept_se) = if x.len() > 2 {
+        let rss: f64 = x
+            .iter()
+            .zip(y)
+            .map(|(xi, yi)| (yi - slope * xi - intercept).powi(2))
+            .sum();
+        let s2 = rss / (n - 2.0);
+        ((s2 / sxx).sqrt(), (s2 * (1.0 / n + mx * mx / sxx)).sqrt())
+    } else {
+        (0.0, 0.0)
+    };
+    Ok(LinearFit {
+        slope,
+        intercept,
+        slope_se,
+        intercept_se,
+        n: x.len(),
+    })
+}
+
+/// Least squares through the origin y = a·x. Needs one point with x ≠ 0; the SE needs two.
+pub fn fit_through_origin(x: &[f64], y: &[f64]) -> Result<LinearFit> {
+    check_xy(x, y, 1)?;
+    let sxx: f64 = x.iter().map(|xi| xi * xi).sum();
+    if sxx <= 0.0 {
+        return Err(ObservablesError::Undefined(
+            "all x values of the fit through the origin are 0".into(),
+        ));
+    }
+    let slope = x.iter().zip(y).map(|(xi, yi)| xi * yi).sum::<f64>() / sxx;
+    let slope_se = if x.len() > 1 {
+        let rss: f64 = x
+            .iter()
+            .zip(y)
+            .map(|(xi, yi)| (yi - slope * xi).powi(2))
+            .sum();
+        (rss / (x.len() - 1) as f64 / sxx).sqrt()
+    } else {
+        0.0
+    };
+    Ok(LinearFit {
+        slope,
+        intercept: 0.0,
+        slope_se,
+        intercept_se: 0.0,
+        n: x.len(),
+    })
+}
+
+/// Wraps an angle into (−π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    let mut w = a - tau * (a / tau).round();
+    if w <= -std::f64::consts::PI {
+        w += tau;
+    }
+    w
+}
+
+/// Wraps `a` into [−period/2, period/2).
+pub fn wrap_period(a: f64, period: f64) -> f64 {
+    a - period * (a / period + 0.5).floor()
+}
+
+/// Circular mean atan2(Σ sin, Σ cos) of angles, `None` when the mean resultant length
+/// is below 1e-9 (no preferred direction, e.g. an empty set or a symmetric one).
+pub fn circular_mean(angles: impl IntoIterator<Item = f64>) -> Option<f64> {
+    let (mut s, mut c, mut n) = (0.0, 0.0, 0usize);
+    for a in angles {
+        s += a.sin();
+        c += a.cos();
+        n += 1;
+    }
+    if n == 0 || (s * s + c * c).sqrt() < 1e-9 * n as f64 {
+        None
+    } else {
+        Some(s.atan2(c))
+    }
+}
+
+/// SplitMix64, a tiny deterministic generator for the block bootstrap (Steele, Lea and
+/// Flood 2014): enough for resampling indices, no dependency needed.
+#[derive(Debug, Clone)]
+pub(crate) struct SplitMix64(u64);
+
+impl SplitMix64 {
+    pub(crate) fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    pub(crate) fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform index in 0..n (n ≥ 1), by Lemire's multiply-shift (bias < n/2⁶⁴).
+    pub(crate) fn below(&mut self, n: usize) -> usize {
+        ((self.next_u64() as u128 * n as u128) >> 64) as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mean_and_se_match_closed_form() {
+        let xs = [1.0, 2.0, 3.0, 4.0];
+        let m = mean_se(&xs).unwrap();
+        assert!((m.mean - 2.5).abs() < 1e-15);
+        // sd = sqrt(5/3), se = sd/2
+        assert!((m.se - (5.0f64 / 3.0).sqrt() / 2.0).abs() < 1e-15);
+        assert!(mean_se(&[1.0]).is_err());
+    }
+
+    #[test]
+    fn blocked_stats_match_block_means() {
+        let xs: Vec<f64> = (0..100).map(|i| ((i * 37) % 11) as f64).collect();
+        let mut b = BlockedStats::new(10).unwrap();
+        xs.iter().for_each(|&x| b.push(x));
+        let bm = block_means(&xs, 10).unwrap();
+        let direct = mean_se(&bm).unwrap();
+        let got = b.mean_se().unwrap();
+        assert!((got.se - direct.se).abs() < 1e-12);
+        assert!((got.mean - xs.iter().sum::<f64>() / 100.0).abs() < 1e-12);
+        assert!(BlockedStats::new(0).is_err());
+    }
+
+    #[test]
+    fn line_fits_recover_exact_lines_and_known_se() {
+        let x = [0.0, 1.0, 2.0, 3.0];
+        let y: Vec<f64> = x.iter().map(|v| 2.0 * v - 1.0).collect();
+        let f = fit_line(&x, &y).unwrap();
+        assert!((f.slope - 2.0).abs() < 1e-14 && (f.intercept + 1.0).abs() < 1e-14);
+        assert!(f.slope_se < 1e-14);
+        let y2 = [1.0, 0.0, 1.0, 4.0];
+        let f2 = fit_line(&x, &y2).unwrap();
+        // sxx = 5, sxy = (−1.5)(−0.5)+(−0.5)(−1.5)+0.5(−0.5)+1.5(2.5) = 5 → slope 1
+        assert!((f2.slope - 1.0).abs() < 1e-14);
+        // intercept 1.5 − 1.5 = 0; residuals 1, −1, −1, 1 → s² = 4/2 = 2, se = sqrt(2/5)
+        assert!((f2.slope_se - (0.4f64).sqrt()).abs() < 1e-14);
+        let o = fit_through_origin(&[1.0, 2.0], &[2.0, 4.0]).unwrap();
+        assert!((o.slope - 2.0).abs() < 1e-15);
+        assert!(fit_line(&[1.0, 1.0], &[0.0, 1.0]).is_err());
+        assert!(fit_line(&[1.0, 2.0], &[0.0, f64::NAN]).is_err());
+    }
+
+    #[test]
+    fn jackknife_of_a_mean_is_the_usual_se() {
+        let xs = [1.0, 4.0, 2.0, 8.0, 5.0];
+        let n = xs.len() as f64;
+        let total: f64 = xs.iter().sum();
+        let loo: Vec<f64> = xs.iter().map(|x| (total - x) / (n - 1.0)).collect();
+        let se = jackknife_se(&loo).unwrap();
+        assert!((se - mean_se(&xs).unwrap().se).abs() < 1e-12);
+    }
+
+    #[test]
+    fn angle_helpers() {
+        use std::f64::consts::PI;
+        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(0.5 + 4.0 * PI) - 0.5).abs() < 1e-12);
+        assert!((wrap_period(0.9, 1.0) + 0.1).abs() < 1e-12);
+        assert!((wrap_period(-0.5, 1.0) + 0.5).abs() < 1e-12);
+        let m = circular_mean([PI - 0.1, -PI + 0.1]).unwrap();
+        assert!((wrap_angle(m - PI)).abs() < 1e-12);
+        assert!(circular_mean([0.0, PI]).is_none());
+        assert!(circular_mean(std::iter::empty()).is_none());
+        let mut g = SplitMix64::new(1);
+        assert!((0..1000).all(|_| g.below(7) < 7));
+    }
+}
