@@ -450,7 +450,8 @@ mod tests {
         let period = TAU / P as f64;
         let phi0 = 0.1 * period;
         let phis = iid_sample(200_000, de, phi0, 11);
-        let est = barrier_from_series(std::slice::from_ref(&phis), BarrierOptions::new(P, kt)).unwrap();
+        let est =
+            barrier_from_series(std::slice::from_ref(&phis), BarrierOptions::new(P, kt)).unwrap();
         eprintln!(
             "iid barrier: ΔE truth {de}, est {:.4} ± {:.4}; max phase truth {phi0:.5} est {:.5} ± {:.5}; min phase truth {:.5} est {:.5} ± {:.5}",
             est.delta_e_kt, est.delta_e_kt_se, est.phase_max, est.phase_max_se,

@@ -36,7 +36,8 @@ pub struct DiffusionOptions {
     pub fit_range: Option<(f64, f64)>,
     /// Blocks per series for the SE (default 10); with R replicas there are R·B blocks.
     pub blocks_per_series: usize,
-    /// Density of the log-spaced lag grid of the returned MSD curve (default 10 per decade).
+    /// Density of the log-spaced lag grids (default 10 per decade): the returned MSD curve,
+    /// and the fitted lags (log-spaced over the fit range, at least 4 of them).
     pub lags_per_decade: usize,
     /// Largest lag (in samples) of the returned curve; `None` for max(n/10, fit lags).
     pub max_lag: Option<usize>,

@@ -17,6 +17,54 @@
 //! Conventions (SPEC §2): a frame is a slice of (2N+1)·P positions, vertex (k, j) at index
 //! `k·P + j`; hinge sines come as `s2[n·P + j]`. Angles are in radians, lengths in d.
 //!
+//! # Example: one pass over a trajectory, then the time-series estimates
+//!
+//! ```
+//! use polytube_analysis::observables::*;
+//!
+//! # fn main() -> Result<()> {
+//! let shape = LatticeShape::new(13, 4)?;
+//! let mut unwrap = PhaseUnwrapper::new();
+//! let mut phi = Vec::new(); // one f64 per frame: cheap to keep
+//! let mut curvature = CurvatureAccumulator::new(shape, 100)?;
+//! let mut deflection = DeflectionAccumulator::new(shape, 100)?;
+//! let mut stack = ConfostackAccumulator::new(shape, -0.589, 100)?;
+//! # let frames: Vec<(Vec<[f64; 3]>, Vec<f64>)> = (0..3000)
+//! #     .map(|t| {
+//! #         let a = 0.01 * t as f64;
+//! #         let frame = (0..shape.rings())
+//! #             .flat_map(|k| (0..13).map(move |j| (k, j)))
+//! #             .map(|(k, j)| {
+//! #                 let r = shape.reference_position(k, j);
+//! #                 let x = 0.01 * (k * k) as f64;
+//! #                 [r[0] + x * a.cos(), r[1] + x * a.sin(), r[2]]
+//! #             })
+//! #             .collect();
+//! #         let mut s2 = vec![0.0; shape.hinges()];
+//! #         s2[(t % 4) * 13 + t % 13] = -0.6;
+//! #         (frame, s2)
+//! #     })
+//! #     .collect();
+//! for (frame, s2) in &frames {
+//!     // frame: &[[f64; 3]] of (2N+1)·P positions; s2: the N·P hinge sines.
+//!     let c = centerline(frame, &shape)?;
+//!     phi.push(unwrap.push(end_point(&c)?.phi));
+//!     curvature.push(&c)?;
+//!     deflection.push(&c)?;
+//!     stack.push(s2)?;
+//! }
+//! let kappa = curvature.summary()?; // mean κ ± block SE
+//! let diffusion = angular_diffusion(&[&phi[..]], &DiffusionOptions { dt: 0.1, ..Default::default() })?;
+//! let (mobility, mobility_se) = diffusion.mobility(3.0)?;
+//! let barrier = barrier_from_series(&[&phi[..]], BarrierOptions::new(13, 3.0))?;
+//! // A second pass (or a stored index list) selects the transition states:
+//! let transitions = barrier.transition_indices(&phi, TRANSITION_HALF_WIDTH);
+//! let states = stack.summary()?;
+//! # let _ = (kappa, mobility, mobility_se, transitions, states, deflection.profile()?);
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! To add an observable: put it in the submodule of its SPEC §7 item (or a new one listed
 //! here), reuse [`stats`] for its error bar, return a `Serialize` result struct, report bad
 //! input through [`ObservablesError`] (never panic on data), and test it on synthetic data
