@@ -1,1 +1,59 @@
-fn main() {}
+//! `polytube`: simulate polymorphic tubular lattices (Kahraman, Mohrbach, Müller, Kulić,
+//! "Confotronic Dynamics of Tubular Lattices"): build the lattice, run Langevin dynamics,
+//! find ground states, analyse the runs and compare with the paper's theory.
+
+mod commands;
+mod config;
+mod error;
+mod fsio;
+mod presets;
+mod rundir;
+mod util;
+mod xyz;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Simulate polymorphic tubular lattices: Langevin dynamics, ground states, analysis and
+/// the paper's theory.
+#[derive(Debug, Parser)]
+#[command(name = "polytube", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run Langevin dynamics into a run directory (default: the clamped wobbling tube).
+    Run(commands::run::RunArgs),
+    /// Print the energy terms (and forces) of one frame as JSON.
+    Energy(commands::tools::EnergyArgs),
+    /// Minimise the energy at T = 0 (FIRE) from the cylinder or a frame.
+    Minimize(commands::tools::MinimizeArgs),
+    /// Search the zero-temperature ground state from several starting shapes.
+    GroundState(commands::tools::GroundStateArgs),
+    /// List the presets of the paper's experiments.
+    Presets(commands::tools::PresetsArgs),
+    /// Measure steps per second.
+    Bench(commands::bench::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Run(a) => commands::run::run(a),
+        Command::Energy(a) => commands::tools::energy(a),
+        Command::Minimize(a) => commands::tools::minimize_cmd(a),
+        Command::GroundState(a) => commands::tools::ground_state(a),
+        Command::Presets(a) => commands::tools::presets(a),
+        Command::Bench(a) => commands::bench::bench(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("polytube: error: {}", error::one_line(&e));
+            ExitCode::from(error::exit_status(&e))
+        }
+    }
+}

@@ -1,0 +1,128 @@
+//! `polytube bench`: steps per second of the default preset, the N scan and the replicas.
+
+use crate::error::InputError;
+use anyhow::Result;
+use clap::Args;
+use polytube_core::dynamics::Simulation;
+use polytube_core::{Diagonals, DynamicsParams, ModelParams};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Arguments of `polytube bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Measured steps per point (after a warm-up of a tenth of it).
+    #[arg(long, default_value_t = 20_000)]
+    pub steps: u64,
+    /// Sections N of the scan.
+    #[arg(long, value_delimiter = ',', default_value = "5,10,20,40,80,160")]
+    pub scan: Vec<usize>,
+    /// Skip the N scan and the replica measurement.
+    #[arg(long)]
+    pub quick: bool,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One measurement.
+#[derive(Debug, Clone, Serialize)]
+pub struct Point {
+    /// What was measured.
+    pub case: String,
+    /// Sections.
+    pub n: usize,
+    /// Replicas advanced.
+    pub replicas: usize,
+    /// Threads used.
+    pub threads: usize,
+    /// Steps per second (replica-steps per second when replicas > 1).
+    pub steps_per_second: f64,
+    /// Microseconds per step of one replica on one thread.
+    pub us_per_step: f64,
+}
+
+fn model(n: usize, d: Diagonals) -> ModelParams {
+    ModelParams {
+        n,
+        diagonals: d,
+        ..ModelParams::default()
+    }
+}
+
+fn dynamics() -> DynamicsParams {
+    DynamicsParams {
+        clamp_rings: 2,
+        ..DynamicsParams::default()
+    }
+}
+
+/// Steps per second of one replica on this thread.
+pub fn measure(model: &ModelParams, steps: u64, replica: u64) -> Result<f64> {
+    let mut sim = Simulation::new(model, &dynamics(), replica, None)?;
+    sim.run(steps / 10 + 1)?;
+    let t = Instant::now();
+    sim.run(steps)?;
+    Ok(steps as f64 / t.elapsed().as_secs_f64())
+}
+
+/// Runs `polytube bench`.
+pub fn bench(args: &BenchArgs) -> Result<()> {
+    if args.steps == 0 {
+        return Err(InputError::new("--steps must be at least 1").into());
+    }
+    if let Some(n) = args.scan.iter().find(|&&n| n == 0) {
+        return Err(InputError::new(format!("--scan {n}: N must be at least 1")).into());
+    }
+    let mut points = Vec::new();
+    let mut push = |case: &str, n: usize, replicas: usize, threads: usize, sps: f64| {
+        let p = Point {
+            case: case.to_string(),
+            n,
+            replicas,
+            threads,
+            steps_per_second: sps,
+            us_per_step: 1e6 * threads as f64 / sps,
+        };
+        if !args.json {
+            println!(
+                "{:<28} N = {:>3}  {:>10.0} steps/s  {:>8.2} µs/step  steps/s × N = {:.3e}",
+                p.case,
+                n,
+                sps,
+                p.us_per_step,
+                sps * n as f64 / replicas.max(1) as f64 * threads as f64 / threads as f64
+            );
+        }
+        points.push(p);
+    };
+    for d in [Diagonals::Zigzag, Diagonals::Crossed] {
+        let sps = measure(&model(20, d), args.steps, 0)?;
+        push(&format!("default preset, {}", d.name()), 20, 1, 1, sps);
+    }
+    if !args.quick {
+        for &n in &args.scan {
+            let steps = (args.steps * 20 / n as u64).max(100);
+            let sps = measure(&model(n, Diagonals::Zigzag), steps, 0)?;
+            push("N scan, zigzag", n, 1, 1, sps);
+        }
+        let threads = rayon::current_num_threads();
+        let t = Instant::now();
+        let reps = 2 * threads;
+        (0..reps)
+            .into_par_iter()
+            .map(|r| {
+                let mut sim = Simulation::new(&model(20, Diagonals::Zigzag), &dynamics(), r as u64, None)?;
+                sim.run(args.steps)?;
+                Ok(())
+            })
+            .collect::<Result<Vec<()>>>()?;
+        let sps = (reps as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
+        push(&format!("{reps} replicas on {threads} threads"), 20, reps, threads, sps);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&points)?);
+    }
+    Ok(())
+}

@@ -1,0 +1,5 @@
+//! The subcommands of the binary, one module each.
+
+pub mod bench;
+pub mod run;
+pub mod tools;

@@ -1,0 +1,317 @@
+//! `polytube energy`, `minimize`, `ground-state` and `presets`: zero-temperature tools.
+
+use crate::config::RunConfig;
+use crate::error::InputError;
+use crate::fsio::write_atomic;
+use crate::xyz::{format_frame, read_frame, ExpectedCount, FrameOut, Precision, Species, Which};
+use anyhow::Result;
+use clap::Args;
+use polytube_core::energy::ForceField;
+use polytube_core::ground_state::{search, SearchOptions};
+use polytube_core::minimize::{minimize, MinimizeOptions};
+use serde_json::{json, Map, Value};
+use std::path::{Path, PathBuf};
+
+/// Where the model comes from: a config file, a preset, overrides.
+#[derive(Debug, Args, Clone)]
+pub struct ModelSource {
+    /// Configuration file (TOML); without one, the preset (default: `wobble`).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Start from this preset (see `polytube presets`).
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// Override a key: `--set model.mu_s=2e4` (repeatable).
+    #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl ModelSource {
+    /// The resolved configuration.
+    pub fn resolve(&self) -> Result<RunConfig> {
+        Ok(
+            RunConfig::resolve(self.config.as_deref(), self.preset.as_deref(), &self.set)
+                .map_err(InputError::from)?,
+        )
+    }
+}
+
+/// Which frame of an XYZ file.
+fn which(frame: Option<usize>) -> Which {
+    match frame {
+        Some(k) => Which::Index(k),
+        None => Which::Last,
+    }
+}
+
+/// Reads the positions of a frame for the model.
+pub fn read_positions(
+    path: &Path,
+    frame: Option<usize>,
+    model: &polytube_core::ModelParams,
+) -> Result<Vec<[f64; 3]>> {
+    let f = read_frame(path, which(frame), Some(ExpectedCount::for_model(model)))
+        .map_err(InputError::from)?;
+    Ok(f.positions)
+}
+
+/// Arguments of `polytube energy`.
+#[derive(Debug, Args)]
+pub struct EnergyArgs {
+    /// The model.
+    #[command(flatten)]
+    pub source: ModelSource,
+    /// The frame: plain or extended XYZ in SPEC vertex order (the last frame of a
+    /// multi-frame file unless --frame K).
+    #[arg(long)]
+    pub xyz: PathBuf,
+    /// Frame number K (from 0) of a multi-frame file.
+    #[arg(long)]
+    pub frame: Option<usize>,
+    /// Also print the forces `[[fx, fy, fz], ...]` in vertex order.
+    #[arg(long)]
+    pub forces: bool,
+}
+
+/// The ten energy keys as a JSON object (and the forces, if given).
+pub fn energy_json(e: &polytube_core::EnergyTerms, forces: Option<&[[f64; 3]]>) -> Value {
+    let mut m = Map::new();
+    for (k, v) in polytube_core::EnergyTerms::KEYS.iter().zip(e.values()) {
+        m.insert((*k).to_string(), json!(v));
+    }
+    if let Some(f) = forces {
+        m.insert("forces".into(), json!(f));
+    }
+    Value::Object(m)
+}
+
+/// Runs `polytube energy`.
+pub fn energy(args: &EnergyArgs) -> Result<()> {
+    let cfg = args.source.resolve()?;
+    let x = read_positions(&args.xyz, args.frame, &cfg.model)?;
+    let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
+    let (e, f) = ff.energy_forces(&x);
+    let out = energy_json(&e, args.forces.then_some(&f[..]));
+    println!("{}", serde_json::to_string(&out)?);
+    Ok(())
+}
+
+/// Arguments of `polytube minimize`.
+#[derive(Debug, Args)]
+pub struct MinimizeArgs {
+    /// The model.
+    #[command(flatten)]
+    pub source: ModelSource,
+    /// Start from this frame (default: the reference cylinder).
+    #[arg(long)]
+    pub xyz: Option<PathBuf>,
+    /// Frame number K (from 0) of a multi-frame file.
+    #[arg(long)]
+    pub frame: Option<usize>,
+    /// Converged when every force component is below this.
+    #[arg(long, default_value_t = 1e-6)]
+    pub ftol: f64,
+    /// Largest number of iterations.
+    #[arg(long, default_value_t = 2_000_000)]
+    pub max_steps: usize,
+    /// Write the minimised frame here (extended XYZ, full precision).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace --out if it exists.
+    #[arg(long)]
+    pub force: bool,
+}
+
+fn check_out(path: &Path, force: bool) -> Result<()> {
+    if path.exists() && !force {
+        return Err(InputError::new(format!(
+            "`{}` exists: pass --force to replace it",
+            path.display()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+fn minimize_options(ftol: f64, max_steps: usize) -> Result<MinimizeOptions> {
+    if !(ftol.is_finite() && ftol > 0.0) {
+        return Err(InputError::new(format!("--ftol {ftol}: expected a number > 0")).into());
+    }
+    Ok(MinimizeOptions {
+        ftol,
+        max_steps,
+        ..MinimizeOptions::default()
+    })
+}
+
+/// Writes positions as one full-precision extended XYZ frame, with the hinge sines.
+pub fn write_positions(path: &Path, ff: &ForceField, x: &[[f64; 3]], fixed: usize) -> Result<()> {
+    let s2 = ff.vertex_hinge_sines(&ff.hinge_sines(x));
+    let species: Vec<&str> = (0..x.len())
+        .map(|i| if i < fixed { "B" } else { "C" })
+        .collect();
+    let text = format_frame(
+        &FrameOut {
+            positions: x,
+            species: Species::PerVertex(&species),
+            scalar: Some(("s2", &s2)),
+            time: 0.0,
+            step: 0,
+        },
+        Precision::Full,
+    )?;
+    write_atomic(path, text.as_bytes())
+}
+
+/// Runs `polytube minimize`.
+pub fn minimize_cmd(args: &MinimizeArgs) -> Result<()> {
+    let cfg = args.source.resolve()?;
+    if let Some(o) = &args.out {
+        check_out(o, args.force)?;
+    }
+    let opts = minimize_options(args.ftol, args.max_steps)?;
+    let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
+    let mut x = match &args.xyz {
+        Some(p) => read_positions(p, args.frame, &cfg.model)?,
+        None => ff.lattice().reference.clone(),
+    };
+    let fixed = cfg.dynamics.clamp_rings * cfg.model.p;
+    let rep = minimize(&ff, &mut x, fixed, &opts);
+    let sc = polytube_core::ground_state::curved_minimum(cfg.model.a, cfg.model.b, cfg.model.c);
+    let rings = polytube_core::ground_state::classify_rings(&ff.hinge_sines(&x), cfg.model.p, sc);
+    let out = json!({
+        "converged": rep.converged,
+        "steps": rep.steps,
+        "max_force": rep.max_force,
+        "energy": energy_json(&rep.energy, None),
+        "rings": rings,
+    });
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    if let Some(o) = &args.out {
+        write_positions(o, &ff, &x, fixed)?;
+    }
+    if !rep.converged {
+        anyhow::bail!(
+            "not converged after {} iterations: largest force {:.3e} ≥ ftol {:.1e}",
+            rep.steps,
+            rep.max_force,
+            args.ftol
+        );
+    }
+    Ok(())
+}
+
+/// Arguments of `polytube ground-state`.
+#[derive(Debug, Args)]
+pub struct GroundStateArgs {
+    /// The model (e.g. `--preset ring --set model.mu_s=2e4`).
+    #[command(flatten)]
+    pub source: ModelSource,
+    /// Random starts besides the systematic ones.
+    #[arg(long, default_value_t = 4)]
+    pub random: usize,
+    /// Seed of the random starts.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Converged when every force component is below this.
+    #[arg(long, default_value_t = 1e-6)]
+    pub ftol: f64,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Write `best.xyz` and `candidates.json` into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs `polytube ground-state`.
+pub fn ground_state(args: &GroundStateArgs) -> Result<()> {
+    let cfg = args.source.resolve()?;
+    let opts = SearchOptions {
+        random_starts: args.random,
+        seed: args.seed,
+        clamp_rings: cfg.dynamics.clamp_rings,
+        minimize: minimize_options(args.ftol, 2_000_000)?,
+    };
+    let gs = search(&cfg.model, &opts).map_err(|e| InputError::new(e.to_string()))?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&gs)?);
+    } else {
+        println!(
+            "ground-state search: P = {}, N = {}, {} split, μs = {}, μb1 = {}, μc = {}",
+            cfg.model.p,
+            cfg.model.n,
+            cfg.model.diagonals.name(),
+            cfg.model.mu_s,
+            cfg.model.mu_b1,
+            cfg.model.mu_c
+        );
+        println!("  {:<18} {:>14} {:>6} {:>9}  rings / hinge pattern", "start", "energy", "conv", "max|F|");
+        for (i, c) in gs.candidates.iter().enumerate() {
+            let rings: Vec<String> = c.rings.iter().map(|r| format!("{r:?}").to_lowercase()).collect();
+            println!(
+                "{} {:<18} {:>14.5} {:>6} {:>9.1e}  {} {}",
+                if i == gs.best { "*" } else { " " },
+                c.start,
+                c.energy.total,
+                c.minimize.converged,
+                c.minimize.max_force,
+                summarize_rings(&rings),
+                if c.pattern.len() <= 4 { c.pattern.join("|") } else { String::new() }
+            );
+        }
+        let b = gs.best();
+        println!(
+            "lowest: `{}`, E = {:.5}, {}",
+            b.start,
+            b.energy.total,
+            summarize_rings(&b.rings.iter().map(|r| format!("{r:?}").to_lowercase()).collect::<Vec<_>>())
+        );
+    }
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir)?;
+        let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
+        write_positions(&dir.join("best.xyz"), &ff, &gs.best().positions, opts.clamp_rings * cfg.model.p)?;
+        write_atomic(&dir.join("candidates.json"), serde_json::to_string_pretty(&gs)?.as_bytes())?;
+    }
+    Ok(())
+}
+
+fn summarize_rings(rings: &[String]) -> String {
+    if rings.len() == 1 {
+        return rings[0].clone();
+    }
+    let count = |k: &str| rings.iter().filter(|r| *r == k).count();
+    format!(
+        "{} cylinder, {} partial, {} full",
+        count("cylinder"),
+        count("partial"),
+        count("full")
+    )
+}
+
+/// Arguments of `polytube presets`.
+#[derive(Debug, Args)]
+pub struct PresetsArgs {
+    /// Print this preset's full configuration as TOML.
+    #[arg(long)]
+    pub show: Option<String>,
+}
+
+/// Runs `polytube presets`.
+pub fn presets(args: &PresetsArgs) -> Result<()> {
+    if let Some(name) = &args.show {
+        let cfg = crate::presets::preset(name).map_err(InputError::from)?;
+        print!("{}", cfg.to_toml_string().map_err(InputError::from)?);
+        return Ok(());
+    }
+    for p in crate::presets::all() {
+        let d = if p.name == crate::presets::DEFAULT_PRESET {
+            " (default)"
+        } else {
+            ""
+        };
+        println!("{:<18} {}{d}", p.name, p.description);
+    }
+    Ok(())
+}

@@ -1,0 +1,383 @@
+//! A run directory and the run loop that fills it.
+//!
+//! Layout: `config.toml` (fully resolved), `trajectory.xyz` (extended XYZ, every
+//! `trajectory_every` steps, with each vertex's hinge sine `s2`), `timeseries.csv` (every
+//! `timeseries_every` steps: step, time, the ten energy terms, the kinetic temperature, the
+//! end point X Y Z, φ unwrapped and ρ), `checkpoint.bin` (every `checkpoint_every` steps and
+//! every `checkpoint_seconds` of wall time, and at the end), `final.xyz` (the last positions
+//! in full precision) and `summary.json`.
+//!
+//! Outputs follow a `setup / write / finish` life cycle (lumol's): [`Outputs::create`] or
+//! [`Outputs::resume`], [`Outputs::record`] every step, [`Outputs::checkpoint`] and
+//! [`Outputs::finish`]. Kill safety: the appended files are synced before a checkpoint,
+//! which records their lengths, and is itself written atomically; a resumed run truncates
+//! the appended files back to those lengths and, since the dynamics continue bit for bit,
+//! writes exactly the frames and rows an uninterrupted run would have.
+
+use crate::config::RunConfig;
+use crate::fsio::{fnv1a, open_truncated, write_atomic};
+use crate::xyz::{format_frame, FrameOut, Precision, Species};
+use anyhow::{bail, Context, Result};
+use polytube_core::dynamics::{Checkpoint, Simulation};
+use polytube_core::energy::EnergyTerms;
+use serde::{Deserialize, Serialize};
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Magic bytes that open a checkpoint file.
+const MAGIC: &[u8; 8] = b"PTUBECK1";
+
+/// What a checkpoint file holds: the simulation state and the output state.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunState {
+    /// The simulation's state.
+    pub sim: Checkpoint,
+    /// Length of `trajectory.xyz` at this checkpoint, in bytes.
+    pub trajectory_len: u64,
+    /// Length of `timeseries.csv` at this checkpoint, in bytes.
+    pub timeseries_len: u64,
+    /// The last unwrapped azimuth written, to continue the unwrapping.
+    pub phi_last: Option<f64>,
+}
+
+impl RunState {
+    /// Encodes as magic, bincode payload, FNV-1a hash of the payload.
+    pub fn encode(&self) -> Result<Vec<u8>> {
+        let payload = bincode::serialize(self).context("cannot encode the checkpoint")?;
+        let mut out = Vec::with_capacity(payload.len() + 16);
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&payload);
+        out.extend_from_slice(&fnv1a(&payload).to_le_bytes());
+        Ok(out)
+    }
+
+    /// Decodes what [`RunState::encode`] wrote; an error names the file if it is not a
+    /// checkpoint or is corrupt.
+    pub fn decode(bytes: &[u8], origin: &Path) -> Result<RunState> {
+        let o = origin.display();
+        if bytes.len() < 16 || &bytes[..8] != MAGIC {
+            bail!("`{o}` is not a polytube checkpoint");
+        }
+        let (payload, tail) = bytes[8..].split_at(bytes.len() - 16);
+        let hash = u64::from_le_bytes(tail.try_into().expect("8 bytes"));
+        if fnv1a(payload) != hash {
+            bail!("`{o}` is corrupt (checksum mismatch)");
+        }
+        bincode::deserialize(payload).with_context(|| format!("`{o}` cannot be decoded"))
+    }
+
+    /// Reads a checkpoint file.
+    pub fn read(path: &Path) -> Result<RunState> {
+        let bytes =
+            std::fs::read(path).with_context(|| format!("cannot read `{}`", path.display()))?;
+        RunState::decode(&bytes, path)
+    }
+}
+
+/// The names of the files of a run directory.
+pub mod names {
+    /// Fully resolved configuration.
+    pub const CONFIG: &str = "config.toml";
+    /// Extended XYZ trajectory.
+    pub const TRAJECTORY: &str = "trajectory.xyz";
+    /// Time series.
+    pub const TIMESERIES: &str = "timeseries.csv";
+    /// Checkpoint.
+    pub const CHECKPOINT: &str = "checkpoint.bin";
+    /// Last positions, full precision.
+    pub const FINAL: &str = "final.xyz";
+    /// Summary of the run.
+    pub const SUMMARY: &str = "summary.json";
+}
+
+/// The header of `timeseries.csv`.
+pub fn timeseries_header() -> String {
+    let mut h = String::from("step,time");
+    for k in EnergyTerms::KEYS {
+        h.push(',');
+        h.push_str(k);
+    }
+    h.push_str(",T_kin,X,Y,Z,phi,rho\n");
+    h
+}
+
+/// The end point c_2N of the centerline (mean of the last ring).
+pub fn end_point(x: &[[f64; 3]], p: usize) -> [f64; 3] {
+    let ring = &x[x.len() - p..];
+    let mut c = [0.0; 3];
+    for v in ring {
+        for i in 0..3 {
+            c[i] += v[i];
+        }
+    }
+    c.map(|s| s / p as f64)
+}
+
+/// Unwraps an azimuth against the previous unwrapped value.
+pub fn unwrap_next(prev: Option<f64>, raw: f64) -> f64 {
+    match prev {
+        None => raw,
+        Some(p) => {
+            let tau = std::f64::consts::TAU;
+            raw + tau * ((p - raw) / tau).round()
+        }
+    }
+}
+
+/// The files of a run being written.
+pub struct Outputs {
+    dir: PathBuf,
+    config: RunConfig,
+    trajectory: BufWriter<File>,
+    timeseries: BufWriter<File>,
+    trajectory_len: u64,
+    timeseries_len: u64,
+    phi_last: Option<f64>,
+    last_checkpoint: Instant,
+    /// Sum and count of the kinetic temperature rows, for the summary.
+    tkin: (f64, u64),
+    /// The azimuth when this process started writing.
+    phi_first: Option<f64>,
+}
+
+impl Outputs {
+    /// Starts the files of a new run in `dir` (which exists and is empty of run files).
+    pub fn create(dir: &Path, config: &RunConfig) -> Result<Outputs> {
+        let open = |name: &str| -> Result<BufWriter<File>> {
+            let p = dir.join(name);
+            let f = File::create(&p).with_context(|| format!("cannot create `{}`", p.display()))?;
+            Ok(BufWriter::new(f))
+        };
+        let mut out = Outputs {
+            dir: dir.to_path_buf(),
+            config: config.clone(),
+            trajectory: open(names::TRAJECTORY)?,
+            timeseries: open(names::TIMESERIES)?,
+            trajectory_len: 0,
+            timeseries_len: 0,
+            phi_last: None,
+            last_checkpoint: Instant::now(),
+            tkin: (0.0, 0),
+            phi_first: None,
+        };
+        let header = timeseries_header();
+        out.timeseries.write_all(header.as_bytes())?;
+        out.timeseries_len += header.len() as u64;
+        Ok(out)
+    }
+
+    /// Reopens the files of a run at the state of its checkpoint.
+    pub fn resume(dir: &Path, config: &RunConfig, state: &RunState) -> Result<Outputs> {
+        let traj = open_truncated(&dir.join(names::TRAJECTORY), state.trajectory_len)?;
+        let ts = open_truncated(&dir.join(names::TIMESERIES), state.timeseries_len)?;
+        Ok(Outputs {
+            dir: dir.to_path_buf(),
+            config: config.clone(),
+            trajectory: BufWriter::new(traj),
+            timeseries: BufWriter::new(ts),
+            trajectory_len: state.trajectory_len,
+            timeseries_len: state.timeseries_len,
+            phi_last: state.phi_last,
+            last_checkpoint: Instant::now(),
+            tkin: (0.0, 0),
+            phi_first: state.phi_last,
+        })
+    }
+
+    /// Writes what is due at the simulation's current step (step 0 included).
+    pub fn record(&mut self, sim: &Simulation) -> Result<()> {
+        let step = sim.steps_done();
+        let o = &self.config.output;
+        if o.timeseries_every > 0 && step % o.timeseries_every == 0 {
+            let row = self.timeseries_row(sim);
+            self.timeseries.write_all(row.as_bytes())?;
+            self.timeseries_len += row.len() as u64;
+        }
+        if o.trajectory_every > 0 && step % o.trajectory_every == 0 {
+            let text = frame_text(sim, Precision::Decimals(6))?;
+            self.trajectory.write_all(text.as_bytes())?;
+            self.trajectory_len += text.len() as u64;
+        }
+        Ok(())
+    }
+
+    fn timeseries_row(&mut self, sim: &Simulation) -> String {
+        use std::fmt::Write as _;
+        let p = sim.force_field().lattice().p;
+        let e = end_point(sim.positions(), p);
+        let phi = unwrap_next(self.phi_last, e[1].atan2(e[0]));
+        self.phi_last = Some(phi);
+        if self.phi_first.is_none() {
+            self.phi_first = Some(phi);
+        }
+        let tk = sim.kinetic_temperature();
+        self.tkin.0 += tk;
+        self.tkin.1 += 1;
+        let mut row = format!("{},{:?}", sim.steps_done(), sim.time());
+        for v in sim.energy().values() {
+            let _ = write!(row, ",{v:?}");
+        }
+        let rho = (e[0] * e[0] + e[1] * e[1]).sqrt();
+        let _ = writeln!(row, ",{tk:?},{:?},{:?},{:?},{phi:?},{rho:?}", e[0], e[1], e[2]);
+        row
+    }
+
+    /// Whether a checkpoint is due at this step (interval in steps, or wall time).
+    pub fn checkpoint_due(&self, step: u64) -> bool {
+        let o = &self.config.output;
+        (o.checkpoint_every > 0 && step % o.checkpoint_every == 0)
+            || (o.checkpoint_seconds > 0
+                && self.last_checkpoint.elapsed().as_secs() >= o.checkpoint_seconds)
+    }
+
+    /// Syncs the appended files and writes the checkpoint atomically.
+    pub fn checkpoint(&mut self, sim: &Simulation) -> Result<()> {
+        self.trajectory.flush()?;
+        self.timeseries.flush()?;
+        self.trajectory.get_ref().sync_data()?;
+        self.timeseries.get_ref().sync_data()?;
+        let state = RunState {
+            sim: sim.checkpoint(),
+            trajectory_len: self.trajectory_len,
+            timeseries_len: self.timeseries_len,
+            phi_last: self.phi_last,
+        };
+        write_atomic(&self.dir.join(names::CHECKPOINT), &state.encode()?)?;
+        self.last_checkpoint = Instant::now();
+        Ok(())
+    }
+
+    /// The final checkpoint, `final.xyz` and `summary.json`.
+    pub fn finish(&mut self, sim: &Simulation, summary: &Summary) -> Result<()> {
+        self.checkpoint(sim)?;
+        let text = frame_text(sim, Precision::Full)?;
+        write_atomic(&self.dir.join(names::FINAL), text.as_bytes())?;
+        let json = serde_json::to_string_pretty(summary)?;
+        write_atomic(&self.dir.join(names::SUMMARY), json.as_bytes())?;
+        Ok(())
+    }
+
+    /// Mean kinetic temperature of the rows written by this process.
+    pub fn mean_tkin(&self) -> Option<f64> {
+        (self.tkin.1 > 0).then(|| self.tkin.0 / self.tkin.1 as f64)
+    }
+
+    /// Net change of the unwrapped azimuth over the rows written by this process.
+    pub fn phi_change(&self) -> Option<f64> {
+        Some(self.phi_last? - self.phi_first?)
+    }
+}
+
+/// One extended XYZ frame of the simulation's positions, species `B` for the clamped
+/// vertices and `C` for the free ones, with the hinge sine of each vertex.
+pub fn frame_text(sim: &Simulation, precision: Precision) -> Result<String> {
+    let ff = sim.force_field();
+    let s2 = ff.vertex_hinge_sines(&sim.hinge_sines());
+    let species: Vec<&str> = (0..sim.positions().len())
+        .map(|i| if i < sim.free_start() { "B" } else { "C" })
+        .collect();
+    let frame = FrameOut {
+        positions: sim.positions(),
+        species: Species::PerVertex(&species),
+        scalar: Some(("s2", &s2)),
+        time: sim.time(),
+        step: sim.steps_done(),
+    };
+    Ok(format_frame(&frame, precision)?)
+}
+
+/// The numbers a finished run reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Steps done.
+    pub steps: u64,
+    /// Simulated time, τ.
+    pub time: f64,
+    /// Wall-clock seconds of this process's part of the run.
+    pub wall_seconds: f64,
+    /// Steps per second of this process's part.
+    pub steps_per_second: f64,
+    /// Energy at the end, by term.
+    pub energy: EnergyTerms,
+    /// Mean kinetic temperature of the rows written by this process.
+    pub mean_kinetic_temperature: Option<f64>,
+    /// Net rotation of the end's azimuth over the rows written by this process, rad.
+    pub phi_change: Option<f64>,
+    /// How many rings are cylinder, partial and full confoplex at the end.
+    pub rings: RingCounts,
+}
+
+/// Ring state counts.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct RingCounts {
+    /// Rings with no curved hinge.
+    pub cylinder: usize,
+    /// Rings with some curved hinges.
+    pub partial: usize,
+    /// Rings with every hinge curved.
+    pub full: usize,
+}
+
+/// Counts the ring states of the simulation's current hinge sines.
+pub fn ring_counts(sim: &Simulation) -> RingCounts {
+    use polytube_core::ground_state::{classify_rings, curved_minimum, RingState};
+    let p = sim.force_field().params();
+    let sc = curved_minimum(p.a, p.b, p.c);
+    let mut c = RingCounts::default();
+    for r in classify_rings(&sim.hinge_sines(), p.p, sc) {
+        match r {
+            RingState::Cylinder => c.cylinder += 1,
+            RingState::Partial => c.partial += 1,
+            RingState::Full => c.full += 1,
+        }
+    }
+    c
+}
+
+/// Reports progress: a callback with (steps done in this process, steps to do).
+pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
+
+/// Runs one simulation to `dynamics.steps`, writing into `dir`: a new run from `sim` (at
+/// step 0) when `outputs` was created, or a resumed one. On a blow-up the last good
+/// checkpoint stays and the error names the step.
+pub fn run_loop(
+    sim: &mut Simulation,
+    outputs: &mut Outputs,
+    progress: Progress,
+) -> Result<Summary> {
+    let target = sim.dynamics().steps;
+    let start = Instant::now();
+    let first = sim.steps_done();
+    if first == 0 {
+        outputs.record(sim)?;
+    }
+    let mut reported = 0u64;
+    while sim.steps_done() < target {
+        sim.step()?;
+        outputs.record(sim)?;
+        let step = sim.steps_done();
+        if outputs.checkpoint_due(step) && step < target {
+            outputs.checkpoint(sim)?;
+        }
+        let done = step - first;
+        if done - reported >= 1000 || step == target {
+            progress(done - reported);
+            reported = done;
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let summary = Summary {
+        steps: sim.steps_done(),
+        time: sim.time(),
+        wall_seconds: wall,
+        steps_per_second: (sim.steps_done() - first) as f64 / wall.max(1e-9),
+        energy: *sim.energy(),
+        mean_kinetic_temperature: outputs.mean_tkin(),
+        phi_change: outputs.phi_change(),
+        rings: ring_counts(sim),
+    };
+    outputs.finish(sim, &summary)?;
+    Ok(summary)
+}
