@@ -1,0 +1,237 @@
+//! The paper's experiments as named run configurations (SPEC §5's table of presets).
+//!
+//! A preset is a complete [`RunConfig`]: SPEC §5's defaults with the experiment's values
+//! laid over them. A configuration file or the command line starts from one
+//! (`preset = "ring"`, `--preset ring`) and overrides what it needs (`--set
+//! model.mu_s=1e5` for the other ring of Fig. 2). Values the paper does not state are
+//! the ones SPEC §5 marks with *. To add a preset: add a `Preset` to [`all`], with a
+//! one-line description naming its figure; the tests check that every preset validates
+//! and that the names are unique.
+
+use crate::config::{ConfigError, OutputParams, RunConfig};
+
+/// The preset a run starts from when it names neither a configuration file nor a preset.
+pub const DEFAULT_PRESET: &str = "wobble";
+
+/// A named experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preset {
+    /// The name given to `--preset` or to the file's `preset` key.
+    pub name: &'static str,
+    /// One line: what the experiment is and which figure of the paper it reproduces.
+    pub description: &'static str,
+    /// The full configuration.
+    pub config: RunConfig,
+}
+
+/// SPEC §5's defaults with the given model and dynamics changes, and output intervals.
+fn base(
+    n: usize,
+    t: f64,
+    mu_b1: f64,
+    mu_c: f64,
+    clamp_rings: usize,
+    steps: u64,
+    output: OutputParams,
+) -> RunConfig {
+    let mut c = RunConfig::default();
+    c.model.n = n;
+    c.model.mu_s = 4.0e4;
+    c.model.mu_b1 = mu_b1;
+    c.model.mu_c = mu_c;
+    c.dynamics.t = t;
+    c.dynamics.clamp_rings = clamp_rings;
+    c.dynamics.steps = steps;
+    c.output = output;
+    c
+}
+
+fn every(trajectory: u64, timeseries: u64) -> OutputParams {
+    OutputParams {
+        trajectory_every: trajectory,
+        timeseries_every: timeseries,
+        ..OutputParams::default()
+    }
+}
+
+/// Every preset, the default one first.
+pub fn all() -> Vec<Preset> {
+    let coop = |mu_b1: f64| base(40, 3.0, mu_b1, 50.0, 0, 100_000, every(1000, 100));
+    vec![
+        Preset {
+            name: "wobble",
+            description: "clamped wobbling tube (Figs. 6-10): N = 20, T = 3, mu_b1 = 0, \
+                          mu_c = 50, two rings clamped; a 20 000-step demonstration run",
+            config: base(20, 3.0, 0.0, 50.0, 2, 20_000, every(500, 20)),
+        },
+        Preset {
+            name: "ring",
+            description: "single ring ground state (Fig. 2): N = 1, T = 0, mu_c = 0, \
+                          mu_s = 4e4 (set model.mu_s=1e5 or 2e4 for the other two)",
+            config: base(1, 0.0, 0.0, 0.0, 0, 20_000, every(1000, 100)),
+        },
+        Preset {
+            name: "zigzag-repulsive",
+            description: "repulsive partial confoplexes in a zigzag (Fig. 3a): N = 20, T = 3, \
+                          mu_b1 = 300, mu_c = 0",
+            config: base(20, 3.0, 300.0, 0.0, 0, 100_000, every(1000, 100)),
+        },
+        Preset {
+            name: "coop-helix-300",
+            description: "cooperative tube, repulsion dominant (Fig. 3b): N = 40, T = 3, \
+                          mu_b1 = 300, mu_c = 50",
+            config: coop(300.0),
+        },
+        Preset {
+            name: "coop-helix-200",
+            description: "cooperative tube, large-scale helical order (Fig. 3c): N = 40, \
+                          T = 3, mu_b1 = 200, mu_c = 50",
+            config: coop(200.0),
+        },
+        Preset {
+            name: "coop-arc-0",
+            description: "cooperative tube deflected into a C-shaped arc (Fig. 3d): N = 40, \
+                          T = 3, mu_b1 = 0, mu_c = 50",
+            config: coop(0.0),
+        },
+    ]
+}
+
+/// The names of every preset, in the order of [`all`].
+pub fn names() -> Vec<&'static str> {
+    all().iter().map(|p| p.name).collect()
+}
+
+/// The configuration of the preset `name`; the error lists the known names.
+pub fn preset(name: &str) -> Result<RunConfig, ConfigError> {
+    lookup(name, "preset")
+}
+
+/// [`preset`], with `origin` (where the name was given) in the error.
+pub fn lookup(name: &str, origin: &str) -> Result<RunConfig, ConfigError> {
+    all()
+        .into_iter()
+        .find(|p| p.name == name)
+        .map(|p| p.config)
+        .ok_or_else(|| ConfigError::UnknownPreset {
+            origin: origin.to_string(),
+            name: name.to_string(),
+            known: names().join(", "),
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_validates_and_round_trips() {
+        for p in all() {
+            p.config
+                .validate()
+                .unwrap_or_else(|e| panic!("preset {}: {e}", p.name));
+            let text = p.config.to_toml_string().unwrap();
+            assert_eq!(RunConfig::from_str(&text, p.name).unwrap(), p.config);
+            assert!(!p.description.contains('\n') && !p.description.contains("  "));
+        }
+    }
+
+    #[test]
+    fn names_are_unique_and_default_first() {
+        let mut n = names();
+        assert_eq!(n[0], DEFAULT_PRESET);
+        n.sort_unstable();
+        n.dedup();
+        assert_eq!(n.len(), all().len());
+    }
+
+    #[test]
+    fn presets_hold_spec_values() {
+        let w = preset("wobble").unwrap();
+        assert_eq!(
+            (
+                w.model.n,
+                w.dynamics.t,
+                w.model.mu_s,
+                w.model.mu_b1,
+                w.model.mu_c
+            ),
+            (20, 3.0, 4.0e4, 0.0, 50.0)
+        );
+        assert_eq!((w.dynamics.clamp_rings, w.dynamics.steps), (2, 20_000));
+        let r = preset("ring").unwrap();
+        assert_eq!(
+            (
+                r.model.n,
+                r.dynamics.t,
+                r.model.mu_c,
+                r.dynamics.clamp_rings,
+                r.model.mu_s
+            ),
+            (1, 0.0, 0.0, 0, 4.0e4)
+        );
+        let z = preset("zigzag-repulsive").unwrap();
+        assert_eq!(
+            (
+                z.model.n,
+                z.dynamics.t,
+                z.model.mu_b1,
+                z.model.mu_c,
+                z.dynamics.clamp_rings
+            ),
+            (20, 3.0, 300.0, 0.0, 0)
+        );
+        for (name, mu_b1) in [
+            ("coop-helix-300", 300.0),
+            ("coop-helix-200", 200.0),
+            ("coop-arc-0", 0.0),
+        ] {
+            let c = preset(name).unwrap();
+            assert_eq!(
+                (
+                    c.model.n,
+                    c.dynamics.t,
+                    c.model.mu_c,
+                    c.model.mu_b1,
+                    c.dynamics.clamp_rings
+                ),
+                (40, 3.0, 50.0, mu_b1, 0),
+                "{name}"
+            );
+        }
+        // Everything a preset does not name stays at SPEC §5's default.
+        let d = RunConfig::default();
+        for p in all() {
+            let m = &p.config.model;
+            assert_eq!(
+                (m.p, m.diagonals, m.mu_s4, m.mu_b3, m.mu_b4, m.a, m.b, m.c),
+                (
+                    d.model.p,
+                    d.model.diagonals,
+                    d.model.mu_s4,
+                    d.model.mu_b3,
+                    d.model.mu_b4,
+                    d.model.a,
+                    d.model.b,
+                    d.model.c
+                ),
+                "{}",
+                p.name
+            );
+            assert_eq!(
+                (p.config.dynamics.dt, p.config.dynamics.gamma),
+                (0.001, 1.0)
+            );
+        }
+    }
+
+    #[test]
+    fn unknown_preset_lists_the_names() {
+        let e = preset("wibble").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "preset: unknown preset `wibble`; known presets: wobble, ring, zigzag-repulsive, \
+             coop-helix-300, coop-helix-200, coop-arc-0"
+        );
+    }
+}
