@@ -2,14 +2,7 @@
 //! "Confotronic Dynamics of Tubular Lattices"): build the lattice, run Langevin dynamics,
 //! find ground states, analyse the runs and compare with the paper's theory.
 
-mod commands;
-mod config;
-mod error;
-mod fsio;
-mod presets;
-mod rundir;
-mod util;
-mod xyz;
+use polytube::{commands, error};
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

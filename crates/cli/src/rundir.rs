@@ -189,13 +189,16 @@ impl Outputs {
     /// Writes what is due at the simulation's current step (step 0 included).
     pub fn record(&mut self, sim: &Simulation) -> Result<()> {
         let step = sim.steps_done();
-        let o = &self.config.output;
-        if o.timeseries_every > 0 && step % o.timeseries_every == 0 {
+        let (ts_every, traj_every) = (
+            self.config.output.timeseries_every,
+            self.config.output.trajectory_every,
+        );
+        if ts_every > 0 && step.is_multiple_of(ts_every) {
             let row = self.timeseries_row(sim);
             self.timeseries.write_all(row.as_bytes())?;
             self.timeseries_len += row.len() as u64;
         }
-        if o.trajectory_every > 0 && step % o.trajectory_every == 0 {
+        if traj_every > 0 && step.is_multiple_of(traj_every) {
             let text = frame_text(sim, Precision::Decimals(6))?;
             self.trajectory.write_all(text.as_bytes())?;
             self.trajectory_len += text.len() as u64;
@@ -227,7 +230,7 @@ impl Outputs {
     /// Whether a checkpoint is due at this step (interval in steps, or wall time).
     pub fn checkpoint_due(&self, step: u64) -> bool {
         let o = &self.config.output;
-        (o.checkpoint_every > 0 && step % o.checkpoint_every == 0)
+        (o.checkpoint_every > 0 && step.is_multiple_of(o.checkpoint_every))
             || (o.checkpoint_seconds > 0
                 && self.last_checkpoint.elapsed().as_secs() >= o.checkpoint_seconds)
     }

@@ -1,0 +1,161 @@
+//! The binary end to end: bad input gets one line and exit status 2, runs resume bit for
+//! bit (also after `kill -9`), existing run directories are protected, and the JSON of
+//! `polytube energy` has the ten keys.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+
+fn polytube(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_polytube"))
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Asserts a failure with exit status 2 and a single error line containing `needle`.
+fn assert_input_error(o: &Output, needle: &str) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "status {:?}, stderr: {err}", o.status);
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "more than one line: {err}");
+    assert!(err.contains(needle), "`{needle}` not in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_status_2() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("r").to_string_lossy().into_owned();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["run".into(), "/nonexistent/x.toml".into(), "--out".into(), out.clone()], "x.toml"),
+        (vec!["run".into(), write(d.path(), "a.toml", "[model]\nP = 4\n"), "--out".into(), out.clone()], "model.P"),
+        (vec!["run".into(), write(d.path(), "b.toml", "[model]\nmu_x = 1\n"), "--out".into(), out.clone()], "mu_x"),
+        (vec!["run".into(), write(d.path(), "c.toml", "[dynamics]\ndt = \"fast\"\n"), "--out".into(), out.clone()], "dt"),
+        (vec!["run".into(), "--preset".into(), "nosuch".into(), "--out".into(), out.clone()], "nosuch"),
+        (vec!["run".into(), "--set".into(), "dynamics.integrator=leapfrog".into(), "--out".into(), out.clone()], "leapfrog"),
+        (vec!["run".into(), "--set".into(), "dynamics.gamma=-1".into(), "--out".into(), out.clone()], "gamma"),
+        (vec!["run".into(), "--set".into(), "dynamics.clamp_rings=99".into(), "--out".into(), out.clone()], "clamp_rings"),
+        (vec!["run".into(), "--resume".into(), d.path().join("none").to_string_lossy().into_owned()], "not a run directory"),
+        (vec!["energy".into(), "--xyz".into(), write(d.path(), "short.xyz", "3\nc\nC 0 0 0\nC 1 0 0\nC 0 1 0\n")], "533"),
+        (vec!["energy".into(), "--xyz".into(), write(d.path(), "nan.xyz", "1\nc\nC 0 abc 0\n")], "nan.xyz"),
+        (vec!["energy".into(), "--xyz".into(), "/nonexistent/f.xyz".into()], "f.xyz"),
+    ];
+    for (args, needle) in cases {
+        let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+        let o = polytube(&a);
+        assert_input_error(&o, needle);
+    }
+    // Nothing was created by the failed runs.
+    assert!(!d.path().join("r").join("trajectory.xyz").exists());
+}
+
+fn quick_config(dir: &Path, steps: u64, checkpoint_every: u64) -> String {
+    write(
+        dir,
+        "quick.toml",
+        &format!(
+            "[model]\nN = 3\n[dynamics]\nT = 3.0\nclamp_rings = 2\nsteps = {steps}\nseed = 5\n\
+             [output]\ntrajectory_every = 100\ntimeseries_every = 10\ncheckpoint_every = {checkpoint_every}\nprogress = false\n"
+        ),
+    )
+}
+
+#[test]
+fn an_existing_run_directory_is_not_overwritten_without_force() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = quick_config(d.path(), 200, 0);
+    let out = d.path().join("run").to_string_lossy().into_owned();
+    assert!(polytube(&["run", &cfg, "--out", &out]).status.success());
+    let before = std::fs::read(d.path().join("run/final.xyz")).unwrap();
+    let o = polytube(&["run", &cfg, "--out", &out]);
+    assert_input_error(&o, "not empty");
+    assert_eq!(std::fs::read(d.path().join("run/final.xyz")).unwrap(), before);
+    assert!(polytube(&["run", &cfg, "--out", &out, "--force"]).status.success());
+}
+
+#[test]
+fn resume_continues_bit_for_bit_and_extends() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = quick_config(d.path(), 1000, 0);
+    let whole = d.path().join("whole").to_string_lossy().into_owned();
+    assert!(polytube(&["run", &cfg, "--out", &whole, "--set", "dynamics.steps=2000"]).status.success());
+    let part = d.path().join("part").to_string_lossy().into_owned();
+    assert!(polytube(&["run", &cfg, "--out", &part]).status.success());
+    let o = polytube(&["run", "--resume", &part, "--set", "dynamics.steps=2000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["final.xyz", "trajectory.xyz", "timeseries.csv"] {
+        let a = std::fs::read(Path::new(&whole).join(f)).unwrap();
+        let b = std::fs::read(Path::new(&part).join(f)).unwrap();
+        assert!(a == b, "{f} differs after resume");
+    }
+    // A model change on resume is refused.
+    let o = polytube(&["run", "--resume", &part, "--set", "model.mu_s=1"]);
+    assert_input_error(&o, "only dynamics.steps");
+}
+
+#[test]
+fn a_run_killed_at_any_moment_resumes_to_the_uninterrupted_result() {
+    let d = tempfile::tempdir().unwrap();
+    let steps = 40_000;
+    let cfg = quick_config(d.path(), steps, 500);
+    let whole = d.path().join("whole").to_string_lossy().into_owned();
+    assert!(polytube(&["run", &cfg, "--out", &whole]).status.success());
+    for (k, wait_ms) in [150u64, 400, 700].into_iter().enumerate() {
+        let dir = d.path().join(format!("killed-{k}"));
+        let dir_s = dir.to_string_lossy().into_owned();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_polytube"))
+            .args(["run", &cfg, "--out", &dir_s])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(wait_ms));
+        child.kill().unwrap(); // SIGKILL
+        let _ = child.wait();
+        if !dir.join("checkpoint.bin").exists() {
+            // Killed before the first checkpoint: start again, as a user would.
+            assert!(polytube(&["run", &cfg, "--out", &dir_s, "--force"]).status.success());
+        } else {
+            let o = polytube(&["run", "--resume", &dir_s]);
+            assert!(o.status.success(), "{}", stderr(&o));
+        }
+        for f in ["final.xyz", "trajectory.xyz", "timeseries.csv"] {
+            let a = std::fs::read(Path::new(&whole).join(f)).unwrap();
+            let b = std::fs::read(dir.join(f)).unwrap();
+            assert!(a == b, "kill after {wait_ms} ms: {f} differs");
+        }
+    }
+}
+
+#[test]
+fn energy_prints_the_ten_terms_and_forces() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = quick_config(d.path(), 100, 0);
+    let out = d.path().join("run").to_string_lossy().into_owned();
+    assert!(polytube(&["run", &cfg, "--out", &out]).status.success());
+    let fin = d.path().join("run/final.xyz").to_string_lossy().into_owned();
+    let o = polytube(&["energy", "--config", &cfg, "--xyz", &fin, "--forces"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in polytube_core::EnergyTerms::KEYS {
+        assert!(v[k].is_f64(), "{k} missing");
+    }
+    let f = v["forces"].as_array().unwrap();
+    assert_eq!(f.len(), 7 * 13);
+    // The energy of the final frame matches the time series' last row exactly.
+    let ts = std::fs::read_to_string(d.path().join("run/timeseries.csv")).unwrap();
+    let last: Vec<f64> = ts.lines().last().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(v["total"].as_f64().unwrap(), last[11]);
+}
