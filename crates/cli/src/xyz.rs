@@ -917,6 +917,21 @@ mod tests {
         assert_eq!((f.time, f.step), (Some(1.5), Some(7)));
     }
 
+    /// Output of ASE 3's `ase.io.write(..., format="extxyz")` for two atoms with a cell.
+    #[test]
+    fn reads_what_ase_writes() {
+        let text = "2\n\
+            Lattice=\"10.0 0.0 0.0 0.0 10.0 0.0 0.0 0.0 12.0\" \
+            Properties=species:S:1:pos:R:3:s2:R:1 Time=1.5 Step=1500 pbc=\"F F T\"\n\
+            C        0.10000000       0.20000000       0.30000000       0.25000000\n\
+            O        1.50000000      -2.25000000       0.00100000      -0.50000000\n";
+        let f = select(reader(text, None), Which::Last).unwrap();
+        assert_eq!(f.positions, vec![[0.1, 0.2, 0.3], [1.5, -2.25, 0.001]]);
+        assert_eq!(f.species, vec!["C", "O"]);
+        assert_eq!(f.scalar("s2"), Some(&[0.25, -0.5][..]));
+        assert_eq!((f.time, f.step), (Some(1.5), Some(1500)));
+    }
+
     #[test]
     fn plain_xyz_reads() {
         let text = "2\nanything at all: Time=x\nC 1 2 3 extra\nN -1e-3 0 2.5\n";
