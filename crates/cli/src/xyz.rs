@@ -78,7 +78,8 @@ impl ExpectedCount {
 pub enum Which {
     /// The first frame.
     First,
-    /// The last complete frame (every frame is read and checked on the way).
+    /// The last frame (every frame is read and checked on the way, so a file whose last
+    /// frame a crash cut short is an error naming the line where it ends).
     Last,
     /// Frame number K, counting from 0.
     Index(usize),
