@@ -78,7 +78,8 @@ impl ExpectedCount {
 pub enum Which {
     /// The first frame.
     First,
-    /// The last complete frame (every frame is read and checked on the way).
+    /// The last frame (every frame is read and checked on the way, so a file whose last
+    /// frame a crash cut short is an error naming the line where it ends).
     Last,
     /// Frame number K, counting from 0.
     Index(usize),
@@ -915,6 +916,21 @@ mod tests {
         assert_eq!(f.species, vec!["Si", "O"]);
         assert_eq!(f.scalar("s2"), Some(&[0.25, -0.75][..]));
         assert_eq!((f.time, f.step), (Some(1.5), Some(7)));
+    }
+
+    /// Output of ASE 3's `ase.io.write(..., format="extxyz")` for two atoms with a cell.
+    #[test]
+    fn reads_what_ase_writes() {
+        let text = "2\n\
+            Lattice=\"10.0 0.0 0.0 0.0 10.0 0.0 0.0 0.0 12.0\" \
+            Properties=species:S:1:pos:R:3:s2:R:1 Time=1.5 Step=1500 pbc=\"F F T\"\n\
+            C        0.10000000       0.20000000       0.30000000       0.25000000\n\
+            O        1.50000000      -2.25000000       0.00100000      -0.50000000\n";
+        let f = select(reader(text, None), Which::Last).unwrap();
+        assert_eq!(f.positions, vec![[0.1, 0.2, 0.3], [1.5, -2.25, 0.001]]);
+        assert_eq!(f.species, vec!["C", "O"]);
+        assert_eq!(f.scalar("s2"), Some(&[0.25, -0.5][..]));
+        assert_eq!((f.time, f.step), (Some(1.5), Some(1500)));
     }
 
     #[test]
