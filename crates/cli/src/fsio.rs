@@ -13,20 +13,25 @@ use std::path::{Path, PathBuf};
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = tmp_path(path);
     {
-        let mut f = File::create(&tmp).with_context(|| format!("cannot create `{}`", tmp.display()))?;
+        let mut f =
+            File::create(&tmp).with_context(|| format!("cannot create `{}`", tmp.display()))?;
         f.write_all(bytes)
             .with_context(|| format!("cannot write `{}`", tmp.display()))?;
         f.sync_all()
             .with_context(|| format!("cannot sync `{}`", tmp.display()))?;
     }
-    fs::rename(&tmp, path).with_context(|| format!("cannot rename `{}` to `{}`", tmp.display(), path.display()))?;
+    fs::rename(&tmp, path)
+        .with_context(|| format!("cannot rename `{}` to `{}`", tmp.display(), path.display()))?;
     sync_dir(path);
     Ok(())
 }
 
 /// The temporary sibling used by [`write_atomic`]: `NAME.tmp` beside `path`.
 pub fn tmp_path(path: &Path) -> PathBuf {
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
     name.push(".tmp");
     path.with_file_name(name)
 }
@@ -35,7 +40,11 @@ pub fn tmp_path(path: &Path) -> PathBuf {
 /// every file system lets a folder be opened).
 pub fn sync_dir(path: &Path) {
     if let Some(dir) = path.parent() {
-        let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
         if let Ok(d) = File::open(dir) {
             let _ = d.sync_all();
         }

@@ -223,7 +223,11 @@ impl Outputs {
             let _ = write!(row, ",{v:?}");
         }
         let rho = (e[0] * e[0] + e[1] * e[1]).sqrt();
-        let _ = writeln!(row, ",{tk:?},{:?},{:?},{:?},{phi:?},{rho:?}", e[0], e[1], e[2]);
+        let _ = writeln!(
+            row,
+            ",{tk:?},{:?},{:?},{:?},{phi:?},{rho:?}",
+            e[0], e[1], e[2]
+        );
         row
     }
 

@@ -20,7 +20,12 @@ fn stderr(o: &Output) -> String {
 /// Asserts a failure with exit status 2 and a single error line containing `needle`.
 fn assert_input_error(o: &Output, needle: &str) {
     let err = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "status {:?}, stderr: {err}", o.status);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "status {:?}, stderr: {err}",
+        o.status
+    );
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
     assert_eq!(lines.len(), 1, "more than one line: {err}");
     assert!(err.contains(needle), "`{needle}` not in: {err}");
@@ -38,18 +43,110 @@ fn bad_input_is_one_line_and_exit_status_2() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("r").to_string_lossy().into_owned();
     let cases: Vec<(Vec<String>, &str)> = vec![
-        (vec!["run".into(), "/nonexistent/x.toml".into(), "--out".into(), out.clone()], "x.toml"),
-        (vec!["run".into(), write(d.path(), "a.toml", "[model]\nP = 4\n"), "--out".into(), out.clone()], "model.P"),
-        (vec!["run".into(), write(d.path(), "b.toml", "[model]\nmu_x = 1\n"), "--out".into(), out.clone()], "mu_x"),
-        (vec!["run".into(), write(d.path(), "c.toml", "[dynamics]\ndt = \"fast\"\n"), "--out".into(), out.clone()], "dt"),
-        (vec!["run".into(), "--preset".into(), "nosuch".into(), "--out".into(), out.clone()], "nosuch"),
-        (vec!["run".into(), "--set".into(), "dynamics.integrator=leapfrog".into(), "--out".into(), out.clone()], "leapfrog"),
-        (vec!["run".into(), "--set".into(), "dynamics.gamma=-1".into(), "--out".into(), out.clone()], "gamma"),
-        (vec!["run".into(), "--set".into(), "dynamics.clamp_rings=99".into(), "--out".into(), out.clone()], "clamp_rings"),
-        (vec!["run".into(), "--resume".into(), d.path().join("none").to_string_lossy().into_owned()], "not a run directory"),
-        (vec!["energy".into(), "--xyz".into(), write(d.path(), "short.xyz", "3\nc\nC 0 0 0\nC 1 0 0\nC 0 1 0\n")], "533"),
-        (vec!["energy".into(), "--xyz".into(), write(d.path(), "nan.xyz", "1\nc\nC 0 abc 0\n")], "nan.xyz"),
-        (vec!["energy".into(), "--xyz".into(), "/nonexistent/f.xyz".into()], "f.xyz"),
+        (
+            vec![
+                "run".into(),
+                "/nonexistent/x.toml".into(),
+                "--out".into(),
+                out.clone(),
+            ],
+            "x.toml",
+        ),
+        (
+            vec![
+                "run".into(),
+                write(d.path(), "a.toml", "[model]\nP = 4\n"),
+                "--out".into(),
+                out.clone(),
+            ],
+            "model.P",
+        ),
+        (
+            vec![
+                "run".into(),
+                write(d.path(), "b.toml", "[model]\nmu_x = 1\n"),
+                "--out".into(),
+                out.clone(),
+            ],
+            "mu_x",
+        ),
+        (
+            vec![
+                "run".into(),
+                write(d.path(), "c.toml", "[dynamics]\ndt = \"fast\"\n"),
+                "--out".into(),
+                out.clone(),
+            ],
+            "dt",
+        ),
+        (
+            vec![
+                "run".into(),
+                "--preset".into(),
+                "nosuch".into(),
+                "--out".into(),
+                out.clone(),
+            ],
+            "nosuch",
+        ),
+        (
+            vec![
+                "run".into(),
+                "--set".into(),
+                "dynamics.integrator=leapfrog".into(),
+                "--out".into(),
+                out.clone(),
+            ],
+            "leapfrog",
+        ),
+        (
+            vec![
+                "run".into(),
+                "--set".into(),
+                "dynamics.gamma=-1".into(),
+                "--out".into(),
+                out.clone(),
+            ],
+            "gamma",
+        ),
+        (
+            vec![
+                "run".into(),
+                "--set".into(),
+                "dynamics.clamp_rings=99".into(),
+                "--out".into(),
+                out.clone(),
+            ],
+            "clamp_rings",
+        ),
+        (
+            vec![
+                "run".into(),
+                "--resume".into(),
+                d.path().join("none").to_string_lossy().into_owned(),
+            ],
+            "not a run directory",
+        ),
+        (
+            vec![
+                "energy".into(),
+                "--xyz".into(),
+                write(d.path(), "short.xyz", "3\nc\nC 0 0 0\nC 1 0 0\nC 0 1 0\n"),
+            ],
+            "533",
+        ),
+        (
+            vec![
+                "energy".into(),
+                "--xyz".into(),
+                write(d.path(), "nan.xyz", "1\nc\nC 0 abc 0\n"),
+            ],
+            "nan.xyz",
+        ),
+        (
+            vec!["energy".into(), "--xyz".into(), "/nonexistent/f.xyz".into()],
+            "f.xyz",
+        ),
     ];
     for (args, needle) in cases {
         let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
@@ -80,8 +177,13 @@ fn an_existing_run_directory_is_not_overwritten_without_force() {
     let before = std::fs::read(d.path().join("run/final.xyz")).unwrap();
     let o = polytube(&["run", &cfg, "--out", &out]);
     assert_input_error(&o, "not empty");
-    assert_eq!(std::fs::read(d.path().join("run/final.xyz")).unwrap(), before);
-    assert!(polytube(&["run", &cfg, "--out", &out, "--force"]).status.success());
+    assert_eq!(
+        std::fs::read(d.path().join("run/final.xyz")).unwrap(),
+        before
+    );
+    assert!(polytube(&["run", &cfg, "--out", &out, "--force"])
+        .status
+        .success());
 }
 
 #[test]
@@ -89,7 +191,11 @@ fn resume_continues_bit_for_bit_and_extends() {
     let d = tempfile::tempdir().unwrap();
     let cfg = quick_config(d.path(), 1000, 0);
     let whole = d.path().join("whole").to_string_lossy().into_owned();
-    assert!(polytube(&["run", &cfg, "--out", &whole, "--set", "dynamics.steps=2000"]).status.success());
+    assert!(
+        polytube(&["run", &cfg, "--out", &whole, "--set", "dynamics.steps=2000"])
+            .status
+            .success()
+    );
     let part = d.path().join("part").to_string_lossy().into_owned();
     assert!(polytube(&["run", &cfg, "--out", &part]).status.success());
     let o = polytube(&["run", "--resume", &part, "--set", "dynamics.steps=2000"]);
@@ -126,7 +232,9 @@ fn a_run_killed_at_any_moment_resumes_to_the_uninterrupted_result() {
         let _ = child.wait();
         if !dir.join("checkpoint.bin").exists() {
             // Killed before the first checkpoint: start again, as a user would.
-            assert!(polytube(&["run", &cfg, "--out", &dir_s, "--force"]).status.success());
+            assert!(polytube(&["run", &cfg, "--out", &dir_s, "--force"])
+                .status
+                .success());
         } else {
             let o = polytube(&["run", "--resume", &dir_s]);
             assert!(o.status.success(), "{}", stderr(&o));
@@ -145,7 +253,11 @@ fn energy_prints_the_ten_terms_and_forces() {
     let cfg = quick_config(d.path(), 100, 0);
     let out = d.path().join("run").to_string_lossy().into_owned();
     assert!(polytube(&["run", &cfg, "--out", &out]).status.success());
-    let fin = d.path().join("run/final.xyz").to_string_lossy().into_owned();
+    let fin = d
+        .path()
+        .join("run/final.xyz")
+        .to_string_lossy()
+        .into_owned();
     let o = polytube(&["energy", "--config", &cfg, "--xyz", &fin, "--forces"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -156,6 +268,12 @@ fn energy_prints_the_ten_terms_and_forces() {
     assert_eq!(f.len(), 7 * 13);
     // The energy of the final frame matches the time series' last row exactly.
     let ts = std::fs::read_to_string(d.path().join("run/timeseries.csv")).unwrap();
-    let last: Vec<f64> = ts.lines().last().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let last: Vec<f64> = ts
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
     assert_eq!(v["total"].as_f64().unwrap(), last[11]);
 }

@@ -127,7 +127,7 @@ fn finite_nonneg(x: f64, key: &str) -> Result<(), ParamError> {
 
 impl ModelParams {
     /// Checks every range of SPEC §2 and §5: P ≥ 5, N ≥ 1, rigidities finite and ≥ 0,
-    /// hinge coefficients finite (A > 0 so that the hinge energy is bounded below).
+    /// hinge coefficients finite, A ≥ 0 (s is a sine, so the energy is bounded whatever A).
     pub fn validate(&self) -> Result<(), ParamError> {
         check(
             self.p >= 5,

@@ -113,13 +113,20 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         (0..reps)
             .into_par_iter()
             .map(|r| {
-                let mut sim = Simulation::new(&model(20, Diagonals::Zigzag), &dynamics(), r as u64, None)?;
+                let mut sim =
+                    Simulation::new(&model(20, Diagonals::Zigzag), &dynamics(), r as u64, None)?;
                 sim.run(args.steps)?;
                 Ok(())
             })
             .collect::<Result<Vec<()>>>()?;
         let sps = (reps as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
-        push(&format!("{reps} replicas on {threads} threads"), 20, reps, threads, sps);
+        push(
+            &format!("{reps} replicas on {threads} threads"),
+            20,
+            reps,
+            threads,
+            sps,
+        );
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&points)?);

@@ -145,7 +145,11 @@ fn default_dir(args: &RunArgs) -> Result<PathBuf> {
 pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
     if dir.exists() {
         if !dir.is_dir() {
-            return Err(InputError::new(format!("`{}` exists and is not a directory", dir.display())).into());
+            return Err(InputError::new(format!(
+                "`{}` exists and is not a directory",
+                dir.display()
+            ))
+            .into());
         }
         let mut entries = std::fs::read_dir(dir)
             .with_context(|| format!("cannot read `{}`", dir.display()))?
@@ -179,7 +183,8 @@ pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
             }
         }
     } else {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create `{}`", dir.display()))?;
     }
     Ok(())
 }
@@ -194,7 +199,8 @@ fn resume(dir: &Path, sets: &[String], threads: Option<usize>) -> Result<()> {
         ))
         .into());
     }
-    let base = RunConfig::resolve(Some(&cfg_path), None, &[] as &[&str]).map_err(InputError::from)?;
+    let base =
+        RunConfig::resolve(Some(&cfg_path), None, &[] as &[&str]).map_err(InputError::from)?;
     let config = RunConfig::resolve(Some(&cfg_path), None, sets).map_err(InputError::from)?;
     let mut frozen_model = config.clone();
     frozen_model.dynamics.steps = base.dynamics.steps;
@@ -297,7 +303,8 @@ fn run_job(config: &RunConfig, job: &Job, bar: &ProgressReport) -> Result<Summar
             ))
             .into());
         }
-        let sim = Simulation::from_checkpoint(cp).map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))?;
+        let sim = Simulation::from_checkpoint(cp)
+            .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))?;
         let outputs = Outputs::resume(&job.dir, config, &state)?;
         (sim, outputs)
     } else {
@@ -314,8 +321,12 @@ fn run_job(config: &RunConfig, job: &Job, bar: &ProgressReport) -> Result<Summar
         );
     }
     let progress = |n: u64| bar.inc(n);
-    run_loop(&mut sim, &mut outputs, &progress)
-        .with_context(|| format!("run in `{}` stopped; its last checkpoint is kept", job.dir.display()))
+    run_loop(&mut sim, &mut outputs, &progress).with_context(|| {
+        format!(
+            "run in `{}` stopped; its last checkpoint is kept",
+            job.dir.display()
+        )
+    })
 }
 
 fn print_summary(replica: u64, dir: &Path, s: &Summary, many: bool) {

@@ -246,9 +246,16 @@ pub fn ground_state(args: &GroundStateArgs) -> Result<()> {
             cfg.model.mu_b1,
             cfg.model.mu_c
         );
-        println!("  {:<18} {:>14} {:>6} {:>9}  rings / hinge pattern", "start", "energy", "conv", "max|F|");
+        println!(
+            "  {:<18} {:>14} {:>6} {:>9}  rings / hinge pattern",
+            "start", "energy", "conv", "max|F|"
+        );
         for (i, c) in gs.candidates.iter().enumerate() {
-            let rings: Vec<String> = c.rings.iter().map(|r| format!("{r:?}").to_lowercase()).collect();
+            let rings: Vec<String> = c
+                .rings
+                .iter()
+                .map(|r| format!("{r:?}").to_lowercase())
+                .collect();
             println!(
                 "{} {:<18} {:>14.5} {:>6} {:>9.1e}  {} {}",
                 if i == gs.best { "*" } else { " " },
@@ -257,7 +264,11 @@ pub fn ground_state(args: &GroundStateArgs) -> Result<()> {
                 c.minimize.converged,
                 c.minimize.max_force,
                 summarize_rings(&rings),
-                if c.pattern.len() <= 4 { c.pattern.join("|") } else { String::new() }
+                if c.pattern.len() <= 4 {
+                    c.pattern.join("|")
+                } else {
+                    String::new()
+                }
             );
         }
         let b = gs.best();
@@ -265,14 +276,27 @@ pub fn ground_state(args: &GroundStateArgs) -> Result<()> {
             "lowest: `{}`, E = {:.5}, {}",
             b.start,
             b.energy.total,
-            summarize_rings(&b.rings.iter().map(|r| format!("{r:?}").to_lowercase()).collect::<Vec<_>>())
+            summarize_rings(
+                &b.rings
+                    .iter()
+                    .map(|r| format!("{r:?}").to_lowercase())
+                    .collect::<Vec<_>>()
+            )
         );
     }
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)?;
         let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
-        write_positions(&dir.join("best.xyz"), &ff, &gs.best().positions, opts.clamp_rings * cfg.model.p)?;
-        write_atomic(&dir.join("candidates.json"), serde_json::to_string_pretty(&gs)?.as_bytes())?;
+        write_positions(
+            &dir.join("best.xyz"),
+            &ff,
+            &gs.best().positions,
+            opts.clamp_rings * cfg.model.p,
+        )?;
+        write_atomic(
+            &dir.join("candidates.json"),
+            serde_json::to_string_pretty(&gs)?.as_bytes(),
+        )?;
     }
     Ok(())
 }
