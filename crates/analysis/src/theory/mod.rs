@@ -25,9 +25,9 @@
 //! by an independent route (a limit, a table, another numerical method).
 
 //T pub mod hinge;
-//T pub mod kink;
+pub mod kink;
 //T pub mod kink_deflection;
-//T pub mod kink_density;
+pub mod kink_density;
 pub mod poly;
 //T pub mod rotor;
 pub mod special;
