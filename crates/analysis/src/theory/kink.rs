@@ -3,7 +3,7 @@
 //!
 //! The polymorphic phase φ(s), s ∈ [−L/2, L/2] (s and L in d), has the energy (kB·T0)
 //!
-//!   ΔE[φ] = ∫ { (Cp/2) φ′² + (W/2) [1 + cos(Pφ)] } ds,
+//!   ΔE(φ) = ∫ { (Cp/2) φ′² + (W/2) [1 + cos(Pφ)] } ds,
 //!
 //! with stiffness Cp (kB·T0·d) and barrier density W (kB·T0/d), minimised with free ends
 //! φ′(±L/2) = 0 among odd profiles through the top of the barrier, φ(0) = 0. With
@@ -191,7 +191,7 @@ impl KinkSolution {
         KinkProfile { s, phi }
     }
 
-    /// ΔE[φ] along this solution's profile, by composite 8-point Gauss–Legendre with the
+    /// ΔE(φ) along this solution's profile, by composite 8-point Gauss–Legendre with the
     /// exact φ′, kB·T0.
     fn integrate_energy(&self) -> f64 {
         let p = &self.params;
@@ -206,8 +206,8 @@ impl KinkSolution {
                 for sign in [-1.0, 1.0] {
                     let s = mid + sign * 0.5 * h * x;
                     let dphi = self.phi_prime(s);
-                    let density = 0.5 * p.cp * dphi * dphi
-                        + 0.5 * p.w * (1.0 + (pf * self.phi(s)).cos());
+                    let density =
+                        0.5 * p.cp * dphi * dphi + 0.5 * p.w * (1.0 + (pf * self.phi(s)).cos());
                     sum += 0.5 * h * w * density;
                 }
             }
@@ -260,7 +260,7 @@ pub fn solve_kink(params: &KinkParams) -> Result<KinkSolution> {
     Ok(sol)
 }
 
-/// ΔE[φ] of a sampled profile (any φ, e.g. from a simulation): trapezoid rule for the
+/// ΔE(φ) of a sampled profile (any φ, e.g. from a simulation): trapezoid rule for the
 /// potential and midpoint differences for (Cp/2)φ′², kB·T0. `s` increasing, same length
 /// as `phi`, at least 2 points.
 pub fn energy_functional(cp: f64, w: f64, p: u32, s: &[f64], phi: &[f64]) -> Result<f64> {
@@ -308,7 +308,11 @@ mod tests {
             for (x, w) in GAUSS_LEGENDRE_8 {
                 q += w * (x.powi(deg) + (-x).powi(deg));
             }
-            let exact = if deg % 2 == 0 { 2.0 / (deg as f64 + 1.0) } else { 0.0 };
+            let exact = if deg % 2 == 0 {
+                2.0 / (deg as f64 + 1.0)
+            } else {
+                0.0
+            };
             assert!((q - exact).abs() < 1e-15, "degree {deg}: {q}");
         }
     }
@@ -321,7 +325,10 @@ mod tests {
             assert_eq!(sol.regime, KinkRegime::Kink);
             let m1 = sol.m_complement.unwrap();
             let (k, _) = ellip_ke_complement(m1);
-            assert!((2.0 * ell * k - ratio * ell).abs() < 1e-9 * ratio * ell, "L = {ratio} ℓ");
+            assert!(
+                (2.0 * ell * k - ratio * ell).abs() < 1e-9 * ratio * ell,
+                "L = {ratio} ℓ"
+            );
             let half = 0.5 * ratio * ell;
             // Free ends: φ′(±L/2) = 0, and φ(±L/2) = ±(2/P) arcsin(1/√m).
             assert!(sol.phi_prime(half).abs() < 1e-7 && sol.phi_prime(-half).abs() < 1e-7);
@@ -332,10 +339,15 @@ mod tests {
             for s in [-0.3 * half, 0.1 * half, 0.7 * half] {
                 let h = 0.05 * ell;
                 let psi = |x: f64| 13.0 * sol.phi(x);
-                let d2 = (-psi(s + 2.0 * h) + 16.0 * psi(s + h) - 30.0 * psi(s) + 16.0 * psi(s - h)
+                let d2 = (-psi(s + 2.0 * h) + 16.0 * psi(s + h) - 30.0 * psi(s)
+                    + 16.0 * psi(s - h)
                     - psi(s - 2.0 * h))
                     / (12.0 * h * h);
-                assert!((ell * ell * d2 + psi(s).sin()).abs() < 1e-5, "EL at s = {s}, L = {ratio} ℓ: {}", ell * ell * d2 + psi(s).sin());
+                assert!(
+                    (ell * ell * d2 + psi(s).sin()).abs() < 1e-5,
+                    "EL at s = {s}, L = {ratio} ℓ: {}",
+                    ell * ell * d2 + psi(s).sin()
+                );
                 // φ′ against a central difference of φ.
                 let h = 1e-4 * ell;
                 let d1 = (sol.phi(s + h) - sol.phi(s - h)) / (2.0 * h);
@@ -347,10 +359,15 @@ mod tests {
     #[test]
     fn paper_closed_form_agrees_with_direct_integration() {
         let ell = params(1.0).ell();
-        for ratio in [3.1416, 3.2, 3.5, 5.0, 8.0, 20.0, 60.0, 200.0, 800.0] {
+        for ratio in [PI * 1.000_01, 3.2, 3.5, 5.0, 8.0, 20.0, 60.0, 200.0, 800.0] {
             let sol = solve_kink(&params(ratio * ell)).unwrap();
             let rel = (sol.barrier - sol.barrier_closed_form).abs() / sol.barrier_closed_form;
-            assert!(rel < 1e-11, "L = {ratio} ℓ: {} vs {}", sol.barrier, sol.barrier_closed_form);
+            assert!(
+                rel < 1e-11,
+                "L = {ratio} ℓ: {} vs {}",
+                sol.barrier,
+                sol.barrier_closed_form
+            );
             // The kink is below the uniform state wherever it exists.
             assert!(sol.barrier <= sol.barrier_uniform * (1.0 + 1e-12));
         }
@@ -358,7 +375,11 @@ mod tests {
         let sol = solve_kink(&params(7.0 * ell)).unwrap();
         let prof = sol.profile(20_001);
         let e = energy_functional(2000.0, 1.3, 13, &prof.s, &prof.phi).unwrap();
-        assert!((e - sol.barrier).abs() < 1e-6 * sol.barrier, "{e} vs {}", sol.barrier);
+        assert!(
+            (e - sol.barrier).abs() < 1e-6 * sol.barrier,
+            "{e} vs {}",
+            sol.barrier
+        );
     }
 
     #[test]
@@ -369,15 +390,25 @@ mod tests {
         assert!((p.w * PI * ell - 2.0 * PI * ct / ell).abs() < 1e-12 * p.w * ell);
         let below = solve_kink(&params(PI * ell * (1.0 - 1e-9))).unwrap();
         let above = solve_kink(&params(PI * ell * (1.0 + 1e-9))).unwrap();
-        assert_eq!((below.regime, above.regime), (KinkRegime::Uniform, KinkRegime::Kink));
+        assert_eq!(
+            (below.regime, above.regime),
+            (KinkRegime::Uniform, KinkRegime::Kink)
+        );
         let target = 2.0 * PI * ct / ell;
         assert!((below.barrier - target).abs() < 1e-8 * target);
-        assert!((above.barrier - target).abs() < 1e-8 * target, "{}", above.barrier);
+        assert!(
+            (above.barrier - target).abs() < 1e-8 * target,
+            "{}",
+            above.barrier
+        );
         assert!(above.m.unwrap() > 1e6);
         // L → ∞: 8C̃p/ℓ, with E(1/m) − 1 ≈ (m₁/2)(ln(4/√m₁) − 1/2) → 0.
         for ratio in [40.0, 100.0, 1000.0] {
             let sol = solve_kink(&params(ratio * ell)).unwrap();
-            assert!((sol.barrier - 8.0 * ct / ell).abs() < 1e-10 * sol.barrier, "L = {ratio} ℓ");
+            assert!(
+                (sol.barrier - 8.0 * ct / ell).abs() < 1e-10 * sol.barrier,
+                "L = {ratio} ℓ"
+            );
         }
         // Below πℓ: W L exactly.
         let u = solve_kink(&params(2.0 * ell)).unwrap();
@@ -435,7 +466,11 @@ mod tests {
             let off = -ct / h; // ∂²/∂ψᵢ∂ψᵢ₊₁ of the half energy
             for i in 1..=n {
                 let left = (psi[i] - psi[i - 1]) / h * ct;
-                let right = if i < n { (psi[i + 1] - psi[i]) / h * ct } else { 0.0 };
+                let right = if i < n {
+                    (psi[i + 1] - psi[i]) / h * ct
+                } else {
+                    0.0
+                };
                 g[i] = left - right - wt(i) * 0.5 * p.w * psi[i].sin();
                 diag[i] = ct / h * if i < n { 2.0 } else { 1.0 } - wt(i) * 0.5 * p.w * psi[i].cos();
             }
@@ -486,7 +521,11 @@ mod tests {
             let p = params(ratio * ell);
             let sol = solve_kink(&p).unwrap();
             let e = discrete_minimum(&p, 4000);
-            assert!((e - sol.barrier).abs() < 1e-5 * sol.barrier, "L = {ratio} ℓ: {e} vs {}", sol.barrier);
+            assert!(
+                (e - sol.barrier).abs() < 1e-5 * sol.barrier,
+                "L = {ratio} ℓ: {e} vs {}",
+                sol.barrier
+            );
         }
         // Below πℓ the discrete minimum collapses to ψ ≡ 0, energy W L.
         let p = params(2.5 * ell);
@@ -496,10 +535,26 @@ mod tests {
 
     #[test]
     fn invalid_inputs_are_errors() {
-        assert!(solve_kink(&KinkParams { cp: -1.0, ..params(10.0) }).is_err());
-        assert!(solve_kink(&KinkParams { w: 0.0, ..params(10.0) }).is_err());
-        assert!(solve_kink(&KinkParams { length: f64::NAN, ..params(10.0) }).is_err());
-        assert!(solve_kink(&KinkParams { p: 0, ..params(10.0) }).is_err());
+        assert!(solve_kink(&KinkParams {
+            cp: -1.0,
+            ..params(10.0)
+        })
+        .is_err());
+        assert!(solve_kink(&KinkParams {
+            w: 0.0,
+            ..params(10.0)
+        })
+        .is_err());
+        assert!(solve_kink(&KinkParams {
+            length: f64::NAN,
+            ..params(10.0)
+        })
+        .is_err());
+        assert!(solve_kink(&KinkParams {
+            p: 0,
+            ..params(10.0)
+        })
+        .is_err());
         assert!(energy_functional(1.0, 1.0, 13, &[0.0, 1.0], &[0.0]).is_err());
         assert!(energy_functional(1.0, 1.0, 13, &[0.0, 0.0], &[0.0, 0.0]).is_err());
     }

@@ -13,7 +13,7 @@
 //! ΔE = 11.29, and ΔE = 12.5 gives P₁ = 0.01527, P = 0.265 (see the tests). P₁ ≈ 0.018
 //! is P/N, the small-P₁ approximation P ≈ N P₁, which gives ΔE = 3 ln((1−P₁)/P₁) ≈ 11.9.
 
-use super::{require_at_least, require_positive, require_finite, Result, TheoryError};
+use super::{require_at_least, require_finite, require_positive, Result, TheoryError};
 use serde::Serialize;
 
 /// Kink probabilities and barrier for a tube of N segments at temperature T.
@@ -97,7 +97,11 @@ mod tests {
         // P₁ = 0.0226820982453404709, ΔE = 11.2897079848003177.
         let d = from_probability(0.368, 20, 3.0).unwrap();
         assert!((d.p1 - 0.022_682_098_245_340_47).abs() < 1e-15, "{}", d.p1);
-        assert!((d.barrier - 11.289_707_984_800_318).abs() < 1e-12, "{}", d.barrier);
+        assert!(
+            (d.barrier - 11.289_707_984_800_318).abs() < 1e-12,
+            "{}",
+            d.barrier
+        );
         // ΔE = 12.5 → P₁ = 0.0152671538803744464, P = 0.264862657161185978.
         let f = from_barrier(12.5, 20, 3.0).unwrap();
         assert!((f.p1 - 0.015_267_153_880_374_446).abs() < 1e-15);
@@ -122,10 +126,19 @@ mod tests {
         let d = from_barrier(-50.0, 10, 1.0).unwrap();
         assert!((1.0 - d.p1 - (-50f64).exp()).abs() < 1e-20 && d.p == 1.0);
         // Forward and inverse are inverses.
-        for (de, n, t) in [(12.5, 20, 3.0), (0.3, 7, 10.0), (-2.0, 3, 1.0), (40.0, 100, 2.5)] {
+        for (de, n, t) in [
+            (12.5, 20, 3.0),
+            (0.3, 7, 10.0),
+            (-2.0, 3, 1.0),
+            (40.0, 100, 2.5),
+        ] {
             let fwd = from_barrier(de, n, t).unwrap();
             let back = from_probability(fwd.p, n, t).unwrap();
-            assert!((back.barrier - de).abs() < 1e-9 * de.abs().max(1.0), "{de}: {}", back.barrier);
+            assert!(
+                (back.barrier - de).abs() < 1e-9 * de.abs().max(1.0),
+                "{de}: {}",
+                back.barrier
+            );
         }
     }
 

@@ -24,12 +24,12 @@
 //! structs deriving `Debug, Clone, serde::Serialize`, and tests against values obtained
 //! by an independent route (a limit, a table, another numerical method).
 
-//T pub mod hinge;
+pub mod hinge;
 pub mod kink;
-//T pub mod kink_deflection;
+pub mod kink_deflection;
 pub mod kink_density;
 pub mod poly;
-//T pub mod rotor;
+pub mod rotor;
 pub mod special;
 pub mod three_circle;
 

@@ -80,8 +80,9 @@ pub fn real_roots_in(c: &[f64], lo: f64, hi: f64) -> Vec<f64> {
     let mut roots: Vec<f64> = Vec::new();
     let push = |x: f64, roots: &mut Vec<f64>| {
         let tol = 1e-12 * x.abs().max(1.0);
-        if roots.last().map_or(true, |&r| (x - r).abs() > tol) {
-            roots.push(x);
+        match roots.last() {
+            Some(&r) if (x - r).abs() <= tol => {}
+            _ => roots.push(x),
         }
     };
     for w in knots.windows(2) {
@@ -126,7 +127,10 @@ pub fn real_roots(c: &[f64]) -> Vec<f64> {
         return vec![];
     }
     let lead = c[deg - 1];
-    let bound = 1.0 + c[..deg - 1].iter().fold(0.0_f64, |m, &ci| m.max((ci / lead).abs()));
+    let bound = 1.0
+        + c[..deg - 1]
+            .iter()
+            .fold(0.0_f64, |m, &ci| m.max((ci / lead).abs()));
     real_roots_in(&c[..deg], -bound, bound)
 }
 

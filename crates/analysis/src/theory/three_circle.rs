@@ -176,7 +176,8 @@ fn energy_grad_hess(p: &ThreeCircleParams, a: f64, b: f64) -> (f64, [f64; 2], [f
     let n = QUADRATURE_POINTS;
     let w = p.pf() / n as f64;
     let k = p.stretch();
-    let (mut e, mut ga, mut gb, mut haa, mut hab, mut hbb) = (k * a * a, 2.0 * k * a, 0.0, 2.0 * k, 0.0, 0.0);
+    let (mut e, mut ga, mut gb, mut haa, mut hab, mut hbb) =
+        (k * a * a, 2.0 * k * a, 0.0, 2.0 * k, 0.0, 0.0);
     for i in 0..n {
         let cphi = (2.0 * PI * i as f64 / n as f64).cos();
         let x = -2.0 * (a - b * cphi);
@@ -208,7 +209,11 @@ pub fn minimise_full(p: &ThreeCircleParams) -> Result<ThreeCircleMinimum> {
     p.validate()?;
     let pf = p.pf();
     let mut best = ThreeCircleMinimum::new(p, 0.0, 0.0);
-    for a in poly::quadratic_roots(8.0 * pf * p.c + 2.0 * p.stretch(), -24.0 * pf * p.b, 64.0 * pf * p.a) {
+    for a in poly::quadratic_roots(
+        8.0 * pf * p.c + 2.0 * p.stretch(),
+        -24.0 * pf * p.b,
+        64.0 * pf * p.a,
+    ) {
         if a > 0.0 {
             let m = ThreeCircleMinimum::new(p, a, 0.0);
             if m.energy < best.energy {
@@ -243,7 +248,11 @@ pub fn minimise(p: &ThreeCircleParams) -> Result<ThreeCircleMinimum> {
     ];
     let radius = p.search_radius();
     for a in poly::real_roots_in(&cubic, 0.0, radius) {
-        consider(a, p.b * a / p.a - 4.0 * a * a - p.c / (6.0 * p.a), &mut best);
+        consider(
+            a,
+            p.b * a / p.a - 4.0 * a * a - p.c / (6.0 * p.a),
+            &mut best,
+        );
     }
     Ok(best)
 }
@@ -258,7 +267,10 @@ fn refine(p: &ThreeCircleParams, mut z: [f64; 2]) -> [f64; 2] {
             [true, true] => {
                 let det = h[0] * h[2] - h[1] * h[1];
                 if h[0] > 0.0 && det > 0.0 {
-                    d = [(-g[0] * h[2] + g[1] * h[1]) / det, (g[0] * h[1] - g[1] * h[0]) / det];
+                    d = [
+                        (-g[0] * h[2] + g[1] * h[1]) / det,
+                        (g[0] * h[1] - g[1] * h[0]) / det,
+                    ];
                 } else {
                     d = [-g[0], -g[1]];
                 }
@@ -303,7 +315,13 @@ pub fn minimise_numeric(p: &ThreeCircleParams) -> Result<ThreeCircleMinimum> {
     let grid: Vec<Vec<f64>> = (0..n)
         .map(|i| {
             (0..n)
-                .map(|j| energy(p, amax * i as f64 / (n - 1) as f64, bmax * j as f64 / (n - 1) as f64))
+                .map(|j| {
+                    energy(
+                        p,
+                        amax * i as f64 / (n - 1) as f64,
+                        bmax * j as f64 / (n - 1) as f64,
+                    )
+                })
                 .collect()
         })
         .collect();
@@ -316,14 +334,20 @@ pub fn minimise_numeric(p: &ThreeCircleParams) -> Result<ThreeCircleMinimum> {
             if !is_local_min {
                 continue;
             }
-            let z = refine(p, [amax * i as f64 / (n - 1) as f64, bmax * j as f64 / (n - 1) as f64]);
+            let z = refine(
+                p,
+                [
+                    amax * i as f64 / (n - 1) as f64,
+                    bmax * j as f64 / (n - 1) as f64,
+                ],
+            );
             let m = ThreeCircleMinimum {
                 delta_r: z[0],
                 delta_x: z[1],
                 energy: energy(p, z[0], z[1]),
                 state: SectionState::classify(z[0], z[1]),
             };
-            if best.map_or(true, |b| m.energy < b.energy) {
+            if !matches!(best, Some(b) if b.energy <= m.energy) {
                 best = Some(m);
             }
         }
@@ -515,7 +539,8 @@ mod tests {
             let x = -2.0 * (a - b * phi.cos());
             s += p.a * x.powi(4) + p.b * x.powi(3) + p.c * x.powi(2);
         }
-        p.mu_s * (2.0 * PI * a).powi(2) / (2.0 * p.pf()) + p.pf() / (2.0 * PI) * s * (2.0 * PI / n as f64)
+        p.mu_s * (2.0 * PI * a).powi(2) / (2.0 * p.pf())
+            + p.pf() / (2.0 * PI) * s * (2.0 * PI / n as f64)
     }
 
     #[test]
@@ -532,8 +557,14 @@ mod tests {
             let e_a = energy_analytic(&p, a, b);
             let e_b = energy_brute(&p, a, b);
             let scale = e_a.abs().max(1.0);
-            assert!((e_q - e_a).abs() < 1e-12 * scale, "({a}, {b}): {e_q} vs {e_a}");
-            assert!((e_b - e_a).abs() < 1e-9 * scale, "({a}, {b}): {e_b} vs {e_a}");
+            assert!(
+                (e_q - e_a).abs() < 1e-12 * scale,
+                "({a}, {b}): {e_q} vs {e_a}"
+            );
+            assert!(
+                (e_b - e_a).abs() < 1e-9 * scale,
+                "({a}, {b}): {e_b} vs {e_a}"
+            );
         }
         // Five nodes are still exact; four are not (cos⁴ aliases).
         let mut q5 = 0.0;
@@ -564,11 +595,24 @@ mod tests {
             mu *= 1.37;
         }
         // Other coefficients, including C < 0 (the cylinder unstable) and B < 0.
-        for (a, b, c, mu_s) in [(1000.0, 500.0, -50.0, 300.0), (3000.0, -2500.0, 200.0, 1000.0), (500.0, 0.0, 10.0, 10.0)] {
-            let p = ThreeCircleParams { mu_s, p: 13, a, b, c };
+        for (a, b, c, mu_s) in [
+            (1000.0, 500.0, -50.0, 300.0),
+            (3000.0, -2500.0, 200.0, 1000.0),
+            (500.0, 0.0, 10.0, 10.0),
+        ] {
+            let p = ThreeCircleParams {
+                mu_s,
+                p: 13,
+                a,
+                b,
+                c,
+            };
             let exact = minimise(&p).unwrap();
             let numeric = minimise_numeric(&p).unwrap();
-            assert!((exact.energy - numeric.energy).abs() < 1e-9 * exact.energy.abs().max(1e-3), "{p:?}: {exact:?} vs {numeric:?}");
+            assert!(
+                (exact.energy - numeric.energy).abs() < 1e-9 * exact.energy.abs().max(1e-3),
+                "{p:?}: {exact:?} vs {numeric:?}"
+            );
         }
     }
 
@@ -577,7 +621,8 @@ mod tests {
         // μs = 0: the full state sits at the hinge minimum s* = −2ΔR of A s⁴ + B s³ + C s²
         // unless ΔX lowers it; the restricted minimum must be there.
         let full = minimise_full(&params(0.0)).unwrap();
-        let s_star = (-3.0 * 2960.0 - (9.0 * 2960.0f64.powi(2) - 32.0 * 3350.0 * 290.0).sqrt()) / (8.0 * 3350.0);
+        let s_star = (-3.0 * 2960.0 - (9.0 * 2960.0f64.powi(2) - 32.0 * 3350.0 * 290.0).sqrt())
+            / (8.0 * 3350.0);
         assert!((full.delta_r + s_star / 2.0).abs() < 1e-12);
         // Huge μs: the cylinder.
         let m = minimise(&params(1e7)).unwrap();
@@ -585,8 +630,14 @@ mod tests {
         assert_eq!(m.energy, 0.0);
         // ΔX = 0 restricted full state vanishes when C + π²μs/(2P²) ≥ B²/(4A).
         let mu_full_cyl = (2960.0f64.powi(2) / (4.0 * 3350.0) - 290.0) * 2.0 * 169.0 / (PI * PI);
-        assert_eq!(minimise_full(&params(mu_full_cyl * 1.001)).unwrap().state, SectionState::Cylinder);
-        assert_eq!(minimise_full(&params(mu_full_cyl * 0.999)).unwrap().state, SectionState::Full);
+        assert_eq!(
+            minimise_full(&params(mu_full_cyl * 1.001)).unwrap().state,
+            SectionState::Cylinder
+        );
+        assert_eq!(
+            minimise_full(&params(mu_full_cyl * 0.999)).unwrap().state,
+            SectionState::Full
+        );
     }
 
     #[test]
@@ -606,7 +657,10 @@ mod tests {
         let states: Vec<_> = s.transitions.iter().map(|t| (t.from, t.to)).collect();
         assert_eq!(
             states,
-            vec![(SectionState::Full, SectionState::Partial), (SectionState::Partial, SectionState::Cylinder)],
+            vec![
+                (SectionState::Full, SectionState::Partial),
+                (SectionState::Partial, SectionState::Cylinder)
+            ],
             "{:?}",
             s.transitions
         );
@@ -616,7 +670,11 @@ mod tests {
             assert_eq!((below.state, above.state), (t.from, t.to), "{t:?}");
         }
         // A finer grid finds the same transitions.
-        let fine = scan(&ThreeCircleParams::default(), &MuGrid { steps: 400, ..grid }).unwrap();
+        let fine = scan(
+            &ThreeCircleParams::default(),
+            &MuGrid { steps: 400, ..grid },
+        )
+        .unwrap();
         for (a, b) in s.transitions.iter().zip(&fine.transitions) {
             assert!((a.mu_s - b.mu_s).abs() < 1e-9 * a.mu_s);
         }
@@ -625,10 +683,39 @@ mod tests {
     #[test]
     fn invalid_inputs_are_errors() {
         assert!(minimise(&params(-1.0)).is_err());
-        assert!(minimise(&ThreeCircleParams { a: 0.0, ..Default::default() }).is_err());
-        assert!(minimise(&ThreeCircleParams { p: 0, ..Default::default() }).is_err());
-        assert!(MuGrid { from: 10.0, to: 5.0, steps: 3, log: false }.values().is_err());
-        assert!(MuGrid { from: 0.0, to: 5.0, steps: 3, log: true }.values().is_err());
-        assert!(MuGrid { from: 0.0, to: 5.0, steps: 1, log: false }.values().is_err());
+        assert!(minimise(&ThreeCircleParams {
+            a: 0.0,
+            ..Default::default()
+        })
+        .is_err());
+        assert!(minimise(&ThreeCircleParams {
+            p: 0,
+            ..Default::default()
+        })
+        .is_err());
+        assert!(MuGrid {
+            from: 10.0,
+            to: 5.0,
+            steps: 3,
+            log: false
+        }
+        .values()
+        .is_err());
+        assert!(MuGrid {
+            from: 0.0,
+            to: 5.0,
+            steps: 3,
+            log: true
+        }
+        .values()
+        .is_err());
+        assert!(MuGrid {
+            from: 0.0,
+            to: 5.0,
+            steps: 1,
+            log: false
+        }
+        .values()
+        .is_err());
     }
 }
