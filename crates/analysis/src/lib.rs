@@ -1,3 +1,6 @@
-//! Observables of polymorphic tube trajectories and the paper's phenomenological theory.
+//! polytube-analysis: observables of polymorphic tube trajectories ([`observables`]) and
+//! the paper's phenomenological theory ([`theory`]). Pure functions on numbers: no files,
+//! no printing.
 
 pub mod observables;
+pub mod theory;

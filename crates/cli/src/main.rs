@@ -30,6 +30,9 @@ enum Command {
     Presets(commands::tools::PresetsArgs),
     /// Measure steps per second.
     Bench(commands::bench::BenchArgs),
+    /// The paper's phenomenological theory: three-circle model, confostack kink, kink
+    /// density, rotor diffusion, kink deflection, hinge figures.
+    Theory(commands::theory::TheoryArgs),
 }
 
 fn main() -> ExitCode {
@@ -41,6 +44,7 @@ fn main() -> ExitCode {
         Command::GroundState(a) => commands::tools::ground_state(a),
         Command::Presets(a) => commands::tools::presets(a),
         Command::Bench(a) => commands::bench::bench(a),
+        Command::Theory(a) => commands::theory::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,4 +2,5 @@
 
 pub mod bench;
 pub mod run;
+pub mod theory;
 pub mod tools;
