@@ -44,7 +44,10 @@ fn main() -> ExitCode {
         Command::GroundState(a) => commands::tools::ground_state(a),
         Command::Presets(a) => commands::tools::presets(a),
         Command::Bench(a) => commands::bench::bench(a),
-        Command::Theory(a) => commands::theory::run(a),
+        // Every failure of a theory command is a bad flag value.
+        Command::Theory(a) => {
+            commands::theory::run(a).map_err(|e| error::InputError::new(error::one_line(&e)).into())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
