@@ -12,10 +12,12 @@
 //! (and values ≤ 0 on a logarithmic axis) are skipped point by point.
 //!
 //! Fonts are the embedded DejaVu Sans ([`ensure_fonts`]), so nothing depends on the
-//! system's fonts or fontconfig.
+//! system's fonts or fontconfig. Plotters' bitmap text does not place combining marks:
+//! "D̃" comes out as "D˜" in the PNG (the SVG is fine), so prefer labels such as
+//! "D_φ / kT"; precomposed characters, Greek letters, sub- and superscript digits work.
 //!
 //! To add a kind of series: add a variant to [`SeriesKind`], a constructor on [`Series`],
-//! its drawing in `draw_series` and its legend mark in `legend_mark`. To add a colour map:
+//! its drawing in `PreparedFigure::draw_series` and its legend mark in `set_legend_mark`. To add a colour map:
 //! add a variant to [`Colormap`] and its formula in [`Colormap::color`]. The diverging
 //! map and the PNG encoder here are shared with the 3D renderer (`render.rs`).
 
