@@ -13,6 +13,7 @@ pub mod fsio;
 pub mod plot;
 pub mod presets;
 pub mod render;
+pub mod reproduce;
 pub mod rundir;
 pub mod util;
 pub mod vtk;

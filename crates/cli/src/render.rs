@@ -133,6 +133,9 @@ pub struct RenderOptions {
     pub draw_edges: bool,
     /// Edge colour.
     pub edge_color: Rgb,
+    /// One colour per edge of `Scene::edges` (same length), overriding `edge_color`; empty
+    /// for the single colour.
+    pub edge_colors: Vec<Rgb>,
     /// Edge width in final pixels.
     pub edge_width: f64,
     /// Colour of fully clamped triangles and of the clamped-vertex dots.
@@ -166,6 +169,7 @@ impl Default for RenderOptions {
             specular: 0.15,
             draw_edges: true,
             edge_color: [40, 40, 40],
+            edge_colors: Vec::new(),
             edge_width: 1.0,
             clamped_color: [85, 85, 85],
             centerline_color: [20, 20, 20],
@@ -697,10 +701,17 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<RgbImage, RenderErr
         } else {
             scene.edges.to_vec()
         };
-        edges.sort_unstable();
-        edges.dedup();
-        for [u, v] in edges {
-            canvas.line(projected[u], projected[v], radius, bias, color, 0.55);
+        if opts.edge_colors.len() == scene.edges.len() && !scene.edges.is_empty() {
+            // One colour per given edge (e.g. by bond type): drawn opaque, in order.
+            for (&[u, v], &c) in scene.edges.iter().zip(&opts.edge_colors) {
+                canvas.line(projected[u], projected[v], radius, bias, rgb_f32(c), 1.0);
+            }
+        } else {
+            edges.sort_unstable();
+            edges.dedup();
+            for [u, v] in edges {
+                canvas.line(projected[u], projected[v], radius, bias, color, 0.55);
+            }
         }
     }
     if !scene.clamped.is_empty() {

@@ -1,6 +1,7 @@
 //! The subcommands of the binary, one module each.
 
 pub mod bench;
+pub mod reproduce;
 pub mod run;
 pub mod theory;
 pub mod tools;

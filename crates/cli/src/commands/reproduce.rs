@@ -1,0 +1,54 @@
+//! `polytube reproduce FIG... [--quick | --standard | --full] [--out DIR]`.
+
+use crate::reproduce::{figures, reproduce, Fidelity};
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `polytube reproduce`.
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Figures to compute (`fig1` … `fig10`, or `all`).
+    pub figures: Vec<String>,
+    /// Every figure in a few minutes in all (checks the pipeline).
+    #[arg(long, conflicts_with_all = ["standard", "full"])]
+    pub quick: bool,
+    /// About an hour on 2 cores (the default).
+    #[arg(long, conflicts_with = "full")]
+    pub standard: bool,
+    /// The paper's statistics.
+    #[arg(long)]
+    pub full: bool,
+    /// Output folder (one sub-folder per figure).
+    #[arg(long, default_value = "reproduction")]
+    pub out: PathBuf,
+    /// Threads for parallel runs (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// List the figures and exit.
+    #[arg(long)]
+    pub list: bool,
+}
+
+/// Runs `polytube reproduce`.
+pub fn run(args: &ReproduceArgs) -> Result<()> {
+    if args.list {
+        for f in figures() {
+            println!("{:<8} {:<10} {}", f.id, f.paper, f.what);
+        }
+        return Ok(());
+    }
+    let fidelity = if args.quick {
+        Fidelity::Quick
+    } else if args.full {
+        Fidelity::Full
+    } else {
+        Fidelity::Standard
+    };
+    let ids = if args.figures.is_empty() {
+        vec!["all".to_string()]
+    } else {
+        args.figures.clone()
+    };
+    reproduce(&ids, fidelity, &args.out, args.threads)
+}

@@ -1,0 +1,214 @@
+//! `polytube reproduce`: every figure of the paper, computed.
+//!
+//! A figure is a [`FigureDef`]: an id (`fig1` … `fig10`), what the paper shows, and a
+//! function that computes it into its own folder at a chosen [`Fidelity`], writing PNG and
+//! SVG plots, the CSV data behind every curve and returning the numbers that go into the
+//! figure's `summary.json` (with their errors). A figure whose `summary.json` exists at the
+//! same fidelity is not recomputed; long simulations inside a figure are run directories
+//! that resume from their checkpoints, so an interrupted reproduction continues where it
+//! stopped. To add a figure: write its function in one of the `figs_*` modules and list it
+//! in [`figures`].
+
+mod figs_static;
+
+use crate::error::InputError;
+use crate::fsio::write_atomic;
+use anyhow::{Context, Result};
+use serde::Serialize;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How much statistics a reproduction gathers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fidelity {
+    /// Every figure in a few minutes in all: checks that the pipeline works (CI).
+    Quick,
+    /// About an hour on 2 cores.
+    Standard,
+    /// The paper's statistics (days on a workstation; use `polytube sweep` on a cluster).
+    Full,
+}
+
+impl Fidelity {
+    /// The name written in summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            Fidelity::Quick => "quick",
+            Fidelity::Standard => "standard",
+            Fidelity::Full => "full",
+        }
+    }
+
+    /// Picks the value for this fidelity.
+    pub fn pick<T>(self, quick: T, standard: T, full: T) -> T {
+        match self {
+            Fidelity::Quick => quick,
+            Fidelity::Standard => standard,
+            Fidelity::Full => full,
+        }
+    }
+}
+
+/// What a figure function gets.
+pub struct Ctx {
+    /// The folder of this figure.
+    pub dir: PathBuf,
+    /// The fidelity.
+    pub fidelity: Fidelity,
+    /// Threads for parallel runs (None: all cores).
+    pub threads: Option<usize>,
+}
+
+/// One figure of the paper.
+pub struct FigureDef {
+    /// Its id, e.g. `fig2`.
+    pub id: &'static str,
+    /// The paper's figure.
+    pub paper: &'static str,
+    /// What the code produces.
+    pub what: &'static str,
+    /// Computes the figure into `ctx.dir`; returns the numbers for `summary.json`.
+    pub run: fn(&Ctx) -> Result<Value>,
+}
+
+/// Every figure, in the paper's order.
+pub fn figures() -> Vec<FigureDef> {
+    vec![
+        FigureDef {
+            id: "fig1",
+            paper: "Fig. 1",
+            what: "the model: a short tube with its four bond types, and the hinge double well E2(s) with ΔG and δG",
+            run: figs_static::fig1,
+        },
+        FigureDef {
+            id: "fig2",
+            paper: "Fig. 2",
+            what: "single-ring ground states at μs = 1e5, 4e4, 2e4, and a μs scan locating the transitions",
+            run: figs_static::fig2,
+        },
+        FigureDef {
+            id: "fig4",
+            paper: "Fig. 4",
+            what: "three-circle model energies against μs and its three regimes",
+            run: figs_static::fig4,
+        },
+    ]
+}
+
+/// Writes a CSV file atomically: a header line and rows of numbers or strings.
+pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
+    let mut text = header.join(",");
+    text.push('\n');
+    for r in rows {
+        text.push_str(&r.join(","));
+        text.push('\n');
+    }
+    write_atomic(path, text.as_bytes())
+}
+
+/// A number for CSV and JSON: full precision, `nan` written as empty.
+pub fn num(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:?}")
+    } else {
+        String::new()
+    }
+}
+
+/// Runs the figures `ids` (or every one for `all`) into `out`.
+pub fn reproduce(
+    ids: &[String],
+    fidelity: Fidelity,
+    out: &Path,
+    threads: Option<usize>,
+) -> Result<()> {
+    let all = figures();
+    let chosen: Vec<&FigureDef> = if ids.iter().any(|i| i == "all") || ids.is_empty() {
+        all.iter().collect()
+    } else {
+        let mut v = Vec::new();
+        for id in ids {
+            match all.iter().find(|f| f.id == id) {
+                Some(f) => v.push(f),
+                None => {
+                    let known: Vec<&str> = all.iter().map(|f| f.id).collect();
+                    return Err(InputError::new(format!(
+                        "unknown figure `{id}`; expected one of {} or all",
+                        known.join(", ")
+                    ))
+                    .into());
+                }
+            }
+        }
+        v
+    };
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    let total = Instant::now();
+    for (k, f) in chosen.iter().enumerate() {
+        let dir = out.join(f.id);
+        let summary_path = dir.join("summary.json");
+        if let Some(prev) = read_summary(&summary_path) {
+            if prev.get("fidelity").and_then(Value::as_str) == Some(fidelity.name()) {
+                eprintln!(
+                    "[{}/{}] {}: done already ({})",
+                    k + 1,
+                    chosen.len(),
+                    f.id,
+                    summary_path.display()
+                );
+                continue;
+            }
+        }
+        std::fs::create_dir_all(&dir)?;
+        eprintln!(
+            "[{}/{}] {} ({}): {}",
+            k + 1,
+            chosen.len(),
+            f.id,
+            f.paper,
+            f.what
+        );
+        let t = Instant::now();
+        let ctx = Ctx {
+            dir: dir.clone(),
+            fidelity,
+            threads,
+        };
+        let result = (f.run)(&ctx).with_context(|| format!("{} failed", f.id))?;
+        let secs = t.elapsed().as_secs_f64();
+        let summary = json!({
+            "figure": f.id,
+            "paper": f.paper,
+            "what": f.what,
+            "fidelity": fidelity.name(),
+            "seconds": secs,
+            "command": format!("polytube reproduce {} --{} --out {}", f.id, fidelity.name(), out.display()),
+            "results": result,
+        });
+        write_atomic(
+            &summary_path,
+            serde_json::to_string_pretty(&summary)?.as_bytes(),
+        )?;
+        eprintln!(
+            "[{}/{}] {} finished in {:.1} s",
+            k + 1,
+            chosen.len(),
+            f.id,
+            secs
+        );
+    }
+    eprintln!(
+        "reproduce: {} figure(s) in {:.1} s → {}",
+        chosen.len(),
+        total.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn read_summary(path: &Path) -> Option<Value> {
+    let text = std::fs::read_to_string(path).ok()?;
+    serde_json::from_str(&text).ok()
+}
