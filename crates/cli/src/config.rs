@@ -53,7 +53,7 @@ pub const MODEL_KEYS: [&str; 12] = [
 ];
 
 /// The keys of `[dynamics]`.
-pub const DYNAMICS_KEYS: [&str; 8] = [
+pub const DYNAMICS_KEYS: [&str; 9] = [
     "T",
     "gamma",
     "m",
@@ -62,6 +62,7 @@ pub const DYNAMICS_KEYS: [&str; 8] = [
     "seed",
     "clamp_rings",
     "steps",
+    "initial",
 ];
 
 /// The keys of `[output]`.
@@ -273,6 +274,7 @@ pub fn choices(table: &str, key: &str) -> Option<&'static [&'static str]> {
     match (table, key) {
         ("model", "diagonals") => Some(&["crossed", "zigzag", "uniform"]),
         ("dynamics", "integrator") => Some(&["bbk", "baoab", "gjf"]),
+        ("dynamics", "initial") => Some(&["cylinder", "full", "arc", "zigzag", "helix", "random"]),
         _ => None,
     }
 }
@@ -843,6 +845,10 @@ mod tests {
             let c =
                 RunConfig::from_str(&format!("[dynamics]\nintegrator = \"{name}\""), "x").unwrap();
             assert_eq!(c.dynamics.integrator.name(), *name);
+        }
+        for name in choices("dynamics", "initial").unwrap() {
+            let c = RunConfig::from_str(&format!("[dynamics]\ninitial = \"{name}\""), "x").unwrap();
+            assert_eq!(c.dynamics.initial.name(), *name);
         }
     }
 

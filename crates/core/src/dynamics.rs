@@ -140,7 +140,13 @@ impl Simulation {
                 x[..c].copy_from_slice(&ff.lattice().reference[..c]);
                 x
             }
-            None => ff.lattice().reference.clone(),
+            None => {
+                let mut x =
+                    crate::ground_state::initial_shape(&ff, dynamics.initial, dynamics.seed);
+                let c = dynamics.clamp_rings * model.p;
+                x[..c].copy_from_slice(&ff.lattice().reference[..c]);
+                x
+            }
         };
         let mut sim = Simulation {
             free_start: dynamics.clamp_rings * model.p,

@@ -12,7 +12,7 @@
 
 use crate::energy::{EnergyTerms, ForceField};
 use crate::minimize::{minimize, MinimizeOptions, MinimizeReport};
-use crate::params::{ModelParams, ParamError};
+use crate::params::{InitialShape, ModelParams, ParamError};
 use crate::vec3::V3;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -137,6 +137,40 @@ fn pull(ff: &ForceField, x: &mut [V3], n: usize, j: usize, depth: f64) {
     let rho = (r[0] * r[0] + r[1] * r[1]).sqrt();
     let k = (rho - depth).max(0.1) / rho;
     x[i] = [r[0] * k, r[1] * k, r[2]];
+}
+
+/// The starting shape of a run (see [`InitialShape`]), before the clamped rings are reset.
+pub fn initial_shape(ff: &ForceField, shape: InitialShape, seed: u64) -> Vec<V3> {
+    let lat = ff.lattice();
+    let (p, n) = (lat.p, lat.n);
+    let mut x = lat.reference.clone();
+    let params = ff.params();
+    let s_star = curved_minimum(params.a, params.b, params.c).unwrap_or(-0.5);
+    let depth = (0.5 * s_star.abs().min(1.0).asin()).sin();
+    let half = p.div_ceil(2);
+    let cluster = |x: &mut Vec<V3>, nn: usize, centre: usize| {
+        for c in 0..half {
+            let j = (centre + p + c - half / 2) % p;
+            pull(ff, x, nn, j, depth);
+        }
+    };
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5EED_0F5A_4E5F_0001);
+    for nn in 0..n {
+        match shape {
+            InitialShape::Cylinder => {}
+            InitialShape::Full => (0..p).for_each(|j| pull(ff, &mut x, nn, j, depth)),
+            InitialShape::Arc => cluster(&mut x, nn, 0),
+            InitialShape::Zigzag => cluster(&mut x, nn, (nn % 2) * (p / 2)),
+            InitialShape::Helix => cluster(&mut x, nn, nn % p),
+            InitialShape::Random => {
+                for j in 0..p {
+                    let d: f64 = rng.gen_range(0.0..depth);
+                    pull(ff, &mut x, nn, j, d);
+                }
+            }
+        }
+    }
+    x
 }
 
 /// The starting shapes: (name, positions).

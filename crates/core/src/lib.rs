@@ -19,4 +19,6 @@ pub mod vec3;
 pub use dynamics::{Checkpoint, DynamicsError, Simulation};
 pub use energy::{EnergyTerms, ForceField, Term};
 pub use lattice::Lattice;
-pub use params::{Diagonals, DynamicsParams, IntegratorKind, ModelParams, ParamError};
+pub use params::{
+    Diagonals, DynamicsParams, InitialShape, IntegratorKind, ModelParams, ParamError,
+};

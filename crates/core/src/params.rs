@@ -186,6 +186,40 @@ impl IntegratorKind {
     }
 }
 
+/// The shape a run starts from (at rest). The straight cylinder is a local minimum: from
+/// it, confoplexes must nucleate, which strong cooperativity can make too rare to see.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum InitialShape {
+    /// The reference cylinder.
+    #[default]
+    Cylinder,
+    /// Every hinge pulled towards the curved state (full confoplexes).
+    Full,
+    /// Half of each ring's hinges pulled curved, the same columns in every ring (an arc).
+    Arc,
+    /// Half of each ring's hinges curved, alternating sides ring by ring (a zigzag).
+    Zigzag,
+    /// Half of each ring's hinges curved, turning by one column per ring (a helix).
+    Helix,
+    /// Each hinge pulled by a random fraction of the curved fold (from the run's seed).
+    Random,
+}
+
+impl InitialShape {
+    /// The name used in configuration files.
+    pub fn name(self) -> &'static str {
+        match self {
+            InitialShape::Cylinder => "cylinder",
+            InitialShape::Full => "full",
+            InitialShape::Arc => "arc",
+            InitialShape::Zigzag => "zigzag",
+            InitialShape::Helix => "helix",
+            InitialShape::Random => "random",
+        }
+    }
+}
+
 /// The dynamics: SPEC §5–6's `[dynamics]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -207,6 +241,8 @@ pub struct DynamicsParams {
     pub clamp_rings: usize,
     /// Number of steps of a run.
     pub steps: u64,
+    /// The shape the run starts from.
+    pub initial: InitialShape,
 }
 
 impl Default for DynamicsParams {
@@ -220,6 +256,7 @@ impl Default for DynamicsParams {
             seed: 1,
             clamp_rings: 0,
             steps: 100_000,
+            initial: InitialShape::Cylinder,
         }
     }
 }

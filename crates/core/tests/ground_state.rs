@@ -47,3 +47,28 @@ fn the_search_reports_every_start_and_keeps_the_lowest() {
     // The best state found at μs = 4·10⁴ has a lower energy than the cylinder.
     assert!(best < -1.0, "{best}");
 }
+
+#[test]
+fn initial_shapes_fold_the_hinges_they_say() {
+    use polytube_core::ground_state::initial_shape;
+    use polytube_core::{ForceField, InitialShape};
+    let model = ModelParams {
+        n: 4,
+        ..ModelParams::default()
+    };
+    let ff = ForceField::new(&model).unwrap();
+    let sc = curved_minimum(model.a, model.b, model.c);
+    let states = |shape| {
+        let x = initial_shape(&ff, shape, 1);
+        polytube_core::ground_state::classify_rings(&ff.hinge_sines(&x), model.p, sc)
+    };
+    assert!(states(InitialShape::Cylinder)
+        .iter()
+        .all(|r| *r == RingState::Cylinder));
+    assert!(states(InitialShape::Full)
+        .iter()
+        .all(|r| *r == RingState::Full));
+    for s in [InitialShape::Arc, InitialShape::Zigzag, InitialShape::Helix] {
+        assert!(states(s).iter().all(|r| *r == RingState::Partial), "{s:?}");
+    }
+}

@@ -189,6 +189,52 @@ pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
     Ok(())
 }
 
+/// Brings the run directory `dir` to `config`'s step count: starts it, resumes it after an
+/// interruption, extends it when only `dynamics.steps` grew, or leaves it when done. A
+/// directory holding a run of another configuration is replaced. For programs that drive
+/// runs (reproductions, sweeps).
+pub fn ensure_run(
+    dir: &Path,
+    config: &RunConfig,
+    replicas: usize,
+    threads: Option<usize>,
+) -> Result<()> {
+    let cfg_path = dir.join(names::CONFIG);
+    let same = RunConfig::from_file(&cfg_path).ok().is_some_and(|old| {
+        let mut a = old.clone();
+        a.dynamics.steps = config.dynamics.steps;
+        a == *config && old.dynamics.steps <= config.dynamics.steps
+    });
+    if !same {
+        prepare_dir(dir, true)?;
+        let text = config.to_toml_string().map_err(InputError::from)?;
+        write_atomic(&cfg_path, text.as_bytes())?;
+    } else if RunConfig::from_file(&cfg_path).ok().as_ref() != Some(config) {
+        let text = config.to_toml_string().map_err(InputError::from)?;
+        write_atomic(&cfg_path, text.as_bytes())?;
+    }
+    let mut jobs = Vec::new();
+    for (r, d) in replica_dirs(dir, replicas)?.into_iter().enumerate() {
+        let cp = d.join(names::CHECKPOINT);
+        let resume = cp.exists();
+        if resume {
+            let state = RunState::read(&cp)?;
+            if state.sim.step >= config.dynamics.steps && d.join(names::SUMMARY).exists() {
+                continue;
+            }
+        }
+        jobs.push(Job {
+            dir: d,
+            replica: r as u64,
+            resume,
+        });
+    }
+    if jobs.is_empty() {
+        return Ok(());
+    }
+    execute(config, jobs, threads)
+}
+
 fn resume(dir: &Path, sets: &[String], threads: Option<usize>) -> Result<()> {
     let cfg_path = dir.join(names::CONFIG);
     if !cfg_path.exists() {

@@ -9,6 +9,7 @@
 //! stopped. To add a figure: write its function in one of the `figs_*` modules and list it
 //! in [`figures`].
 
+mod figs_conformation;
 mod figs_static;
 
 use crate::error::InputError;
@@ -87,6 +88,18 @@ pub fn figures() -> Vec<FigureDef> {
             paper: "Fig. 2",
             what: "single-ring ground states at μs = 1e5, 4e4, 2e4, and a μs scan locating the transitions",
             run: figs_static::fig2,
+        },
+        FigureDef {
+            id: "fig3a",
+            paper: "Fig. 3a",
+            what: "repulsive partial confoplexes (μb1 = 300, μc = 0, T = 3): zigzag order along the tube",
+            run: figs_conformation::fig3a,
+        },
+        FigureDef {
+            id: "fig3bcd",
+            paper: "Fig. 3b–d",
+            what: "μc = 50, N = 40, T = 3, μb1 = 300, 200, 0: helices, superhelix, arc; handedness, pitch, coherence length",
+            run: figs_conformation::fig3bcd,
         },
         FigureDef {
             id: "fig4",
