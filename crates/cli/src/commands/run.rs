@@ -324,7 +324,9 @@ fn execute(config: &RunConfig, jobs: Vec<Job>, threads: Option<usize>) -> Result
         match res {
             Ok(s) => print_summary(r, &dir, &s, jobs.len() > 1),
             Err(e) => {
-                eprintln!("polytube: replica {r} ({}): {e:#}", dir.display());
+                if jobs.len() > 1 {
+                    eprintln!("polytube: replica {r} ({}): {e:#}", dir.display());
+                }
                 first_err.get_or_insert(e);
             }
         }
