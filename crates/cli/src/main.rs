@@ -10,7 +10,7 @@ use std::process::ExitCode;
 /// Simulate polymorphic tubular lattices: Langevin dynamics, ground states, analysis and
 /// the paper's theory.
 #[derive(Debug, Parser)]
-#[command(name = "polytube", version, about, long_about = None)]
+#[command(name = "polytube", version)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
