@@ -14,6 +14,7 @@ pub mod plot;
 pub mod presets;
 pub mod render;
 pub mod rundir;
+pub mod sweep;
 pub mod util;
 pub mod vtk;
 pub mod xyz;

@@ -33,6 +33,13 @@ enum Command {
     /// The paper's phenomenological theory: three-circle model, confostack kink, kink
     /// density, rotor diffusion, kink deflection, hinge figures.
     Theory(commands::theory::TheoryArgs),
+    /// Run a grid of parameter points × replicas (locally, or as cluster tasks), and
+    /// `sweep collect DIR` to merge them.
+    Sweep(commands::sweep::SweepArgs),
+    /// Draw a frame of the lattice in 3D, coloured by hinge sine, to PNG.
+    Render(commands::visual::RenderArgs),
+    /// Write a run's trajectory as VTK PolyData frames (.vtp) and a .pvd time series.
+    ExportVtk(commands::visual::ExportVtkArgs),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +51,9 @@ fn main() -> ExitCode {
         Command::GroundState(a) => commands::tools::ground_state(a),
         Command::Presets(a) => commands::tools::presets(a),
         Command::Bench(a) => commands::bench::bench(a),
+        Command::Sweep(a) => commands::sweep::run(a),
+        Command::Render(a) => commands::visual::render(a),
+        Command::ExportVtk(a) => commands::visual::export_vtk(a),
         // Every failure of a theory command is a bad flag value.
         Command::Theory(a) => {
             commands::theory::run(a).map_err(|e| error::InputError::new(error::one_line(&e)).into())

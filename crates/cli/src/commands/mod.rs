@@ -2,5 +2,7 @@
 
 pub mod bench;
 pub mod run;
+pub mod sweep;
 pub mod theory;
 pub mod tools;
+pub mod visual;
