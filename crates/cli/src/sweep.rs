@@ -1203,8 +1203,7 @@ impl Sweep {
                 .or_insert_with(|| AtomicUsize::new(0))
                 .fetch_add(1, Ordering::Relaxed);
         }
-        let results: Mutex<BTreeMap<usize, Vec<(usize, Result<Summary, String>)>>> =
-            Mutex::new(BTreeMap::new());
+        let results: Mutex<BTreeMap<usize, ReplicaResults>> = Mutex::new(BTreeMap::new());
         let start = Instant::now();
         let work = |job: &Job| {
             let (spec, config) = &self.points[job.point];
@@ -1249,6 +1248,9 @@ impl Sweep {
         Ok(report)
     }
 }
+
+/// The results of a point's replicas: (replica, summary or error message).
+type ReplicaResults = Vec<(usize, Result<Summary, String>)>;
 
 /// The line printed when a point finishes.
 fn point_line(

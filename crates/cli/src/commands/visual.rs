@@ -74,7 +74,7 @@ pub struct RenderArgs {
     /// Magnification (1 fits the tube in the image).
     #[arg(long, default_value_t = 1.0)]
     pub zoom: f64,
-    /// Image width in pixels (default: 900 for a tube taller than wide, else 1200).
+    /// Image width in pixels (default: 750 for a tube taller than wide, else 1200).
     #[arg(long)]
     pub width: Option<u32>,
     /// Image height in pixels (default: 1200 for a tube taller than wide, else 900).
@@ -233,7 +233,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     );
     let wide = (hi[0] - lo[0]).max(hi[1] - lo[1]);
     let tall = hi[2] - lo[2] > wide;
-    let (dw, dh) = if tall { (900, 1200) } else { (1200, 900) };
+    let (dw, dh) = if tall { (750, 1200) } else { (1200, 900) };
     let range = match args.range {
         Some(r) => Some(r),
         None => {
