@@ -467,7 +467,7 @@ impl Plan {
         let raw: RawPlan = toml::from_str(text).map_err(|e| {
             let line = e
                 .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+                .map(|s| text.as_bytes()[..s.start.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1);
             let msg = one_line(e.message());
             let msg = match msg.strip_prefix("unknown field ") {
                 Some(rest) => format!(
