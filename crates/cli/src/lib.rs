@@ -15,6 +15,7 @@ pub mod presets;
 pub mod render;
 pub mod reproduce;
 pub mod rundir;
+pub mod sweep;
 pub mod util;
 pub mod vtk;
 pub mod xyz;

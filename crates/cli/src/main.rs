@@ -35,6 +35,13 @@ enum Command {
     Theory(commands::theory::TheoryArgs),
     /// Reproduce the paper's figures (plots, CSV data and summary.json for each).
     Reproduce(commands::reproduce::ReproduceArgs),
+    /// Run a grid of parameter points × replicas (locally, or as cluster tasks), and
+    /// `sweep collect DIR` to merge them.
+    Sweep(commands::sweep::SweepArgs),
+    /// Draw a frame of the lattice in 3D, coloured by hinge sine, to PNG.
+    Render(commands::visual::RenderArgs),
+    /// Write a run's trajectory as VTK PolyData frames (.vtp) and a .pvd time series.
+    ExportVtk(commands::visual::ExportVtkArgs),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +54,9 @@ fn main() -> ExitCode {
         Command::Presets(a) => commands::tools::presets(a),
         Command::Bench(a) => commands::bench::bench(a),
         Command::Reproduce(a) => commands::reproduce::run(a),
+        Command::Sweep(a) => commands::sweep::run(a),
+        Command::Render(a) => commands::visual::render(a),
+        Command::ExportVtk(a) => commands::visual::export_vtk(a),
         // Every failure of a theory command is a bad flag value.
         Command::Theory(a) => {
             commands::theory::run(a).map_err(|e| error::InputError::new(error::one_line(&e)).into())

@@ -3,5 +3,7 @@
 pub mod bench;
 pub mod reproduce;
 pub mod run;
+pub mod sweep;
 pub mod theory;
 pub mod tools;
+pub mod visual;
