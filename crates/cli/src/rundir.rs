@@ -40,6 +40,10 @@ pub struct RunState {
     pub timeseries_len: u64,
     /// The last unwrapped azimuth written, to continue the unwrapping.
     pub phi_last: Option<f64>,
+    /// The first unwrapped azimuth of the run.
+    pub phi_first: Option<f64>,
+    /// Sum and count of the kinetic temperatures of the rows written, for the summary.
+    pub tkin: (f64, u64),
 }
 
 impl RunState {
@@ -138,7 +142,7 @@ pub struct Outputs {
     last_checkpoint: Instant,
     /// Sum and count of the kinetic temperature rows, for the summary.
     tkin: (f64, u64),
-    /// The azimuth when this process started writing.
+    /// The first azimuth of the run.
     phi_first: Option<f64>,
 }
 
@@ -181,8 +185,8 @@ impl Outputs {
             timeseries_len: state.timeseries_len,
             phi_last: state.phi_last,
             last_checkpoint: Instant::now(),
-            tkin: (0.0, 0),
-            phi_first: state.phi_last,
+            tkin: state.tkin,
+            phi_first: state.phi_first,
         })
     }
 
@@ -250,6 +254,8 @@ impl Outputs {
             trajectory_len: self.trajectory_len,
             timeseries_len: self.timeseries_len,
             phi_last: self.phi_last,
+            phi_first: self.phi_first,
+            tkin: self.tkin,
         };
         write_atomic(&self.dir.join(names::CHECKPOINT), &state.encode()?)?;
         self.last_checkpoint = Instant::now();
@@ -266,12 +272,12 @@ impl Outputs {
         Ok(())
     }
 
-    /// Mean kinetic temperature of the rows written by this process.
+    /// Mean kinetic temperature of the time-series rows of the whole run.
     pub fn mean_tkin(&self) -> Option<f64> {
         (self.tkin.1 > 0).then(|| self.tkin.0 / self.tkin.1 as f64)
     }
 
-    /// Net change of the unwrapped azimuth over the rows written by this process.
+    /// Net change of the unwrapped azimuth over the whole run.
     pub fn phi_change(&self) -> Option<f64> {
         Some(self.phi_last? - self.phi_first?)
     }
@@ -308,9 +314,9 @@ pub struct Summary {
     pub steps_per_second: f64,
     /// Energy at the end, by term.
     pub energy: EnergyTerms,
-    /// Mean kinetic temperature of the rows written by this process.
+    /// Mean kinetic temperature of the time-series rows of the whole run.
     pub mean_kinetic_temperature: Option<f64>,
-    /// Net rotation of the end's azimuth over the rows written by this process, rad.
+    /// Net rotation of the end's azimuth over the whole run, rad.
     pub phi_change: Option<f64>,
     /// How many rings are cylinder, partial and full confoplex at the end.
     pub rings: RingCounts,
@@ -387,4 +393,44 @@ pub fn run_loop(
     };
     outputs.finish(sim, &summary)?;
     Ok(summary)
+}
+
+/// Runs replica `replica` of `config` in `dir` to `dynamics.steps`: from its checkpoint when
+/// `resume`, else from the start. The checkpoint must belong to this model and replica.
+pub fn run_replica(
+    config: &RunConfig,
+    dir: &Path,
+    replica: u64,
+    resume: bool,
+    progress: Progress,
+) -> Result<Summary> {
+    use crate::error::InputError;
+    let (mut sim, mut outputs) = if resume {
+        let path = dir.join(names::CHECKPOINT);
+        let st = RunState::read(&path).map_err(|e| InputError::new(format!("{e:#}")))?;
+        let mut cp = st.sim.clone();
+        if cp.model != config.model || cp.replica != replica {
+            return Err(InputError::new(format!(
+                "`{}` does not belong to the model and replica of {}",
+                path.display(),
+                names::CONFIG
+            ))
+            .into());
+        }
+        cp.dynamics.steps = config.dynamics.steps;
+        let sim = Simulation::from_checkpoint(cp)
+            .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))?;
+        let outputs = Outputs::resume(dir, config, &st)?;
+        (sim, outputs)
+    } else {
+        let sim = Simulation::new(&config.model, &config.dynamics, replica, None)
+            .map_err(|e| InputError::new(e.to_string()))?;
+        (sim, Outputs::create(dir, config)?)
+    };
+    run_loop(&mut sim, &mut outputs, progress).with_context(|| {
+        format!(
+            "run in `{}` stopped; its last checkpoint is kept",
+            dir.display()
+        )
+    })
 }

@@ -89,10 +89,9 @@
 use crate::config::{ConfigError, RunConfig, DYNAMICS_KEYS, MODEL_KEYS, OUTPUT_KEYS, TABLES};
 use crate::error::InputError;
 use crate::fsio::{fnv1a, write_atomic};
-use crate::rundir::{names, run_loop, Outputs, RunState, Summary};
+use crate::rundir::{names, RunState, Summary};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use polytube_core::dynamics::Simulation;
 use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -888,47 +887,6 @@ pub fn replica_dirs(point_dir: &Path, replicas: usize) -> Vec<PathBuf> {
     }
 }
 
-/// Runs one replica to its configured steps: a fresh run, or one resumed from its
-/// checkpoint. `progress` gets the steps done.
-pub fn run_replica(
-    config: &RunConfig,
-    dir: &Path,
-    replica: u64,
-    state: ReplicaState,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<Summary> {
-    let (mut sim, mut outputs) = match state {
-        ReplicaState::Resume(_) => {
-            let path = dir.join(names::CHECKPOINT);
-            let st = RunState::read(&path).map_err(|e| InputError::new(format!("{e:#}")))?;
-            let mut cp = st.sim.clone();
-            if cp.model != config.model || cp.replica != replica {
-                return Err(InputError::new(format!(
-                    "`{}` does not belong to this point's model and replica",
-                    path.display()
-                ))
-                .into());
-            }
-            cp.dynamics.steps = config.dynamics.steps;
-            let sim = Simulation::from_checkpoint(cp)
-                .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))?;
-            let outputs = Outputs::resume(dir, config, &st)?;
-            (sim, outputs)
-        }
-        ReplicaState::Fresh | ReplicaState::Done => {
-            let sim = Simulation::new(&config.model, &config.dynamics, replica, None)
-                .map_err(|e| InputError::new(e.to_string()))?;
-            (sim, Outputs::create(dir, config)?)
-        }
-    };
-    run_loop(&mut sim, &mut outputs, progress).with_context(|| {
-        format!(
-            "run in `{}` stopped; its last checkpoint is kept",
-            dir.display()
-        )
-    })
-}
-
 /// A plan bound to an output folder.
 #[derive(Debug, Clone)]
 pub struct Sweep {
@@ -1208,7 +1166,8 @@ impl Sweep {
         let work = |job: &Job| {
             let (spec, config) = &self.points[job.point];
             let inc = |n: u64| progress.steps(n);
-            let r = run_replica(config, &job.dir, job.replica as u64, job.state, &inc)
+            let resume = matches!(job.state, ReplicaState::Resume(_));
+            let r = crate::rundir::run_replica(config, &job.dir, job.replica as u64, resume, &inc)
                 .map_err(|e| crate::error::one_line(&e));
             let mut all = results.lock().unwrap_or_else(|p| p.into_inner());
             let list = all.entry(job.point).or_default();

@@ -205,6 +205,22 @@ fn resume_continues_bit_for_bit_and_extends() {
         let b = std::fs::read(Path::new(&part).join(f)).unwrap();
         assert!(a == b, "{f} differs after resume");
     }
+    // The summary covers the whole run, resumed or not (wall-clock figures aside).
+    let summary = |d: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(Path::new(d).join("summary.json")).unwrap())
+            .unwrap()
+    };
+    let (a, b) = (summary(&whole), summary(&part));
+    for k in [
+        "steps",
+        "time",
+        "energy",
+        "mean_kinetic_temperature",
+        "phi_change",
+        "rings",
+    ] {
+        assert_eq!(a[k], b[k], "summary {k} differs after resume");
+    }
     // A model change on resume is refused.
     let o = polytube(&["run", "--resume", &part, "--set", "model.mu_s=1"]);
     assert_input_error(&o, "only dynamics.steps");

@@ -4,11 +4,10 @@
 use crate::config::RunConfig;
 use crate::error::InputError;
 use crate::fsio::write_atomic;
-use crate::rundir::{names, run_loop, Outputs, RunState, Summary};
+use crate::rundir::{names, RunState, Summary};
 use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use polytube_core::dynamics::Simulation;
 use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -338,43 +337,8 @@ fn execute(config: &RunConfig, jobs: Vec<Job>, threads: Option<usize>) -> Result
 }
 
 fn run_job(config: &RunConfig, job: &Job, bar: &ProgressReport) -> Result<Summary> {
-    let (mut sim, mut outputs) = if job.resume {
-        let path = job.dir.join(names::CHECKPOINT);
-        let state = RunState::read(&path).map_err(|e| InputError::new(format!("{e:#}")))?;
-        let mut cp = state.sim.clone();
-        cp.dynamics.steps = config.dynamics.steps;
-        if cp.model != config.model {
-            return Err(InputError::new(format!(
-                "`{}` does not belong to the model of {}",
-                path.display(),
-                names::CONFIG
-            ))
-            .into());
-        }
-        let sim = Simulation::from_checkpoint(cp)
-            .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))?;
-        let outputs = Outputs::resume(&job.dir, config, &state)?;
-        (sim, outputs)
-    } else {
-        let sim = Simulation::new(&config.model, &config.dynamics, job.replica, None)
-            .map_err(|e| InputError::new(e.to_string()))?;
-        (sim, Outputs::create(&job.dir, config)?)
-    };
-    if sim.steps_done() >= config.dynamics.steps {
-        eprintln!(
-            "polytube run: {} already has {} of {} steps",
-            job.dir.display(),
-            sim.steps_done(),
-            config.dynamics.steps
-        );
-    }
     let progress = |n: u64| bar.inc(n);
-    run_loop(&mut sim, &mut outputs, &progress).with_context(|| {
-        format!(
-            "run in `{}` stopped; its last checkpoint is kept",
-            job.dir.display()
-        )
-    })
+    crate::rundir::run_replica(config, &job.dir, job.replica, job.resume, &progress)
 }
 
 fn print_summary(replica: u64, dir: &Path, s: &Summary, many: bool) {
