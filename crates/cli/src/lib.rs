@@ -6,6 +6,7 @@
 //! holds one module per subcommand. The physics is in `polytube-core` and
 //! `polytube-analysis`.
 
+pub mod analysis;
 pub mod commands;
 pub mod config;
 pub mod error;

@@ -33,6 +33,8 @@ enum Command {
     /// The paper's phenomenological theory: three-circle model, confostack kink, kink
     /// density, rotor diffusion, kink deflection, hinge figures.
     Theory(commands::theory::TheoryArgs),
+    /// Analyse run directories (replicas pooled): D_phi, V(phi), kinks, conformation, plots.
+    Analyze(commands::analyze::AnalyzeArgs),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
         Command::GroundState(a) => commands::tools::ground_state(a),
         Command::Presets(a) => commands::tools::presets(a),
         Command::Bench(a) => commands::bench::bench(a),
+        Command::Analyze(a) => commands::analyze::analyze(a),
         // Every failure of a theory command is a bad flag value.
         Command::Theory(a) => {
             commands::theory::run(a).map_err(|e| error::InputError::new(error::one_line(&e)).into())

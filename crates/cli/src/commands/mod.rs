@@ -1,5 +1,6 @@
 //! The subcommands of the binary, one module each.
 
+pub mod analyze;
 pub mod bench;
 pub mod run;
 pub mod theory;
