@@ -1157,7 +1157,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         )));
     }
     let sample_dt = ts_every as f64 * dynamics.dt;
-    let frame_dt = (traj_every > 0).then(|| traj_every as f64 * dynamics.dt);
+    let frame_dt = (traj_every > 0).then_some(traj_every as f64 * dynamics.dt);
     if frame_dt.is_none() {
         notes.miss(
             "inputs.frame_dt",
@@ -1465,12 +1465,13 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         for (k, frame) in reader.enumerate() {
             let frame = match frame {
                 Ok(f) => f,
-                Err(e) => {
+                Err(e) if k > 0 && is_cut_tail(&e, &path, expected.vertices) => {
                     notes.warnings.push(format!(
-                        "{e}; the frames from there on are ignored (a run stopped while writing?)"
+                        "{e}: the last frame is incomplete (a run stopped while writing it); ignored"
                     ));
                     break;
                 }
+                Err(e) => return Err(InputError::from(e).into()),
             };
             let step = frame.step.unwrap_or(k as u64 * traj_every);
             if step < skip {
@@ -1628,7 +1629,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
                         );
                         None
                     }
-                    Some(k) if !(k.value > 0.0) => {
+                    Some(k) if k.value <= 0.0 => {
                         notes.miss(
                             "deflection.model",
                             format!("the measured kappa = {} is not positive", k.value),
@@ -1748,6 +1749,28 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
     Ok(Analysis { report, plots })
 }
 
+/// Whether a read error lies in the last frame's worth of lines of the file (a frame
+/// that a crash cut short), rather than in the middle of the trajectory.
+fn is_cut_tail(e: &crate::xyz::XyzError, path: &Path, vertices: usize) -> bool {
+    let crate::xyz::XyzError::Parse { line, .. } = e else {
+        return false;
+    };
+    let Ok(f) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut lines = 0usize;
+    let mut r = BufReader::new(f);
+    let mut buf = Vec::new();
+    while let Ok(n) = r.read_until(b'\n', &mut buf) {
+        if n == 0 {
+            break;
+        }
+        lines += 1;
+        buf.clear();
+    }
+    line + vertices + 2 > lines
+}
+
 fn thin_vec<T: Copy>(v: &[T], cap: usize) -> Vec<T> {
     let stride = v.len().div_ceil(cap.max(1)).max(1);
     v.iter().step_by(stride).copied().collect()
@@ -1783,11 +1806,11 @@ fn kink_density_report(
         );
         return None;
     };
-    if !(m.value > 0.0) {
+    if m.value <= 0.0 {
         notes.miss("kink_density", "the model curve is zero");
         return None;
     }
-    if !(kt > 0.0) {
+    if kt <= 0.0 {
         notes.miss(
             "kink_density",
             "T = 0: the two-state kink probability is undefined",
