@@ -21,6 +21,15 @@
 //! 5. the theory: the single-kink model curve for the measured κ and N, the kink density
 //!    and the ΔE it implies, the rigid-rotor D_φ0 and the scaled mobility D̃.
 //!
+//! Error bars, all batch means unless said otherwise, with about 10 blocks per replica so
+//! that short runs still get one: ρ and Z over blocks of rows; D_φ from per-block fits
+//! (the library's 10 blocks per series); ΔE and the positions of the extremes from a block
+//! bootstrap with blocks of min(rows/10, 1000) rows; κ, √⟨y²⟩, the ring fractions over
+//! blocks of consecutive frames, and √⟨y²⟩ of the transition states over blocks of
+//! consecutive transition frames; zigzag, twist and coherence length by the delete-one-block
+//! jackknife of the library; derived numbers (P, P₁, ΔE from P, D_φ0, D̃) by linear
+//! propagation. Every block length used is in the report.
+//!
 //! Memory is O(time-series rows) for φ and O(frames) only for the transition states'
 //! small records; nothing holds a trajectory. Whatever cannot be computed from the data
 //! (too short a run, no transition, T = 0) is `null` in the report with its reason in
@@ -400,6 +409,8 @@ pub struct Samples {
     pub row_block_len: usize,
     /// Frames per block of the frame averages (κ, √⟨y²⟩, conformation).
     pub frame_block_len: usize,
+    /// Transition frames per block of √⟨y²⟩ over the transition states.
+    pub transition_block_len: usize,
 }
 
 /// The end point c_2N of the centerline, averaged over the rows used.
@@ -936,7 +947,7 @@ fn read_timeseries(
             )));
         };
         if let Some(p) = prev {
-            if step != p + every {
+            if p.checked_add(every) != Some(step) {
                 return Err(input_err(format!(
                     "{shown}:{lineno}: step {step} follows step {p}, but rows must come every \
                      output.timeseries_every = {every} steps"
@@ -1132,8 +1143,8 @@ const BARRIER_SE: &str = "block bootstrap of per-block histograms (blocks never 
 const FRAME_SE: &str = "batch means over blocks of consecutive frames (about 10 blocks per \
                         replica)";
 const DEFLECTION_SE: &str = "SE(<y^2>)/(2 sqrt<y^2>), SE(<y^2>) from batch means over blocks \
-                             of consecutive frames (all frames) and over single frames \
-                             (transition states, taken as independent)";
+                             of consecutive frames (all frames) and of consecutive transition \
+                             frames (transition states), about 10 blocks per replica each";
 const CONFORMATION_SE: &str = "fractions and curved hinges per ring: batch means over blocks \
                                of frames; zigzag, twist and coherence length: delete-one-block \
                                jackknife over the same blocks";
@@ -1202,7 +1213,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         let skip = opts
             .skip
             .unwrap_or_else(|| (DEFAULT_SKIP_FRACTION * last as f64).round() as u64);
-        rows_est = rows_est.min((last.saturating_sub(skip) / ts_every + 1) as usize);
+        rows_est = rows_est.min((last.saturating_sub(skip) / ts_every).saturating_add(1) as usize);
         skips.push(skip);
     }
     let row_block = (rows_est / BLOCKS_PER_REPLICA).max(1);
@@ -1246,6 +1257,13 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
     }
     let rows_min = series.iter().map(|s| s.phi.len()).min().unwrap_or(0);
     let row_se = "fewer than two complete blocks of rows";
+    if rho.plain_mean() < 1e-6 {
+        notes.warnings.push(format!(
+            "the end point stays on the axis (<rho> = {:.3e} d): its azimuth phi is rounding \
+             noise, and so are D_phi and V(phi)",
+            rho.plain_mean()
+        ));
+    }
     let end_point_report = Some(EndPointReport {
         rho: notes.measured(
             "end_point.rho",
@@ -1414,19 +1432,26 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         .iter()
         .zip(&replicas)
         .map(|(s, r)| match (s.last_step, traj_every) {
-            (Some(last), e) if e > 0 => (last.saturating_sub(r.skip_steps) / e + 1) as usize,
+            (Some(last), e) if e > 0 => {
+                (last.saturating_sub(r.skip_steps) / e).saturating_add(1) as usize
+            }
             _ => 0,
         })
         .min()
         .unwrap_or(0);
     let frame_block = (frames_est / BLOCKS_PER_REPLICA).max(1);
+    // Transition frames come in bursts (one crossing spans several frames): batch them
+    // too, about 10 blocks per replica, the expected count following the rows' fraction.
+    let ts_fraction = ts_transition_rows as f64 / rows_total as f64;
+    let transition_block =
+        ((frames_est as f64 * ts_fraction / BLOCKS_PER_REPLICA as f64).round() as usize).max(1);
     let block_err = |e: polytube_analysis::observables::ObservablesError| input_err(e.to_string());
     let mut pass = FramePass {
         shape,
         ff: ForceField::new(model).map_err(|e| input_err(e.to_string()))?,
         curvature: CurvatureAccumulator::new(shape, frame_block).map_err(block_err)?,
         deflection_all: DeflectionAccumulator::new(shape, frame_block).map_err(block_err)?,
-        deflection_ts: DeflectionAccumulator::new(shape, 1).map_err(block_err)?,
+        deflection_ts: DeflectionAccumulator::new(shape, transition_block).map_err(block_err)?,
         stack: match s_curved {
             Some(sc) => {
                 Some(ConfostackAccumulator::new(shape, sc, frame_block).map_err(block_err)?)
@@ -1473,7 +1498,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
                 }
                 Err(e) => return Err(InputError::from(e).into()),
             };
-            let step = frame.step.unwrap_or(k as u64 * traj_every);
+            let step = frame.step.unwrap_or((k as u64).saturating_mul(traj_every));
             if step < skip {
                 continue;
             }
@@ -1617,7 +1642,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
                             &mut notes,
                             "deflection.transition",
                             &p,
-                            "fewer than two transition frames",
+                            "fewer than two complete blocks of transition frames",
                         )
                     })
                 };
@@ -1731,6 +1756,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
             frames,
             row_block_len: row_block,
             frame_block_len: frame_block,
+            transition_block_len: transition_block,
         },
         end_point: end_point_report,
         diffusion: diffusion_report,

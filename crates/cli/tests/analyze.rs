@@ -371,6 +371,45 @@ fn options_change_what_is_computed() {
     if !get(&v, "barrier").is_null() {
         assert_eq!(get(&v, "barrier.v_kt").as_array().unwrap().len(), 13);
     }
+    // Without a trajectory, or at T = 0, what cannot be computed is null with a reason,
+    // and the figures that have no data are listed as such; nothing fails.
+    let notraj = d.path().join("notraj");
+    short_run(&notraj, 3, 5000, &["--set", "output.trajectory_every=0"]);
+    let o = polytube(&["analyze", notraj.to_str().unwrap(), "--json"]);
+    assert_ok(&o);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let reasons = get(&v, "unavailable").as_object().unwrap().clone();
+    check_nulls(&v, "", &reasons);
+    for k in [
+        "curvature",
+        "deflection",
+        "conformation",
+        "rotor",
+        "inputs.frame_dt",
+    ] {
+        assert!(get(&v, k).is_null(), "{k}");
+    }
+    assert!(reasons.contains_key("plots.kymograph") && reasons.contains_key("plots.deflection"));
+    assert!(!get(&v, "diffusion").is_null());
+    let cold = d.path().join("cold");
+    short_run(&cold, 3, 3000, &["--set", "dynamics.T=0"]);
+    let o = polytube(&["analyze", cold.to_str().unwrap(), "--json"]);
+    assert_ok(&o);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let reasons = get(&v, "unavailable").as_object().unwrap().clone();
+    check_nulls(&v, "", &reasons);
+    for k in [
+        "barrier",
+        "transitions",
+        "diffusion.mobility",
+        "kink_density",
+        "rotor",
+    ] {
+        assert!(get(&v, k).is_null(), "{k}");
+    }
+    assert!(reasons["barrier"].as_str().unwrap().contains("T = 0"));
+    assert!(get(&v, "warnings").to_string().contains("on the axis"));
+
     // Skipping everything leaves nothing to analyse: a bad --skip is an input error.
     let o = polytube(&["analyze", run.to_str().unwrap(), "--skip", "10000000"]);
     assert_input_error(&o, "--skip");
