@@ -1213,7 +1213,9 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         let skip = opts
             .skip
             .unwrap_or_else(|| (DEFAULT_SKIP_FRACTION * last as f64).round() as u64);
-        rows_est = rows_est.min((last.saturating_sub(skip) / ts_every).saturating_add(1) as usize);
+        if last >= skip {
+            rows_est = rows_est.min(((last - skip) / ts_every).saturating_add(1) as usize);
+        }
         skips.push(skip);
     }
     let row_block = (rows_est / BLOCKS_PER_REPLICA).max(1);
@@ -1255,7 +1257,22 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
             replicas[0].skip_steps, replicas[0].dir
         )));
     }
-    let rows_min = series.iter().map(|s| s.phi.len()).min().unwrap_or(0);
+    for r in replicas.iter().filter(|r| r.rows_used == 0) {
+        let why = format!(
+            "`{}` has no row after its {} skipped steps: it adds nothing",
+            r.dir, r.skip_steps
+        );
+        for k in ["first_step", "last_step", "phi_change"] {
+            notes.miss(&format!("inputs.replicas.{k}"), &why);
+        }
+        notes.warnings.push(why);
+    }
+    let rows_min = series
+        .iter()
+        .map(|s| s.phi.len())
+        .filter(|&n| n > 0)
+        .min()
+        .unwrap_or(0);
     let row_se = "fewer than two complete blocks of rows";
     if rho.plain_mean() < 1e-6 {
         notes.warnings.push(format!(
@@ -1279,7 +1296,12 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         ),
         samples: rows_total,
     });
-    let phis: Vec<&[f64]> = series.iter().map(|s| s.phi.as_slice()).collect();
+    // Replicas left without rows add nothing (and must not shorten the MSD's blocks).
+    let phis: Vec<&[f64]> = series
+        .iter()
+        .map(|s| s.phi.as_slice())
+        .filter(|p| !p.is_empty())
+        .collect();
 
     let mut plots = PlotData {
         phi_t: series.iter().map(|s| s.plot_phi.points.clone()).collect(),
@@ -1702,7 +1724,19 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
     let kink_report = kink_density_report(&deflection_report, model.n, kt, &mut notes);
 
     // Conformation.
+    // The stack accumulator exists exactly when the hinge has a curved minimum.
     let conformation_report = match (s_curved, &pass.stack) {
+        (Some(sc), Some(stack)) if frames > 0 => match stack.summary() {
+            Err(e) => {
+                notes.miss("conformation", e);
+                None
+            }
+            Ok(s) => Some(conformation_report(sc, &s, &pass, &mut notes)),
+        },
+        (Some(_), _) => {
+            notes.miss("conformation", frames_reason);
+            None
+        }
         (None, _) => {
             notes.miss(
                 "conformation",
@@ -1710,18 +1744,6 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
             );
             None
         }
-        (Some(_), _) if frames == 0 => {
-            notes.miss("conformation", frames_reason);
-            None
-        }
-        (Some(sc), Some(stack)) => match stack.summary() {
-            Err(e) => {
-                notes.miss("conformation", e);
-                None
-            }
-            Ok(s) => Some(conformation_report(sc, &s, &pass, &mut notes)),
-        },
-        (Some(_), None) => None,
     };
 
     // Rotor and scaled mobility.

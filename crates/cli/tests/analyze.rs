@@ -410,6 +410,26 @@ fn options_change_what_is_computed() {
     assert!(reasons["barrier"].as_str().unwrap().contains("T = 0"));
     assert!(get(&v, "warnings").to_string().contains("on the axis"));
 
+    // A replica that the skip empties adds nothing and says so; the other is analysed.
+    let tiny = d.path().join("tiny");
+    short_run(&tiny, 3, 3000, &[]);
+    let o = polytube(&[
+        "analyze",
+        run.to_str().unwrap(),
+        tiny.to_str().unwrap(),
+        "--skip",
+        "5000",
+        "--json",
+        "--out",
+        d.path().join("o2").to_str().unwrap(),
+    ]);
+    assert_ok(&o);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    check_nulls(&v, "", get(&v, "unavailable").as_object().unwrap());
+    assert!(get(&v, "warnings").to_string().contains("adds nothing"));
+    assert_eq!(num(&v, "samples.timeseries"), 1501.0);
+    assert!(!get(&v, "diffusion").is_null());
+
     // Skipping everything leaves nothing to analyse: a bad --skip is an input error.
     let o = polytube(&["analyze", run.to_str().unwrap(), "--skip", "10000000"]);
     assert_input_error(&o, "--skip");
