@@ -42,6 +42,8 @@ enum Command {
     Render(commands::visual::RenderArgs),
     /// Write a run's trajectory as VTK PolyData frames (.vtp) and a .pvd time series.
     ExportVtk(commands::visual::ExportVtkArgs),
+    /// Analyse run directories (replicas pooled): D_phi, V(phi), kinks, conformation, plots.
+    Analyze(commands::analyze::AnalyzeArgs),
 }
 
 fn main() -> ExitCode {
@@ -57,6 +59,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Render(a) => commands::visual::render(a),
         Command::ExportVtk(a) => commands::visual::export_vtk(a),
+        Command::Analyze(a) => commands::analyze::analyze(a),
         // Every failure of a theory command is a bad flag value.
         Command::Theory(a) => {
             commands::theory::run(a).map_err(|e| error::InputError::new(error::one_line(&e)).into())
