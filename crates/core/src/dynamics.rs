@@ -20,10 +20,10 @@
 //! deterministic.
 
 use crate::energy::{EnergyTerms, ForceField, Scratch};
+use crate::integrate::{self, fill_normal, StepConsts};
 use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
 use crate::vec3::{norm2, sub, V3};
-use rand::{Rng, SeedableRng};
-use rand_distr::StandardNormal;
+use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
@@ -114,6 +114,10 @@ pub struct Simulation {
     energy: EnergyTerms,
     scratch: Scratch,
     free_start: usize,
+    /// The integrator's constants, from `dynamics`.
+    consts: StepConsts,
+    /// This step's noise (baoab and gjf), free vertices only.
+    noise: Vec<V3>,
 }
 
 impl Simulation {
@@ -150,6 +154,8 @@ impl Simulation {
             rng: noise_stream(dynamics.seed, replica),
             energy: EnergyTerms::default(),
             scratch: Scratch::default(),
+            consts: StepConsts::new(dynamics),
+            noise: Vec::new(),
             dynamics: dynamics.clone(),
             replica,
             step: 0,
@@ -205,102 +211,50 @@ impl Simulation {
     }
 
     fn bbk_sigma(&self) -> f64 {
-        let d = &self.dynamics;
-        (2.0 * d.t * d.m * d.gamma / d.dt).sqrt()
+        StepConsts::new(&self.dynamics).sigma
     }
 
     fn draw_pending(&mut self, sigma: f64) {
-        let fs = self.free_start;
         if sigma == 0.0 {
             self.pending.iter_mut().for_each(|g| *g = [0.0; 3]);
             return;
         }
-        for g in self.pending[fs..].iter_mut() {
-            for c in g.iter_mut() {
-                let z: f64 = self.rng.sample(StandardNormal);
-                *c = sigma * z;
-            }
-        }
+        let fs = self.free_start;
+        fill_normal(
+            &mut self.rng,
+            sigma,
+            self.pending[fs..].iter_mut().flatten(),
+        );
     }
 
     /// Advances one step of the chosen integrator; an error if the run blew up.
     pub fn step(&mut self) -> Result<(), DynamicsError> {
-        let d = self.dynamics.clone();
-        let (dt, m, g) = (d.dt, d.m, d.gamma);
+        let k = self.consts;
         let fs = self.free_start;
-        match d.integrator {
+        match self.dynamics.integrator {
             IntegratorKind::Bbk => {
-                let h = dt / (2.0 * m);
-                for i in fs..self.x.len() {
-                    for c in 0..3 {
-                        let v = self.v[i][c]
-                            + (self.f[i][c] - m * g * self.v[i][c] + self.pending[i][c]) * h;
-                        self.v[i][c] = v;
-                        self.x[i][c] += v * dt;
-                    }
-                }
+                let (x, v) = (&mut self.x[fs..], &mut self.v[fs..]);
+                integrate::bbk_first(&k, x, v, &self.f[fs..], &self.pending[fs..]);
                 self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
-                let sigma = self.bbk_sigma();
-                self.draw_pending(sigma);
-                let damp = 1.0 / (1.0 + 0.5 * g * dt);
-                for i in fs..self.x.len() {
-                    for c in 0..3 {
-                        self.v[i][c] =
-                            (self.v[i][c] + (self.f[i][c] + self.pending[i][c]) * h) * damp;
-                    }
-                }
+                self.draw_pending(k.sigma);
+                let v = &mut self.v[fs..];
+                integrate::bbk_second(&k, v, &self.f[fs..], &self.pending[fs..]);
             }
             IntegratorKind::Baoab => {
-                let h = dt / (2.0 * m);
-                let c1 = (-g * dt).exp();
-                let c2 = ((1.0 - c1 * c1) * d.t / m).sqrt();
-                for i in fs..self.x.len() {
-                    for c in 0..3 {
-                        let mut v = self.v[i][c] + self.f[i][c] * h;
-                        self.x[i][c] += 0.5 * dt * v;
-                        let z: f64 = if c2 > 0.0 {
-                            self.rng.sample(StandardNormal)
-                        } else {
-                            0.0
-                        };
-                        v = c1 * v + c2 * z;
-                        self.x[i][c] += 0.5 * dt * v;
-                        self.v[i][c] = v;
-                    }
-                }
+                self.noise.resize(self.x.len() - fs, [0.0; 3]);
+                fill_normal(&mut self.rng, k.sigma, self.noise.iter_mut().flatten());
+                let (x, v) = (&mut self.x[fs..], &mut self.v[fs..]);
+                integrate::baoab_first(&k, x, v, &self.f[fs..], &self.noise);
                 self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
-                for i in fs..self.x.len() {
-                    for c in 0..3 {
-                        self.v[i][c] += self.f[i][c] * h;
-                    }
-                }
+                integrate::kick(&k, &mut self.v[fs..], &self.f[fs..]);
             }
             IntegratorKind::Gjf => {
-                let b = 1.0 / (1.0 + 0.5 * g * dt);
-                let a = (1.0 - 0.5 * g * dt) * b;
-                let sigma = (2.0 * m * g * d.t * dt).sqrt();
-                for i in fs..self.x.len() {
-                    for c in 0..3 {
-                        let z: f64 = if sigma > 0.0 {
-                            self.rng.sample(StandardNormal)
-                        } else {
-                            0.0
-                        };
-                        let beta = sigma * z;
-                        self.x[i][c] += b * dt * self.v[i][c]
-                            + b * dt * dt / (2.0 * m) * self.f[i][c]
-                            + b * dt / (2.0 * m) * beta;
-                        // The old force's share of the new velocity, before f is replaced.
-                        self.v[i][c] =
-                            a * self.v[i][c] + dt / (2.0 * m) * a * self.f[i][c] + b / m * beta;
-                    }
-                }
+                self.noise.resize(self.x.len() - fs, [0.0; 3]);
+                fill_normal(&mut self.rng, k.sigma, self.noise.iter_mut().flatten());
+                let (x, v) = (&mut self.x[fs..], &mut self.v[fs..]);
+                integrate::gjf_first(&k, x, v, &self.f[fs..], &self.noise);
                 self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
-                for i in fs..self.x.len() {
-                    for c in 0..3 {
-                        self.v[i][c] += dt / (2.0 * m) * self.f[i][c];
-                    }
-                }
+                integrate::kick(&k, &mut self.v[fs..], &self.f[fs..]);
             }
         }
         self.step += 1;
@@ -336,24 +290,7 @@ impl Simulation {
     /// An edge with a stretching rigidity that is longer than twice its rest length (or
     /// not a number), if any, described.
     pub fn overstretched(&self) -> Option<String> {
-        let lat = self.ff.lattice();
-        let p = self.ff.params();
-        for (kind, [a, b]) in lat.edges() {
-            let (mu, l0) = match kind {
-                crate::lattice::EdgeKind::B4 => (p.mu_s4, std::f64::consts::SQRT_2),
-                _ => (p.mu_s, 1.0),
-            };
-            if mu == 0.0 {
-                continue;
-            }
-            let len = norm2(sub(self.x[b as usize], self.x[a as usize])).sqrt();
-            if len.is_nan() || len > 2.0 * l0 {
-                return Some(format!(
-                    "{kind:?} edge {a}–{b} has length {len:.3} (rest length {l0:.3})"
-                ));
-            }
-        }
-        None
+        overstretched(&self.ff, &self.x)
     }
 
     /// The force field.
@@ -419,11 +356,38 @@ impl Simulation {
 
     /// Kinetic temperature Σ m v² / (3 kB n_free) over the free vertices.
     pub fn kinetic_temperature(&self) -> f64 {
-        let free = &self.v[self.free_start..];
-        if free.is_empty() {
-            return 0.0;
-        }
-        let s: f64 = free.iter().map(|v| norm2(*v)).sum();
-        self.dynamics.m * s / (3.0 * free.len() as f64)
+        kinetic_temperature(self.dynamics.m, &self.v[self.free_start..])
     }
+}
+
+/// An edge of `x` with a stretching rigidity that is longer than twice its rest length
+/// (or not a number), if any, described.
+pub(crate) fn overstretched(ff: &ForceField, x: &[V3]) -> Option<String> {
+    let lat = ff.lattice();
+    let p = ff.params();
+    for (kind, [a, b]) in lat.edges() {
+        let (mu, l0) = match kind {
+            crate::lattice::EdgeKind::B4 => (p.mu_s4, std::f64::consts::SQRT_2),
+            _ => (p.mu_s, 1.0),
+        };
+        if mu == 0.0 {
+            continue;
+        }
+        let len = norm2(sub(x[b as usize], x[a as usize])).sqrt();
+        if len.is_nan() || len > 2.0 * l0 {
+            return Some(format!(
+                "{kind:?} edge {a}–{b} has length {len:.3} (rest length {l0:.3})"
+            ));
+        }
+    }
+    None
+}
+
+/// Kinetic temperature Σ m v² / (3 kB n_free) of the free velocities `free`.
+pub(crate) fn kinetic_temperature(m: f64, free: &[V3]) -> f64 {
+    if free.is_empty() {
+        return 0.0;
+    }
+    let s: f64 = free.iter().map(|v| norm2(*v)).sum();
+    m * s / (3.0 * free.len() as f64)
 }

@@ -12,15 +12,22 @@
 //! Each bending term, hinge and cooperativity term is applied once per mesh (twice with
 //! the `crossed` split). s is the bending sine of SPEC §3, s = (na × nb)·(v − u)/|v − u|.
 //!
-//! The geometry is computed once per call: every triangle's normal first (shared by its
-//! three edges), then every interior edge's sine together with its gradient, which the
-//! term's scalar law dE/ds turns into forces. The scalar laws live in [`laws`], apart
-//! from the geometry. To add a term: give it a [`Term`], a field in [`EnergyTerms`], a
-//! law, and a loop over the edges it acts on in [`ForceField::compute`].
+//! [`ForceField::compute`] runs the fast kernel (`kernel.rs`, generic over the lane type so
+//! that the same source serves one replica and SIMD ensembles): edge lengths once for
+//! stretching and bending, every triangle's unit normal once (shared by its three edges),
+//! then every interior edge's sine with its gradient, which the term's law dE/ds turns
+//! into forces. The scalar laws live in [`laws`]; the kernel applies them in fused form
+//! (sums of squares scaled once per list). [`crate::reference`] keeps the
+//! straightforward term-by-term implementation that tests check the kernel against. To
+//! add a term: give it a [`Term`], a field in [`EnergyTerms`], a law, a loop over the
+//! edges it acts on in the kernel and in the reference.
 
-use crate::lattice::{BendEdge, Lattice};
+use crate::kernel::{self, Coeffs, Topology, Work};
+use crate::lanes::Real;
+use crate::lattice::Lattice;
 use crate::params::{ModelParams, ParamError};
-use crate::vec3::{add_scaled, cross, dot, norm2, sub, V3};
+use crate::reference;
+use crate::vec3::{cross, norm2, sub, V3};
 use serde::{Deserialize, Serialize};
 
 /// The energy terms, for masks and breakdowns.
@@ -127,7 +134,25 @@ impl EnergyTerms {
         self.values()[term as usize]
     }
 
-    fn add(&mut self, term: Term, e: f64) {
+    /// The breakdown of nine per-term energies (in [`Term`] order), with their total.
+    pub fn from_terms(e: [f64; 9]) -> EnergyTerms {
+        let mut en = EnergyTerms {
+            stretch_b1: e[0],
+            stretch_b2: e[1],
+            stretch_b3: e[2],
+            stretch_b4: e[3],
+            bend_b1: e[4],
+            bend_b3: e[5],
+            bend_b4: e[6],
+            hinge: e[7],
+            coop: e[8],
+            total: 0.0,
+        };
+        en.finish();
+        en
+    }
+
+    pub(crate) fn add(&mut self, term: Term, e: f64) {
         let slot = match term {
             Term::StretchB1 => &mut self.stretch_b1,
             Term::StretchB2 => &mut self.stretch_b2,
@@ -142,7 +167,7 @@ impl EnergyTerms {
         *slot += e;
     }
 
-    fn finish(&mut self) {
+    pub(crate) fn finish(&mut self) {
         self.total = self.values()[..9].iter().sum();
     }
 }
@@ -174,76 +199,11 @@ pub mod laws {
     }
 }
 
-/// The geometry of one bending edge: its sine and the gradient of the dihedral angle θ
-/// (s = sin θ) with respect to the four vertices.
-#[derive(Debug, Clone, Copy, Default)]
-struct BendGeom {
-    s: f64,
-    /// cos θ = na·nb, so that ∂s/∂x = cos θ ∂θ/∂x.
-    c: f64,
-    /// ∂θ/∂wa = −|e| Na / |Na|².
-    ga: V3,
-    /// ∂θ/∂wb = −|e| Nb / |Nb|².
-    gb: V3,
-    /// Projection parameters of wa and wb on the edge, (w − u)·e/|e|².
-    ta: f64,
-    tb: f64,
-}
-
-/// Sine and angle gradient of an interior edge. Rotating wa about the edge by δ turns na
-/// by δ and so θ (the angle from na to nb about e) by −δ; wa moves by δ·ha, ha = |Na|/|e|,
-/// which gives ∂θ/∂wa = −(e/|e| × (wa−u))/ha² = −|e| Na/|Na|², and likewise for wb.
-/// The edge vertices take the rest so that the gradient is invariant under translations
-/// and rotations (the projections ta, tb share it out).
-#[inline(always)]
-fn bend_geometry(x: &[V3], tn: &[V3], tinv2: &[f64], e: &BendEdge) -> BendGeom {
-    let u = x[e.u as usize];
-    let v = x[e.v as usize];
-    let ed = sub(v, u);
-    let l2 = norm2(ed);
-    let inv_l = 1.0 / l2.sqrt();
-    let na = tn[e.ta as usize];
-    let nb = tn[e.tb as usize];
-    let ia2 = tinv2[e.ta as usize];
-    let ib2 = tinv2[e.tb as usize];
-    let inv_ab = (ia2 * ib2).sqrt();
-    let s = dot(cross(na, nb), ed) * inv_l * inv_ab;
-    let c = dot(na, nb) * inv_ab;
-    let l = l2 * inv_l;
-    let ga = [-l * ia2 * na[0], -l * ia2 * na[1], -l * ia2 * na[2]];
-    let gb = [-l * ib2 * nb[0], -l * ib2 * nb[1], -l * ib2 * nb[2]];
-    let inv_l2 = inv_l * inv_l;
-    let ta = dot(sub(x[e.wa as usize], u), ed) * inv_l2;
-    let tb = dot(sub(x[e.wb as usize], u), ed) * inv_l2;
-    BendGeom {
-        s,
-        c,
-        ga,
-        gb,
-        ta,
-        tb,
-    }
-}
-
-/// Adds −dE/ds · ∂s/∂x to the four vertices of the edge.
-#[inline(always)]
-fn scatter(f: &mut [V3], e: &BendEdge, g: &BendGeom, de_ds: f64) {
-    let k = -de_ds * g.c;
-    add_scaled(&mut f[e.wa as usize], k, g.ga);
-    add_scaled(&mut f[e.wb as usize], k, g.gb);
-    add_scaled(&mut f[e.u as usize], -k * (1.0 - g.ta), g.ga);
-    add_scaled(&mut f[e.u as usize], -k * (1.0 - g.tb), g.gb);
-    add_scaled(&mut f[e.v as usize], -k * g.ta, g.ga);
-    add_scaled(&mut f[e.v as usize], -k * g.tb, g.gb);
-}
-
 /// Reusable buffers of [`ForceField::compute`]; after a call they hold that
 /// configuration's triangle normals and hinge sines.
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
-    tri_n: Vec<V3>,
-    tri_inv2: Vec<f64>,
-    hinge: Vec<BendGeom>,
+    work: Work<f64>,
     /// Hinge sines of the last call, mesh by mesh: `hinge_s[m·N·P + n·P + j]`.
     pub hinge_s: Vec<f64>,
 }
@@ -254,7 +214,8 @@ pub struct ForceField {
     lattice: Lattice,
     params: ModelParams,
     s30: f64,
-    enabled: [bool; 9],
+    topo: Topology,
+    coeffs: Coeffs,
 }
 
 impl ForceField {
@@ -275,21 +236,24 @@ impl ForceField {
             p.a != 0.0 || p.b != 0.0 || p.c != 0.0,
             p.mu_c != 0.0,
         ];
+        let s30 = (2.0 * std::f64::consts::PI / params.p as f64).sin();
         Ok(ForceField {
-            s30: (2.0 * std::f64::consts::PI / params.p as f64).sin(),
+            s30,
+            topo: Topology::new(&lattice),
+            coeffs: Coeffs::new(params, s30, enabled),
             lattice,
             params: params.clone(),
-            enabled,
         })
     }
 
     /// The same energy restricted to the given terms (for tests and breakdowns); a term
     /// listed here is evaluated even if its coefficients are zero.
     pub fn with_terms(mut self, terms: &[Term]) -> ForceField {
-        self.enabled = [false; 9];
+        let mut on = [false; 9];
         for &t in terms {
-            self.enabled[t as usize] = true;
+            on[t as usize] = true;
         }
+        self.coeffs.on = on;
         self
     }
 
@@ -308,115 +272,36 @@ impl ForceField {
         self.s30
     }
 
-    fn on(&self, t: Term) -> bool {
-        self.enabled[t as usize]
+    /// Whether term `t` is evaluated.
+    pub(crate) fn is_on(&self, t: Term) -> bool {
+        self.coeffs.on[t as usize]
     }
 
-    /// Energy and forces (−∇E, overwriting `forces`) at positions `x`, in one pass.
+    /// Energy and forces (−∇E, overwriting `forces`) at positions `x`, in one pass of
+    /// the fast kernel (`kernel.rs`); `scratch` keeps the buffers between calls
+    /// and receives the hinge sines.
     pub fn compute(&self, x: &[V3], forces: &mut [V3], scratch: &mut Scratch) -> EnergyTerms {
-        let lat = &self.lattice;
-        let p = &self.params;
-        assert_eq!(x.len(), lat.vertex_count(), "position count");
-        assert_eq!(forces.len(), x.len(), "force count");
-        forces.iter_mut().for_each(|f| *f = [0.0; 3]);
-        let mut en = EnergyTerms::default();
+        let e = kernel::compute(
+            &self.topo,
+            &self.coeffs,
+            x,
+            forces,
+            &mut scratch.work,
+            &mut scratch.hinge_s,
+        );
+        EnergyTerms::from_terms(e)
+    }
 
-        let sqrt2 = std::f64::consts::SQRT_2;
-        for (term, list, mu, l0) in [
-            (Term::StretchB1, &lat.b1, p.mu_s, 1.0),
-            (Term::StretchB2, &lat.b2, p.mu_s, 1.0),
-            (Term::StretchB3, &lat.b3, p.mu_s, 1.0),
-            (Term::StretchB4, &lat.b4, p.mu_s4, sqrt2),
-        ] {
-            if !self.on(term) {
-                continue;
-            }
-            let mut sum = 0.0;
-            for &[a, b] in list.iter() {
-                let d = sub(x[b as usize], x[a as usize]);
-                let len = norm2(d).sqrt();
-                let (e, de) = laws::harmonic(mu, len, l0);
-                sum += e;
-                let k = de / len;
-                add_scaled(&mut forces[a as usize], k, d);
-                add_scaled(&mut forces[b as usize], -k, d);
-            }
-            en.add(term, sum);
-        }
-
-        let np = lat.n * lat.p;
-        scratch.hinge_s.resize(np * lat.meshes.len(), 0.0);
-        for (m, mesh) in lat.meshes.iter().enumerate() {
-            let nt = mesh.triangles.len();
-            scratch.tri_n.resize(nt, [0.0; 3]);
-            scratch.tri_inv2.resize(nt, 0.0);
-            for (t, tri) in mesh.triangles.iter().enumerate() {
-                let a = x[tri[0] as usize];
-                let nrm = cross(sub(x[tri[1] as usize], a), sub(x[tri[2] as usize], a));
-                scratch.tri_n[t] = nrm;
-                scratch.tri_inv2[t] = 1.0 / norm2(nrm);
-            }
-            let (tn, ti) = (&scratch.tri_n[..], &scratch.tri_inv2[..]);
-            for (term, list, mu, s0) in [
-                (Term::BendB1, &mesh.b1, p.mu_b1, 0.0),
-                (Term::BendB3, &mesh.b3, p.mu_b3, self.s30),
-                (Term::BendB4, &mesh.b4, p.mu_b4, 0.0),
-            ] {
-                if !self.on(term) {
-                    continue;
-                }
-                let mut sum = 0.0;
-                for e in list.iter() {
-                    let g = bend_geometry(x, tn, ti, e);
-                    let (en_e, de) = laws::harmonic(mu, g.s, s0);
-                    sum += en_e;
-                    scatter(forces, e, &g, de);
-                }
-                en.add(term, sum);
-            }
-            // Hinges: the sine of every hinge first, since cooperativity couples them.
-            scratch.hinge.resize(np, BendGeom::default());
-            for (i, e) in mesh.b2.iter().enumerate() {
-                let g = bend_geometry(x, tn, ti, e);
-                scratch.hinge_s[m * np + i] = g.s;
-                scratch.hinge[i] = g;
-            }
-            let hs = &scratch.hinge_s[m * np..(m + 1) * np];
-            let (hinge_on, coop_on) = (self.on(Term::Hinge), self.on(Term::Coop));
-            let (mut e_h, mut e_c) = (0.0, 0.0);
-            for (i, e) in mesh.b2.iter().enumerate() {
-                let s = hs[i];
-                let mut de = 0.0;
-                if hinge_on {
-                    let (eh, dh) = laws::hinge(p.a, p.b, p.c, s);
-                    e_h += eh;
-                    de += dh;
-                }
-                if coop_on {
-                    // Pair (i, i+P) counted once, from its lower hinge.
-                    if i + lat.p < np {
-                        let (ec, dc) = laws::coop(p.mu_c, s, hs[i + lat.p]);
-                        e_c += ec;
-                        de += dc;
-                    }
-                    if i >= lat.p {
-                        let (_, dc) = laws::coop(p.mu_c, hs[i - lat.p], s);
-                        de -= dc;
-                    }
-                }
-                if hinge_on || coop_on {
-                    scatter(forces, e, &scratch.hinge[i], de);
-                }
-            }
-            if hinge_on {
-                en.add(Term::Hinge, e_h);
-            }
-            if coop_on {
-                en.add(Term::Coop, e_c);
-            }
-        }
-        en.finish();
-        en
+    /// The kernel on any lane type (for the ensemble): per-term energies, forces into
+    /// `forces`, hinge sines into `hinge_s`.
+    pub(crate) fn compute_lanes<R: Real>(
+        &self,
+        x: &[[R; 3]],
+        forces: &mut [[R; 3]],
+        work: &mut Work<R>,
+        hinge_s: &mut Vec<R>,
+    ) -> [R; 9] {
+        kernel::compute(&self.topo, &self.coeffs, x, forces, work, hinge_s)
     }
 
     /// The energy alone (allocates; for reports and tests).
@@ -448,7 +333,10 @@ impl ForceField {
                 ti.push(1.0 / norm2(nrm));
             }
             for (slot, list) in [&mesh.b1, &mesh.b2, &mesh.b3, &mesh.b4].iter().enumerate() {
-                out[slot].extend(list.iter().map(|e| bend_geometry(x, &tn, &ti, e).s));
+                out[slot].extend(
+                    list.iter()
+                        .map(|e| reference::bend_geometry(x, &tn, &ti, e).s),
+                );
             }
         }
         out

@@ -9,14 +9,20 @@
 
 pub mod dynamics;
 pub mod energy;
+pub mod ensemble;
 pub mod ground_state;
+mod integrate;
+mod kernel;
+pub mod lanes;
 pub mod lattice;
 pub mod minimize;
 pub mod params;
+pub mod reference;
 pub mod thermo;
 pub mod vec3;
 
 pub use dynamics::{Checkpoint, DynamicsError, Simulation};
 pub use energy::{EnergyTerms, ForceField, Term};
+pub use ensemble::Ensemble;
 pub use lattice::Lattice;
 pub use params::{Diagonals, DynamicsParams, IntegratorKind, ModelParams, ParamError};

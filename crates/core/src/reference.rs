@@ -1,0 +1,191 @@
+//! The straightforward implementation of the energy and its forces, kept as the check of
+//! the fast kernel (`kernel.rs`, behind [`ForceField::compute`]): the terms of
+//! SPEC §4 evaluated one list at a time as the formulas read, with the unnormalised
+//! triangle normals and the dihedral-angle gradient of each bending edge. Tests compare
+//! the fast kernel against it (energies to 1e-12 relative, forces to rounding); it is
+//! also what [`ForceField::sines`] uses. Slow and allocating: not for production runs.
+
+use crate::energy::{laws, EnergyTerms, ForceField, Term};
+use crate::lattice::BendEdge;
+use crate::vec3::{add_scaled, cross, dot, norm2, sub, V3};
+
+/// The geometry of one bending edge: its sine and the gradient of the dihedral angle θ
+/// (s = sin θ) with respect to the four vertices.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct BendGeom {
+    pub(crate) s: f64,
+    /// cos θ = na·nb, so that ∂s/∂x = cos θ ∂θ/∂x.
+    c: f64,
+    /// ∂θ/∂wa = −|e| Na / |Na|².
+    ga: V3,
+    /// ∂θ/∂wb = −|e| Nb / |Nb|².
+    gb: V3,
+    /// Projection parameters of wa and wb on the edge, (w − u)·e/|e|².
+    ta: f64,
+    tb: f64,
+}
+
+/// Sine and angle gradient of an interior edge. Rotating wa about the edge by δ turns na
+/// by δ and so θ (the angle from na to nb about e) by −δ; wa moves by δ·ha, ha = |Na|/|e|,
+/// which gives ∂θ/∂wa = −(e/|e| × (wa−u))/ha² = −|e| Na/|Na|², and likewise for wb.
+/// The edge vertices take the rest so that the gradient is invariant under translations
+/// and rotations (the projections ta, tb share it out).
+#[inline(always)]
+pub(crate) fn bend_geometry(x: &[V3], tn: &[V3], tinv2: &[f64], e: &BendEdge) -> BendGeom {
+    let u = x[e.u as usize];
+    let v = x[e.v as usize];
+    let ed = sub(v, u);
+    let l2 = norm2(ed);
+    let inv_l = 1.0 / l2.sqrt();
+    let na = tn[e.ta as usize];
+    let nb = tn[e.tb as usize];
+    let ia2 = tinv2[e.ta as usize];
+    let ib2 = tinv2[e.tb as usize];
+    let inv_ab = (ia2 * ib2).sqrt();
+    let s = dot(cross(na, nb), ed) * inv_l * inv_ab;
+    let c = dot(na, nb) * inv_ab;
+    let l = l2 * inv_l;
+    let ga = [-l * ia2 * na[0], -l * ia2 * na[1], -l * ia2 * na[2]];
+    let gb = [-l * ib2 * nb[0], -l * ib2 * nb[1], -l * ib2 * nb[2]];
+    let inv_l2 = inv_l * inv_l;
+    let ta = dot(sub(x[e.wa as usize], u), ed) * inv_l2;
+    let tb = dot(sub(x[e.wb as usize], u), ed) * inv_l2;
+    BendGeom {
+        s,
+        c,
+        ga,
+        gb,
+        ta,
+        tb,
+    }
+}
+
+/// Adds −dE/ds · ∂s/∂x to the four vertices of the edge.
+#[inline(always)]
+fn scatter(f: &mut [V3], e: &BendEdge, g: &BendGeom, de_ds: f64) {
+    let k = -de_ds * g.c;
+    add_scaled(&mut f[e.wa as usize], k, g.ga);
+    add_scaled(&mut f[e.wb as usize], k, g.gb);
+    add_scaled(&mut f[e.u as usize], -k * (1.0 - g.ta), g.ga);
+    add_scaled(&mut f[e.u as usize], -k * (1.0 - g.tb), g.gb);
+    add_scaled(&mut f[e.v as usize], -k * g.ta, g.ga);
+    add_scaled(&mut f[e.v as usize], -k * g.tb, g.gb);
+}
+
+/// Energy and forces (−∇E, overwriting `forces`) at positions `x`, computed term by term
+/// as the formulas read (see the module doc).
+pub fn compute(ff: &ForceField, x: &[V3], forces: &mut [V3]) -> EnergyTerms {
+    let lat = ff.lattice();
+    let p = ff.params();
+    assert_eq!(x.len(), lat.vertex_count(), "position count");
+    assert_eq!(forces.len(), x.len(), "force count");
+    forces.iter_mut().for_each(|f| *f = [0.0; 3]);
+    let mut en = EnergyTerms::default();
+
+    let sqrt2 = std::f64::consts::SQRT_2;
+    for (term, list, mu, l0) in [
+        (Term::StretchB1, &lat.b1, p.mu_s, 1.0),
+        (Term::StretchB2, &lat.b2, p.mu_s, 1.0),
+        (Term::StretchB3, &lat.b3, p.mu_s, 1.0),
+        (Term::StretchB4, &lat.b4, p.mu_s4, sqrt2),
+    ] {
+        if !ff.is_on(term) {
+            continue;
+        }
+        let mut sum = 0.0;
+        for &[a, b] in list.iter() {
+            let d = sub(x[b as usize], x[a as usize]);
+            let len = norm2(d).sqrt();
+            let (e, de) = laws::harmonic(mu, len, l0);
+            sum += e;
+            let k = de / len;
+            add_scaled(&mut forces[a as usize], k, d);
+            add_scaled(&mut forces[b as usize], -k, d);
+        }
+        en.add(term, sum);
+    }
+
+    let np = lat.n * lat.p;
+    let mut hinge_s = vec![0.0; np * lat.meshes.len()];
+    let mut tri_n: Vec<V3> = Vec::new();
+    let mut tri_inv2: Vec<f64> = Vec::new();
+    let mut hinge: Vec<BendGeom> = Vec::new();
+    for (m, mesh) in lat.meshes.iter().enumerate() {
+        let nt = mesh.triangles.len();
+        tri_n.resize(nt, [0.0; 3]);
+        tri_inv2.resize(nt, 0.0);
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            let a = x[tri[0] as usize];
+            let nrm = cross(sub(x[tri[1] as usize], a), sub(x[tri[2] as usize], a));
+            tri_n[t] = nrm;
+            tri_inv2[t] = 1.0 / norm2(nrm);
+        }
+        let (tn, ti) = (&tri_n[..], &tri_inv2[..]);
+        for (term, list, mu, s0) in [
+            (Term::BendB1, &mesh.b1, p.mu_b1, 0.0),
+            (Term::BendB3, &mesh.b3, p.mu_b3, ff.s30()),
+            (Term::BendB4, &mesh.b4, p.mu_b4, 0.0),
+        ] {
+            if !ff.is_on(term) {
+                continue;
+            }
+            let mut sum = 0.0;
+            for e in list.iter() {
+                let g = bend_geometry(x, tn, ti, e);
+                let (en_e, de) = laws::harmonic(mu, g.s, s0);
+                sum += en_e;
+                scatter(forces, e, &g, de);
+            }
+            en.add(term, sum);
+        }
+        // Hinges: the sine of every hinge first, since cooperativity couples them.
+        hinge.resize(np, BendGeom::default());
+        for (i, e) in mesh.b2.iter().enumerate() {
+            let g = bend_geometry(x, tn, ti, e);
+            hinge_s[m * np + i] = g.s;
+            hinge[i] = g;
+        }
+        let hs = &hinge_s[m * np..(m + 1) * np];
+        let (hinge_on, coop_on) = (ff.is_on(Term::Hinge), ff.is_on(Term::Coop));
+        let (mut e_h, mut e_c) = (0.0, 0.0);
+        for (i, e) in mesh.b2.iter().enumerate() {
+            let s = hs[i];
+            let mut de = 0.0;
+            if hinge_on {
+                let (eh, dh) = laws::hinge(p.a, p.b, p.c, s);
+                e_h += eh;
+                de += dh;
+            }
+            if coop_on {
+                // Pair (i, i+P) counted once, from its lower hinge.
+                if i + lat.p < np {
+                    let (ec, dc) = laws::coop(p.mu_c, s, hs[i + lat.p]);
+                    e_c += ec;
+                    de += dc;
+                }
+                if i >= lat.p {
+                    let (_, dc) = laws::coop(p.mu_c, hs[i - lat.p], s);
+                    de -= dc;
+                }
+            }
+            if hinge_on || coop_on {
+                scatter(forces, e, &hinge[i], de);
+            }
+        }
+        if hinge_on {
+            en.add(Term::Hinge, e_h);
+        }
+        if coop_on {
+            en.add(Term::Coop, e_c);
+        }
+    }
+    en.finish();
+    en
+}
+
+/// Energy and forces by [`compute`], allocating the force array.
+pub fn energy_forces(ff: &ForceField, x: &[V3]) -> (EnergyTerms, Vec<V3>) {
+    let mut f = vec![[0.0; 3]; x.len()];
+    let e = compute(ff, x, &mut f);
+    (e, f)
+}

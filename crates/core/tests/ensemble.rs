@@ -1,0 +1,131 @@
+//! An ensemble's replica r is the `Simulation` of replica r, bit for bit: positions,
+//! velocities, forces, energies, hinge sines and checkpoints, for every integrator and
+//! split, whatever the grouping into lanes (a full group and a partial one).
+
+use polytube_core::{Diagonals, DynamicsParams, Ensemble, IntegratorKind, ModelParams, Simulation};
+
+fn model(d: Diagonals) -> ModelParams {
+    ModelParams {
+        n: 3,
+        diagonals: d,
+        ..ModelParams::default()
+    }
+}
+
+fn dynamics(integrator: IntegratorKind) -> DynamicsParams {
+    DynamicsParams {
+        t: 3.0,
+        integrator,
+        clamp_rings: 2,
+        seed: 17,
+        ..DynamicsParams::default()
+    }
+}
+
+fn assert_same(e: &Ensemble, r: usize, s: &Simulation, what: &str) {
+    assert_eq!(e.positions(r), s.positions(), "{what}: positions");
+    assert_eq!(e.velocities(r), s.velocities(), "{what}: velocities");
+    assert_eq!(e.forces(r), s.forces(), "{what}: forces");
+    assert_eq!(&e.energy(r), s.energy(), "{what}: energy");
+    assert_eq!(
+        e.hinge_sines_per_mesh(r),
+        s.hinge_sines_per_mesh(),
+        "{what}: sines"
+    );
+    assert_eq!(e.hinge_sines(r), s.hinge_sines(), "{what}: mean sines");
+    assert_eq!(
+        e.kinetic_temperature(r),
+        s.kinetic_temperature(),
+        "{what}: T"
+    );
+    assert_eq!(e.checkpoint(r), s.checkpoint(), "{what}: checkpoint");
+    assert_eq!(e.steps_done(), s.steps_done());
+}
+
+#[test]
+fn every_lane_reproduces_its_simulation_bit_for_bit() {
+    // 11 replicas: one full group of 8 and a group of 3 (with padded lanes).
+    let replicas: Vec<u64> = (0..11).map(|r| 3 * r + 1).collect();
+    for d in [Diagonals::Zigzag, Diagonals::Crossed] {
+        for integ in [
+            IntegratorKind::Bbk,
+            IntegratorKind::Baoab,
+            IntegratorKind::Gjf,
+        ] {
+            let (m, dy) = (model(d), dynamics(integ));
+            let mut e = Ensemble::new(&m, &dy, &replicas, None).unwrap();
+            assert_eq!(e.len(), replicas.len());
+            let mut sims: Vec<Simulation> = replicas
+                .iter()
+                .map(|&r| Simulation::new(&m, &dy, r, None).unwrap())
+                .collect();
+            for (r, s) in sims.iter().enumerate() {
+                assert_same(&e, r, s, &format!("{d:?} {integ:?} start, replica {r}"));
+            }
+            e.run(400).unwrap();
+            for s in &mut sims {
+                s.run(400).unwrap();
+            }
+            for (r, s) in sims.iter().enumerate() {
+                assert_same(&e, r, s, &format!("{d:?} {integ:?} replica {r}"));
+            }
+            // The replicas really differ (their own noise), and moved.
+            assert_ne!(e.positions(0), e.positions(1));
+            assert_ne!(e.positions(0), m_reference(&e));
+        }
+    }
+}
+
+fn m_reference(e: &Ensemble) -> Vec<[f64; 3]> {
+    e.force_field().lattice().reference.clone()
+}
+
+#[test]
+fn checkpoints_continue_in_either_form() {
+    let (m, dy) = (model(Diagonals::Zigzag), dynamics(IntegratorKind::Bbk));
+    let replicas = [4u64, 9, 2];
+    let mut whole = Ensemble::new(&m, &dy, &replicas, None).unwrap();
+    whole.run(500).unwrap();
+    let mut part = Ensemble::new(&m, &dy, &replicas, None).unwrap();
+    part.run(200).unwrap();
+    // Regrouped: the last two replicas first, as a new ensemble; the first as a Simulation.
+    let cps = vec![part.checkpoint(2), part.checkpoint(1)];
+    let mut regrouped = Ensemble::from_checkpoints(cps).unwrap();
+    let mut single = Simulation::from_checkpoint(part.checkpoint(0)).unwrap();
+    regrouped.run(300).unwrap();
+    single.run(300).unwrap();
+    assert_eq!(regrouped.replicas(), &[2, 9]);
+    assert_eq!(regrouped.positions(0), whole.positions(2));
+    assert_eq!(regrouped.velocities(1), whole.velocities(1));
+    assert_eq!(single.positions(), &whole.positions(0)[..]);
+    assert_eq!(regrouped.checkpoint(0), whole.checkpoint(2));
+}
+
+#[test]
+fn mismatched_or_empty_inputs_are_errors() {
+    let (m, dy) = (model(Diagonals::Zigzag), dynamics(IntegratorKind::Bbk));
+    assert!(Ensemble::new(&m, &dy, &[], None).is_err());
+    assert!(Ensemble::from_checkpoints(Vec::new()).is_err());
+    let mut a = Simulation::new(&m, &dy, 0, None).unwrap();
+    let b = Simulation::new(&m, &dy, 1, None).unwrap();
+    a.run(3).unwrap();
+    let err = Ensemble::from_checkpoints(vec![a.checkpoint(), b.checkpoint()]).unwrap_err();
+    assert!(err.to_string().contains("checkpoints"), "{err}");
+    let bad = ModelParams { p: 3, ..m };
+    assert!(Ensemble::new(&bad, &dy, &[0], None).is_err());
+}
+
+#[test]
+fn a_blow_up_names_its_replica() {
+    let m = model(Diagonals::Zigzag);
+    let dy = DynamicsParams {
+        dt: 0.05,
+        ..dynamics(IntegratorKind::Bbk)
+    };
+    let mut e = Ensemble::new(&m, &dy, &[5, 6], None).unwrap();
+    let msg = e.run(100_000).unwrap_err().to_string();
+    assert!(
+        msg.contains("blew up at step") && msg.contains("replica"),
+        "{msg}"
+    );
+}
