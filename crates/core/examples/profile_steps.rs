@@ -1,6 +1,6 @@
 //! A fixed number of steps of one configuration, for `valgrind --tool=callgrind`:
-//! `profile_steps zigzag 20 1000`.
-use polytube_core::{Diagonals, DynamicsParams, ModelParams, Simulation};
+//! `profile_steps zigzag 20 1000 [replicas]` (with replicas, an `Ensemble` of them).
+use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simulation};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -19,6 +19,13 @@ fn main() {
         clamp_rings: 2,
         ..DynamicsParams::default()
     };
+    if let Some(r) = args.get(4).and_then(|s| s.parse::<u64>().ok()) {
+        let replicas: Vec<u64> = (0..r).collect();
+        let mut e = Ensemble::new(&model, &dynamics, &replicas, None).unwrap();
+        e.run(steps).unwrap();
+        println!("{}", e.energy(0).total);
+        return;
+    }
     let mut sim = Simulation::new(&model, &dynamics, 0, None).unwrap();
     sim.run(steps).unwrap();
     println!("{}", sim.energy().total);

@@ -2,7 +2,7 @@
 //! [zigzag|crossed] [N]`. Times the energy kernel with subsets of the terms (each subset
 //! adds one group), the noise draw and the integrator's loops, median of 7 repeats.
 use polytube_core::energy::{ForceField, Scratch, Term};
-use polytube_core::{Diagonals, DynamicsParams, ModelParams, Simulation};
+use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simulation};
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 use std::hint::black_box;
@@ -98,4 +98,16 @@ fn main() {
         "  integrator loops (rest)                {:.2} µs",
         step - t_all - t_noise
     );
+    // The ensemble: the same step at T = 0 draws no noise, so the difference is its cost.
+    let replicas: Vec<u64> = (0..8).collect();
+    let mut per_replica = |t: f64| {
+        let dy = DynamicsParams {
+            t,
+            ..dynamics.clone()
+        };
+        let mut e = Ensemble::new(&model, &dy, &replicas, Some(x.clone())).unwrap();
+        median_us(|| e.step().unwrap(), reps / 8) / 8.0
+    };
+    let (hot, cold) = (per_replica(3.0), per_replica(0.0));
+    println!("ensemble of 8: {hot:.2} µs per replica-step ({:.0} replica-steps/s), of which noise {:.2} µs", 1e6 / hot, hot - cold);
 }

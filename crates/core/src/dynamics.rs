@@ -220,11 +220,7 @@ impl Simulation {
             return;
         }
         let fs = self.free_start;
-        fill_normal(
-            &mut self.rng,
-            sigma,
-            self.pending[fs..].iter_mut().flatten(),
-        );
+        fill_normal(&mut self.rng, sigma, &mut self.pending[fs..]);
     }
 
     /// Advances one step of the chosen integrator; an error if the run blew up.
@@ -242,7 +238,7 @@ impl Simulation {
             }
             IntegratorKind::Baoab => {
                 self.noise.resize(self.x.len() - fs, [0.0; 3]);
-                fill_normal(&mut self.rng, k.sigma, self.noise.iter_mut().flatten());
+                fill_normal(&mut self.rng, k.sigma, &mut self.noise);
                 let (x, v) = (&mut self.x[fs..], &mut self.v[fs..]);
                 integrate::baoab_first(&k, x, v, &self.f[fs..], &self.noise);
                 self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
@@ -250,7 +246,7 @@ impl Simulation {
             }
             IntegratorKind::Gjf => {
                 self.noise.resize(self.x.len() - fs, [0.0; 3]);
-                fill_normal(&mut self.rng, k.sigma, self.noise.iter_mut().flatten());
+                fill_normal(&mut self.rng, k.sigma, &mut self.noise);
                 let (x, v) = (&mut self.x[fs..], &mut self.v[fs..]);
                 integrate::gjf_first(&k, x, v, &self.f[fs..], &self.noise);
                 self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);

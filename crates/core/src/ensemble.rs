@@ -18,7 +18,7 @@
 
 use crate::dynamics::{kinetic_temperature, overstretched, Checkpoint, DynamicsError};
 use crate::energy::{mean_over_meshes, EnergyTerms, ForceField};
-use crate::integrate::{self, fill_normal, StepConsts};
+use crate::integrate::{self, normal, StepConsts};
 use crate::kernel::Work;
 use crate::lanes::Pack;
 use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
@@ -371,8 +371,16 @@ impl Ensemble {
 
 /// Noise for every lane from its own stream, in vertex and component order.
 fn draw(rngs: &mut [Xoshiro256PlusPlus], sigma: f64, out: &mut [[P; 3]]) {
-    for (l, rng) in rngs.iter_mut().enumerate() {
-        fill_normal(rng, sigma, out.iter_mut().flatten().map(|p| &mut p.0[l]));
+    for (l, rng) in rngs.iter_mut().enumerate().take(LANES) {
+        if sigma == 0.0 {
+            out.iter_mut().flatten().for_each(|p| p.0[l] = 0.0);
+            continue;
+        }
+        for q in out.iter_mut() {
+            for c in q.iter_mut() {
+                c.0[l] = sigma * normal(rng);
+            }
+        }
     }
 }
 

@@ -69,21 +69,24 @@ impl StepConsts {
     }
 }
 
+/// One standard normal number from `rng` (rand_distr's ziggurat).
+#[inline(always)]
+pub(crate) fn normal<G: Rng>(rng: &mut G) -> f64 {
+    rng.sample(StandardNormal)
+}
+
 /// Writes `sigma`·ξ into every component of `out` in order, ξ standard normal from
 /// `rng`; zeros (and no draws) if `sigma` is 0.
 #[inline]
-pub(crate) fn fill_normal<'a, G: Rng>(
-    rng: &mut G,
-    sigma: f64,
-    out: impl Iterator<Item = &'a mut f64>,
-) {
+pub(crate) fn fill_normal<G: Rng>(rng: &mut G, sigma: f64, out: &mut [[f64; 3]]) {
     if sigma == 0.0 {
-        out.for_each(|c| *c = 0.0);
+        out.fill([0.0; 3]);
         return;
     }
-    for c in out {
-        let z: f64 = rng.sample(StandardNormal);
-        *c = sigma * z;
+    for q in out.iter_mut() {
+        for c in q.iter_mut() {
+            *c = sigma * normal(rng);
+        }
     }
 }
 
