@@ -100,7 +100,7 @@ fn main() {
     );
     // The ensemble: the same step at T = 0 draws no noise, so the difference is its cost.
     let replicas: Vec<u64> = (0..8).collect();
-    let mut per_replica = |t: f64| {
+    let per_replica = |t: f64| {
         let dy = DynamicsParams {
             t,
             ..dynamics.clone()
