@@ -13,6 +13,9 @@
 //!   β of variance 2 m γ kB T Δt: r' = r + bΔt v + bΔt²/(2m) f + bΔt/(2m) β;
 //!   v' = a v + Δt/(2m) (a f + f') + (b/m) β.
 //!
+//! The half-steps themselves live in `integrate.rs`, generic over the lane type, so that
+//! [`crate::Ensemble`] runs the very same operations on SIMD lanes of replicas.
+//!
 //! The first `clamp_rings` rings never move. Noise comes from one xoshiro256++ stream per
 //! replica, derived from (seed, replica) alone, drawn in vertex order: a run is the same
 //! whatever the thread count, and a [`Checkpoint`] (which holds the stream's state and the

@@ -3,7 +3,11 @@
 //!
 //! Layers, bottom up: [`params`] (the numbers), [`lattice`] (topology and reference
 //! geometry, built once), [`energy`] (every energy term and its exact forces in one
-//! pass), [`dynamics`] (Langevin integrators and the run state), [`minimize`] and
+//! pass; the fast kernel is generic over [`lanes`], so one source serves a replica and
+//! SIMD lanes of replicas, and [`mod@reference`] keeps the straightforward version it is
+//! checked against), [`dynamics`] (Langevin integrators and the run state of one
+//! replica), [`ensemble`] (several replicas in SIMD lanes, each bit-identical to its
+//! [`Simulation`]), [`minimize`] and
 //! [`ground_state`] (zero temperature), [`thermo`] (temperature estimators). Nothing here
 //! reads files or prints.
 
