@@ -10,7 +10,9 @@
 //! in [`figures`].
 
 mod figs_conformation;
+mod figs_diffusion;
 mod figs_static;
+mod figs_wobble;
 
 use crate::error::InputError;
 use crate::fsio::write_atomic;
@@ -56,6 +58,9 @@ impl Fidelity {
 pub struct Ctx {
     /// The folder of this figure.
     pub dir: PathBuf,
+    /// The folder of the simulations shared between figures (not meant to be committed:
+    /// trajectories are large).
+    pub runs: PathBuf,
     /// The fidelity.
     pub fidelity: Fidelity,
     /// Threads for parallel runs (None: all cores).
@@ -106,6 +111,36 @@ pub fn figures() -> Vec<FigureDef> {
             paper: "Fig. 4",
             what: "three-circle model energies against μs and its three regimes",
             run: figs_static::fig4,
+        },
+        FigureDef {
+            id: "fig6",
+            paper: "Fig. 6",
+            what: "the clamped arc rotating: snapshots, the end point at T = 3 and T = 10, φ(t) with transition states",
+            run: figs_wobble::fig6,
+        },
+        FigureDef {
+            id: "fig7",
+            paper: "Fig. 7",
+            what: "V(φ) at T = 3, N = 20, and ΔE with its error",
+            run: figs_wobble::fig7,
+        },
+        FigureDef {
+            id: "fig8",
+            paper: "Fig. 8",
+            what: "D_φ/kT against N for several T, with error bars and fitted exponents",
+            run: figs_diffusion::fig8,
+        },
+        FigureDef {
+            id: "fig9",
+            paper: "Fig. 9",
+            what: "a transition state in the co-moving frame; √⟨y²(s)⟩ all, transition, single-kink model; kink density",
+            run: figs_wobble::fig9,
+        },
+        FigureDef {
+            id: "fig10",
+            paper: "Fig. 10",
+            what: "the scaled D̃ = D_φ/kT · I0(ΔE/2kT)² against N for every T, beside the rigid rotor",
+            run: figs_diffusion::fig10,
         },
     ]
 }
@@ -186,6 +221,7 @@ pub fn reproduce(
         let t = Instant::now();
         let ctx = Ctx {
             dir: dir.clone(),
+            runs: out.join("runs"),
             fidelity,
             threads,
         };

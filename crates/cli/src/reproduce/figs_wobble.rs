@@ -1,0 +1,373 @@
+//! The clamped wobbling tube (Figs. 6, 7, 9): runs at N = 20 and T = 3, 10, shared by the
+//! three figures, analysed with [`crate::analysis`].
+
+use super::figs_conformation::sized;
+use super::figs_static::{centerline, snapshot};
+use super::{num, write_csv, Ctx};
+use crate::analysis::{analyze, discover, write_outputs, Analysis, AnalysisOptions, Measured};
+use crate::commands::run::ensure_run;
+use crate::config::RunConfig;
+use crate::plot::{Figure, LegendPosition, Series};
+use crate::render::View;
+use crate::rundir::names;
+use crate::xyz::{ExpectedCount, FrameReader};
+use anyhow::{Context, Result};
+use polytube_core::ForceField;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// One wobbling-tube run set: its folder, configuration and replicas.
+pub struct WobbleRun {
+    /// The run folder (a run directory, or replicas under it).
+    pub dir: PathBuf,
+    /// Its configuration.
+    pub config: RunConfig,
+    /// Replicas.
+    pub replicas: usize,
+}
+
+/// The wobbling-tube run at temperature `t` and `n` sections for this fidelity, started from
+/// an arc (the ground state's shape) so that no time is spent nucleating the confostack.
+pub fn wobble_run(ctx: &Ctx, t: f64, n: usize) -> Result<WobbleRun> {
+    let f = ctx.fidelity;
+    let hot = t > 5.0;
+    let steps = if hot {
+        f.pick(20_000, 3_000_000, 20_000_000)
+    } else {
+        f.pick(30_000, 15_000_000, 100_000_000)
+    };
+    let replicas = if hot { 1 } else { f.pick(1, 2, 4) };
+    let mut cfg = sized(
+        "wobble",
+        steps,
+        &[
+            format!("dynamics.T={t:?}"),
+            format!("model.N={n}"),
+            "dynamics.initial=arc".into(),
+        ],
+    )?;
+    cfg.output.timeseries_every = f.pick(20, 100, 100);
+    cfg.output.trajectory_every = (steps / 2000).max(500);
+    let dir = ctx.runs.join(format!("wobble-N{n}-T{t}"));
+    Ok(WobbleRun {
+        dir,
+        config: cfg,
+        replicas,
+    })
+}
+
+/// Runs (or resumes) a wobbling-tube run set and analyses it.
+pub fn wobble_analysis(ctx: &Ctx, run: &WobbleRun) -> Result<Analysis> {
+    ensure_run(&run.dir, &run.config, run.replicas, ctx.threads)?;
+    let set = discover(std::slice::from_ref(&run.dir))?;
+    analyze(&set, &AnalysisOptions::default())
+}
+
+fn m(x: &Option<Measured>) -> Value {
+    match x {
+        Some(v) => json!({"value": v.value, "se": v.se}),
+        None => Value::Null,
+    }
+}
+
+fn run_dirs(run: &WobbleRun) -> Vec<PathBuf> {
+    if run.replicas == 1 {
+        vec![run.dir.clone()]
+    } else {
+        (0..run.replicas)
+            .map(|r| run.dir.join(format!("replica-{r:03}")))
+            .collect()
+    }
+}
+
+/// Frames of a run's trajectory at the given steps (the nearest recorded ones).
+fn frames_at(dir: &Path, cfg: &RunConfig, steps: &[u64]) -> Result<Vec<(u64, Vec<[f64; 3]>)>> {
+    let every = cfg.output.trajectory_every.max(1);
+    let wanted: Vec<u64> = steps.iter().map(|s| s / every * every).collect();
+    let mut out = Vec::new();
+    let path = dir.join(names::TRAJECTORY);
+    for frame in FrameReader::open(&path, Some(ExpectedCount::for_model(&cfg.model)))? {
+        let frame = frame?;
+        let step = frame.step.unwrap_or(0);
+        if wanted.contains(&step) {
+            out.push((step, frame.positions));
+        }
+        if out.len() == wanted.len() {
+            break;
+        }
+    }
+    Ok(out)
+}
+
+/// Fig. 6: the rotating arc, the end point in the ρφ plane at T = 3 and 10, φ(t).
+pub fn fig6(ctx: &Ctx) -> Result<Value> {
+    let cold = wobble_run(ctx, 3.0, 20)?;
+    let hot = wobble_run(ctx, 10.0, 20)?;
+    let mut a3 = wobble_analysis(ctx, &cold)?;
+    let mut a10 = wobble_analysis(ctx, &hot)?;
+    write_outputs(&mut a3, &ctx.dir.join("analysis-T3"))?;
+    write_outputs(&mut a10, &ctx.dir.join("analysis-T10"))?;
+    // The end point at both temperatures in one figure (the paper's Fig. 6b).
+    let mut fig = Figure::new("End point of the centerline, N = 20", "X (d)", "Y (d)");
+    fig.equal_aspect = true;
+    for (name, a) in [("T = 3", &a3), ("T = 10", &a10)] {
+        if let Some(pts) = a.plots.endpoint.first() {
+            let (xs, ys): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+            fig = fig.with(Series::points(name, xs, ys));
+        }
+    }
+    fig.save(&ctx.dir, "fig6b_endpoint")?;
+    // φ(t) at T = 3 with the transition states circled (Fig. 6c).
+    if let Some(pts) = a3.plots.phi_t.first() {
+        let (ts, ps): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+        let rows: Vec<Vec<String>> = pts.iter().map(|(t, p)| vec![num(*t), num(*p)]).collect();
+        write_csv(&ctx.dir.join("fig6c_phi_t.csv"), &["t", "phi"], &rows)?;
+        let tr = &a3.plots.transitions;
+        let mut fig = Figure::new("Azimuth of the end, T = 3, N = 20", "t (tau)", "phi (rad)")
+            .with(Series::line("phi(t)", ts, ps));
+        if !tr.is_empty() {
+            fig = fig.with(
+                Series::circles(
+                    "transition states",
+                    tr.iter().map(|p| p.t).collect(),
+                    tr.iter().map(|p| p.phi).collect(),
+                )
+                .with_color([220, 30, 30]),
+            );
+        }
+        fig.legend = LegendPosition::UpperLeft;
+        fig.save(&ctx.dir, "fig6c_phi_t")?;
+    }
+    // Snapshots of the rotating arc (Fig. 6a): three frames of the first replica.
+    let first = &run_dirs(&cold)[0];
+    let steps = cold.config.dynamics.steps;
+    let ff = ForceField::new(&cold.config.model)?;
+    let picks = [steps / 3, 2 * steps / 3, steps];
+    for (k, (step, x)) in frames_at(first, &cold.config, &picks)?
+        .into_iter()
+        .enumerate()
+    {
+        snapshot(
+            &ctx.dir.join(format!("fig6a_snapshot_{k}.png")),
+            &ff,
+            &x,
+            cold.config.dynamics.clamp_rings,
+            &format!(
+                "T = 3, N = 20, t = {:.0} tau",
+                step as f64 * cold.config.dynamics.dt
+            ),
+            View {
+                azimuth_deg: -60.0,
+                elevation_deg: 20.0,
+                zoom: 1.0,
+            },
+        )?;
+    }
+    let part = |a: &Analysis| {
+        let r = &a.report;
+        json!({
+            "d_phi": r.diffusion.as_ref().map(|d| m(&d.d_phi)),
+            "mean_rho": r.end_point.as_ref().map(|e| m(&e.rho)),
+            "transition_frames": r.transitions.as_ref().map(|t| t.frames),
+            "samples": r.samples,
+            "phi_change_per_replica": r.inputs.replicas.iter().map(|x| x.phi_change).collect::<Vec<_>>(),
+        })
+    };
+    Ok(json!({
+        "T3": part(&a3),
+        "T10": part(&a10),
+        "steps": {"T3": cold.config.dynamics.steps, "T10": hot.config.dynamics.steps},
+        "replicas": {"T3": cold.replicas, "T10": hot.replicas},
+        "paper": "the arc rotates about the clamp axis; at T = 3 the end point visits 13 blobs at the protofilament directions, at T = 10 a smeared annulus",
+    }))
+}
+
+/// Fig. 7: V(φ) at T = 3, N = 20, and ΔE.
+pub fn fig7(ctx: &Ctx) -> Result<Value> {
+    let cold = wobble_run(ctx, 3.0, 20)?;
+    let a = wobble_analysis(ctx, &cold)?;
+    let period = std::f64::consts::TAU / cold.config.model.p as f64;
+    let Some(b) = a.report.barrier.as_ref() else {
+        // No estimate (too few samples for every bin): show the raw distribution.
+        let h = &a.plots.histogram;
+        let bins = h.len().max(1);
+        let total: u64 = h.iter().sum();
+        let (xs, ys): (Vec<f64>, Vec<f64>) = h
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| **c > 0)
+            .map(|(i, c)| {
+                (
+                    (i as f64 + 0.5) * period / bins as f64,
+                    -((*c as f64) / total as f64).ln(),
+                )
+            })
+            .unzip();
+        let rows: Vec<Vec<String>> = h
+            .iter()
+            .enumerate()
+            .map(|(i, c)| vec![num((i as f64 + 0.5) * period / bins as f64), c.to_string()])
+            .collect();
+        write_csv(
+            &ctx.dir.join("fig7_barrier.csv"),
+            &["phi_mod_period", "count"],
+            &rows,
+        )?;
+        let mut fig = Figure::new(
+            "Angular distribution, T = 3, N = 20 (too few samples for V)",
+            "phi mod 2 pi/13 (rad)",
+            "-ln p",
+        )
+        .with(Series::histogram("-ln p", xs, ys));
+        fig.legend = LegendPosition::None;
+        fig.save(&ctx.dir, "fig7_barrier")?;
+        return Ok(json!({
+            "delta_e": null,
+            "reason": a.report.unavailable.get("barrier"),
+            "samples": total,
+            "paper": {"delta_e": 12.5},
+        }));
+    };
+    let rows: Vec<Vec<String>> = b
+        .bin_centres
+        .iter()
+        .zip(&b.v_kt)
+        .zip(&b.counts)
+        .map(|((c, v), n)| vec![num(*c), num(*v), n.to_string()])
+        .collect();
+    write_csv(
+        &ctx.dir.join("fig7_barrier.csv"),
+        &["phi_mod_period", "V_over_kT", "count"],
+        &rows,
+    )?;
+    let finite: Vec<(f64, f64)> = b
+        .bin_centres
+        .iter()
+        .zip(&b.v_kt)
+        .filter(|(_, v)| v.is_finite())
+        .map(|(c, v)| (*c, *v))
+        .collect();
+    let (xs, ys): (Vec<f64>, Vec<f64>) = finite.into_iter().unzip();
+    let mut fig = Figure::new(
+        "Structural barrier V(phi) from the angular distribution, T = 3, N = 20",
+        "phi mod 2 pi/13 (rad)",
+        "V / kT",
+    )
+    .with(Series::histogram("-ln p", xs, ys));
+    fig.legend = LegendPosition::None;
+    fig.save(&ctx.dir, "fig7_barrier")?;
+    Ok(json!({
+        "delta_e": m(&b.delta_e),
+        "delta_e_kt": m(&b.delta_e_kt),
+        "phase_min_periods": m(&b.phase_min_periods),
+        "phase_max_periods": m(&b.phase_max_periods),
+        "samples": b.samples,
+        "se_method": b.se_method,
+        "paper": {"delta_e": 12.5},
+    }))
+}
+
+/// Rotates positions about Z by −Φ, Φ the azimuth of the end, so that the end lies in the
+/// xz plane (the co-moving frame, SPEC §7).
+fn comoving_positions(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
+    let c = centerline(x, p);
+    let end = c[c.len() - 1];
+    let phi = end[1].atan2(end[0]);
+    let (s, co) = (-phi).sin_cos();
+    x.iter()
+        .map(|v| [co * v[0] - s * v[1], s * v[0] + co * v[1], v[2]])
+        .collect()
+}
+
+/// Fig. 9: a transition state in the co-moving frame; √⟨y²(s)⟩ all, transition, model;
+/// the kink density and the ΔE it implies.
+pub fn fig9(ctx: &Ctx) -> Result<Value> {
+    let cold = wobble_run(ctx, 3.0, 20)?;
+    let a = wobble_analysis(ctx, &cold)?;
+    let r = &a.report;
+    let d = r
+        .deflection
+        .as_ref()
+        .context("no deflection profile: the run has no frames")?;
+    let mut rows = Vec::new();
+    for (k, s) in d.s.iter().enumerate() {
+        rows.push(vec![
+            num(*s),
+            num(d.all.rms[k]),
+            d.transition
+                .as_ref()
+                .map(|t| num(t.rms[k]))
+                .unwrap_or_default(),
+            d.model.as_ref().map(|m| num(m.rms[k])).unwrap_or_default(),
+        ]);
+    }
+    write_csv(
+        &ctx.dir.join("fig9b_deflection.csv"),
+        &["s", "rms_y_all", "rms_y_transition", "rms_y_model"],
+        &rows,
+    )?;
+    let mut fig = Figure::new(
+        "Deflection out of the co-moving plane, T = 3, N = 20",
+        "s (d)",
+        "sqrt<y^2> (d)",
+    )
+    .with(Series::line("all frames", d.s.clone(), d.all.rms.clone()).with_color([40, 90, 200]));
+    if let Some(t) = &d.transition {
+        fig = fig.with(
+            Series::line("transition states", d.s.clone(), t.rms.clone()).with_color([210, 40, 40]),
+        );
+    }
+    if let Some(mo) = &d.model {
+        fig = fig.with(
+            Series::dashed("single-kink model", d.s.clone(), mo.rms.clone())
+                .with_color([20, 20, 20]),
+        );
+    }
+    fig.legend = LegendPosition::UpperLeft;
+    fig.save(&ctx.dir, "fig9b_deflection")?;
+    // A transition-state snapshot in the co-moving frame (Fig. 9a).
+    let every = cold.config.output.trajectory_every;
+    let first = &run_dirs(&cold)[0];
+    let pick = a
+        .plots
+        .transitions
+        .iter()
+        .map(|t| ((t.t / cold.config.dynamics.dt).round() as u64 / every) * every)
+        .next();
+    let mut snapshot_step = None;
+    if let Some(step) = pick {
+        if let Some((s, x)) = frames_at(first, &cold.config, &[step])?.into_iter().next() {
+            let ff = ForceField::new(&cold.config.model)?;
+            let y = comoving_positions(&x, cold.config.model.p);
+            snapshot(
+                &ctx.dir.join("fig9a_transition_state.png"),
+                &ff,
+                &y,
+                cold.config.dynamics.clamp_rings,
+                &format!(
+                    "transition state, co-moving frame (xz plane), t = {:.0} tau",
+                    s as f64 * cold.config.dynamics.dt
+                ),
+                View {
+                    azimuth_deg: -90.0,
+                    elevation_deg: 0.0,
+                    zoom: 1.0,
+                },
+            )?;
+            snapshot_step = Some(s);
+        }
+    }
+    let k = r.kink_density.as_ref();
+    Ok(json!({
+        "max_rms_y_all": m(&d.all.max),
+        "max_rms_y_transition": d.transition.as_ref().map(|t| m(&t.max)),
+        "max_rms_y_model": d.model.as_ref().map(|t| m(&t.max)),
+        "kappa": r.curvature.as_ref().map(|c| m(&c.kappa)),
+        "kink_density_p": k.map(|k| m(&k.p)),
+        "p1": k.map(|k| m(&k.p1)),
+        "delta_e_from_kink_density": k.map(|k| m(&k.delta_e)),
+        "transition_snapshot_step": snapshot_step,
+        "unavailable": r.unavailable.iter().filter(|(key, _)| key.starts_with("kink_density") || key.starts_with("deflection")).collect::<std::collections::BTreeMap<_, _>>(),
+        "paper": {"p": 0.368, "p1": 0.018, "delta_e": 12.5, "transition_over_all": "about 3"},
+    }))
+}
