@@ -87,12 +87,12 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         };
         if !args.json {
             println!(
-                "{:<28} N = {:>3}  {:>10.0} steps/s  {:>8.2} µs/step  steps/s × N = {:.3e}",
+                "{:<36} N = {:>3}  {:>10.0} steps/s  {:>8.2} µs/step  steps/s × N = {:.3e}",
                 p.case,
                 n,
                 sps,
                 p.us_per_step,
-                sps * n as f64 / replicas.max(1) as f64 * threads as f64 / threads as f64
+                sps * n as f64
             );
         }
         points.push(p);
@@ -106,6 +106,15 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             let steps = (args.steps * 20 / n as u64).max(100);
             let sps = measure(&model(n, Diagonals::Zigzag), steps, 0)?;
             push("N scan, zigzag", n, 1, 1, sps);
+        }
+        for d in [Diagonals::Zigzag, Diagonals::Crossed] {
+            let reps: Vec<u64> = (0..polytube_core::ensemble::LANES as u64).collect();
+            let mut ens = polytube_core::Ensemble::new(&model(20, d), &dynamics(), &reps, None)?;
+            ens.run(args.steps / 10 + 1)?;
+            let t = Instant::now();
+            ens.run(args.steps)?;
+            let sps = (reps.len() as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
+            push(&format!("{} replicas in SIMD lanes, {}", reps.len(), d.name()), 20, reps.len(), 1, sps);
         }
         let threads = rayon::current_num_threads();
         let t = Instant::now();
