@@ -107,6 +107,21 @@ pub fn timeseries_header() -> String {
     h
 }
 
+/// The centerline: the ring means c_k, k = 0 … 2N (SPEC §7).
+pub fn centerline(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
+    x.chunks(p)
+        .map(|ring| {
+            let mut c = [0.0; 3];
+            for v in ring {
+                for i in 0..3 {
+                    c[i] += v[i];
+                }
+            }
+            c.map(|s| s / ring.len() as f64)
+        })
+        .collect()
+}
+
 /// The end point c_2N of the centerline (mean of the last ring).
 pub fn end_point(x: &[[f64; 3]], p: usize) -> [f64; 3] {
     let ring = &x[x.len() - p..];

@@ -114,7 +114,13 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             let t = Instant::now();
             ens.run(args.steps)?;
             let sps = (reps.len() as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
-            push(&format!("{} replicas in SIMD lanes, {}", reps.len(), d.name()), 20, reps.len(), 1, sps);
+            push(
+                &format!("{} replicas in SIMD lanes, {}", reps.len(), d.name()),
+                20,
+                reps.len(),
+                1,
+                sps,
+            );
         }
         let threads = rayon::current_num_threads();
         let t = Instant::now();

@@ -15,7 +15,8 @@ use std::path::{Path, PathBuf};
 /// Where the model comes from: a config file, a preset, overrides.
 #[derive(Debug, Args, Clone)]
 pub struct ModelSource {
-    /// Configuration file (TOML); without one, the preset (default: `wobble`).
+    /// Configuration file (TOML); without one, the run directory's config.toml when the
+    /// frame is in one, else the preset (default: `wobble`).
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Start from this preset (see `polytube presets`).
@@ -87,7 +88,13 @@ pub fn energy_json(e: &polytube_core::EnergyTerms, forces: Option<&[[f64; 3]]>) 
 
 /// Runs `polytube energy`.
 pub fn energy(args: &EnergyArgs) -> Result<()> {
-    let cfg = args.source.resolve()?;
+    let s = &args.source;
+    let cfg = crate::commands::visual::frame_config(
+        &args.xyz,
+        s.config.as_deref(),
+        s.preset.as_deref(),
+        &s.set,
+    )?;
     let x = read_positions(&args.xyz, args.frame, &cfg.model)?;
     let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
     let (e, f) = ff.energy_forces(&x);

@@ -33,6 +33,7 @@
 use crate::config::RunConfig;
 use crate::error::InputError;
 use crate::render::{self, Framing, RenderError, RenderOptions, Scene, View};
+use crate::rundir::centerline;
 use crate::rundir::names;
 use crate::vtk::{DataArray, Encoding, Frame, Series, VtkError};
 use crate::xyz::{read_frame, ExpectedCount, FrameReader, Which};
@@ -51,16 +52,10 @@ pub struct RenderArgs {
     /// The PNG to write.
     #[arg(long)]
     pub out: PathBuf,
-    /// Configuration file of the model (default: the run directory's config.toml, else
-    /// the preset).
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// The model's preset (see `polytube presets`).
-    #[arg(long)]
-    pub preset: Option<String>,
-    /// Override a key: `--set model.N=40` (repeatable).
-    #[arg(long = "set", value_name = "TABLE.KEY=VALUE")]
-    pub set: Vec<String>,
+    /// The model (default: the run directory's config.toml next to the frame, else the
+    /// preset).
+    #[command(flatten)]
+    pub source: crate::commands::tools::ModelSource,
     /// Frame number K (from 0) of a multi-frame file.
     #[arg(long = "frame", value_name = "K")]
     pub frame_index: Option<usize>,
@@ -133,7 +128,7 @@ fn run_dir_config(file: &Path) -> Option<PathBuf> {
 
 /// The model of a frame: `--config`/`--preset` if given, else the run directory's
 /// configuration, else the default preset; `--set` on top.
-fn frame_config(
+pub fn frame_config(
     frame: &Path,
     config: Option<&Path>,
     preset: Option<&str>,
@@ -149,21 +144,6 @@ fn frame_config(
         }
     };
     RunConfig::resolve(file, preset, sets).map_err(InputError::from)
-}
-
-/// The ring means c_k, k = 0 … 2N (SPEC §7).
-fn centerline(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
-    x.chunks(p)
-        .map(|ring| {
-            let mut c = [0.0; 3];
-            for v in ring {
-                for i in 0..3 {
-                    c[i] += v[i];
-                }
-            }
-            c.map(|s| s / ring.len() as f64)
-        })
-        .collect()
 }
 
 /// The default camera azimuth: side-on to the end's deflection from the base, so that
@@ -190,9 +170,9 @@ fn render_error(e: RenderError) -> anyhow::Error {
 pub fn render(args: &RenderArgs) -> Result<()> {
     let config = frame_config(
         &args.frame,
-        args.config.as_deref(),
-        args.preset.as_deref(),
-        &args.set,
+        args.source.config.as_deref(),
+        args.source.preset.as_deref(),
+        &args.source.set,
     )?;
     let model = &config.model;
     let which = args.frame_index.map_or(Which::Last, Which::Index);

@@ -4,6 +4,7 @@
 use super::{num, write_csv, Ctx};
 use crate::plot::{Figure, LegendPosition, Series};
 use crate::render::{render_png, RenderOptions, Scene, View};
+pub use crate::rundir::centerline;
 use anyhow::Result;
 use polytube_analysis::theory::hinge::{hinge_energy, hinge_figures_for, HingeSplit};
 use polytube_analysis::theory::three_circle::{scan, MuGrid, SectionState, ThreeCircleParams};
@@ -19,21 +20,6 @@ fn split_of(d: Diagonals) -> HingeSplit {
         Diagonals::Zigzag => HingeSplit::Zigzag,
         Diagonals::Uniform => HingeSplit::Uniform,
     }
-}
-
-/// Centerline of a frame: the ring means.
-pub fn centerline(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
-    x.chunks(p)
-        .map(|r| {
-            let mut c = [0.0; 3];
-            for v in r {
-                for i in 0..3 {
-                    c[i] += v[i] / p as f64;
-                }
-            }
-            c
-        })
-        .collect()
 }
 
 /// Renders a frame coloured by the hinge sines, the clamped rings marked.
