@@ -44,10 +44,20 @@ pub fn snapshot(
         edges: &[],
         centerline: &cl,
     };
+    // A tall image for a long tube, as `polytube render` does.
+    let zr = x
+        .iter()
+        .map(|v| v[2])
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| {
+            (a.min(z), b.max(z))
+        });
+    let tall = zr.1 - zr.0 > 4.0 * lat.radius * 2.0;
     let opts = RenderOptions {
         view,
         title: title.to_string(),
         color_range: Some(0.6),
+        width: if tall { 750 } else { 1200 },
+        height: if tall { 1200 } else { 900 },
         ..RenderOptions::default()
     };
     render_png(&scene, &opts, path)?;
