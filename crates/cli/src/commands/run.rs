@@ -33,7 +33,8 @@ pub struct RunArgs {
     #[arg(long)]
     pub force: bool,
     /// Continue the run in DIR from its checkpoint (with --set, only `dynamics.steps` and
-    /// `output.*` may change: e.g. `--set dynamics.steps=2000000` extends it).
+    /// the checkpoint and progress settings may change: `--set dynamics.steps=2000000`
+    /// extends it).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "preset", "out", "force"])]
     pub resume: Option<PathBuf>,
     /// Independent replicas (own noise streams, run in parallel on all cores), written to
@@ -247,12 +248,15 @@ fn resume(dir: &Path, sets: &[String], threads: Option<usize>) -> Result<()> {
     let base =
         RunConfig::resolve(Some(&cfg_path), None, &[] as &[&str]).map_err(InputError::from)?;
     let config = RunConfig::resolve(Some(&cfg_path), None, sets).map_err(InputError::from)?;
-    let mut frozen_model = config.clone();
-    frozen_model.dynamics.steps = base.dynamics.steps;
-    frozen_model.output = base.output.clone();
-    if frozen_model != base {
+    // The sampling intervals stay: rows and frames already written follow them.
+    let mut frozen = config.clone();
+    frozen.dynamics.steps = base.dynamics.steps;
+    frozen.output.checkpoint_every = base.output.checkpoint_every;
+    frozen.output.checkpoint_seconds = base.output.checkpoint_seconds;
+    frozen.output.progress = base.output.progress;
+    if frozen != base {
         return Err(InputError::new(
-            "--resume: only dynamics.steps and output.* may be changed with --set",
+            "--resume: only dynamics.steps, output.checkpoint_every, output.checkpoint_seconds and output.progress may be changed with --set",
         )
         .into());
     }
