@@ -79,7 +79,7 @@
 //! part only, which differs after a resume).
 //!
 //! A folder holds one plan: running a different plan into it is refused, except that
-//! `[set]` values of `dynamics.steps` and `output.*` may change (more steps extend every
+//! `[set]` values of `dynamics.steps` and the checkpoint and progress settings may change (more steps extend every
 //! run from its checkpoint, as `polytube run --resume --set dynamics.steps=…` does).
 //! `index.json` is rewritten by every process when it finishes; its statuses are a
 //! snapshot of the files, which `collect` refreshes.
@@ -771,7 +771,7 @@ impl Plan {
     }
 
     /// Whether `other` describes the same sweep: the same name, base, replicas, seed and
-    /// grid, and the same `[set]` except for `dynamics.steps` and `output.*`. Returns a
+    /// grid, and the same `[set]` except for `dynamics.steps` and the checkpoint and progress settings. Returns a
     /// description of the first difference.
     pub fn same_sweep(&self, other: &Plan) -> Result<(), String> {
         if self.name != other.name {
@@ -795,12 +795,24 @@ impl Plan {
         let frozen = |p: &Plan| -> BTreeMap<String, toml::Value> {
             p.set
                 .iter()
-                .filter(|(k, _)| k != "dynamics.steps" && !k.starts_with("output."))
+                // The sampling intervals stay: rows and frames already written follow them.
+                .filter(|(k, _)| {
+                    !matches!(
+                        k.as_str(),
+                        "dynamics.steps"
+                            | "output.checkpoint_every"
+                            | "output.checkpoint_seconds"
+                            | "output.progress"
+                    )
+                })
                 .cloned()
                 .collect()
         };
         if frozen(self) != frozen(other) {
-            return Err("[set] (only dynamics.steps and output.* may change)".to_string());
+            return Err(
+                "[set] (only dynamics.steps and the checkpoint and progress settings may change)"
+                    .to_string(),
+            );
         }
         Ok(())
     }
@@ -1043,7 +1055,7 @@ impl Sweep {
     }
 
     /// Prepares a point's folder: writes its `config.toml`, or checks the one there
-    /// (updating it when only `dynamics.steps` or `output.*` grew), and makes the replica
+    /// (updating it when only `dynamics.steps` or the checkpoint settings changed), and makes the replica
     /// folders.
     fn prepare_point(&self, index: usize) -> Result<()> {
         let (_, config) = &self.points[index];

@@ -224,7 +224,13 @@ fn resume_continues_bit_for_bit_and_extends() {
     // A model change on resume is refused.
     let o = polytube(&["run", "--resume", &part, "--set", "model.mu_s=1"]);
     assert_input_error(&o, "only dynamics.steps");
-    let o = polytube(&["run", "--resume", &part, "--set", "output.timeseries_every=7"]);
+    let o = polytube(&[
+        "run",
+        "--resume",
+        &part,
+        "--set",
+        "output.timeseries_every=7",
+    ]);
     assert_input_error(&o, "only dynamics.steps");
 }
 
