@@ -737,6 +737,8 @@ pub struct Analysis {
 /// A transition state, for the figures.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TransitionPoint {
+    /// Index of the replica (in the order of [`RunSet::runs`]).
+    pub replica: usize,
     /// Time, τ.
     pub t: f64,
     /// Unwrapped φ, rad.
@@ -1065,6 +1067,7 @@ impl FramePass {
     /// unwrapping), `barrier` the estimate that says what a transition state is.
     fn push(
         &mut self,
+        replica: usize,
         positions: &[[f64; 3]],
         t: f64,
         phi_ref: Option<f64>,
@@ -1090,6 +1093,7 @@ impl FramePass {
                     .push(&c)
                     .map_err(|e| input_err(format!("{origin}: {e}")))?;
                 self.transitions.push(TransitionPoint {
+                    replica,
                     t,
                     phi,
                     x: e.x,
@@ -1536,7 +1540,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
                 ts.phi.get(idx.min(ts.phi.len().saturating_sub(1))).copied()
             });
             let origin = format!("`{}` frame {k} (step {step})", path.display());
-            pass.push(&frame.positions, t, phi_ref, barrier.as_ref(), &origin)?;
+            pass.push(i, &frame.positions, t, phi_ref, barrier.as_ref(), &origin)?;
         }
         replicas[i].frames_used = pass.frames - before;
     }

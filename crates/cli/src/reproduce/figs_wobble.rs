@@ -122,9 +122,18 @@ pub fn fig6(ctx: &Ctx) -> Result<Value> {
         let (ts, ps): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
         let rows: Vec<Vec<String>> = pts.iter().map(|(t, p)| vec![num(*t), num(*p)]).collect();
         write_csv(&ctx.dir.join("fig6c_phi_t.csv"), &["t", "phi"], &rows)?;
-        let tr = &a3.plots.transitions;
-        let mut fig = Figure::new("Azimuth of the end, T = 3, N = 20", "t (tau)", "phi (rad)")
-            .with(Series::line("phi(t)", ts, ps));
+        let tr: Vec<_> = a3
+            .plots
+            .transitions
+            .iter()
+            .filter(|p| p.replica == 0)
+            .collect();
+        let mut fig = Figure::new(
+            "Azimuth of the end, T = 3, N = 20 (first replica)",
+            "t (tau)",
+            "phi (rad)",
+        )
+        .with(Series::line("phi(t)", ts, ps));
         if !tr.is_empty() {
             fig = fig.with(
                 Series::circles(
@@ -332,6 +341,7 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
         .plots
         .transitions
         .iter()
+        .filter(|t| t.replica == 0)
         .map(|t| ((t.t / cold.config.dynamics.dt).round() as u64 / every) * every)
         .next();
     let mut snapshot_step = None;
