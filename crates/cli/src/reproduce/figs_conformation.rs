@@ -84,7 +84,7 @@ fn side_view() -> View {
 pub fn fig3a(ctx: &Ctx) -> Result<Value> {
     let steps = ctx.fidelity.pick(20_000, 400_000, 4_000_000);
     let cfg = sized("zigzag-repulsive", steps, &[])?;
-    let dir = ctx.dir.join("run");
+    let dir = ctx.runs.join("zigzag-repulsive");
     ensure_run(&dir, &cfg, 1, ctx.threads)?;
     let (s, last) = conformation_of(&dir, &cfg, 0.25)?;
     let ff = ForceField::new(&cfg.model)?;
@@ -154,7 +154,7 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
     cases
         .par_iter()
         .zip(configs.par_iter())
-        .map(|((name, _, _), cfg)| ensure_run(&ctx.dir.join(name), cfg, 1, Some(1)))
+        .map(|((name, _, _), cfg)| ensure_run(&ctx.runs.join(name), cfg, 1, Some(1)))
         .collect::<Result<Vec<()>>>()?;
     let mut fig = Figure::new(
         "Confostack orientation correlation, mu_c = 50, N = 40, T = 3",
@@ -164,7 +164,7 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
     fig.y_range = Some((-1.05, 1.05));
     let mut out = Vec::new();
     for ((name, mu_b1, panel), cfg) in cases.iter().zip(&configs) {
-        let dir = ctx.dir.join(name);
+        let dir = ctx.runs.join(name);
         let (s, last) = conformation_of(&dir, cfg, 0.25)?;
         let ff = ForceField::new(&cfg.model)?;
         let hand = match (s.mean_slope, s.mean_slope_se) {
