@@ -4,37 +4,18 @@
 //! pipeline on a synthetic run directory (a Brownian φ of known D, rigid arcs of known κ)
 //! recovers D and κ within their own error bars.
 
+mod common;
+use common::{assert_input_error, polytube, stderr};
+
 use polytube::analysis::{self, AnalysisOptions};
 use polytube::config::RunConfig;
 use polytube::xyz::{format_frame, FrameOut, Precision, Species};
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-
-fn polytube(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_polytube"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use std::process::Output;
 
 fn assert_ok(o: &Output) {
     assert!(o.status.success(), "status {:?}: {}", o.status, stderr(o));
-}
-
-/// Asserts a failure with exit status 2 and a single error line containing `needle`.
-fn assert_input_error(o: &Output, needle: &str) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "status {:?}: {err}", o.status);
-    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "more than one line: {err}");
-    assert!(err.contains(needle), "`{needle}` not in: {err}");
-    assert!(!err.contains("panicked"), "{err}");
 }
 
 /// A short clamped run (the default preset, N sections) into `dir`.

@@ -2,35 +2,11 @@
 //! bit (also after `kill -9`), existing run directories are protected, and the JSON of
 //! `polytube energy` has the ten keys.
 
+mod common;
+use common::{assert_input_error, polytube, stderr};
+
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-
-fn polytube(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_polytube"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Asserts a failure with exit status 2 and a single error line containing `needle`.
-fn assert_input_error(o: &Output, needle: &str) {
-    let err = stderr(o);
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "status {:?}, stderr: {err}",
-        o.status
-    );
-    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "more than one line: {err}");
-    assert!(err.contains(needle), "`{needle}` not in: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-}
+use std::process::{Command, Stdio};
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);

@@ -2,16 +2,10 @@
 //! finite numbers, PNG and SVG plots that are well formed, and CSV data with consistent
 //! rows; a second call finds the figures done and recomputes nothing.
 
-use std::path::Path;
-use std::process::{Command, Stdio};
+mod common;
+use common::polytube;
 
-fn polytube(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_polytube"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
+use std::path::Path;
 
 fn check_numbers(v: &serde_json::Value, path: &str, count: &mut usize) {
     match v {

@@ -3,31 +3,10 @@
 //! `--emit-slurm` say what they should; seeds follow the parameter values; bad plans are
 //! one line with exit status 2.
 
+mod common;
+use common::{ok, polytube, s};
+
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-
-fn polytube(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_polytube"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "status {:?}\nstdout: {}\nstderr: {}",
-        o.status,
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn s(p: &Path) -> String {
-    p.to_string_lossy().into_owned()
-}
 
 const PLAN: &str = r#"version = 1
 name = "tiny"

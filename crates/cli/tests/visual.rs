@@ -2,30 +2,10 @@
 //! requested size and shows the tube (decoded here, with a small inflater), and the VTK
 //! series has the right frames, listed in the `.pvd`, with counts that match the lattice.
 
+mod common;
+use common::{ok, polytube, s};
+
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-
-fn polytube(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_polytube"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the binary runs")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "status {:?}\nstderr: {}",
-        o.status,
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn s(p: &Path) -> String {
-    p.to_string_lossy().into_owned()
-}
 
 /// A short clamped run, P = 13, N = 3: 7 rings, 91 vertices, 4 frames (steps 0 … 300).
 fn short_run(dir: &Path) {
