@@ -58,8 +58,9 @@ impl Fidelity {
 pub struct Ctx {
     /// The folder of this figure.
     pub dir: PathBuf,
-    /// The folder of the simulations shared between figures (not meant to be committed:
-    /// trajectories are large).
+    /// The folder of the simulations shared between figures, one per fidelity so that a
+    /// quick reproduction never replaces the runs of a longer one (not meant to be
+    /// committed: trajectories are large).
     pub runs: PathBuf,
     /// The fidelity.
     pub fidelity: Fidelity,
@@ -221,7 +222,7 @@ pub fn reproduce(
         let t = Instant::now();
         let ctx = Ctx {
             dir: dir.clone(),
-            runs: out.join("runs"),
+            runs: out.join("runs").join(fidelity.name()),
             fidelity,
             threads,
         };
