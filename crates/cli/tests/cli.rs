@@ -277,3 +277,46 @@ fn energy_prints_the_ten_terms_and_forces() {
         .collect();
     assert_eq!(v["total"].as_f64().unwrap(), last[11]);
 }
+
+#[test]
+fn replicas_give_the_same_files_whatever_the_thread_count() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = quick_config(d.path(), 600, 0);
+    let one = d.path().join("one").to_string_lossy().into_owned();
+    let two = d.path().join("two").to_string_lossy().into_owned();
+    assert!(polytube(&[
+        "run",
+        &cfg,
+        "--out",
+        &one,
+        "--replicas",
+        "3",
+        "--threads",
+        "1"
+    ])
+    .status
+    .success());
+    assert!(polytube(&[
+        "run",
+        &cfg,
+        "--out",
+        &two,
+        "--replicas",
+        "3",
+        "--threads",
+        "2"
+    ])
+    .status
+    .success());
+    for r in 0..3 {
+        for f in ["final.xyz", "trajectory.xyz", "timeseries.csv"] {
+            let rel = format!("replica-{r:03}/{f}");
+            let a = std::fs::read(Path::new(&one).join(&rel)).unwrap();
+            let b = std::fs::read(Path::new(&two).join(&rel)).unwrap();
+            assert!(a == b, "{rel} depends on the thread count");
+        }
+    }
+    let a = std::fs::read(Path::new(&one).join("replica-000/final.xyz")).unwrap();
+    let b = std::fs::read(Path::new(&one).join("replica-001/final.xyz")).unwrap();
+    assert!(a != b, "replicas share their noise");
+}
