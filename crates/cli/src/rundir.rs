@@ -19,8 +19,11 @@ use crate::fsio::{fnv1a, open_truncated, write_atomic};
 use crate::xyz::{format_frame, FrameOut, Precision, Species};
 use anyhow::{bail, Context, Result};
 use polytube_core::dynamics::{Checkpoint, Simulation};
-use polytube_core::energy::EnergyTerms;
+use polytube_core::energy::{EnergyTerms, ForceField};
+use polytube_core::ensemble::Ensemble;
+use polytube_core::vec3::V3;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -145,6 +148,97 @@ pub fn unwrap_next(prev: Option<f64>, raw: f64) -> f64 {
     }
 }
 
+/// What the outputs read of one replica: a [`Simulation`], or one lane of an
+/// [`Ensemble`] ([`Lane`]).
+pub trait ReplicaView {
+    /// Steps taken.
+    fn steps_done(&self) -> u64;
+    /// Time elapsed, τ.
+    fn time(&self) -> f64;
+    /// Positions.
+    fn positions(&self) -> Cow<'_, [V3]>;
+    /// The force field.
+    fn force_field(&self) -> &ForceField;
+    /// Index of the first free vertex.
+    fn free_start(&self) -> usize;
+    /// One hinge sine per hinge `n·P + j`.
+    fn hinge_sines(&self) -> Vec<f64>;
+    /// The energy by term.
+    fn energy(&self) -> EnergyTerms;
+    /// Kinetic temperature of the free vertices.
+    fn kinetic_temperature(&self) -> f64;
+    /// The state as a checkpoint.
+    fn checkpoint(&self) -> Checkpoint;
+}
+
+impl ReplicaView for Simulation {
+    fn steps_done(&self) -> u64 {
+        Simulation::steps_done(self)
+    }
+    fn time(&self) -> f64 {
+        Simulation::time(self)
+    }
+    fn positions(&self) -> Cow<'_, [V3]> {
+        Cow::Borrowed(Simulation::positions(self))
+    }
+    fn force_field(&self) -> &ForceField {
+        Simulation::force_field(self)
+    }
+    fn free_start(&self) -> usize {
+        Simulation::free_start(self)
+    }
+    fn hinge_sines(&self) -> Vec<f64> {
+        Simulation::hinge_sines(self)
+    }
+    fn energy(&self) -> EnergyTerms {
+        *Simulation::energy(self)
+    }
+    fn kinetic_temperature(&self) -> f64 {
+        Simulation::kinetic_temperature(self)
+    }
+    fn checkpoint(&self) -> Checkpoint {
+        Simulation::checkpoint(self)
+    }
+}
+
+/// Replica `r` of an ensemble.
+pub struct Lane<'a> {
+    /// The ensemble.
+    pub ens: &'a Ensemble,
+    /// The replica's index in it.
+    pub r: usize,
+}
+
+impl ReplicaView for Lane<'_> {
+    fn steps_done(&self) -> u64 {
+        self.ens.steps_done()
+    }
+    fn time(&self) -> f64 {
+        self.ens.time()
+    }
+    fn positions(&self) -> Cow<'_, [V3]> {
+        Cow::Owned(self.ens.positions(self.r))
+    }
+    fn force_field(&self) -> &ForceField {
+        self.ens.force_field()
+    }
+    fn free_start(&self) -> usize {
+        self.ens.free_start()
+    }
+    fn hinge_sines(&self) -> Vec<f64> {
+        self.ens.hinge_sines(self.r)
+    }
+    fn energy(&self) -> EnergyTerms {
+        self.ens.energy(self.r)
+    }
+    fn kinetic_temperature(&self) -> f64 {
+        self.ens.kinetic_temperature(self.r)
+    }
+    fn checkpoint(&self) -> Checkpoint {
+        self.ens.checkpoint(self.r)
+    }
+}
+
 /// The files of a run being written.
 pub struct Outputs {
     dir: PathBuf,
@@ -206,7 +300,7 @@ impl Outputs {
     }
 
     /// Writes what is due at the simulation's current step (step 0 included).
-    pub fn record(&mut self, sim: &Simulation) -> Result<()> {
+    pub fn record<V: ReplicaView>(&mut self, sim: &V) -> Result<()> {
         let step = sim.steps_done();
         let (ts_every, traj_every) = (
             self.config.output.timeseries_every,
@@ -225,10 +319,10 @@ impl Outputs {
         Ok(())
     }
 
-    fn timeseries_row(&mut self, sim: &Simulation) -> String {
+    fn timeseries_row<V: ReplicaView>(&mut self, sim: &V) -> String {
         use std::fmt::Write as _;
         let p = sim.force_field().lattice().p;
-        let e = end_point(sim.positions(), p);
+        let e = end_point(&sim.positions(), p);
         let phi = unwrap_next(self.phi_last, e[1].atan2(e[0]));
         self.phi_last = Some(phi);
         if self.phi_first.is_none() {
@@ -259,7 +353,7 @@ impl Outputs {
     }
 
     /// Syncs the appended files and writes the checkpoint atomically.
-    pub fn checkpoint(&mut self, sim: &Simulation) -> Result<()> {
+    pub fn checkpoint<V: ReplicaView>(&mut self, sim: &V) -> Result<()> {
         self.trajectory.flush()?;
         self.timeseries.flush()?;
         self.trajectory.get_ref().sync_data()?;
@@ -278,7 +372,7 @@ impl Outputs {
     }
 
     /// The final checkpoint, `final.xyz` and `summary.json`.
-    pub fn finish(&mut self, sim: &Simulation, summary: &Summary) -> Result<()> {
+    pub fn finish<V: ReplicaView>(&mut self, sim: &V, summary: &Summary) -> Result<()> {
         self.checkpoint(sim)?;
         let text = frame_text(sim, Precision::Full)?;
         write_atomic(&self.dir.join(names::FINAL), text.as_bytes())?;
@@ -300,14 +394,15 @@ impl Outputs {
 
 /// One extended XYZ frame of the simulation's positions, species `B` for the clamped
 /// vertices and `C` for the free ones, with the hinge sine of each vertex.
-pub fn frame_text(sim: &Simulation, precision: Precision) -> Result<String> {
+pub fn frame_text<V: ReplicaView>(sim: &V, precision: Precision) -> Result<String> {
     let ff = sim.force_field();
     let s2 = ff.vertex_hinge_sines(&sim.hinge_sines());
-    let species: Vec<&str> = (0..sim.positions().len())
+    let x = sim.positions();
+    let species: Vec<&str> = (0..x.len())
         .map(|i| if i < sim.free_start() { "B" } else { "C" })
         .collect();
     let frame = FrameOut {
-        positions: sim.positions(),
+        positions: &x,
         species: Species::PerVertex(&species),
         scalar: Some(("s2", &s2)),
         time: sim.time(),
@@ -349,7 +444,7 @@ pub struct RingCounts {
 }
 
 /// Counts the ring states of the simulation's current hinge sines.
-pub fn ring_counts(sim: &Simulation) -> RingCounts {
+pub fn ring_counts<V: ReplicaView>(sim: &V) -> RingCounts {
     use polytube_core::ground_state::{classify_rings, curved_minimum, RingState};
     let p = sim.force_field().params();
     let sc = curved_minimum(p.a, p.b, p.c);
@@ -395,19 +490,81 @@ pub fn run_loop(
             reported = done;
         }
     }
-    let wall = start.elapsed().as_secs_f64();
-    let summary = Summary {
+    let summary = summary_of(sim, outputs, first, start.elapsed().as_secs_f64());
+    outputs.finish(sim, &summary)?;
+    Ok(summary)
+}
+
+fn summary_of<V: ReplicaView>(sim: &V, outputs: &Outputs, first: u64, wall: f64) -> Summary {
+    Summary {
         steps: sim.steps_done(),
         time: sim.time(),
         wall_seconds: wall,
         steps_per_second: (sim.steps_done() - first) as f64 / wall.max(1e-9),
-        energy: *sim.energy(),
+        energy: sim.energy(),
         mean_kinetic_temperature: outputs.mean_tkin(),
         phi_change: outputs.phi_change(),
         rings: ring_counts(sim),
+    }
+}
+
+/// Runs new replicas `(dir, replica)` of `config` together in SIMD lanes (one
+/// [`Ensemble`]), each writing its own run directory: the same files, bit for bit, as
+/// running each replica alone. `progress` gets replica-steps.
+pub fn run_ensemble(
+    config: &RunConfig,
+    jobs: &[(PathBuf, u64)],
+    progress: Progress,
+) -> Result<Vec<Summary>> {
+    use crate::error::InputError;
+    let ids: Vec<u64> = jobs.iter().map(|j| j.1).collect();
+    let mut ens = Ensemble::new(&config.model, &config.dynamics, &ids, None)
+        .map_err(|e| InputError::new(e.to_string()))?;
+    let mut outs = jobs
+        .iter()
+        .map(|(d, _)| Outputs::create(d, config))
+        .collect::<Result<Vec<Outputs>>>()?;
+    let target = config.dynamics.steps;
+    let start = Instant::now();
+    for (r, o) in outs.iter_mut().enumerate() {
+        o.record(&Lane { ens: &ens, r })?;
+    }
+    let mut reported = 0u64;
+    let dirs = || {
+        jobs.iter()
+            .map(|j| format!("`{}`", j.0.display()))
+            .collect::<Vec<_>>()
+            .join(", ")
     };
-    outputs.finish(sim, &summary)?;
-    Ok(summary)
+    while ens.steps_done() < target {
+        ens.step().with_context(|| {
+            format!(
+                "runs in {} stopped; their last checkpoints are kept",
+                dirs()
+            )
+        })?;
+        let step = ens.steps_done();
+        for (r, o) in outs.iter_mut().enumerate() {
+            let lane = Lane { ens: &ens, r };
+            o.record(&lane)?;
+            if o.checkpoint_due(step) && step < target {
+                o.checkpoint(&lane)?;
+            }
+        }
+        if step - reported >= 1000 || step == target {
+            progress((step - reported) * jobs.len() as u64);
+            reported = step;
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let mut summaries = Vec::new();
+    for (r, o) in outs.iter_mut().enumerate() {
+        let lane = Lane { ens: &ens, r };
+        let s = summary_of(&lane, o, 0, wall);
+        o.finish(&lane, &s)?;
+        summaries.push(s);
+    }
+    Ok(summaries)
 }
 
 /// Runs replica `replica` of `config` in `dir` to `dynamics.steps`: from its checkpoint when

@@ -320,3 +320,42 @@ fn replicas_give_the_same_files_whatever_the_thread_count() {
     let b = std::fs::read(Path::new(&one).join("replica-001/final.xyz")).unwrap();
     assert!(a != b, "replicas share their noise");
 }
+
+#[test]
+fn replicas_in_lanes_write_what_single_runs_write() {
+    // `--replicas` runs new replicas in SIMD lanes; replica 0 must be the plain run.
+    let d = tempfile::tempdir().unwrap();
+    let cfg = quick_config(d.path(), 700, 300);
+    let single = d.path().join("single").to_string_lossy().into_owned();
+    let lanes = d.path().join("lanes").to_string_lossy().into_owned();
+    assert!(polytube(&["run", &cfg, "--out", &single]).status.success());
+    let o = polytube(&[
+        "run",
+        &cfg,
+        "--out",
+        &lanes,
+        "--replicas",
+        "3",
+        "--threads",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "final.xyz",
+        "trajectory.xyz",
+        "timeseries.csv",
+        "checkpoint.bin",
+    ] {
+        let a = std::fs::read(Path::new(&single).join(f)).unwrap();
+        let b = std::fs::read(Path::new(&lanes).join("replica-000").join(f)).unwrap();
+        assert!(a == b, "{f}: lanes differ from a single run");
+    }
+    // And a lane run resumes and extends like any other.
+    let o = polytube(&["run", "--resume", &lanes, "--set", "dynamics.steps=900"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = polytube(&["run", "--resume", &single, "--set", "dynamics.steps=900"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let a = std::fs::read(Path::new(&single).join("final.xyz")).unwrap();
+    let b = std::fs::read(Path::new(&lanes).join("replica-000/final.xyz")).unwrap();
+    assert!(a == b, "resumed lanes differ");
+}

@@ -318,7 +318,45 @@ fn execute(config: &RunConfig, jobs: Vec<Job>, threads: Option<usize>) -> Result
         .num_threads(threads.unwrap_or(0))
         .build()
         .context("cannot start the thread pool")?;
-    pool.install(|| jobs.par_iter().for_each(work));
+    // New replicas go through SIMD lanes, one ensemble per thread, when each thread gets
+    // enough of them to fill most of a group of 8 lanes (a lane-step costs about 0.73 of a
+    // single step, and a group computes all 8 lanes whatever it holds): the same files, bit
+    // for bit, as one run per replica. Replicas resumed from checkpoints, which may stand
+    // at different steps, run one by one.
+    let per = jobs.len().div_ceil(pool.current_num_threads().max(1));
+    if per >= 6 && jobs.iter().all(|j| !j.resume) {
+        let groups: Vec<&[Job]> = jobs.chunks(per).collect();
+        pool.install(|| {
+            groups.par_iter().for_each(|group| {
+                let list: Vec<(PathBuf, u64)> =
+                    group.iter().map(|j| (j.dir.clone(), j.replica)).collect();
+                let progress = |n: u64| bar.inc(n);
+                let out = crate::rundir::run_ensemble(config, &list, &progress);
+                let mut res = results.lock().expect("no panics hold this lock");
+                match out {
+                    Ok(summaries) => {
+                        for (j, s) in group.iter().zip(summaries) {
+                            res.push((j.replica, j.dir.clone(), Ok(s)));
+                        }
+                    }
+                    Err(e) => {
+                        let msg = crate::error::one_line(&e);
+                        let input = crate::error::exit_status(&e) == 2;
+                        for j in group.iter() {
+                            let err = if input {
+                                anyhow::Error::new(InputError::new(msg.clone()))
+                            } else {
+                                anyhow::anyhow!("{msg}")
+                            };
+                            res.push((j.replica, j.dir.clone(), Err(err)));
+                        }
+                    }
+                }
+            })
+        });
+    } else {
+        pool.install(|| jobs.par_iter().for_each(work));
+    }
     bar.finish();
     let mut results = results.into_inner().expect("no panics hold this lock");
     results.sort_by_key(|r| r.0);
