@@ -60,10 +60,7 @@ fn main() -> ExitCode {
         Command::Render(a) => commands::visual::render(a),
         Command::ExportVtk(a) => commands::visual::export_vtk(a),
         Command::Analyze(a) => commands::analyze::analyze(a),
-        // Every failure of a theory command is a bad flag value.
-        Command::Theory(a) => {
-            commands::theory::run(a).map_err(|e| error::InputError::new(error::one_line(&e)).into())
-        }
+        Command::Theory(a) => commands::theory::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -125,18 +125,6 @@ pub fn centerline(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// The end point c_2N of the centerline (mean of the last ring).
-pub fn end_point(x: &[[f64; 3]], p: usize) -> [f64; 3] {
-    let ring = &x[x.len() - p..];
-    let mut c = [0.0; 3];
-    for v in ring {
-        for i in 0..3 {
-            c[i] += v[i];
-        }
-    }
-    c.map(|s| s / p as f64)
-}
-
 /// Unwraps an azimuth against the previous unwrapped value.
 pub fn unwrap_next(prev: Option<f64>, raw: f64) -> f64 {
     match prev {
@@ -322,7 +310,9 @@ impl Outputs {
     fn timeseries_row<V: ReplicaView>(&mut self, sim: &V) -> String {
         use std::fmt::Write as _;
         let p = sim.force_field().lattice().p;
-        let e = end_point(&sim.positions(), p);
+        let e = *centerline(&sim.positions(), p)
+            .last()
+            .expect("a tube has rings");
         let phi = unwrap_next(self.phi_last, e[1].atan2(e[0]));
         self.phi_last = Some(phi);
         if self.phi_first.is_none() {

@@ -74,9 +74,7 @@
 //! and writes `collected.json`, which depends only on the files of the run directories:
 //! the same whatever order or process the tasks ran in. It holds, per replica, the
 //! numbers of `summary.json` except the wall-clock ones (`wall_seconds`,
-//! `steps_per_second`); `mean_kinetic_temperature` and `phi_change` are recomputed from
-//! `timeseries.csv` over the whole run (`summary.json` has them over the last process's
-//! part only, which differs after a resume).
+//! `steps_per_second`), all of which cover the whole run, resumed or not.
 //!
 //! A folder holds one plan: running a different plan into it is refused, except that
 //! `[set]` values of `dynamics.steps` and the checkpoint and progress settings may change (more steps extend every
@@ -1346,56 +1344,6 @@ impl SweepProgress {
     }
 }
 
-/// The mean of the `T_kin` column and the change of the `phi` column over the rows of a
-/// `timeseries.csv` (None when it has no rows).
-fn timeseries_numbers(path: &Path) -> Result<(Option<f64>, Option<f64>), InputError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError::new(format!("cannot read `{}`: {e}", path.display())))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| InputError::new(format!("`{}` has no `{name}` column", path.display())))
-    };
-    let (ct, cp) = (col("T_kin")?, col("phi")?);
-    let mut sum = 0.0;
-    let mut rows = 0u64;
-    let mut first = None;
-    let mut last = None;
-    for (i, line) in lines.enumerate() {
-        if line.is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').collect();
-        let num = |c: usize| -> Result<f64, InputError> {
-            fields
-                .get(c)
-                .and_then(|s| s.parse::<f64>().ok())
-                .ok_or_else(|| {
-                    InputError::new(format!(
-                        "{}:{}: expected a number in column {}",
-                        path.display(),
-                        i + 2,
-                        c + 1
-                    ))
-                })
-        };
-        sum += num(ct)?;
-        rows += 1;
-        let phi = num(cp)?;
-        first.get_or_insert(phi);
-        last = Some(phi);
-    }
-    let mean = (rows > 0).then(|| sum / rows as f64);
-    let change = match (first, last) {
-        (Some(a), Some(b)) => Some(b - a),
-        _ => None,
-    };
-    Ok((mean, change))
-}
-
 /// The numbers of one finished replica for `collected.json`.
 fn replica_numbers(dir: &Path, replica: usize) -> Result<Value, InputError> {
     let path = dir.join(names::SUMMARY);
@@ -1408,7 +1356,6 @@ fn replica_numbers(dir: &Path, replica: usize) -> Result<Value, InputError> {
             one_line(&e.to_string())
         ))
     })?;
-    let (tkin, dphi) = timeseries_numbers(&dir.join(names::TIMESERIES))?;
     let get = |k: &str| s.get(k).cloned().unwrap_or(Value::Null);
     Ok(json!({
         "replica": replica,
@@ -1416,8 +1363,8 @@ fn replica_numbers(dir: &Path, replica: usize) -> Result<Value, InputError> {
         "time": get("time"),
         "energy": get("energy"),
         "rings": get("rings"),
-        "mean_kinetic_temperature": tkin,
-        "phi_change": dphi,
+        "mean_kinetic_temperature": get("mean_kinetic_temperature"),
+        "phi_change": get("phi_change"),
     }))
 }
 

@@ -8,8 +8,8 @@
 mod common;
 
 use polytube_core::dynamics::Simulation;
-use polytube_core::energy::{ForceField, Scratch};
-use polytube_core::thermo::{grad2, laplacian_hutchinson};
+use polytube_core::energy::ForceField;
+use polytube_core::thermo::{grad2, hessian_vector, laplacian_hutchinson};
 use polytube_core::vec3::norm2;
 use polytube_core::{DynamicsParams, IntegratorKind, ModelParams};
 use rand::SeedableRng;
@@ -41,31 +41,11 @@ fn omega_max2(ff: &ForceField, x: &[[f64; 3]], free: usize) -> f64 {
         *zi = [((i * 7) % 5) as f64 - 2.0, ((i * 3) % 7) as f64 - 3.0, 1.0];
     }
     let mut lambda = 0.0;
-    let (mut fp, mut fm) = (vec![[0.0; 3]; nv], vec![[0.0; 3]; nv]);
-    let mut s = Scratch::default();
     for _ in 0..200 {
         let nz = z.iter().map(|v| norm2(*v)).sum::<f64>().sqrt();
         z.iter_mut()
             .for_each(|v| v.iter_mut().for_each(|c| *c /= nz));
-        let eps = 1e-6;
-        let yp: Vec<_> = x
-            .iter()
-            .zip(&z)
-            .map(|(a, b)| [a[0] + eps * b[0], a[1] + eps * b[1], a[2] + eps * b[2]])
-            .collect();
-        let ym: Vec<_> = x
-            .iter()
-            .zip(&z)
-            .map(|(a, b)| [a[0] - eps * b[0], a[1] - eps * b[1], a[2] - eps * b[2]])
-            .collect();
-        ff.compute(&yp, &mut fp, &mut s);
-        ff.compute(&ym, &mut fm, &mut s);
-        let mut hz = vec![[0.0; 3]; nv];
-        for i in free..nv {
-            for c in 0..3 {
-                hz[i][c] = -(fp[i][c] - fm[i][c]) / (2.0 * eps);
-            }
-        }
+        let hz = hessian_vector(ff, x, &z, free, 1e-6);
         lambda = hz
             .iter()
             .zip(&z)
@@ -207,10 +187,7 @@ fn free_beads_have_equipartition_and_diffusion() {
 fn hessian_traces(ff: &ForceField, x: &[[f64; 3]], free: usize, probes: usize) -> (f64, f64) {
     let nv = x.len();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(99);
-    let (mut fp, mut fm) = (vec![[0.0; 3]; nv], vec![[0.0; 3]; nv]);
-    let mut s = Scratch::default();
     let (mut t1, mut t2) = (0.0, 0.0);
-    let eps = 1e-6;
     for _ in 0..probes {
         let z: Vec<[f64; 3]> = (0..nv)
             .map(|i| {
@@ -227,23 +204,11 @@ fn hessian_traces(ff: &ForceField, x: &[[f64; 3]], free: usize, probes: usize) -
                 }
             })
             .collect();
-        let yp: Vec<_> = x
-            .iter()
-            .zip(&z)
-            .map(|(a, b)| [a[0] + eps * b[0], a[1] + eps * b[1], a[2] + eps * b[2]])
-            .collect();
-        let ym: Vec<_> = x
-            .iter()
-            .zip(&z)
-            .map(|(a, b)| [a[0] - eps * b[0], a[1] - eps * b[1], a[2] - eps * b[2]])
-            .collect();
-        ff.compute(&yp, &mut fp, &mut s);
-        ff.compute(&ym, &mut fm, &mut s);
+        let hz = hessian_vector(ff, x, &z, free, 1e-6);
         for i in free..nv {
             for c in 0..3 {
-                let hz = -(fp[i][c] - fm[i][c]) / (2.0 * eps);
-                t1 += z[i][c] * hz;
-                t2 += hz * hz;
+                t1 += z[i][c] * hz[i][c];
+                t2 += hz[i][c] * hz[i][c];
             }
         }
     }

@@ -194,27 +194,15 @@ impl BarrierAccumulator {
     }
 
     fn close_block(&mut self) {
-        let sparse = self
-            .current
-            .iter()
-            .enumerate()
-            .filter(|(_, &c)| c > 0)
-            .map(|(i, &c)| (i, c))
-            .collect();
-        self.blocks.push(sparse);
+        let block = sparse(&self.current);
+        self.blocks.push(block);
         self.current.iter_mut().for_each(|c| *c = 0);
         self.current_n = 0;
     }
 
     /// The estimate from every sample pushed so far (a pending partial block included).
     pub fn estimate(&self) -> Result<BarrierEstimate> {
-        let pending: Vec<(usize, u64)> = self
-            .current
-            .iter()
-            .enumerate()
-            .filter(|(_, &c)| c > 0)
-            .map(|(i, &c)| (i, c))
-            .collect();
+        let pending = sparse(&self.current);
         let mut blocks: Vec<&[(usize, u64)]> = self.blocks.iter().map(|b| b.as_slice()).collect();
         if self.current_n > 0 {
             blocks.push(&pending);
@@ -398,6 +386,16 @@ fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
         x[c] = (r[c] - s) / m[c][c];
     }
     x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// The non-empty bins of a histogram as (bin, count) pairs.
+fn sparse(counts: &[u64]) -> Vec<(usize, u64)> {
+    counts
+        .iter()
+        .enumerate()
+        .filter(|(_, &c)| c > 0)
+        .map(|(i, &c)| (i, c))
+        .collect()
 }
 
 #[cfg(test)]

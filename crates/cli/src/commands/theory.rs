@@ -208,6 +208,11 @@ pub struct HingeArgs {
 
 /// Runs one `theory` subcommand, printing to stdout.
 pub fn run(args: &TheoryArgs) -> Result<()> {
+    // Every failure of a theory command is a bad flag value: exit status 2.
+    run_cmd(args).map_err(|e| crate::error::InputError::new(crate::error::one_line(&e)).into())
+}
+
+fn run_cmd(args: &TheoryArgs) -> Result<()> {
     let out = match &args.cmd {
         TheoryCmd::ThreeCircle(a) => three_circle_cmd(a)?,
         TheoryCmd::Kink(a) => kink_cmd(a)?,

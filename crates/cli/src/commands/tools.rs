@@ -3,6 +3,7 @@
 use crate::config::RunConfig;
 use crate::error::InputError;
 use crate::fsio::write_atomic;
+use crate::rundir::names;
 use crate::xyz::{format_frame, read_frame, ExpectedCount, FrameOut, Precision, Species, Which};
 use anyhow::Result;
 use clap::Args;
@@ -28,6 +29,18 @@ pub struct ModelSource {
 }
 
 impl ModelSource {
+    /// The resolved configuration for a frame: as [`ModelSource::resolve`], except that
+    /// without `--config` and `--preset` the frame's run directory configuration is used
+    /// when the frame is in one.
+    pub fn resolve_for_frame(&self, frame: &Path) -> Result<RunConfig> {
+        Ok(frame_config(
+            frame,
+            self.config.as_deref(),
+            self.preset.as_deref(),
+            &self.set,
+        )?)
+    }
+
     /// The resolved configuration.
     pub fn resolve(&self) -> Result<RunConfig> {
         Ok(
@@ -35,6 +48,51 @@ impl ModelSource {
                 .map_err(InputError::from)?,
         )
     }
+}
+
+/// The run directory's configuration for a file in it: `config.toml` next to the file,
+/// or in the parent of a `replica-*` folder.
+pub fn run_dir_config(file: &Path) -> Option<PathBuf> {
+    let dir = file.parent()?;
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    let here = dir.join(names::CONFIG);
+    if here.exists() {
+        return Some(here);
+    }
+    let is_replica = dir
+        .file_name()
+        .is_some_and(|n| n.to_string_lossy().starts_with("replica-"));
+    if is_replica {
+        let up = dir.parent()?.join(names::CONFIG);
+        if up.exists() {
+            return Some(up);
+        }
+    }
+    None
+}
+
+/// The model of a frame: `--config`/`--preset` if given, else the run directory's
+/// configuration, else the default preset; `--set` on top.
+fn frame_config(
+    frame: &Path,
+    config: Option<&Path>,
+    preset: Option<&str>,
+    sets: &[String],
+) -> Result<RunConfig, InputError> {
+    let found;
+    let file = match (config, preset) {
+        (Some(c), _) => Some(c),
+        (None, Some(_)) => None,
+        (None, None) => {
+            found = run_dir_config(frame);
+            found.as_deref()
+        }
+    };
+    RunConfig::resolve(file, preset, sets).map_err(InputError::from)
 }
 
 /// Which frame of an XYZ file.
@@ -88,13 +146,7 @@ pub fn energy_json(e: &polytube_core::EnergyTerms, forces: Option<&[[f64; 3]]>) 
 
 /// Runs `polytube energy`.
 pub fn energy(args: &EnergyArgs) -> Result<()> {
-    let s = &args.source;
-    let cfg = crate::commands::visual::frame_config(
-        &args.xyz,
-        s.config.as_deref(),
-        s.preset.as_deref(),
-        &s.set,
-    )?;
+    let cfg = args.source.resolve_for_frame(&args.xyz)?;
     let x = read_positions(&args.xyz, args.frame, &cfg.model)?;
     let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
     let (e, f) = ff.energy_forces(&x);

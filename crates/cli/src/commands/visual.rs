@@ -101,51 +101,6 @@ pub struct ExportVtkArgs {
     pub ascii: bool,
 }
 
-/// The run directory's configuration for a file in it: `config.toml` next to the file,
-/// or in the parent of a `replica-*` folder.
-fn run_dir_config(file: &Path) -> Option<PathBuf> {
-    let dir = file.parent()?;
-    let dir = if dir.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        dir
-    };
-    let here = dir.join(names::CONFIG);
-    if here.exists() {
-        return Some(here);
-    }
-    let is_replica = dir
-        .file_name()
-        .is_some_and(|n| n.to_string_lossy().starts_with("replica-"));
-    if is_replica {
-        let up = dir.parent()?.join(names::CONFIG);
-        if up.exists() {
-            return Some(up);
-        }
-    }
-    None
-}
-
-/// The model of a frame: `--config`/`--preset` if given, else the run directory's
-/// configuration, else the default preset; `--set` on top.
-pub fn frame_config(
-    frame: &Path,
-    config: Option<&Path>,
-    preset: Option<&str>,
-    sets: &[String],
-) -> Result<RunConfig, InputError> {
-    let found;
-    let file = match (config, preset) {
-        (Some(c), _) => Some(c),
-        (None, Some(_)) => None,
-        (None, None) => {
-            found = run_dir_config(frame);
-            found.as_deref()
-        }
-    };
-    RunConfig::resolve(file, preset, sets).map_err(InputError::from)
-}
-
 /// The default camera azimuth: side-on to the end's deflection from the base, so that
 /// the bend lies in the image plane (to the right); −90° for a straight tube.
 fn side_azimuth(line: &[[f64; 3]]) -> f64 {
@@ -168,12 +123,7 @@ fn render_error(e: RenderError) -> anyhow::Error {
 
 /// Runs `polytube render`.
 pub fn render(args: &RenderArgs) -> Result<()> {
-    let config = frame_config(
-        &args.frame,
-        args.source.config.as_deref(),
-        args.source.preset.as_deref(),
-        &args.source.set,
-    )?;
+    let config = args.source.resolve_for_frame(&args.frame)?;
     let model = &config.model;
     let which = args.frame_index.map_or(Which::Last, Which::Index);
     let frame = read_frame(&args.frame, which, Some(ExpectedCount::for_model(model)))
@@ -387,7 +337,7 @@ pub fn export_vtk(args: &ExportVtkArgs) -> Result<()> {
     let cfg_path = if dir.join(names::CONFIG).exists() {
         dir.join(names::CONFIG)
     } else {
-        run_dir_config(&dir.join(names::TRAJECTORY)).ok_or_else(|| {
+        crate::commands::tools::run_dir_config(&dir.join(names::TRAJECTORY)).ok_or_else(|| {
             InputError::new(format!(
                 "`{}` is not a run directory: it has no {}",
                 dir.display(),
