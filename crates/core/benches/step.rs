@@ -1,12 +1,13 @@
 //! Criterion benchmarks of the hot path: `cargo bench -p polytube-core --bench step`.
 //! The default preset (P = 13, two rings clamped, T = 3, bbk) for both splits: energy and
 //! forces alone, one full step of one replica, and one step of an ensemble of 8 replicas
-//! in lanes (reported per ensemble step: divide by 8 for a replica-step).
+//! in lanes on every instruction set the CPU runs (reported per ensemble step: divide by
+//! 8 for a replica-step).
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use polytube_core::energy::{ForceField, Scratch};
-use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simulation};
+use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simd, Simulation};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -67,10 +68,12 @@ fn benches(c: &mut Criterion) {
             let (model, dynamics) = preset(n, d);
             let x = thermal(&model, &dynamics);
             let replicas: Vec<u64> = (0..8).collect();
-            let mut e = Ensemble::new(&model, &dynamics, &replicas, Some(x)).unwrap();
-            g.bench_with_input(BenchmarkId::new(d.name(), n), &n, |b, _| {
-                b.iter(|| e.step().unwrap())
-            });
+            for simd in Simd::ALL.into_iter().filter(|s| s.available()) {
+                let mut e = Ensemble::new(&model, &dynamics, &replicas, Some(x.clone())).unwrap();
+                e.set_simd(simd).unwrap();
+                let id = BenchmarkId::new(format!("{}/{}", d.name(), simd.name()), n);
+                g.bench_with_input(id, &n, |b, _| b.iter(|| e.step().unwrap()));
+            }
         }
     }
     g.finish();

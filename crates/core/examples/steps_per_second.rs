@@ -19,7 +19,10 @@ fn main() {
         clamp_rings: 2,
         ..DynamicsParams::default()
     };
-    println!("split    N   steps/s   µs/step  steps/s×N  ensemble(8) replica-steps/s");
+    println!(
+        "split    N   steps/s   µs/step  steps/s×N  ensemble(8, {}) replica-steps/s",
+        polytube_core::Simd::detect().name()
+    );
     for d in [Diagonals::Zigzag, Diagonals::Crossed] {
         for &n in &ns {
             let model = ModelParams {

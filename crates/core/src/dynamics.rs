@@ -23,11 +23,12 @@
 //! deterministic.
 
 use crate::energy::{EnergyTerms, ForceField, Scratch};
-use crate::integrate::{self, fill_normal, StepConsts};
+use crate::integrate::{self, StepConsts};
+use crate::noise::fill_normal;
+use crate::noise::NoiseRng;
 use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
 use crate::vec3::{norm2, sub, V3};
 use rand::SeedableRng;
-use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
 /// Errors of a run.
@@ -82,7 +83,7 @@ pub struct Checkpoint {
     /// The noise force Γn+1 waiting for the next step (bbk only; empty otherwise).
     pub pending: Vec<V3>,
     /// The noise stream.
-    pub rng: Xoshiro256PlusPlus,
+    pub rng: NoiseRng,
 }
 
 /// The checkpoint format this build writes and reads.
@@ -90,9 +91,9 @@ pub const CHECKPOINT_FORMAT: u32 = 1;
 
 /// The noise stream of replica `replica` of a run with seed `seed`: seeded by SplitMix64 of
 /// the pair, so that streams of different replicas are unrelated.
-pub fn noise_stream(seed: u64, replica: u64) -> Xoshiro256PlusPlus {
+pub fn noise_stream(seed: u64, replica: u64) -> NoiseRng {
     let mixed = splitmix64(seed ^ splitmix64(replica.wrapping_add(0x9E37_79B9_7F4A_7C15)));
-    Xoshiro256PlusPlus::seed_from_u64(mixed)
+    NoiseRng::seed_from_u64(mixed)
 }
 
 fn splitmix64(mut z: u64) -> u64 {
@@ -113,7 +114,7 @@ pub struct Simulation {
     v: Vec<V3>,
     f: Vec<V3>,
     pending: Vec<V3>,
-    rng: Xoshiro256PlusPlus,
+    rng: NoiseRng,
     energy: EnergyTerms,
     scratch: Scratch,
     free_start: usize,
@@ -245,19 +246,15 @@ impl Simulation {
                 let v = &mut self.v[fs..];
                 integrate::bbk_second(&k, v, &self.f[fs..], &self.pending[fs..]);
             }
-            IntegratorKind::Baoab => {
+            IntegratorKind::Baoab | IntegratorKind::Gjf => {
                 self.noise.resize(self.x.len() - fs, [0.0; 3]);
                 fill_normal(&mut self.rng, k.sigma, &mut self.noise);
-                let (x, v) = (&mut self.x[fs..], &mut self.v[fs..]);
-                integrate::baoab_first(&k, x, v, &self.f[fs..], &self.noise);
-                self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
-                integrate::kick(&k, &mut self.v[fs..], &self.f[fs..]);
-            }
-            IntegratorKind::Gjf => {
-                self.noise.resize(self.x.len() - fs, [0.0; 3]);
-                fill_normal(&mut self.rng, k.sigma, &mut self.noise);
-                let (x, v) = (&mut self.x[fs..], &mut self.v[fs..]);
-                integrate::gjf_first(&k, x, v, &self.f[fs..], &self.noise);
+                let (x, v, f) = (&mut self.x[fs..], &mut self.v[fs..], &self.f[fs..]);
+                if self.dynamics.integrator == IntegratorKind::Baoab {
+                    integrate::baoab_first(&k, x, v, f, &self.noise);
+                } else {
+                    integrate::gjf_first(&k, x, v, f, &self.noise);
+                }
                 self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
                 integrate::kick(&k, &mut self.v[fs..], &self.f[fs..]);
             }

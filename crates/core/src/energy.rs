@@ -294,6 +294,7 @@ impl ForceField {
 
     /// The kernel on any lane type (for the ensemble): per-term energies, forces into
     /// `forces`, hinge sines into `hinge_s`.
+    #[inline(always)]
     pub(crate) fn compute_lanes<R: Real>(
         &self,
         x: &[[R; 3]],

@@ -4,27 +4,32 @@
 //! State is stored structure-of-arrays within each vertex: `x[i][c]` is a
 //! [`Pack<LANES>`] holding coordinate `c` of vertex `i` for every replica of the group,
 //! so that every load of the force kernel serves all lanes and each arithmetic operation
-//! is one packed instruction (or a few, depending on the target's vector width).
+//! is one packed instruction (or a few, depending on the vector width).
 //!
 //! One [`Ensemble::step`] does, for each group, exactly what [`Simulation::step`] does for
 //! one replica, with the same kernel and integrator source instantiated on lanes
-//! ([`crate::lanes`]): the integrator's first half-step, the forces, the noise (drawn
-//! replica by replica from each replica's stream, in vertex and component order, as
-//! [`Simulation`] draws it), the second half-step, and the blow-up checks. So replica `r`
-//! of an ensemble reproduces `Simulation::new(model, dynamics, replicas[r], initial)` bit
-//! for bit, whatever the number of replicas, their grouping into lanes or the threads the
-//! groups run on. A group that is not full carries copies of its first replica in its
-//! spare lanes; they are computed and ignored.
+//! ([`crate::lanes`]): the integrator's first half-step, the forces, the noise (each lane
+//! from its replica's stream, in vertex and component order, as [`Simulation`] draws it;
+//! all lanes at once, [`crate::noise`]), the second half-step, and the blow-up checks.
+//! So replica `r` of an ensemble reproduces `Simulation::new(model, dynamics,
+//! replicas[r], initial)` bit for bit, whatever the number of replicas, their grouping
+//! into lanes, the threads the groups run on or the instruction set ([`Simd`]). A group
+//! that is not full carries copies of its first replica in its spare lanes; they are
+//! computed and ignored.
+//!
+//! A group's step is compiled three times, for the baseline target (SSE2 on x86-64), AVX2
+//! and AVX-512, and [`Simd::detect`] picks the widest this CPU runs when the ensemble is
+//! built, so that one binary runs everywhere and uses what it finds.
 
 use crate::dynamics::{kinetic_temperature, overstretched, Checkpoint, DynamicsError};
 use crate::energy::{mean_over_meshes, EnergyTerms, ForceField};
-use crate::integrate::{self, normal, StepConsts};
+use crate::integrate::{self, StepConsts};
 use crate::kernel::Work;
 use crate::lanes::Pack;
+use crate::noise::{layers, LaneStreams, Layers};
 use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
 use crate::vec3::V3;
 use crate::Simulation;
-use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// Replicas per group (lanes of a packed value): eight doubles fill an AVX-512 register.
 pub const LANES: usize = 8;
@@ -41,7 +46,7 @@ struct Group {
     pending: Vec<[P; 3]>,
     /// This step's noise (baoab, gjf), free vertices only.
     noise: Vec<[P; 3]>,
-    rng: Vec<Xoshiro256PlusPlus>,
+    rng: LaneStreams<LANES>,
     energy: [EnergyTerms; LANES],
     work: Work<P>,
     hinge_s: Vec<P>,
@@ -57,6 +62,7 @@ pub struct Ensemble {
     step: u64,
     replicas: Vec<u64>,
     groups: Vec<Group>,
+    simd: Simd,
 }
 
 fn pack(rows: &[&[V3]], nv: usize) -> Vec<[P; 3]> {
@@ -158,9 +164,7 @@ impl Ensemble {
                     f: vec![[P::default(); 3]; nv],
                     pending: if bbk { pack(&ps, nv) } else { Vec::new() },
                     noise: Vec::new(),
-                    rng: (0..LANES)
-                        .map(|l| cps.get(l).unwrap_or(&cps[0]).rng.clone())
-                        .collect(),
+                    rng: LaneStreams::new(&cps.iter().map(|c| &c.rng).collect::<Vec<_>>()),
                     energy: [EnergyTerms::default(); LANES],
                     work: Work::default(),
                     hinge_s: Vec::new(),
@@ -178,62 +182,43 @@ impl Ensemble {
             dynamics: dynamics.clone(),
             groups,
             ff,
+            simd: Simd::detect(),
         })
     }
 
     /// Advances every replica one step; an error names the first replica that blew up.
     pub fn step(&mut self) -> Result<(), DynamicsError> {
-        let (k, fs) = (self.consts, self.free_start);
-        let kind = self.dynamics.integrator;
+        let cx = StepCx {
+            ff: &self.ff,
+            k: &self.consts,
+            fs: self.free_start,
+            kind: self.dynamics.integrator,
+            layers: layers(),
+        };
         for g in &mut self.groups {
-            let nfree = g.x.len() - fs;
-            let e = match kind {
-                IntegratorKind::Bbk => {
-                    integrate::bbk_first(
-                        &k,
-                        &mut g.x[fs..],
-                        &mut g.v[fs..],
-                        &g.f[fs..],
-                        &g.pending[fs..],
-                    );
-                    let e = self
-                        .ff
-                        .compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s);
-                    draw(&mut g.rng, k.sigma, &mut g.pending[fs..]);
-                    integrate::bbk_second(&k, &mut g.v[fs..], &g.f[fs..], &g.pending[fs..]);
-                    e
-                }
-                IntegratorKind::Baoab => {
-                    g.noise.resize(nfree, [P::default(); 3]);
-                    draw(&mut g.rng, k.sigma, &mut g.noise);
-                    integrate::baoab_first(
-                        &k,
-                        &mut g.x[fs..],
-                        &mut g.v[fs..],
-                        &g.f[fs..],
-                        &g.noise,
-                    );
-                    let e = self
-                        .ff
-                        .compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s);
-                    integrate::kick(&k, &mut g.v[fs..], &g.f[fs..]);
-                    e
-                }
-                IntegratorKind::Gjf => {
-                    g.noise.resize(nfree, [P::default(); 3]);
-                    draw(&mut g.rng, k.sigma, &mut g.noise);
-                    integrate::gjf_first(&k, &mut g.x[fs..], &mut g.v[fs..], &g.f[fs..], &g.noise);
-                    let e = self
-                        .ff
-                        .compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s);
-                    integrate::kick(&k, &mut g.v[fs..], &g.f[fs..]);
-                    e
-                }
-            };
-            g.energy = lane_energies(e);
+            self.simd.advance(&cx, g);
         }
         self.step += 1;
         self.check(self.step.is_multiple_of(64))
+    }
+
+    /// The instruction set the steps run on ([`Simd::detect`] unless set).
+    pub fn simd(&self) -> Simd {
+        self.simd
+    }
+
+    /// Runs the steps on `simd`, which must be [`Simd::available`]; the results are the
+    /// same bits on every level.
+    pub fn set_simd(&mut self, simd: Simd) -> Result<(), DynamicsError> {
+        if !simd.available() {
+            return Err(DynamicsError::Param(ParamError {
+                key: "simd".into(),
+                value: simd.name().into(),
+                expected: "an instruction set this CPU runs".into(),
+            }));
+        }
+        self.simd = simd;
+        Ok(())
     }
 
     /// Advances `n` steps.
@@ -364,24 +349,153 @@ impl Ensemble {
             x: lane(&g.x, l),
             v: lane(&g.v, l),
             pending: lane(&g.pending, l),
-            rng: g.rng[l].clone(),
+            rng: g.rng.stream(l),
         }
     }
 }
 
-/// Noise for every lane from its own stream, in vertex and component order.
-fn draw(rngs: &mut [Xoshiro256PlusPlus], sigma: f64, out: &mut [[P; 3]]) {
-    for (l, rng) in rngs.iter_mut().enumerate().take(LANES) {
-        if sigma == 0.0 {
-            out.iter_mut().flatten().for_each(|p| p.0[l] = 0.0);
-            continue;
+/// What one group's step needs besides the group.
+struct StepCx<'a> {
+    ff: &'a ForceField,
+    k: &'a StepConsts,
+    fs: usize,
+    kind: IntegratorKind,
+    layers: &'static Layers,
+}
+
+/// One step of one group: exactly [`Simulation::step`]'s sequence on every lane.
+#[inline(always)]
+fn advance(cx: &StepCx, g: &mut Group) {
+    let (k, fs) = (cx.k, cx.fs);
+    let nfree = g.x.len() - fs;
+    let e = match cx.kind {
+        IntegratorKind::Bbk => {
+            integrate::bbk_first(
+                k,
+                &mut g.x[fs..],
+                &mut g.v[fs..],
+                &g.f[fs..],
+                &g.pending[fs..],
+            );
+            let e = cx
+                .ff
+                .compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s);
+            draw(&mut g.rng, cx.layers, k.sigma, &mut g.pending[fs..]);
+            integrate::bbk_second(k, &mut g.v[fs..], &g.f[fs..], &g.pending[fs..]);
+            e
         }
-        for q in out.iter_mut() {
-            for c in q.iter_mut() {
-                c.0[l] = sigma * normal(rng);
+        IntegratorKind::Baoab | IntegratorKind::Gjf => {
+            g.noise.resize(nfree, [P::default(); 3]);
+            draw(&mut g.rng, cx.layers, k.sigma, &mut g.noise);
+            let (x, v, f) = (&mut g.x[fs..], &mut g.v[fs..], &g.f[fs..]);
+            if cx.kind == IntegratorKind::Baoab {
+                integrate::baoab_first(k, x, v, f, &g.noise);
+            } else {
+                integrate::gjf_first(k, x, v, f, &g.noise);
             }
+            let e = cx
+                .ff
+                .compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s);
+            integrate::kick(k, &mut g.v[fs..], &g.f[fs..]);
+            e
+        }
+    };
+    g.energy = lane_energies(e);
+}
+
+/// Noise for every lane from its own stream, in vertex and component order (as
+/// [`crate::noise::fill_normal`] draws it for one replica); zeros and no draws at T = 0.
+#[inline(always)]
+fn draw(rng: &mut LaneStreams<LANES>, layers: &Layers, sigma: f64, out: &mut [[P; 3]]) {
+    if sigma == 0.0 {
+        out.fill([P::default(); 3]);
+        return;
+    }
+    for c in out.iter_mut().flatten() {
+        let xi = rng.normal(layers);
+        *c = Pack(std::array::from_fn(|l| sigma * xi[l]));
+    }
+}
+
+/// The instruction sets a group's step can be compiled for, chosen at run time.
+///
+/// Every level runs the same source and gives the same bits: Rust never contracts a
+/// multiply and an add into an FMA unless told to, and the packed √ and ÷ are correctly
+/// rounded like the scalar ones. Wider vectors only do more lanes per instruction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Simd {
+    /// The build's baseline target (SSE2 on x86-64): two lanes per instruction.
+    Baseline,
+    /// AVX2: four lanes per instruction.
+    Avx2,
+    /// AVX-512 (F, DQ, VL): eight lanes per instruction.
+    Avx512,
+}
+
+impl Simd {
+    /// Every level, narrowest first.
+    pub const ALL: [Simd; 3] = [Simd::Baseline, Simd::Avx2, Simd::Avx512];
+
+    /// The widest level this CPU runs.
+    pub fn detect() -> Simd {
+        Simd::ALL
+            .into_iter()
+            .rev()
+            .find(|s| s.available())
+            .unwrap_or(Simd::Baseline)
+    }
+
+    /// Whether this CPU runs this level.
+    pub fn available(self) -> bool {
+        match self {
+            Simd::Baseline => true,
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+                    && std::arch::is_x86_feature_detected!("avx2")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
         }
     }
+
+    /// Its name: `baseline`, `avx2` or `avx512`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Simd::Baseline => "baseline",
+            Simd::Avx2 => "avx2",
+            Simd::Avx512 => "avx512",
+        }
+    }
+
+    #[allow(unsafe_code)]
+    fn advance(self, cx: &StepCx, g: &mut Group) {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: an `Ensemble` only holds a level that `available` confirmed.
+            Simd::Avx2 => unsafe { advance_avx2(cx, g) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above.
+            Simd::Avx512 => unsafe { advance_avx512(cx, g) },
+            _ => advance(cx, g),
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn advance_avx2(cx: &StepCx, g: &mut Group) {
+    advance(cx, g)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
+fn advance_avx512(cx: &StepCx, g: &mut Group) {
+    advance(cx, g)
 }
 
 fn lane_energies(e: [P; 9]) -> [EnergyTerms; LANES] {

@@ -9,8 +9,6 @@
 //! loop. The formulas and their derivation are on [`crate::dynamics`].
 
 use crate::lanes::Real;
-use rand::Rng;
-use rand_distr::StandardNormal;
 
 /// Constants of one integrator step, computed once from the dynamics parameters with the
 /// same operations as the formulas on [`crate::dynamics`].
@@ -65,27 +63,6 @@ impl StepConsts {
             g_va: dt / (2.0 * m) * a,
             g_vb: b / m,
             g_a: a,
-        }
-    }
-}
-
-/// One standard normal number from `rng` (rand_distr's ziggurat).
-#[inline(always)]
-pub(crate) fn normal<G: Rng>(rng: &mut G) -> f64 {
-    rng.sample(StandardNormal)
-}
-
-/// Writes `sigma`·ξ into every component of `out` in order, ξ standard normal from
-/// `rng`; zeros (and no draws) if `sigma` is 0.
-#[inline]
-pub(crate) fn fill_normal<G: Rng>(rng: &mut G, sigma: f64, out: &mut [[f64; 3]]) {
-    if sigma == 0.0 {
-        out.fill([0.0; 3]);
-        return;
-    }
-    for q in out.iter_mut() {
-        for c in q.iter_mut() {
-            *c = sigma * normal(rng);
         }
     }
 }

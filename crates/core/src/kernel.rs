@@ -176,7 +176,9 @@ pub(crate) struct Work<R> {
 }
 
 /// Energy (per term, in [`crate::Term`] order) and forces (overwriting `f`) at `x`; the
-/// hinge sines, mesh after mesh, into `hinge_s`.
+/// hinge sines, mesh after mesh, into `hinge_s`. Always inlined, so that the ensemble's
+/// step compiles it for the instruction set it is dispatched to.
+#[inline(always)]
 pub(crate) fn compute<R: Real>(
     t: &Topology,
     k: &Coeffs,

@@ -6,8 +6,9 @@
 //! pass; the fast kernel is generic over [`lanes`], so one source serves a replica and
 //! SIMD lanes of replicas, and [`mod@reference`] keeps the straightforward version it is
 //! checked against), [`dynamics`] (Langevin integrators and the run state of one
-//! replica), [`ensemble`] (several replicas in SIMD lanes, each bit-identical to its
-//! [`Simulation`]), [`minimize`] and
+//! replica), [`noise`] (the streams and normal numbers, for one replica and for lanes),
+//! [`ensemble`] (several replicas in SIMD lanes, each bit-identical to its
+//! [`Simulation`], on the widest instruction set the CPU has), [`minimize`] and
 //! [`ground_state`] (zero temperature), [`thermo`] (temperature estimators). Nothing here
 //! reads files or prints.
 
@@ -20,6 +21,7 @@ mod kernel;
 pub mod lanes;
 pub mod lattice;
 pub mod minimize;
+pub mod noise;
 pub mod params;
 pub mod reference;
 pub mod thermo;
@@ -27,7 +29,7 @@ pub mod vec3;
 
 pub use dynamics::{Checkpoint, DynamicsError, Simulation};
 pub use energy::{EnergyTerms, ForceField, Term};
-pub use ensemble::Ensemble;
+pub use ensemble::{Ensemble, Simd};
 pub use lattice::Lattice;
 pub use params::{
     Diagonals, DynamicsParams, InitialShape, IntegratorKind, ModelParams, ParamError,

@@ -1,8 +1,11 @@
 //! An ensemble's replica r is the `Simulation` of replica r, bit for bit: positions,
 //! velocities, forces, energies, hinge sines and checkpoints, for every integrator and
-//! split, whatever the grouping into lanes (a full group and a partial one).
+//! split, whatever the grouping into lanes (a full group and a partial one) and on every
+//! instruction set this CPU runs.
 
-use polytube_core::{Diagonals, DynamicsParams, Ensemble, IntegratorKind, ModelParams, Simulation};
+use polytube_core::{
+    Diagonals, DynamicsParams, Ensemble, IntegratorKind, ModelParams, Simd, Simulation,
+};
 
 fn model(d: Diagonals) -> ModelParams {
     ModelParams {
@@ -46,32 +49,44 @@ fn assert_same(e: &Ensemble, r: usize, s: &Simulation, what: &str) {
 fn every_lane_reproduces_its_simulation_bit_for_bit() {
     // 11 replicas: one full group of 8 and a group of 3 (with padded lanes).
     let replicas: Vec<u64> = (0..11).map(|r| 3 * r + 1).collect();
+    let levels: Vec<Simd> = Simd::ALL.into_iter().filter(|s| s.available()).collect();
+    assert_eq!(levels.last(), Some(&Simd::detect()));
+    let integrators = [
+        IntegratorKind::Bbk,
+        IntegratorKind::Baoab,
+        IntegratorKind::Gjf,
+    ];
     for d in [Diagonals::Zigzag, Diagonals::Crossed] {
-        for integ in [
-            IntegratorKind::Bbk,
-            IntegratorKind::Baoab,
-            IntegratorKind::Gjf,
-        ] {
-            let (m, dy) = (model(d), dynamics(integ));
-            let mut e = Ensemble::new(&m, &dy, &replicas, None).unwrap();
-            assert_eq!(e.len(), replicas.len());
-            let mut sims: Vec<Simulation> = replicas
-                .iter()
-                .map(|&r| Simulation::new(&m, &dy, r, None).unwrap())
-                .collect();
-            for (r, s) in sims.iter().enumerate() {
-                assert_same(&e, r, s, &format!("{d:?} {integ:?} start, replica {r}"));
+        for integ in integrators {
+            for &simd in &levels {
+                let (m, dy) = (model(d), dynamics(integ));
+                let mut e = Ensemble::new(&m, &dy, &replicas, None).unwrap();
+                assert_eq!(e.simd(), Simd::detect());
+                e.set_simd(simd).unwrap();
+                assert_eq!(e.len(), replicas.len());
+                let mut sims: Vec<Simulation> = replicas
+                    .iter()
+                    .map(|&r| Simulation::new(&m, &dy, r, None).unwrap())
+                    .collect();
+                for (r, s) in sims.iter().enumerate() {
+                    assert_same(
+                        &e,
+                        r,
+                        s,
+                        &format!("{d:?} {integ:?} {simd:?} start, replica {r}"),
+                    );
+                }
+                e.run(400).unwrap();
+                for s in &mut sims {
+                    s.run(400).unwrap();
+                }
+                for (r, s) in sims.iter().enumerate() {
+                    assert_same(&e, r, s, &format!("{d:?} {integ:?} {simd:?} replica {r}"));
+                }
+                // The replicas really differ (their own noise), and moved.
+                assert_ne!(e.positions(0), e.positions(1));
+                assert_ne!(e.positions(0), m_reference(&e));
             }
-            e.run(400).unwrap();
-            for s in &mut sims {
-                s.run(400).unwrap();
-            }
-            for (r, s) in sims.iter().enumerate() {
-                assert_same(&e, r, s, &format!("{d:?} {integ:?} replica {r}"));
-            }
-            // The replicas really differ (their own noise), and moved.
-            assert_ne!(e.positions(0), e.positions(1));
-            assert_ne!(e.positions(0), m_reference(&e));
         }
     }
 }
@@ -113,6 +128,15 @@ fn mismatched_or_empty_inputs_are_errors() {
     assert!(err.to_string().contains("checkpoints"), "{err}");
     let bad = ModelParams { p: 3, ..m };
     assert!(Ensemble::new(&bad, &dy, &[0], None).is_err());
+    if let Some(missing) = Simd::ALL.into_iter().find(|s| !s.available()) {
+        let mut e = Ensemble::new(&m, &dy, &[0], None).unwrap();
+        let err = e.set_simd(missing).unwrap_err().to_string();
+        assert!(
+            err.contains("simd") && err.contains(missing.name()),
+            "{err}"
+        );
+        assert_eq!(e.simd(), Simd::detect());
+    }
 }
 
 #[test]

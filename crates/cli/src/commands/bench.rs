@@ -4,7 +4,7 @@ use crate::error::InputError;
 use anyhow::Result;
 use clap::Args;
 use polytube_core::dynamics::Simulation;
-use polytube_core::{Diagonals, DynamicsParams, ModelParams};
+use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simd};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -87,7 +87,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         };
         if !args.json {
             println!(
-                "{:<36} N = {:>3}  {:>10.0} steps/s  {:>8.2} µs/step  steps/s × N = {:.3e}",
+                "{:<42} N = {:>3}  {:>10.0} steps/s  {:>8.2} µs/step  steps/s × N = {:.3e}",
                 p.case,
                 n,
                 sps,
@@ -107,29 +107,33 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             let sps = measure(&model(n, Diagonals::Zigzag), steps, 0)?;
             push("N scan, zigzag", n, 1, 1, sps);
         }
+        let lanes = polytube_core::ensemble::LANES;
         for d in [Diagonals::Zigzag, Diagonals::Crossed] {
-            let reps: Vec<u64> = (0..polytube_core::ensemble::LANES as u64).collect();
-            let mut ens = polytube_core::Ensemble::new(&model(20, d), &dynamics(), &reps, None)?;
-            ens.run(args.steps / 10 + 1)?;
-            let t = Instant::now();
-            ens.run(args.steps)?;
-            let sps = (reps.len() as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
-            push(
-                &format!("{} replicas in SIMD lanes, {}", reps.len(), d.name()),
-                20,
-                reps.len(),
-                1,
-                sps,
-            );
+            for simd in Simd::ALL.into_iter().filter(|s| s.available()) {
+                let reps: Vec<u64> = (0..lanes as u64).collect();
+                let mut ens = Ensemble::new(&model(20, d), &dynamics(), &reps, None)?;
+                ens.set_simd(simd)?;
+                ens.run(args.steps / 10 + 1)?;
+                let t = Instant::now();
+                ens.run(args.steps)?;
+                let sps = (reps.len() as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
+                push(
+                    &format!("{lanes} replicas in {} lanes, {}", simd.name(), d.name()),
+                    20,
+                    reps.len(),
+                    1,
+                    sps,
+                );
+            }
         }
         let threads = rayon::current_num_threads();
+        let zigzag = model(20, Diagonals::Zigzag);
         let t = Instant::now();
         let reps = 2 * threads;
         (0..reps)
             .into_par_iter()
             .map(|r| {
-                let mut sim =
-                    Simulation::new(&model(20, Diagonals::Zigzag), &dynamics(), r as u64, None)?;
+                let mut sim = Simulation::new(&zigzag, &dynamics(), r as u64, None)?;
                 sim.run(args.steps)?;
                 Ok(())
             })
@@ -137,6 +141,28 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         let sps = (reps as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
         push(
             &format!("{reps} replicas on {threads} threads"),
+            20,
+            reps,
+            threads,
+            sps,
+        );
+        let t = Instant::now();
+        let reps = lanes * threads;
+        (0..threads)
+            .into_par_iter()
+            .map(|k| {
+                let ids: Vec<u64> = (0..lanes).map(|l| (k * lanes + l) as u64).collect();
+                let mut ens = Ensemble::new(&zigzag, &dynamics(), &ids, None)?;
+                ens.run(args.steps)?;
+                Ok(())
+            })
+            .collect::<Result<Vec<()>>>()?;
+        let sps = (reps as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
+        push(
+            &format!(
+                "{reps} replicas in {} lanes on {threads} threads",
+                Simd::detect().name()
+            ),
             20,
             reps,
             threads,
