@@ -16,10 +16,12 @@
 //! 4. each trajectory is streamed frame by frame ([`crate::xyz::FrameReader`]): centerline,
 //!    end point, arc fit, √⟨y²(s)⟩ over all frames and over transition states (frames whose
 //!    own φ, unwrapped against the time series, lies within ±0.05 rad of a maximum of V),
-//!    the per-hinge sines recomputed from the positions, the conformational state and the
+//!    the per-hinge sines recomputed from the positions, the conformational state, the
+//!    confostack-kinks counted on the lattice (all frames and transition states) and the
 //!    kymograph, which is binned in time so that its size stays bounded;
 //! 5. the theory: the single-kink model curve for the measured κ and N, the kink density
-//!    and the ΔE it implies, the rigid-rotor D_φ0 and the scaled mobility D̃.
+//!    and the ΔE it implies, the ΔE of the counted kink density P₁ by the same two-state
+//!    formula, the rigid-rotor D_φ0 and the scaled mobility D̃.
 //!
 //! Error bars, all batch means unless said otherwise, with about 10 blocks per replica so
 //! that short runs still get one: ρ and Z over blocks of rows; D_φ from per-block fits
@@ -27,8 +29,9 @@
 //! bootstrap with blocks of min(rows/10, 1000) rows; κ, √⟨y²⟩, the ring fractions over
 //! blocks of consecutive frames, and √⟨y²⟩ of the transition states over blocks of
 //! consecutive transition frames; zigzag, twist and coherence length by the delete-one-block
-//! jackknife of the library; derived numbers (P, P₁, ΔE from P, D_φ0, D̃) by linear
-//! propagation. Every block length used is in the report.
+//! jackknife of the library; the counted kinks over blocks of consecutive frames (of
+//! transition frames for the transition states); derived numbers (P, P₁, ΔE from P or
+//! from the counted P₁, D_φ0, D̃) by linear propagation. Every block length used is in the report.
 //!
 //! Memory is O(time-series rows) for φ and O(frames) only for the transition states'
 //! small records; nothing holds a trajectory. Whatever cannot be computed from the data
@@ -46,12 +49,13 @@ use crate::plot::{ColorRange, Colormap, Figure, Heatmap, LegendPosition, Series}
 use crate::rundir::names;
 use crate::xyz::{ExpectedCount, FrameReader};
 use anyhow::{Context, Result};
-use polytube_analysis::observables::stats::{wrap_angle, BlockedStats};
+use polytube_analysis::observables::stats::{wrap_angle, BlockedStats, MeanSe};
 use polytube_analysis::observables::{
     angular_diffusion, barrier_from_series, centerline, end_point, log_lag_grid, msd_at_lags,
     twist, BarrierEstimate, BarrierOptions, ConfoplexKind, ConfostackAccumulator,
     CurvatureAccumulator, DeflectionAccumulator, DeflectionProfile, DiffusionEstimate,
-    DiffusionOptions, Handedness, LatticeShape, TRANSITION_HALF_WIDTH,
+    DiffusionOptions, Handedness, KinkAccumulator, KinkSummary, LatticeShape, KINK_THRESHOLD,
+    TRANSITION_HALF_WIDTH,
 };
 use polytube_analysis::theory::{kink_deflection, kink_density, rotor};
 use polytube_core::ForceField;
@@ -664,6 +668,42 @@ pub struct ConformationReport {
     pub se_method: &'static str,
 }
 
+/// Kink numbers of a set of frames.
+#[derive(Debug, Clone, Serialize)]
+pub struct KinkCounts {
+    /// Frames.
+    pub frames: usize,
+    /// Mean number of kinks on the tube ⟨K⟩.
+    pub mean_kinks: Option<Measured>,
+    /// P = Prob(K ≥ 1).
+    pub p: Option<Measured>,
+    /// P₁ = ⟨K/S⟩, the probability that a step between oriented rings carries a kink.
+    pub p1: Option<Measured>,
+    /// Mean |net sum of the kinks' signs|.
+    pub mean_abs_net: Option<Measured>,
+}
+
+/// Confostack-kinks counted on the lattice (`polytube_analysis::observables::kinks`),
+/// beside the paper's kink density inferred from the deflection.
+#[derive(Debug, Clone, Serialize)]
+pub struct KinkReport {
+    /// The shift from its level, in protofilament spacings, that makes a kink.
+    pub threshold: f64,
+    /// Over all frames.
+    pub all: KinkCounts,
+    /// Over the transition states.
+    pub transition: Option<KinkCounts>,
+    /// ⟨K⟩ at the transition states over ⟨K⟩ of all frames (the paper: about 3).
+    pub transition_to_all: Option<Measured>,
+    /// ΔE = kT ln((1 − P₁)/P₁) from the counted P₁ of all frames (the paper's two-state
+    /// formula).
+    pub delta_e: Option<Measured>,
+    /// ΔE/kT.
+    pub delta_e_kt: Option<Measured>,
+    /// Kinks per frame at each ring (the upper ring of their step), all frames.
+    pub per_ring: Vec<f64>,
+}
+
 /// The rigid rotor for the measured κ (SPEC §8).
 #[derive(Debug, Clone, Serialize)]
 pub struct RotorReport {
@@ -711,6 +751,8 @@ pub struct Report {
     pub deflection: Option<DeflectionReport>,
     /// The kink density.
     pub kink_density: Option<KinkDensityReport>,
+    /// Confostack-kinks counted on the lattice.
+    pub kinks: Option<KinkReport>,
     /// The conformational state.
     pub conformation: Option<ConformationReport>,
     /// The rigid rotor.
@@ -1054,6 +1096,9 @@ struct FramePass {
     deflection_all: DeflectionAccumulator,
     deflection_ts: DeflectionAccumulator,
     stack: Option<ConfostackAccumulator>,
+    /// Confostack-kinks counted in every frame and in the transition states.
+    kinks_all: Option<KinkAccumulator>,
+    kinks_ts: Option<KinkAccumulator>,
     kinds: [BlockedStats; 3],
     curved_per_ring: BlockedStats,
     handedness: [usize; 3],
@@ -1087,6 +1132,7 @@ impl FramePass {
         self.deflection_all
             .push(&c)
             .map_err(|e| input_err(format!("{origin}: {e}")))?;
+        let is_transition = barrier.is_some_and(|b| b.is_transition(phi, TRANSITION_HALF_WIDTH));
         if let Some(b) = barrier {
             if b.is_transition(phi, TRANSITION_HALF_WIDTH) {
                 self.deflection_ts
@@ -1106,6 +1152,14 @@ impl FramePass {
             let rings = stack
                 .push(&s2)
                 .map_err(|e| input_err(format!("{origin}: hinge sines: {e}")))?;
+            let kink_accs = [
+                Some(&mut self.kinks_all),
+                is_transition.then_some(&mut self.kinks_ts),
+            ];
+            for acc in kink_accs.into_iter().flatten().flatten() {
+                acc.push(&rings)
+                    .map_err(|e| input_err(format!("{origin}: kinks: {e}")))?;
+            }
             let n = rings.len().max(1) as f64;
             let mut k = [0usize; 3];
             let mut curved = 0usize;
@@ -1484,6 +1538,18 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
             }
             None => None,
         },
+        kinks_all: match s_curved {
+            Some(_) => {
+                Some(KinkAccumulator::new(model.p, model.n, frame_block).map_err(block_err)?)
+            }
+            None => None,
+        },
+        kinks_ts: match s_curved {
+            Some(_) => {
+                Some(KinkAccumulator::new(model.p, model.n, transition_block).map_err(block_err)?)
+            }
+            None => None,
+        },
         kinds: std::array::from_fn(|_| BlockedStats::new(frame_block).expect("block ≥ 1")),
         curved_per_ring: BlockedStats::new(frame_block).map_err(block_err)?,
         handedness: [0; 3],
@@ -1727,6 +1793,9 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
     // Kink density.
     let kink_report = kink_density_report(&deflection_report, model.n, kt, &mut notes);
 
+    // Kinks counted on the lattice.
+    let counted_kinks = counted_kinks_report(&pass, kt, &mut notes);
+
     // Conformation.
     // The stack accumulator exists exactly when the hinge has a curved minimum.
     let conformation_report = match (s_curved, &pass.stack) {
@@ -1791,6 +1860,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         curvature: curvature_report,
         deflection: deflection_report,
         kink_density: kink_report,
+        kinks: counted_kinks,
         conformation: conformation_report,
         rotor: rotor_report,
         scaled_mobility: scaled,
@@ -1930,6 +2000,114 @@ fn kink_density_report(
             se_of(&|k| k.mean_kinks),
             reason,
         ),
+    })
+}
+
+/// The counts of `acc` under `key`; when there are none, the reason goes to `missing`
+/// (the key of what is then null).
+fn kink_counts(
+    acc: &KinkAccumulator,
+    key: &str,
+    missing: &str,
+    notes: &mut Notes,
+) -> Option<(KinkCounts, KinkSummary)> {
+    let s = match acc.summary() {
+        Ok(s) => s,
+        Err(e) => {
+            notes.miss(missing, e);
+            return None;
+        }
+    };
+    let why = "fewer than two complete blocks of frames";
+    let mut m =
+        |name: &str, v: &MeanSe| notes.measured(&format!("{key}.{name}"), v.mean, Some(v.se), why);
+    let counts = KinkCounts {
+        frames: s.frames,
+        mean_kinks: m("mean_kinks", &s.mean_kinks),
+        p: m("p", &s.probability_any),
+        p1: s.p1.as_ref().and_then(|v| m("p1", v)),
+        mean_abs_net: m("mean_abs_net", &s.mean_abs_net),
+    };
+    if s.p1.is_none() {
+        notes.miss(&format!("{key}.p1"), "no frame has two oriented rings");
+    }
+    Some((counts, s))
+}
+
+fn counted_kinks_report(pass: &FramePass, kt: f64, notes: &mut Notes) -> Option<KinkReport> {
+    let Some(acc) = &pass.kinks_all else {
+        notes.miss(
+            "kinks",
+            "the hinge potential has no curved minimum: no hinge can be curved",
+        );
+        return None;
+    };
+    let (all, s) = kink_counts(acc, "kinks.all", "kinks", notes)?;
+    let transition = match &pass.kinks_ts {
+        Some(ts) if ts.frames() > 0 => {
+            kink_counts(ts, "kinks.transition", "kinks.transition", notes)
+        }
+        _ => {
+            notes.miss("kinks.transition", "no transition state among the frames");
+            None
+        }
+    };
+    let ratio = match (&transition, &all.mean_kinks) {
+        (Some((t, _)), Some(a)) if a.value > 0.0 => t.mean_kinks.and_then(|tk| {
+            let r = tk.value / a.value;
+            let se = match (tk.se, a.se) {
+                (Some(x), Some(y)) if tk.value > 0.0 => {
+                    Some(r * ((x / tk.value).powi(2) + (y / a.value).powi(2)).sqrt())
+                }
+                _ => None,
+            };
+            notes.measured("kinks.transition_to_all", r, se, "a mean has no SE")
+        }),
+        _ => {
+            notes.miss(
+                "kinks.transition_to_all",
+                "needs kinks at the transition states and in all frames",
+            );
+            None
+        }
+    };
+    let (delta_e, delta_e_kt) = match all.p1 {
+        Some(p1) if kt > 0.0 && p1.value > 0.0 && p1.value < 0.5 => {
+            let de = kt * ((1.0 - p1.value) / p1.value).ln();
+            let se = p1.se.map(|e| kt * e / (p1.value * (1.0 - p1.value)));
+            (
+                notes.measured("kinks.delta_e", de, se, "P1 has no SE"),
+                notes.measured(
+                    "kinks.delta_e_kt",
+                    de / kt,
+                    se.map(|e| e / kt),
+                    "P1 has no SE",
+                ),
+            )
+        }
+        _ => {
+            let reason = if kt <= 0.0 {
+                "T = 0: the two-state kink probability is undefined".to_string()
+            } else {
+                format!(
+                    "P1 = {} is not in (0, 1/2): no positive barrier follows",
+                    all.p1.map_or("none".into(), |p| format!("{:.4}", p.value))
+                )
+            };
+            notes.miss("kinks.delta_e", &reason);
+            notes.miss("kinks.delta_e_kt", &reason);
+            (None, None)
+        }
+    };
+    let frames = s.frames.max(1) as f64;
+    Some(KinkReport {
+        threshold: KINK_THRESHOLD,
+        all,
+        transition: transition.map(|t| t.0),
+        transition_to_all: ratio,
+        delta_e,
+        delta_e_kt,
+        per_ring: s.positions.iter().map(|&c| c as f64 / frames).collect(),
     })
 }
 
@@ -2280,6 +2458,7 @@ pub fn write_outputs(analysis: &mut Analysis, out: &Path) -> Result<()> {
     save("barrier", plot_barrier(report, data, out))?;
     save("deflection", plot_deflection(report, out))?;
     save("kymograph", plot_kymograph(report, data, out))?;
+    save("kinks", plot_kinks(report, out))?;
     let report = &mut analysis.report;
     for (stem, why) in missing {
         report.unavailable.insert(format!("plots.{stem}"), why);
@@ -2514,6 +2693,29 @@ fn plot_deflection(report: &Report, out: &Path) -> Result<Option<Vec<PathBuf>>> 
     saved(fig.save(out, "deflection"))
 }
 
+fn plot_kinks(report: &Report, out: &Path) -> Result<Option<Vec<PathBuf>>> {
+    let Some(k) = &report.kinks else {
+        return Ok(None);
+    };
+    if k.all.frames == 0 {
+        return Ok(None);
+    }
+    let rings: Vec<f64> = (0..k.per_ring.len()).map(|n| n as f64).collect();
+    let fig = Figure::new(
+        &format!(
+            "Confostack-kinks counted on the lattice ({} frames, <K> = {})",
+            k.all.frames,
+            k.all
+                .mean_kinks
+                .map_or("n/a".into(), |m| format!("{:.3}", m.value))
+        ),
+        "ring n (upper ring of the kink's step)",
+        "kinks per frame",
+    )
+    .with(Series::line("all frames", rings, k.per_ring.clone()));
+    saved(fig.save(out, "kinks"))
+}
+
 fn plot_kymograph(report: &Report, data: &PlotData, out: &Path) -> Result<Option<Vec<PathBuf>>> {
     let Some(k) = &data.kymograph else {
         return Ok(None);
@@ -2675,6 +2877,24 @@ pub fn summary_text(r: &Report) -> String {
         }
         None => {
             let _ = writeln!(s, "kink density: n/a{}", why("kink_density"));
+        }
+    }
+    match &r.kinks {
+        Some(k) => {
+            let _ = writeln!(
+                s,
+                "kinks counted: <K> = {}, P = {}, P1 = {}, Delta E(P1) = {}; at transitions <K> = {} \
+                 ({} x all)",
+                m(&k.all.mean_kinks),
+                m(&k.all.p),
+                m(&k.all.p1),
+                m(&k.delta_e),
+                m(&k.transition.as_ref().and_then(|t| t.mean_kinks)),
+                m(&k.transition_to_all)
+            );
+        }
+        None => {
+            let _ = writeln!(s, "kinks counted: n/a{}", why("kinks"));
         }
     }
     if let Some(c) = &r.conformation {

@@ -114,6 +114,7 @@ const KEYS: &[&str] = &[
     "curvature",
     "deflection",
     "kink_density",
+    "kinks",
     "conformation",
     "rotor",
     "scaled_mobility",
@@ -154,6 +155,18 @@ const SECTION_KEYS: &[(&str, &[&str])] = &[
     ("deflection", &["s", "all", "transition", "model"]),
     ("kink_density", &["p", "p1", "delta_e"]),
     (
+        "kinks",
+        &[
+            "threshold",
+            "all",
+            "transition",
+            "transition_to_all",
+            "delta_e",
+            "delta_e_kt",
+            "per_ring",
+        ],
+    ),
+    (
         "conformation",
         &[
             "fractions",
@@ -175,6 +188,7 @@ const STEMS: &[&str] = &[
     "barrier",
     "deflection",
     "kymograph",
+    "kinks",
 ];
 
 /// Checks the keys, the nulls, the figures; returns the parsed report.
@@ -261,6 +275,26 @@ fn analyze_a_short_run_and_two_replicas() {
     assert!((sum - 1.0).abs() < 1e-9, "{sum}");
     let t_frames = num(&v, "transitions.frames");
     assert!(t_frames <= frames);
+    // Counted kinks: per-ring counts add up to ⟨K⟩, P ≤ ⟨K⟩, P₁ ∈ [0, 1], and ΔE is the
+    // two-state formula's.
+    let mean_k = num(&v, "kinks.all.mean_kinks.value");
+    let per_ring: f64 = get(&v, "kinks.per_ring")
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .sum();
+    assert!((per_ring - mean_k).abs() < 1e-9, "{per_ring} vs {mean_k}");
+    assert_eq!(get(&v, "kinks.per_ring").as_array().unwrap().len(), n);
+    let p_any = num(&v, "kinks.all.p.value");
+    assert!((0.0..=1.0).contains(&p_any) && p_any <= mean_k + 1e-12);
+    assert_eq!(num(&v, "kinks.all.frames"), frames);
+    if !get(&v, "kinks.delta_e").is_null() {
+        let p1 = num(&v, "kinks.all.p1.value");
+        let kt = num(&v, "inputs.dynamics.T");
+        let de = num(&v, "kinks.delta_e.value");
+        assert!((de - kt * ((1.0 - p1) / p1).ln()).abs() < 1e-9 * de.abs().max(1.0));
+    }
     assert!((num(&v, "inputs.s_curved") + 0.5892).abs() < 1e-3);
 
     // The human summary: exit 0, a few lines, no JSON.

@@ -11,6 +11,8 @@
 //!   transition-state selector;
 //! - [`conformation`]: hinge states, confoplexes, the confostack's twist, zigzag order and
 //!   orientation correlation (paper Sec. III A);
+//! - [`kinks`]: confostack-kinks counted on the lattice, their density P₁ and positions
+//!   (paper Sec. IV A 4, IV B 2);
 //! - [`stats`]: the statistics every estimator shares (means, blocks, jackknife,
 //!   least squares).
 //!
@@ -74,6 +76,7 @@ pub mod barrier;
 pub mod conformation;
 pub mod diffusion;
 pub mod geometry;
+pub mod kinks;
 pub mod stats;
 
 #[cfg(test)]
@@ -94,6 +97,7 @@ pub use geometry::{
     CurvatureSummary, DeflectionAccumulator, DeflectionProfile, EndPoint, LatticeShape,
     PhaseUnwrapper,
 };
+pub use kinks::{confostack_kinks, FrameKinks, Kink, KinkAccumulator, KinkSummary, KINK_THRESHOLD};
 
 /// Errors of the observables: bad shapes, too little data, invalid parameters.
 ///

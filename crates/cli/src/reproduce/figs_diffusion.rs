@@ -335,3 +335,122 @@ pub fn fig10(ctx: &Ctx) -> Result<Value> {
         "paper": {"delta_e": 12.5, "master_curve": "slightly below the rigid rotor D_phi0"},
     }))
 }
+
+/// Beyond the paper: the confostack-kinks counted on the lattice at every point of the
+/// diffusion sweep, against the kink density the paper infers from the deflection
+/// (P₁ ≈ 0.018 at N = 20, T = 3) and its "three times more frequent at the transition".
+pub fn kinks(ctx: &Ctx) -> Result<Value> {
+    /// The paper's numbers (Sec. IV B 2).
+    const PAPER_P1: f64 = 0.018;
+    const PAPER_RATIO: f64 = 3.0;
+    let points = sweep_points(ctx)?;
+    let mut p1_fig = Figure::new(
+        "Confostack-kinks counted on the lattice: P1 per step between rings",
+        "N (sections)",
+        "P1",
+    );
+    p1_fig.legend = LegendPosition::UpperLeft;
+    let mut ratio_fig = Figure::new(
+        "Kinks at the transition states over kinks in all frames",
+        "N (sections)",
+        "<K> transition / <K> all",
+    );
+    let mut rows = Vec::new();
+    let mut per_t = Vec::new();
+    let (mut n_lo, mut n_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for t in temperatures(&points) {
+        let mut sel: Vec<&Point> = points.iter().filter(|p| p.t == t).collect();
+        sel.sort_by_key(|p| p.n);
+        let (mut ns, mut p1s, mut p1e, mut rs, mut re) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for p in &sel {
+            let Some(k) = &p.report.kinks else {
+                continue;
+            };
+            let (p1, p1se) = val(&k.all.p1);
+            let (r, rse) = val(&k.transition_to_all);
+            let (mk, mkse) = val(&k.all.mean_kinks);
+            let (pa, pase) = val(&k.all.p);
+            let (de, dese) = val(&k.delta_e);
+            rows.push(vec![
+                p.n.to_string(),
+                num(t),
+                k.all.frames.to_string(),
+                num(mk),
+                num(mkse),
+                num(pa),
+                num(pase),
+                num(p1),
+                num(p1se),
+                num(de),
+                num(dese),
+                num(r),
+                num(rse),
+            ]);
+            let n = p.n as f64;
+            (n_lo, n_hi) = (n_lo.min(n), n_hi.max(n));
+            ns.push(n);
+            p1s.push(p1);
+            p1e.push(p1se);
+            rs.push(r);
+            re.push(rse);
+        }
+        let finite = |v: &[f64]| {
+            v.iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .collect::<Vec<_>>()
+        };
+        let (fp, fr) = (finite(&p1s), finite(&rs));
+        per_t.push(json!({
+            "T": t,
+            "points": ns.len(),
+            "p1_min": fp.iter().copied().fold(f64::INFINITY, f64::min),
+            "p1_max": fp.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            "transition_to_all_mean": (!fr.is_empty()).then(|| fr.iter().sum::<f64>() / fr.len() as f64),
+        }));
+        p1_fig = p1_fig.with(Series::points(&format!("T = {t}"), ns.clone(), p1s).with_errors(p1e));
+        ratio_fig = ratio_fig.with(Series::points(&format!("T = {t}"), ns, rs).with_errors(re));
+    }
+    if n_lo <= n_hi {
+        p1_fig = p1_fig.with(
+            Series::dashed(
+                "paper: P1 = 0.018 (N = 20, T = 3, from the deflection)",
+                vec![n_lo, n_hi],
+                vec![PAPER_P1; 2],
+            )
+            .with_color([20, 20, 20]),
+        );
+        ratio_fig = ratio_fig.with(
+            Series::dashed("paper: about 3", vec![n_lo, n_hi], vec![PAPER_RATIO; 2])
+                .with_color([20, 20, 20]),
+        );
+    }
+    write_csv(
+        &ctx.dir.join("kinks.csv"),
+        &[
+            "N",
+            "T",
+            "frames",
+            "mean_kinks",
+            "se",
+            "P_any",
+            "se",
+            "P1",
+            "se",
+            "delta_E_from_P1",
+            "se",
+            "transition_over_all",
+            "se",
+        ],
+        &rows,
+    )?;
+    p1_fig.save(&ctx.dir, "kinks_p1")?;
+    ratio_fig.save(&ctx.dir, "kinks_transition_ratio")?;
+    Ok(json!({
+        "threshold_spacings": polytube_analysis::observables::KINK_THRESHOLD,
+        "per_temperature": per_t,
+        "points": rows.len(),
+        "paper": {"p1": PAPER_P1, "transition_over_all": PAPER_RATIO},
+    }))
+}

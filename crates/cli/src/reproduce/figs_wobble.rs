@@ -377,7 +377,15 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
         "p1": k.map(|k| m(&k.p1)),
         "delta_e_from_kink_density": k.map(|k| m(&k.delta_e)),
         "transition_snapshot_step": snapshot_step,
-        "unavailable": r.unavailable.iter().filter(|(key, _)| key.starts_with("kink_density") || key.starts_with("deflection")).collect::<std::collections::BTreeMap<_, _>>(),
+        "kinks_counted": r.kinks.as_ref().map(|k| json!({
+            "mean_kinks": m(&k.all.mean_kinks),
+            "p": m(&k.all.p),
+            "p1": m(&k.all.p1),
+            "delta_e_from_p1": m(&k.delta_e),
+            "transition_mean_kinks": k.transition.as_ref().map(|t| m(&t.mean_kinks)),
+            "transition_over_all": m(&k.transition_to_all),
+        })),
+        "unavailable": r.unavailable.iter().filter(|(key, _)| key.starts_with("kink") || key.starts_with("deflection")).collect::<std::collections::BTreeMap<_, _>>(),
         "paper": {"p": 0.368, "p1": 0.018, "delta_e": 12.5, "transition_over_all": "about 3"},
     }))
 }

@@ -80,7 +80,7 @@ pub struct FigureDef {
     pub run: fn(&Ctx) -> Result<Value>,
 }
 
-/// Every figure, in the paper's order.
+/// Every figure, in the paper's order, then what goes beyond it.
 pub fn figures() -> Vec<FigureDef> {
     vec![
         FigureDef {
@@ -142,6 +142,12 @@ pub fn figures() -> Vec<FigureDef> {
             paper: "Fig. 10",
             what: "the scaled D̃ = D_φ/kT · I0(ΔE/2kT)² against N for every T, beside the rigid rotor",
             run: figs_diffusion::fig10,
+        },
+        FigureDef {
+            id: "kinks",
+            paper: "beyond",
+            what: "confostack-kinks counted on the lattice over the Fig. 8 sweep: P₁ against N and T, and at the transition states against all frames, beside the paper's inferred P₁ = 0.018 and 3×",
+            run: figs_diffusion::kinks,
         },
     ]
 }

@@ -1,0 +1,341 @@
+//! Confostack-kinks counted on the lattice (paper Sec. IV A 4 and IV B 2): where the
+//! confostack steps from one protofilament to the next along the tube.
+//!
+//! The paper infers the kink density indirectly, from √⟨y²(s)⟩ of all frames over that of
+//! a one-kink model (P ≈ 0.368, hence P₁ and ΔE). Here kinks are counted directly from the
+//! hinge states of each frame:
+//!
+//! - the orientation ψ_n of every partial ring (the circular mean of its curved columns,
+//!   [`crate::observables::conformation`]) is turned into a position along the
+//!   circumference in protofilament spacings, m_n = ψ_n P/2π, unwrapped along n (each
+//!   m_n the representative nearest the previous one); rings without an orientation
+//!   (cylinder, full, no mean direction) are skipped, and the step across them counts as
+//!   one step;
+//! - the stack keeps a level, starting at the first oriented ring's m; a **kink** is
+//!   where m moves 3/4 of a spacing or more away from the level, which then moves by one
+//!   spacing in that direction (several kinks at one step if m jumped further). One hinge
+//!   more or fewer at an edge of a confoplex moves its centre by half a spacing and is not
+//!   a kink; the whole confoplex moved by one protofilament is. A kink's **sign** is +1
+//!   when the stack turns towards growing ψ (counter-clockwise seen from +Z) as n grows;
+//! - a kink and an opposite one-hinge change at an edge in the same ring move the centre
+//!   by half a spacing only: such a kink is counted at the next ring where the confoplex
+//!   is whole again (or missed if none follows), so on a lattice whose confoplexes often
+//!   change width at one edge P₁ is a slight underestimate;
+//! - per frame: the number of kinks K, their net sum, and the steps between consecutive
+//!   oriented rings S. P₁ = K/S is the probability that a step carries a kink, the
+//!   quantity of the paper's two-state formula P₁ = e^(−ΔE/kT)/(1 + e^(−ΔE/kT)), and
+//!   P = Prob(K ≥ 1) its "at least one kink on the tube".
+//!
+//! [`KinkAccumulator`] averages these over frames with batch-means SEs over blocks of
+//! consecutive frames, and keeps where the kinks were (a count per ring).
+
+use serde::Serialize;
+
+use super::conformation::RingState;
+use super::stats::{BlockedStats, MeanSe};
+use super::{ObservablesError, Result};
+
+/// How far (in protofilament spacings) the stack must move from its level to make a kink.
+pub const KINK_THRESHOLD: f64 = 0.75;
+
+/// One confostack-kink.
+#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Kink {
+    /// The ring at which the stack has arrived on its new protofilament (the upper ring of
+    /// the step).
+    pub ring: usize,
+    /// +1 towards growing ψ, −1 towards decreasing ψ.
+    pub sign: i8,
+}
+
+/// The kinks of one frame.
+#[derive(Serialize, Debug, Clone, PartialEq, Eq, Default)]
+pub struct FrameKinks {
+    /// The kinks, from the clamped end up.
+    pub kinks: Vec<Kink>,
+    /// Steps between consecutive oriented rings that were examined.
+    pub steps: usize,
+}
+
+impl FrameKinks {
+    /// Sum of the signs: the net number of protofilaments the stack turns along the tube.
+    pub fn net(&self) -> i32 {
+        self.kinks.iter().map(|k| i32::from(k.sign)).sum()
+    }
+}
+
+/// The confostack-kinks of one frame's ring states, for a lattice of `p` protofilaments.
+pub fn confostack_kinks(rings: &[RingState], p: usize) -> Result<FrameKinks> {
+    if p < 5 {
+        return Err(ObservablesError::InvalidParameter {
+            name: "p",
+            reason: format!("need at least 5 protofilaments, got {p}"),
+        });
+    }
+    let per_rad = p as f64 / std::f64::consts::TAU;
+    let half = p as f64 / 2.0;
+    let mut out = FrameKinks::default();
+    let mut state: Option<(f64, f64)> = None; // (m of the previous oriented ring, level)
+    for (n, r) in rings.iter().enumerate() {
+        let Some(psi) = r.orientation else {
+            continue;
+        };
+        if !psi.is_finite() {
+            return Err(ObservablesError::NonFinite {
+                what: "ring orientation",
+            });
+        }
+        let raw = psi * per_rad;
+        let Some((prev, mut level)) = state else {
+            state = Some((raw, raw));
+            continue;
+        };
+        let m = prev + (raw - prev + half).rem_euclid(p as f64) - half;
+        out.steps += 1;
+        while m - level >= KINK_THRESHOLD {
+            level += 1.0;
+            out.kinks.push(Kink { ring: n, sign: 1 });
+        }
+        while level - m >= KINK_THRESHOLD {
+            level -= 1.0;
+            out.kinks.push(Kink { ring: n, sign: -1 });
+        }
+        state = Some((m, level));
+    }
+    Ok(out)
+}
+
+/// Trajectory averages of the kinks.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct KinkSummary {
+    /// Frames pushed.
+    pub frames: usize,
+    /// Mean number of kinks on the tube, ⟨K⟩.
+    pub mean_kinks: MeanSe,
+    /// P = Prob(K ≥ 1).
+    pub probability_any: MeanSe,
+    /// P₁ = ⟨K/S⟩ over frames with a step: the probability that a step carries a kink.
+    pub p1: Option<MeanSe>,
+    /// Mean |net sum of signs| per frame.
+    pub mean_abs_net: MeanSe,
+    /// Kinks found at each ring (the upper ring of their step), summed over frames.
+    pub positions: Vec<u64>,
+}
+
+/// Accumulates [`confostack_kinks`] over frames.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct KinkAccumulator {
+    p: usize,
+    count: BlockedStats,
+    any: BlockedStats,
+    p1: BlockedStats,
+    abs_net: BlockedStats,
+    positions: Vec<u64>,
+}
+
+impl KinkAccumulator {
+    /// For `n` rings of `p` protofilaments, SEs over blocks of `block_len` frames.
+    pub fn new(p: usize, n: usize, block_len: usize) -> Result<Self> {
+        if p < 5 || n == 0 {
+            return Err(ObservablesError::InvalidLattice { p, n_sections: n });
+        }
+        Ok(Self {
+            p,
+            count: BlockedStats::new(block_len)?,
+            any: BlockedStats::new(block_len)?,
+            p1: BlockedStats::new(block_len)?,
+            abs_net: BlockedStats::new(block_len)?,
+            positions: vec![0; n],
+        })
+    }
+
+    /// Adds one frame's ring states; returns its kinks.
+    pub fn push(&mut self, rings: &[RingState]) -> Result<FrameKinks> {
+        if rings.len() != self.positions.len() {
+            return Err(ObservablesError::WrongLength {
+                what: "ring states",
+                expected: self.positions.len(),
+                got: rings.len(),
+            });
+        }
+        let k = confostack_kinks(rings, self.p)?;
+        let count = k.kinks.len() as f64;
+        self.count.push(count);
+        self.any.push(if k.kinks.is_empty() { 0.0 } else { 1.0 });
+        self.abs_net.push(f64::from(k.net().abs()));
+        if k.steps > 0 {
+            self.p1.push(count / k.steps as f64);
+        }
+        for kink in &k.kinks {
+            self.positions[kink.ring] += 1;
+        }
+        Ok(k)
+    }
+
+    /// Frames pushed.
+    pub fn frames(&self) -> usize {
+        self.count.count()
+    }
+
+    /// The averages (needs two complete blocks of frames for the SEs).
+    pub fn summary(&self) -> Result<KinkSummary> {
+        Ok(KinkSummary {
+            frames: self.frames(),
+            mean_kinks: self.count.mean_se()?,
+            probability_any: self.any.mean_se()?,
+            p1: self.p1.mean_se().ok(),
+            mean_abs_net: self.abs_net.mean_se()?,
+            positions: self.positions.clone(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::observables::conformation::ConfoplexKind;
+    use crate::observables::stats::SplitMix64;
+    use std::f64::consts::TAU;
+
+    const P: usize = 13;
+
+    fn uniform(g: &mut SplitMix64) -> f64 {
+        (g.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A partial ring whose curved columns are `first .. first + width` (mod P).
+    fn ring(first: i64, width: usize) -> RingState {
+        let cols: Vec<f64> = (0..width as i64)
+            .map(|c| TAU * (first + c).rem_euclid(P as i64) as f64 / P as f64)
+            .collect();
+        let (s, c) = cols
+            .iter()
+            .fold((0.0, 0.0), |(s, c), a| (s + a.sin(), c + a.cos()));
+        RingState {
+            kind: ConfoplexKind::Partial,
+            n_curved: width,
+            orientation: Some(s.atan2(c)),
+        }
+    }
+
+    fn cylinder() -> RingState {
+        RingState {
+            kind: ConfoplexKind::None,
+            n_curved: 0,
+            orientation: None,
+        }
+    }
+
+    #[test]
+    fn a_straight_stack_has_no_kink_and_edge_hinges_make_none() {
+        let rings: Vec<RingState> = (0..20).map(|_| ring(3, 6)).collect();
+        let k = confostack_kinks(&rings, P).unwrap();
+        assert_eq!(k.kinks, vec![]);
+        assert_eq!(k.steps, 19);
+        // One hinge more or fewer at either edge, ring by ring: half-spacing moves.
+        let widths = [(3, 6), (3, 7), (2, 7), (3, 5), (2, 8), (3, 6), (4, 5)];
+        let rings: Vec<RingState> = widths.iter().map(|&(f, w)| ring(f, w)).collect();
+        assert_eq!(confostack_kinks(&rings, P).unwrap().kinks, vec![]);
+    }
+
+    #[test]
+    fn shifted_blocks_are_kinks_with_their_signs_and_rings() {
+        // Columns 3..9 for rings 0-4, 4..10 for 5-9, back to 3..9 at 10, then down one
+        // column every second ring, across the wrap (column 0 to 12) and back up.
+        let firsts = [
+            3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 3, 3, 2, 2, 1, 1, 0, 0, 12, 12, 0, 1,
+        ];
+        let rings: Vec<RingState> = firsts.iter().map(|&f| ring(f, 6)).collect();
+        let k = confostack_kinks(&rings, P).unwrap();
+        let want = [
+            (5, 1),
+            (10, -1),
+            (12, -1),
+            (14, -1),
+            (16, -1),
+            (18, -1),
+            (20, 1),
+            (21, 1),
+        ];
+        let got: Vec<(usize, i8)> = k.kinks.iter().map(|k| (k.ring, k.sign)).collect();
+        assert_eq!(got, want);
+        assert_eq!(k.net(), -2);
+        // A jump of two columns at once is two kinks at that ring.
+        let rings = vec![ring(0, 5), ring(0, 5), ring(2, 5)];
+        let k = confostack_kinks(&rings, P).unwrap();
+        assert_eq!(k.kinks, vec![Kink { ring: 2, sign: 1 }; 2]);
+    }
+
+    #[test]
+    fn a_long_kink_over_half_steps_counts_once_and_gaps_are_skipped() {
+        // The centre moves by halves: 3..9 → 3..10 → 4..10: one kink, at the ring that
+        // completes the move.
+        let rings = vec![ring(3, 6), ring(3, 7), ring(4, 6), ring(4, 7), ring(5, 6)];
+        let got: Vec<usize> = confostack_kinks(&rings, P)
+            .unwrap()
+            .kinks
+            .iter()
+            .map(|k| k.ring)
+            .collect();
+        assert_eq!(got, vec![2, 4]);
+        let rings = vec![ring(3, 6), cylinder(), cylinder(), ring(4, 6)];
+        let k = confostack_kinks(&rings, P).unwrap();
+        assert_eq!((k.kinks.len(), k.steps), (1, 1));
+        assert_eq!(k.kinks[0].ring, 3);
+        assert_eq!(
+            confostack_kinks(&[cylinder(); 4], P).unwrap(),
+            FrameKinks::default()
+        );
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        assert!(confostack_kinks(&[ring(0, 3)], 4).is_err());
+        let mut r = ring(0, 3);
+        r.orientation = Some(f64::NAN);
+        assert!(confostack_kinks(&[ring(0, 3), r], P).is_err());
+        let mut acc = KinkAccumulator::new(P, 3, 2).unwrap();
+        assert!(acc.push(&[ring(0, 3)]).is_err());
+        assert!(acc.summary().is_err());
+        assert!(KinkAccumulator::new(P, 0, 2).is_err());
+        assert!(KinkAccumulator::new(P, 3, 0).is_err());
+    }
+
+    /// Random stacks with a kink at each step with probability q and confoplexes that
+    /// breathe (a hinge more at both edges now and then, which keeps the centre): P₁
+    /// recovers q, the mean count (N − 1) q and P = 1 − (1 − q)^(N−1), within 4 SE of
+    /// their own errors.
+    #[test]
+    fn the_accumulator_recovers_a_known_kink_probability() {
+        let (n, q, frames) = (20usize, 0.05, 20_000);
+        let mut rng = SplitMix64::new(7);
+        let mut acc = KinkAccumulator::new(P, n, 200).unwrap();
+        let mut total = 0usize;
+        for _ in 0..frames {
+            let mut first = (uniform(&mut rng) * P as f64) as i64;
+            let mut rings = Vec::with_capacity(n);
+            for r in 0..n {
+                if r > 0 && uniform(&mut rng) < q {
+                    first += if uniform(&mut rng) < 0.5 { 1 } else { -1 };
+                    total += 1;
+                }
+                let (f, w) = if uniform(&mut rng) < 0.3 {
+                    (first - 1, 8)
+                } else {
+                    (first, 6)
+                };
+                rings.push(ring(f, w));
+            }
+            acc.push(&rings).unwrap();
+        }
+        let s = acc.summary().unwrap();
+        let p1 = s.p1.unwrap();
+        assert!((p1.mean - q).abs() < 4.0 * p1.se, "{p1:?}");
+        let count = (n - 1) as f64 * q;
+        assert!((s.mean_kinks.mean - count).abs() < 4.0 * s.mean_kinks.se);
+        let any = 1.0 - (1.0 - q).powi(n as i32 - 1);
+        assert!((s.probability_any.mean - any).abs() < 4.0 * s.probability_any.se);
+        assert_eq!(s.positions.iter().sum::<u64>() as usize, total);
+        assert_eq!(s.positions[0], 0);
+    }
+}
