@@ -80,6 +80,10 @@ const PLOT_POINTS: usize = 5000;
 /// Largest number of transition states circled on the plots.
 const PLOT_CIRCLES: usize = 3000;
 
+/// Frames of the first replica whose kinks the kink-track figure shows (every one of
+/// them, so that a kink that lives several frames draws a track).
+const KINK_TRACK_FRAMES: usize = 400;
+
 /// Largest number of time columns of the kymograph.
 const KYMOGRAPH_COLUMNS: usize = 600;
 
@@ -821,6 +825,9 @@ pub struct PlotData {
     pub msd_without_fit: Vec<MsdRow>,
     /// The kymograph of the first replica.
     pub kymograph: Option<Kymograph>,
+    /// (t, ring, sign) of the counted kinks in the first replica's first
+    /// [`KINK_TRACK_FRAMES`] frames.
+    pub kink_marks: Vec<(f64, usize, i8)>,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1099,6 +1106,11 @@ struct FramePass {
     /// Confostack-kinks counted in every frame and in the transition states.
     kinks_all: Option<KinkAccumulator>,
     kinks_ts: Option<KinkAccumulator>,
+    /// (t, ring, sign) of the first replica's kinks in its first [`KINK_TRACK_FRAMES`]
+    /// frames, for the figure.
+    kink_marks: Vec<(f64, usize, i8)>,
+    /// Frames of the first replica seen.
+    first_replica_frames: usize,
     kinds: [BlockedStats; 3],
     curved_per_ring: BlockedStats,
     handedness: [usize; 3],
@@ -1156,9 +1168,17 @@ impl FramePass {
                 Some(&mut self.kinks_all),
                 is_transition.then_some(&mut self.kinks_ts),
             ];
-            for acc in kink_accs.into_iter().flatten().flatten() {
-                acc.push(&rings)
+            for (i, acc) in kink_accs.into_iter().enumerate() {
+                let Some(acc) = acc.and_then(Option::as_mut) else {
+                    continue;
+                };
+                let k = acc
+                    .push(&rings)
                     .map_err(|e| input_err(format!("{origin}: kinks: {e}")))?;
+                if i == 0 && replica == 0 && self.first_replica_frames < KINK_TRACK_FRAMES {
+                    self.kink_marks
+                        .extend(k.kinks.iter().map(|kink| (t, kink.ring, kink.sign)));
+                }
             }
             let n = rings.len().max(1) as f64;
             let mut k = [0usize; 3];
@@ -1185,6 +1205,9 @@ impl FramePass {
         }
         if let Some(k) = &mut self.kymo {
             k.push(t, &s2);
+        }
+        if replica == 0 {
+            self.first_replica_frames += 1;
         }
         self.frames += 1;
         Ok(())
@@ -1550,6 +1573,8 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
             }
             None => None,
         },
+        kink_marks: Vec::new(),
+        first_replica_frames: 0,
         kinds: std::array::from_fn(|_| BlockedStats::new(frame_block).expect("block ≥ 1")),
         curved_per_ring: BlockedStats::new(frame_block).map_err(block_err)?,
         handedness: [0; 3],
@@ -1831,6 +1856,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
     );
 
     plots.transitions = thin_vec(&pass.transitions, PLOT_CIRCLES);
+    plots.kink_marks = std::mem::take(&mut pass.kink_marks);
 
     let report = Report {
         format: FORMAT,
@@ -2459,6 +2485,7 @@ pub fn write_outputs(analysis: &mut Analysis, out: &Path) -> Result<()> {
     save("deflection", plot_deflection(report, out))?;
     save("kymograph", plot_kymograph(report, data, out))?;
     save("kinks", plot_kinks(report, out))?;
+    save("kink_tracks", plot_kink_tracks(data, out))?;
     let report = &mut analysis.report;
     for (stem, why) in missing {
         report.unavailable.insert(format!("plots.{stem}"), why);
@@ -2470,6 +2497,7 @@ pub fn write_outputs(analysis: &mut Analysis, out: &Path) -> Result<()> {
 }
 
 const RED: [u8; 3] = [214, 39, 40];
+const BLUE: [u8; 3] = [31, 119, 180];
 const BLACK: [u8; 3] = [20, 20, 20];
 const GREY: [u8; 3] = [150, 150, 150];
 
@@ -2714,6 +2742,29 @@ fn plot_kinks(report: &Report, out: &Path) -> Result<Option<Vec<PathBuf>>> {
     )
     .with(Series::line("all frames", rings, k.per_ring.clone()));
     saved(fig.save(out, "kinks"))
+}
+
+fn plot_kink_tracks(data: &PlotData, out: &Path) -> Result<Option<Vec<PathBuf>>> {
+    if data.kink_marks.is_empty() {
+        return Ok(None);
+    }
+    let mut fig = Figure::new(
+        &format!("Confostack-kinks in the first {KINK_TRACK_FRAMES} frames of the first replica"),
+        "t (tau)",
+        "ring n",
+    );
+    for (sign, name, color) in [(1, "+1 (towards growing psi)", RED), (-1, "-1", BLUE)] {
+        let (ts, ns): (Vec<f64>, Vec<f64>) = data
+            .kink_marks
+            .iter()
+            .filter(|m| m.2 == sign)
+            .map(|m| (m.0, m.1 as f64))
+            .unzip();
+        if !ts.is_empty() {
+            fig = fig.with(Series::points(name, ts, ns).with_color(color));
+        }
+    }
+    saved(fig.save(out, "kink_tracks"))
 }
 
 fn plot_kymograph(report: &Report, data: &PlotData, out: &Path) -> Result<Option<Vec<PathBuf>>> {

@@ -220,6 +220,11 @@ fn check_report(out: &Path) -> Value {
         .iter()
         .map(|p| p.as_str().unwrap())
         .collect();
+    // The kink tracks need a kink in the window: drawn, or missing with the reason.
+    assert!(
+        plots.contains(&"kink_tracks.png") || reasons.contains_key("plots.kink_tracks"),
+        "{plots:?}"
+    );
     for stem in STEMS {
         let (png, svg) = (format!("{stem}.png"), format!("{stem}.svg"));
         assert!(
