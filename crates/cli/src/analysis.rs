@@ -825,8 +825,7 @@ pub struct PlotData {
     pub msd_without_fit: Vec<MsdRow>,
     /// The kymograph of the first replica.
     pub kymograph: Option<Kymograph>,
-    /// (t, ring, sign) of the counted kinks in the first replica's first
-    /// [`KINK_TRACK_FRAMES`] frames.
+    /// (t, ring, sign) of the counted kinks in the first replica's first 400 frames.
     pub kink_marks: Vec<(f64, usize, i8)>,
 }
 

@@ -40,6 +40,8 @@ enum Command {
     Sweep(commands::sweep::SweepArgs),
     /// Draw a frame of the lattice in 3D, coloured by hinge sine, to PNG.
     Render(commands::visual::RenderArgs),
+    /// Draw many frames of a trajectory with one camera, to PNG pictures for a movie.
+    Movie(commands::visual::MovieArgs),
     /// Write a run's trajectory as VTK PolyData frames (.vtp) and a .pvd time series.
     ExportVtk(commands::visual::ExportVtkArgs),
     /// Analyse run directories (replicas pooled): D_phi, V(phi), kinks, conformation, plots.
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Render(a) => commands::visual::render(a),
+        Command::Movie(a) => commands::visual::movie(a),
         Command::ExportVtk(a) => commands::visual::export_vtk(a),
         Command::Analyze(a) => commands::analyze::analyze(a),
         Command::Theory(a) => commands::theory::run(a),

@@ -745,26 +745,62 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<RgbImage, RenderErr
     Ok(image)
 }
 
+/// The [`Framing::Fixed`] that does for every point of `points` at once what
+/// [`Framing::Auto`] does for one scene (of a scalar-coloured lattice, whose colour bar
+/// takes room): so that a sequence of pictures of moving frames keeps one framing.
+pub fn framing_around<'a>(
+    points: impl IntoIterator<Item = &'a [f64; 3]>,
+    opts: &RenderOptions,
+) -> Framing {
+    let (right, up, _) = Camera::axes(&opts.view);
+    let layout = Layout::new(opts, true);
+    let ((u, v), scale) = fit(points, right, up, &layout);
+    let (_, y0, _, y1) = layout.viewport;
+    Framing::Fixed {
+        center: [
+            u * right[0] + v * up[0],
+            u * right[1] + v * up[1],
+            u * right[2] + v * up[2],
+        ],
+        half_height: 0.5 * (y1 - y0).max(1.0) / scale,
+    }
+}
+
+/// The centre (screen axes) and scale that fit `points` into the viewport with a margin.
+fn fit<'a>(
+    points: impl IntoIterator<Item = &'a [f64; 3]>,
+    right: V3,
+    up: V3,
+    layout: &Layout,
+) -> ((f64, f64), f64) {
+    let (x0, y0, x1, y1) = layout.viewport;
+    let (vw, vh) = ((x1 - x0).max(1.0), (y1 - y0).max(1.0));
+    let mut lo = (f64::INFINITY, f64::INFINITY);
+    let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for p in points {
+        let (u, v) = (dot(*p, right), dot(*p, up));
+        lo = (lo.0.min(u), lo.1.min(v));
+        hi = (hi.0.max(u), hi.1.max(v));
+    }
+    let (dw, dh) = ((hi.0 - lo.0).max(1e-9), (hi.1 - lo.1).max(1e-9));
+    let scale = 0.9 * (vw / dw).min(vh / dh);
+    ((0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1)), scale)
+}
+
 /// Chooses the scale and offset that place the scene in the viewport.
 fn place_camera(scene: &Scene, opts: &RenderOptions, layout: &Layout) -> Camera {
     let ss = opts.supersample as f64;
     let (right, up, back) = Camera::axes(&opts.view);
     let (x0, y0, x1, y1) = layout.viewport;
-    let (vw, vh) = ((x1 - x0).max(1.0), (y1 - y0).max(1.0));
+    let vh = (y1 - y0).max(1.0);
     let (vcx, vcy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     let (center, scale) = match opts.framing {
-        Framing::Auto => {
-            let mut lo = (f64::INFINITY, f64::INFINITY);
-            let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-            for p in scene.positions.iter().chain(scene.centerline) {
-                let (u, v) = (dot(*p, right), dot(*p, up));
-                lo = (lo.0.min(u), lo.1.min(v));
-                hi = (hi.0.max(u), hi.1.max(v));
-            }
-            let (dw, dh) = ((hi.0 - lo.0).max(1e-9), (hi.1 - lo.1).max(1e-9));
-            let scale = 0.9 * (vw / dw).min(vh / dh);
-            ((0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1)), scale)
-        }
+        Framing::Auto => fit(
+            scene.positions.iter().chain(scene.centerline),
+            right,
+            up,
+            layout,
+        ),
         Framing::Fixed {
             center,
             half_height,

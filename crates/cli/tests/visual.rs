@@ -1,4 +1,4 @@
-//! `polytube render` and `polytube export-vtk` end to end on a short run: the PNG has the
+//! `polytube render`, `polytube movie` and `polytube export-vtk` end to end on a short run: the PNG has the
 //! requested size and shows the tube (decoded here, with a small inflater), and the VTK
 //! series has the right frames, listed in the `.pvd`, with counts that match the lattice.
 
@@ -424,4 +424,109 @@ fn export_vtk_writes_the_series() {
     let o = polytube(&["export-vtk", &s(d.path())]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
+}
+
+/// Dark pixels (every channel below 110) of the lower half of an image.
+fn dark_lower_half(w: u32, h: u32, rgb: &[u8]) -> std::collections::BTreeSet<(u32, u32)> {
+    (0..w)
+        .flat_map(|x| (h / 2..h).map(move |y| (x, y)))
+        .filter(|&(x, y)| {
+            let i = 3 * (y * w + x) as usize;
+            rgb[i..i + 3].iter().all(|&c| c < 110)
+        })
+        .collect()
+}
+
+#[test]
+fn movie_draws_the_chosen_frames_with_one_framing() {
+    let d = tempfile::tempdir().unwrap();
+    let run = d.path().join("run");
+    // A hot run from the straight cylinder, so that the tube's outline changes.
+    ok(&polytube(&[
+        "run",
+        "--preset",
+        "wobble",
+        "--set",
+        "model.N=3",
+        "--set",
+        "dynamics.T=30",
+        "--set",
+        "dynamics.steps=3000",
+        "--set",
+        "output.trajectory_every=1000",
+        "--set",
+        "dynamics.initial=\"cylinder\"",
+        "--out",
+        &s(&run),
+    ]));
+    let traj = run.join("trajectory.xyz");
+    let out = d.path().join("movie");
+    // Frames 0 … 3, every 3rd → frames 0 (the straight cylinder) and 3.
+    let text = ok(&polytube(&[
+        "movie",
+        &s(&traj),
+        "--out",
+        &s(&out),
+        "--first",
+        "0",
+        "--every",
+        "3",
+        "--width",
+        "200",
+        "--height",
+        "300",
+    ]));
+    assert!(
+        text.contains("2 pictures") && text.contains("frames 0 … 3"),
+        "{text}"
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["frame-00000.png", "frame-00001.png"]);
+    let pics: Vec<(u32, u32, Vec<u8>)> = names
+        .iter()
+        .map(|n| decode_png(&std::fs::read(out.join(n)).unwrap()))
+        .collect();
+    for (w, h, _) in &pics {
+        assert_eq!((*w, *h), (200, 300));
+    }
+    assert_ne!(pics[0].2, pics[1].2, "the frames differ");
+    // One camera and framing: the clamped base, which does not move, is drawn on the same
+    // pixels in both pictures (the dark pixels of the lower half also hold edges of the
+    // moving rings above it: 0.90 here, against 0.50 when each picture is framed alone).
+    let (a, b) = (
+        dark_lower_half(200, 300, &pics[0].2),
+        dark_lower_half(200, 300, &pics[1].2),
+    );
+    assert!(a.len() > 30, "{} dark pixels", a.len());
+    let common = a.intersection(&b).count() as f64;
+    let union = a.union(&b).count() as f64;
+    assert!(common / union > 0.8, "base overlap {}", common / union);
+
+    // Bad input: one line, status 2, nothing half-written.
+    for args in [
+        vec!["--every", "0"],
+        vec!["--count", "0"],
+        vec!["--first", "10"],
+    ] {
+        let bad = d.path().join("bad");
+        let mut all = vec!["movie", "--out"];
+        let bad_s = s(&bad);
+        let traj_s = s(&traj);
+        all.push(&bad_s);
+        all.push(&traj_s);
+        all.extend(args.iter().copied());
+        let o = polytube(&all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(!bad.exists(), "{args:?} created the output folder");
+    }
+    let file = d.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let o = polytube(&["movie", &s(&traj), "--out", &s(&file)]);
+    assert_eq!(o.status.code(), Some(2));
 }

@@ -1,5 +1,7 @@
-//! `polytube render FRAME --out PNG` (a picture of one frame of the lattice) and
-//! `polytube export-vtk RUN_DIR` (a run's trajectory as VTK PolyData frames for ParaView).
+//! `polytube render FRAME --out PNG` (a picture of one frame of the lattice),
+//! `polytube movie TRAJECTORY --out DIR` (pictures of many frames with one camera, to
+//! watch confoplexes and kinks come and go) and `polytube export-vtk RUN_DIR` (a run's
+//! trajectory as VTK PolyData frames for ParaView).
 //!
 //! Both compute the hinge sines from the positions with the model's force field (the
 //! `s2` column of a trajectory has 6 decimals; the positions give the sines the
@@ -59,6 +61,17 @@ pub struct RenderArgs {
     /// Frame number K (from 0) of a multi-frame file.
     #[arg(long = "frame", value_name = "K")]
     pub frame_index: Option<usize>,
+    /// Camera, size and colours.
+    #[command(flatten)]
+    pub view: ViewArgs,
+    /// Title (default: the frame number, its time and the model).
+    #[arg(long)]
+    pub title: Option<String>,
+}
+
+/// Camera, image size and colour range of `render` and `movie`.
+#[derive(Debug, Args)]
+pub struct ViewArgs {
     /// Camera azimuth about Z in degrees, from X towards Y (default: side-on to the end's
     /// deflection).
     #[arg(long, allow_hyphen_values = true)]
@@ -75,13 +88,38 @@ pub struct RenderArgs {
     /// Image height in pixels (default: 1200 for a tube taller than wide, else 900).
     #[arg(long)]
     pub height: Option<u32>,
-    /// Title (default: the file, frame, step and time).
-    #[arg(long)]
-    pub title: Option<String>,
     /// Half-range R of the colour map: s is coloured by s/R (default: |s*| of the curved
     /// minimum, or the frame's largest |s| when the well has none).
     #[arg(long)]
     pub range: Option<f64>,
+}
+
+/// Arguments of `polytube movie`.
+#[derive(Debug, Args)]
+pub struct MovieArgs {
+    /// The trajectory: a multi-frame XYZ file (a run's trajectory.xyz, or any plain or
+    /// extended XYZ in SPEC vertex order).
+    pub trajectory: PathBuf,
+    /// The folder to write `frame-00000.png`, `frame-00001.png`, … into.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The model (default: the run directory's config.toml next to the trajectory, else
+    /// the preset).
+    #[command(flatten)]
+    pub source: crate::commands::tools::ModelSource,
+    /// First frame (from 0).
+    #[arg(long, default_value_t = 0, value_name = "K")]
+    pub first: usize,
+    /// Take every K-th frame from the first.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub every: usize,
+    /// Largest number of pictures.
+    #[arg(long, default_value_t = 300, value_name = "N")]
+    pub count: usize,
+    /// Camera, size and colours (one camera and framing for the whole movie: the view of
+    /// the first picture, the frame fitted around every picture's tube).
+    #[command(flatten)]
+    pub view: ViewArgs,
 }
 
 /// Arguments of `polytube export-vtk`.
@@ -121,6 +159,120 @@ fn render_error(e: RenderError) -> anyhow::Error {
     }
 }
 
+/// What a picture of one frame draws, computed from its positions.
+struct Drawing {
+    s2: Vec<f64>,
+    triangles: Vec<[usize; 3]>,
+    edges: Vec<[usize; 2]>,
+    clamped: Vec<usize>,
+    line: Vec<[f64; 3]>,
+}
+
+impl Drawing {
+    fn new(ff: &ForceField, clamp_rings: usize, x: &[[f64; 3]]) -> Drawing {
+        let lattice = ff.lattice();
+        let p = lattice.p;
+        Drawing {
+            s2: ff.vertex_hinge_sines(&ff.hinge_sines(x)),
+            triangles: lattice.display_triangles(),
+            edges: lattice
+                .b1
+                .iter()
+                .chain(&lattice.b2)
+                .chain(&lattice.b3)
+                .map(|e| [e[0] as usize, e[1] as usize])
+                .collect(),
+            clamped: (0..clamp_rings * p).collect(),
+            line: centerline(x, p),
+        }
+    }
+
+    fn scene<'a>(&'a self, x: &'a [[f64; 3]]) -> Scene<'a> {
+        Scene {
+            positions: x,
+            triangles: &self.triangles,
+            scalar: &self.s2,
+            clamped: &self.clamped,
+            edges: &self.edges,
+            centerline: &self.line,
+        }
+    }
+}
+
+/// The bounding box of positions.
+fn bounds<'a>(xs: impl IntoIterator<Item = &'a [f64; 3]>) -> ([f64; 3], [f64; 3]) {
+    xs.into_iter().fold(
+        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+        |(lo, hi), v| {
+            (
+                std::array::from_fn(|c| lo[c].min(v[c])),
+                std::array::from_fn(|c| hi[c].max(v[c])),
+            )
+        },
+    )
+}
+
+/// The options of a picture: `view`'s camera and size, the defaults of a box `lo`–`hi`
+/// (portrait for a tube taller than wide, seen from the side of `line`'s deflection).
+fn picture_options(
+    view: &ViewArgs,
+    ff: &ForceField,
+    (lo, hi): ([f64; 3], [f64; 3]),
+    line: &[[f64; 3]],
+    title: String,
+) -> RenderOptions {
+    let wide = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let tall = hi[2] - lo[2] > wide;
+    let (dw, dh) = if tall { (750, 1200) } else { (1200, 900) };
+    let range = view.range.or_else(|| {
+        let prm = ff.params();
+        curved_minimum(prm.a, prm.b, prm.c).map(f64::abs)
+    });
+    RenderOptions {
+        width: view.width.unwrap_or(dw),
+        height: view.height.unwrap_or(dh),
+        view: View {
+            azimuth_deg: view.azimuth.unwrap_or_else(|| side_azimuth(line)),
+            elevation_deg: view.elevation,
+            zoom: view.zoom,
+        },
+        framing: Framing::Auto,
+        color_range: range,
+        title,
+        ..RenderOptions::default()
+    }
+}
+
+/// The frame's number and time (its step when it has no time) and the model, as a title
+/// short enough for a portrait picture.
+fn frame_title(index: Option<usize>, frame: &crate::xyz::Frame, config: &RunConfig) -> String {
+    let mut parts = Vec::new();
+    if let Some(k) = index {
+        parts.push(format!("frame {k}"));
+    }
+    match (frame.time, frame.step) {
+        (Some(time), _) => parts.push(format!("t = {time} τ")),
+        (None, Some(step)) => parts.push(format!("step {step}")),
+        (None, None) => {}
+    }
+    parts.push(format!(
+        "P = {}, N = {}, T = {}",
+        config.model.p, config.model.n, config.dynamics.t
+    ));
+    parts.join(" · ")
+}
+
+fn check_finite(x: &[[f64; 3]], file: &Path, frame: usize) -> Result<()> {
+    if let Some(i) = x.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
+        return Err(InputError::new(format!(
+            "`{}` frame {frame}: vertex {i} has a non-finite position",
+            file.display()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
 /// Runs `polytube render`.
 pub fn render(args: &RenderArgs) -> Result<()> {
     let config = args.source.resolve_for_frame(&args.frame)?;
@@ -129,101 +281,117 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let frame = read_frame(&args.frame, which, Some(ExpectedCount::for_model(model)))
         .map_err(InputError::from)?;
     let x = &frame.positions;
-    if let Some(i) = x.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
-        return Err(InputError::new(format!(
-            "`{}`: vertex {i} has a non-finite position",
-            args.frame.display()
-        ))
-        .into());
-    }
+    check_finite(x, &args.frame, args.frame_index.unwrap_or(0))?;
     let ff = ForceField::new(model).map_err(|e| InputError::new(e.to_string()))?;
-    let lattice = ff.lattice();
-    let p = lattice.p;
-    let s2 = ff.vertex_hinge_sines(&ff.hinge_sines(x));
-    let triangles = lattice.display_triangles();
-    let edges: Vec<[usize; 2]> = lattice
-        .b1
-        .iter()
-        .chain(&lattice.b2)
-        .chain(&lattice.b3)
-        .map(|e| [e[0] as usize, e[1] as usize])
-        .collect();
-    let clamped: Vec<usize> = (0..config.dynamics.clamp_rings * p).collect();
-    let line = centerline(x, p);
-
-    // Portrait for a tube taller than wide (seen from the side), landscape otherwise.
-    let (lo, hi) = x.iter().fold(
-        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
-        |(lo, hi), v| {
-            (
-                [lo[0].min(v[0]), lo[1].min(v[1]), lo[2].min(v[2])],
-                [hi[0].max(v[0]), hi[1].max(v[1]), hi[2].max(v[2])],
-            )
-        },
-    );
-    let wide = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let tall = hi[2] - lo[2] > wide;
-    let (dw, dh) = if tall { (750, 1200) } else { (1200, 900) };
-    let range = match args.range {
-        Some(r) => Some(r),
-        None => {
-            let prm = ff.params();
-            curved_minimum(prm.a, prm.b, prm.c).map(f64::abs)
-        }
-    };
-    let title = match &args.title {
-        Some(t) => t.clone(),
-        None => {
-            let name = args
-                .frame
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            let mut t = name;
-            if let Some(k) = args.frame_index {
-                t.push_str(&format!(", frame {k}"));
-            }
-            if let Some(s) = frame.step {
-                t.push_str(&format!(", step {s}"));
-            }
-            if let Some(time) = frame.time {
-                t.push_str(&format!(", t = {time} τ"));
-            }
-            t.push_str(&format!(
-                "  (P = {}, N = {}, T = {})",
-                model.p, model.n, config.dynamics.t
-            ));
-            t
-        }
-    };
-    let opts = RenderOptions {
-        width: args.width.unwrap_or(dw),
-        height: args.height.unwrap_or(dh),
-        view: View {
-            azimuth_deg: args.azimuth.unwrap_or_else(|| side_azimuth(&line)),
-            elevation_deg: args.elevation,
-            zoom: args.zoom,
-        },
-        framing: Framing::Auto,
-        color_range: range,
-        title,
-        ..RenderOptions::default()
-    };
-    let scene = Scene {
-        positions: x,
-        triangles: &triangles,
-        scalar: &s2,
-        clamped: &clamped,
-        edges: &edges,
-        centerline: &line,
-    };
-    render::render_png(&scene, &opts, &args.out).map_err(render_error)?;
+    let drawing = Drawing::new(&ff, config.dynamics.clamp_rings, x);
+    let title = args
+        .title
+        .clone()
+        .unwrap_or_else(|| frame_title(args.frame_index, &frame, &config));
+    let opts = picture_options(&args.view, &ff, bounds(x), &drawing.line, title);
+    render::render_png(&drawing.scene(x), &opts, &args.out).map_err(render_error)?;
     println!(
         "{} ({}×{}) ← {}",
         args.out.display(),
         opts.width,
         opts.height,
         args.frame.display()
+    );
+    Ok(())
+}
+
+/// Runs `polytube movie`: the selected frames read one pass, then drawn in parallel with
+/// one camera and one framing (the box around every selected frame).
+pub fn movie(args: &MovieArgs) -> Result<()> {
+    if args.every == 0 {
+        return Err(InputError::new("--every must be at least 1").into());
+    }
+    if args.count == 0 {
+        return Err(InputError::new("--count must be at least 1").into());
+    }
+    if args.out.exists() && !args.out.is_dir() {
+        return Err(InputError::new(format!(
+            "--out `{}` exists and is not a directory",
+            args.out.display()
+        ))
+        .into());
+    }
+    let config = args.source.resolve_for_frame(&args.trajectory)?;
+    let ff = ForceField::new(&config.model).map_err(|e| InputError::new(e.to_string()))?;
+    let reader = FrameReader::open(
+        &args.trajectory,
+        Some(ExpectedCount::for_model(&config.model)),
+    )
+    .map_err(InputError::from)?;
+    let mut frames = Vec::new();
+    for (k, frame) in reader.enumerate() {
+        let frame = frame.map_err(InputError::from)?;
+        if k < args.first || !(k - args.first).is_multiple_of(args.every) {
+            continue;
+        }
+        check_finite(&frame.positions, &args.trajectory, k)?;
+        frames.push((k, frame));
+        if frames.len() == args.count {
+            break;
+        }
+    }
+    let Some((k0, f0)) = frames.first() else {
+        return Err(InputError::new(format!(
+            "`{}` has no frame from {} on",
+            args.trajectory.display(),
+            args.first
+        ))
+        .into());
+    };
+    let (lo, hi) = bounds(frames.iter().flat_map(|(_, f)| f.positions.iter()));
+    let first = Drawing::new(&ff, config.dynamics.clamp_rings, &f0.positions);
+    let mut base = picture_options(
+        &args.view,
+        &ff,
+        (lo, hi),
+        &first.line,
+        frame_title(Some(*k0), f0, &config),
+    );
+    // One framing for every picture: what fits every selected frame (and centerline).
+    let lines: Vec<Vec<[f64; 3]>> = frames
+        .iter()
+        .map(|(_, f)| centerline(&f.positions, config.model.p))
+        .collect();
+    base.framing = render::framing_around(
+        frames
+            .iter()
+            .flat_map(|(_, f)| f.positions.iter())
+            .chain(lines.iter().flatten()),
+        &base,
+    );
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create `{}`", args.out.display()))?;
+    use rayon::prelude::*;
+    frames
+        .par_iter()
+        .enumerate()
+        .map(|(i, (k, frame))| {
+            let x = &frame.positions;
+            let drawing = Drawing::new(&ff, config.dynamics.clamp_rings, x);
+            let opts = RenderOptions {
+                title: frame_title(Some(*k), frame, &config),
+                ..base.clone()
+            };
+            let path = args.out.join(format!("frame-{i:05}.png"));
+            render::render_png(&drawing.scene(x), &opts, &path).map_err(render_error)
+        })
+        .collect::<Result<Vec<()>>>()?;
+    println!(
+        "{} pictures ({}×{}) of frames {} … {} of `{}` → {}/frame-00000.png …; \
+         e.g. `ffmpeg -framerate 20 -i {}/frame-%05d.png movie.mp4`",
+        frames.len(),
+        base.width,
+        base.height,
+        k0,
+        frames.last().map_or(*k0, |f| f.0),
+        args.trajectory.display(),
+        args.out.display(),
+        args.out.display()
     );
     Ok(())
 }
