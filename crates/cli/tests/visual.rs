@@ -9,19 +9,25 @@ use std::path::Path;
 
 /// A short clamped run, P = 13, N = 3: 7 rings, 91 vertices, 4 frames (steps 0 … 300).
 fn short_run(dir: &Path) {
-    ok(&polytube(&[
+    run_with(dir, &["dynamics.steps=300", "output.trajectory_every=100"]);
+}
+
+/// A clamped run of the wobble preset at N = 3 with the given `--set`s.
+fn run_with(dir: &Path, sets: &[&str]) {
+    let out = s(dir);
+    let mut args = vec![
         "run",
         "--preset",
         "wobble",
         "--set",
         "model.N=3",
-        "--set",
-        "dynamics.steps=300",
-        "--set",
-        "output.trajectory_every=100",
         "--out",
-        &s(dir),
-    ]));
+        &out,
+    ];
+    for kv in sets {
+        args.extend(["--set", kv]);
+    }
+    ok(&polytube(&args));
 }
 
 // ---- a minimal PNG decoder (zlib inflate + row filters), for 8-bit RGB images ----
@@ -442,23 +448,15 @@ fn movie_draws_the_chosen_frames_with_one_framing() {
     let d = tempfile::tempdir().unwrap();
     let run = d.path().join("run");
     // A hot run from the straight cylinder, so that the tube's outline changes.
-    ok(&polytube(&[
-        "run",
-        "--preset",
-        "wobble",
-        "--set",
-        "model.N=3",
-        "--set",
-        "dynamics.T=30",
-        "--set",
-        "dynamics.steps=3000",
-        "--set",
-        "output.trajectory_every=1000",
-        "--set",
-        "dynamics.initial=\"cylinder\"",
-        "--out",
-        &s(&run),
-    ]));
+    run_with(
+        &run,
+        &[
+            "dynamics.T=30",
+            "dynamics.steps=3000",
+            "output.trajectory_every=1000",
+            "dynamics.initial=\"cylinder\"",
+        ],
+    );
     let traj = run.join("trajectory.xyz");
     let out = d.path().join("movie");
     // Frames 0 … 3, every 3rd → frames 0 (the straight cylinder) and 3.
