@@ -99,6 +99,9 @@ pub struct AnalysisOptions {
     pub fit_range: Option<(f64, f64)>,
     /// Histogram bins of φ mod 2π/P (at least 7).
     pub bins: usize,
+    /// How far the confostack must move, in protofilament spacings, to make a counted
+    /// kink (in (1/2, 1]; `polytube_analysis::observables::kinks`).
+    pub kink_threshold: f64,
 }
 
 impl Default for AnalysisOptions {
@@ -107,6 +110,7 @@ impl Default for AnalysisOptions {
             skip: None,
             fit_range: None,
             bins: 50,
+            kink_threshold: KINK_THRESHOLD,
         }
     }
 }
@@ -120,6 +124,9 @@ impl AnalysisOptions {
                 self.bins
             ))
             .into());
+        }
+        if let Err(e) = polytube_analysis::observables::check_threshold(self.kink_threshold) {
+            return Err(InputError::new(format!("--kink-threshold: {e}")).into());
         }
         if let Some((a, b)) = self.fit_range {
             if !(a.is_finite() && b.is_finite() && a > 0.0 && b > a) {
@@ -1561,15 +1568,17 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
             None => None,
         },
         kinks_all: match s_curved {
-            Some(_) => {
-                Some(KinkAccumulator::new(model.p, model.n, frame_block).map_err(block_err)?)
-            }
+            Some(_) => Some(
+                KinkAccumulator::new(model.p, model.n, opts.kink_threshold, frame_block)
+                    .map_err(block_err)?,
+            ),
             None => None,
         },
         kinks_ts: match s_curved {
-            Some(_) => {
-                Some(KinkAccumulator::new(model.p, model.n, transition_block).map_err(block_err)?)
-            }
+            Some(_) => Some(
+                KinkAccumulator::new(model.p, model.n, opts.kink_threshold, transition_block)
+                    .map_err(block_err)?,
+            ),
             None => None,
         },
         kink_marks: Vec::new(),
@@ -1818,7 +1827,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
     let kink_report = kink_density_report(&deflection_report, model.n, kt, &mut notes);
 
     // Kinks counted on the lattice.
-    let counted_kinks = counted_kinks_report(&pass, kt, &mut notes);
+    let counted_kinks = counted_kinks_report(&pass, kt, opts.kink_threshold, &mut notes);
 
     // Conformation.
     // The stack accumulator exists exactly when the hinge has a curved minimum.
@@ -2059,7 +2068,12 @@ fn kink_counts(
     Some((counts, s))
 }
 
-fn counted_kinks_report(pass: &FramePass, kt: f64, notes: &mut Notes) -> Option<KinkReport> {
+fn counted_kinks_report(
+    pass: &FramePass,
+    kt: f64,
+    threshold: f64,
+    notes: &mut Notes,
+) -> Option<KinkReport> {
     let Some(acc) = &pass.kinks_all else {
         notes.miss(
             "kinks",
@@ -2126,7 +2140,7 @@ fn counted_kinks_report(pass: &FramePass, kt: f64, notes: &mut Notes) -> Option<
     };
     let frames = s.frames.max(1) as f64;
     Some(KinkReport {
-        threshold: KINK_THRESHOLD,
+        threshold,
         all,
         transition: transition.map(|t| t.0),
         transition_to_all: ratio,

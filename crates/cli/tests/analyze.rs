@@ -480,6 +480,12 @@ fn bad_inputs_exit_2_with_one_line() {
     );
 
     assert_input_error(&polytube(&["analyze", &p(&a), "--bins", "3"]), "--bins");
+    for t in ["0.5", "1.5", "NaN"] {
+        assert_input_error(
+            &polytube(&["analyze", &p(&a), "--kink-threshold", t]),
+            "--kink-threshold",
+        );
+    }
     assert_input_error(
         &polytube(&["analyze", &p(&a), "--t-min", "2", "--t-max", "1"]),
         "--t-min",

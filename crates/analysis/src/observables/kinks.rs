@@ -35,8 +35,25 @@ use super::conformation::RingState;
 use super::stats::{BlockedStats, MeanSe};
 use super::{ObservablesError, Result};
 
-/// How far (in protofilament spacings) the stack must move from its level to make a kink.
+/// How far (in protofilament spacings) the stack must move from its level to make a kink,
+/// by default. Any value in (1/2, 1] separates the half-spacing moves of one edge hinge
+/// from a whole-confoplex move; [`check_threshold`] enforces that range.
 pub const KINK_THRESHOLD: f64 = 0.75;
+
+/// Checks a kink threshold: finite and in (1/2, 1].
+pub fn check_threshold(threshold: f64) -> Result<()> {
+    if threshold.is_finite() && threshold > 0.5 && threshold <= 1.0 {
+        Ok(())
+    } else {
+        Err(ObservablesError::InvalidParameter {
+            name: "kink threshold",
+            reason: format!(
+                "must lie in (0.5, 1] protofilament spacings (0.5 counts one edge hinge as a \
+                 kink, above 1 a one-protofilament move is missed), got {threshold}"
+            ),
+        })
+    }
+}
 
 /// One confostack-kink.
 #[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq)]
@@ -64,8 +81,11 @@ impl FrameKinks {
     }
 }
 
-/// The confostack-kinks of one frame's ring states, for a lattice of `p` protofilaments.
-pub fn confostack_kinks(rings: &[RingState], p: usize) -> Result<FrameKinks> {
+/// The confostack-kinks of one frame's ring states, for a lattice of `p` protofilaments,
+/// with a kink where the stack moves `threshold` spacings from its level
+/// ([`KINK_THRESHOLD`] by default).
+pub fn confostack_kinks(rings: &[RingState], p: usize, threshold: f64) -> Result<FrameKinks> {
+    check_threshold(threshold)?;
     if p < 5 {
         return Err(ObservablesError::InvalidParameter {
             name: "p",
@@ -92,11 +112,11 @@ pub fn confostack_kinks(rings: &[RingState], p: usize) -> Result<FrameKinks> {
         };
         let m = prev + (raw - prev + half).rem_euclid(p as f64) - half;
         out.steps += 1;
-        while m - level >= KINK_THRESHOLD {
+        while m - level >= threshold {
             level += 1.0;
             out.kinks.push(Kink { ring: n, sign: 1 });
         }
-        while level - m >= KINK_THRESHOLD {
+        while level - m >= threshold {
             level -= 1.0;
             out.kinks.push(Kink { ring: n, sign: -1 });
         }
@@ -126,6 +146,7 @@ pub struct KinkSummary {
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct KinkAccumulator {
     p: usize,
+    threshold: f64,
     count: BlockedStats,
     any: BlockedStats,
     p1: BlockedStats,
@@ -134,13 +155,16 @@ pub struct KinkAccumulator {
 }
 
 impl KinkAccumulator {
-    /// For `n` rings of `p` protofilaments, SEs over blocks of `block_len` frames.
-    pub fn new(p: usize, n: usize, block_len: usize) -> Result<Self> {
+    /// For `n` rings of `p` protofilaments and a kink `threshold` in spacings, SEs over
+    /// blocks of `block_len` frames.
+    pub fn new(p: usize, n: usize, threshold: f64, block_len: usize) -> Result<Self> {
         if p < 5 || n == 0 {
             return Err(ObservablesError::InvalidLattice { p, n_sections: n });
         }
+        check_threshold(threshold)?;
         Ok(Self {
             p,
+            threshold,
             count: BlockedStats::new(block_len)?,
             any: BlockedStats::new(block_len)?,
             p1: BlockedStats::new(block_len)?,
@@ -158,7 +182,7 @@ impl KinkAccumulator {
                 got: rings.len(),
             });
         }
-        let k = confostack_kinks(rings, self.p)?;
+        let k = confostack_kinks(rings, self.p, self.threshold)?;
         let count = k.kinks.len() as f64;
         self.count.push(count);
         self.any.push(if k.kinks.is_empty() { 0.0 } else { 1.0 });
@@ -229,13 +253,16 @@ mod tests {
     #[test]
     fn a_straight_stack_has_no_kink_and_edge_hinges_make_none() {
         let rings: Vec<RingState> = (0..20).map(|_| ring(3, 6)).collect();
-        let k = confostack_kinks(&rings, P).unwrap();
+        let k = confostack_kinks(&rings, P, KINK_THRESHOLD).unwrap();
         assert_eq!(k.kinks, vec![]);
         assert_eq!(k.steps, 19);
         // One hinge more or fewer at either edge, ring by ring: half-spacing moves.
         let widths = [(3, 6), (3, 7), (2, 7), (3, 5), (2, 8), (3, 6), (4, 5)];
         let rings: Vec<RingState> = widths.iter().map(|&(f, w)| ring(f, w)).collect();
-        assert_eq!(confostack_kinks(&rings, P).unwrap().kinks, vec![]);
+        assert_eq!(
+            confostack_kinks(&rings, P, KINK_THRESHOLD).unwrap().kinks,
+            vec![]
+        );
     }
 
     #[test]
@@ -246,7 +273,7 @@ mod tests {
             3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 3, 3, 2, 2, 1, 1, 0, 0, 12, 12, 0, 1,
         ];
         let rings: Vec<RingState> = firsts.iter().map(|&f| ring(f, 6)).collect();
-        let k = confostack_kinks(&rings, P).unwrap();
+        let k = confostack_kinks(&rings, P, KINK_THRESHOLD).unwrap();
         let want = [
             (5, 1),
             (10, -1),
@@ -260,9 +287,15 @@ mod tests {
         let got: Vec<(usize, i8)> = k.kinks.iter().map(|k| (k.ring, k.sign)).collect();
         assert_eq!(got, want);
         assert_eq!(k.net(), -2);
+        // The lowest threshold still leaves a half-spacing move (one edge hinge) out, the
+        // highest still counts a whole-confoplex move.
+        let half = vec![ring(3, 6), ring(3, 7)];
+        assert_eq!(confostack_kinks(&half, P, 0.5001).unwrap().kinks.len(), 0);
+        let shifted = vec![ring(3, 6), ring(4, 6)];
+        assert_eq!(confostack_kinks(&shifted, P, 1.0).unwrap().kinks.len(), 1);
         // A jump of two columns at once is two kinks at that ring.
         let rings = vec![ring(0, 5), ring(0, 5), ring(2, 5)];
-        let k = confostack_kinks(&rings, P).unwrap();
+        let k = confostack_kinks(&rings, P, KINK_THRESHOLD).unwrap();
         assert_eq!(k.kinks, vec![Kink { ring: 2, sign: 1 }; 2]);
     }
 
@@ -271,7 +304,7 @@ mod tests {
         // The centre moves by halves: 3..9 → 3..10 → 4..10: one kink, at the ring that
         // completes the move.
         let rings = vec![ring(3, 6), ring(3, 7), ring(4, 6), ring(4, 7), ring(5, 6)];
-        let got: Vec<usize> = confostack_kinks(&rings, P)
+        let got: Vec<usize> = confostack_kinks(&rings, P, KINK_THRESHOLD)
             .unwrap()
             .kinks
             .iter()
@@ -279,26 +312,30 @@ mod tests {
             .collect();
         assert_eq!(got, vec![2, 4]);
         let rings = vec![ring(3, 6), cylinder(), cylinder(), ring(4, 6)];
-        let k = confostack_kinks(&rings, P).unwrap();
+        let k = confostack_kinks(&rings, P, KINK_THRESHOLD).unwrap();
         assert_eq!((k.kinks.len(), k.steps), (1, 1));
         assert_eq!(k.kinks[0].ring, 3);
         assert_eq!(
-            confostack_kinks(&[cylinder(); 4], P).unwrap(),
+            confostack_kinks(&[cylinder(); 4], P, KINK_THRESHOLD).unwrap(),
             FrameKinks::default()
         );
     }
 
     #[test]
     fn bad_input_is_an_error() {
-        assert!(confostack_kinks(&[ring(0, 3)], 4).is_err());
+        assert!(confostack_kinks(&[ring(0, 3)], 4, KINK_THRESHOLD).is_err());
         let mut r = ring(0, 3);
         r.orientation = Some(f64::NAN);
-        assert!(confostack_kinks(&[ring(0, 3), r], P).is_err());
-        let mut acc = KinkAccumulator::new(P, 3, 2).unwrap();
+        assert!(confostack_kinks(&[ring(0, 3), r], P, KINK_THRESHOLD).is_err());
+        let mut acc = KinkAccumulator::new(P, 3, KINK_THRESHOLD, 2).unwrap();
         assert!(acc.push(&[ring(0, 3)]).is_err());
         assert!(acc.summary().is_err());
-        assert!(KinkAccumulator::new(P, 0, 2).is_err());
-        assert!(KinkAccumulator::new(P, 3, 0).is_err());
+        assert!(KinkAccumulator::new(P, 0, KINK_THRESHOLD, 2).is_err());
+        assert!(KinkAccumulator::new(P, 3, KINK_THRESHOLD, 0).is_err());
+        for t in [0.5, 1.01, f64::NAN] {
+            assert!(confostack_kinks(&[ring(0, 3)], P, t).is_err(), "{t}");
+            assert!(KinkAccumulator::new(P, 3, t, 2).is_err(), "{t}");
+        }
     }
 
     /// Random stacks with a kink at each step with probability q and confoplexes that
@@ -309,7 +346,7 @@ mod tests {
     fn the_accumulator_recovers_a_known_kink_probability() {
         let (n, q, frames) = (20usize, 0.05, 20_000);
         let mut rng = SplitMix64::new(7);
-        let mut acc = KinkAccumulator::new(P, n, 200).unwrap();
+        let mut acc = KinkAccumulator::new(P, n, KINK_THRESHOLD, 200).unwrap();
         let mut total = 0usize;
         for _ in 0..frames {
             let mut first = (uniform(&mut rng) * P as f64) as i64;

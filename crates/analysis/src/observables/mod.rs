@@ -97,7 +97,10 @@ pub use geometry::{
     CurvatureSummary, DeflectionAccumulator, DeflectionProfile, EndPoint, LatticeShape,
     PhaseUnwrapper,
 };
-pub use kinks::{confostack_kinks, FrameKinks, Kink, KinkAccumulator, KinkSummary, KINK_THRESHOLD};
+pub use kinks::{
+    check_threshold, confostack_kinks, FrameKinks, Kink, KinkAccumulator, KinkSummary,
+    KINK_THRESHOLD,
+};
 
 /// Errors of the observables: bad shapes, too little data, invalid parameters.
 ///

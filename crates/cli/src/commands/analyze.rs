@@ -32,6 +32,10 @@ pub struct AnalyzeArgs {
     /// the steps its time series records).
     #[arg(long, value_name = "STEPS")]
     pub skip: Option<u64>,
+    /// How far the confostack must move, in protofilament spacings (more than 0.5, at
+    /// most 1), for a counted confostack-kink.
+    #[arg(long, value_name = "SPACINGS", default_value_t = polytube_analysis::observables::KINK_THRESHOLD)]
+    pub kink_threshold: f64,
     /// Print analysis.json instead of the human summary.
     #[arg(long)]
     pub json: bool,
@@ -43,6 +47,7 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<()> {
         skip: args.skip,
         fit_range: args.t_min.zip(args.t_max),
         bins: args.bins,
+        kink_threshold: args.kink_threshold,
     };
     opts.validate()?;
     let set = analysis::discover(&args.run_dirs)?;
