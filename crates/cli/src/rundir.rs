@@ -498,6 +498,21 @@ fn summary_of<V: ReplicaView>(sim: &V, outputs: &Outputs, first: u64, wall: f64)
     }
 }
 
+/// Whether `replicas` on one thread run faster as one ensemble than one by one: a group
+/// of `LANES` lanes costs `LANES`·c single steps, with c the cost of a lane-step relative
+/// to a single step measured by `cargo run --release -p polytube-core --example
+/// step_profile` (N = 20, zigzag and crossed alike): 0.47 on AVX-512, 0.57 on AVX2, 0.71
+/// on the baseline target.
+pub fn lanes_pay_off(replicas: usize) -> bool {
+    use polytube_core::Simd;
+    let c = match Simd::detect() {
+        Simd::Avx512 => 0.47,
+        Simd::Avx2 => 0.57,
+        Simd::Baseline => 0.71,
+    };
+    replicas as f64 > polytube_core::ensemble::LANES as f64 * c
+}
+
 /// Runs new replicas `(dir, replica)` of `config` together in SIMD lanes (one
 /// [`Ensemble`]), each writing its own run directory: the same files, bit for bit, as
 /// running each replica alone. `progress` gets replica-steps.

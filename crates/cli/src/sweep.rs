@@ -68,7 +68,10 @@
 //!
 //! A task is one point with all its replicas. [`Sweep::run_tasks`] runs any subset, its
 //! (point, replica) pairs in parallel; a replica with a finished `summary.json` is
-//! skipped, one with a checkpoint resumes, others start afresh. Tasks may run in any
+//! skipped, one with a checkpoint resumes, others start afresh. The fresh replicas of a
+//! point with none resumed run together in SIMD lanes, up to `LANES` to a thread, when
+//! there are enough of them to pay for a group (`rundir::lanes_pay_off`): the same files
+//! bit for bit. Tasks may run in any
 //! order, in separate processes, on any machine that sees `DIR` (never the same task in
 //! two processes at once). [`collect`] checks that every replica of every point finished
 //! and writes `collected.json`, which depends only on the files of the run directories:
@@ -1098,8 +1101,8 @@ impl Sweep {
     }
 
     /// Runs the given tasks (points, all replicas each) on a pool of `threads` (all cores
-    /// by default), (point, replica) pairs in parallel, skipping finished replicas and
-    /// resuming started ones. Shows one progress bar and a line per finished point;
+    /// by default), (point, replica) pairs in parallel (a point's fresh replicas in SIMD
+    /// lanes when that pays off), skipping finished replicas and resuming started ones. Shows one progress bar and a line per finished point;
     /// rewrites `index.json` at the end.
     pub fn run_tasks(&self, tasks: &[usize], threads: Option<usize>) -> Result<RunReport> {
         struct Job {
@@ -1173,18 +1176,60 @@ impl Sweep {
         }
         let results: Mutex<BTreeMap<usize, ReplicaResults>> = Mutex::new(BTreeMap::new());
         let start = Instant::now();
-        let work = |job: &Job| {
-            let (spec, config) = &self.points[job.point];
+        // Fresh replicas of one point run together in SIMD lanes (groups of up to
+        // `LANES`) when that pays off, as `polytube run --replicas` does: the same files,
+        // bit for bit. Resumed replicas run one by one.
+        let lanes = polytube_core::ensemble::LANES;
+        let mut units: Vec<Vec<&Job>> = Vec::new();
+        for &i in &pending_points {
+            let of_point: Vec<&Job> = jobs.iter().filter(|j| j.point == i).collect();
+            if of_point.iter().all(|j| j.state == ReplicaState::Fresh) {
+                for chunk in of_point.chunks(lanes) {
+                    if crate::rundir::lanes_pay_off(chunk.len()) {
+                        units.push(chunk.to_vec());
+                    } else {
+                        units.extend(chunk.iter().map(|j| vec![*j]));
+                    }
+                }
+            } else {
+                units.extend(of_point.into_iter().map(|j| vec![j]));
+            }
+        }
+        let work = |unit: &Vec<&Job>| {
+            let point = unit[0].point;
+            let (spec, config) = &self.points[point];
             let inc = |n: u64| progress.steps(n);
-            let resume = matches!(job.state, ReplicaState::Resume(_));
-            let r = crate::rundir::run_replica(config, &job.dir, job.replica as u64, resume, &inc)
-                .map_err(|e| crate::error::one_line(&e));
+            let outcome: Vec<(usize, Result<Summary, String>)> = if unit.len() == 1 {
+                let job = unit[0];
+                let resume = matches!(job.state, ReplicaState::Resume(_));
+                let r =
+                    crate::rundir::run_replica(config, &job.dir, job.replica as u64, resume, &inc)
+                        .map_err(|e| crate::error::one_line(&e));
+                vec![(job.replica, r)]
+            } else {
+                let list: Vec<(PathBuf, u64)> = unit
+                    .iter()
+                    .map(|j| (j.dir.clone(), j.replica as u64))
+                    .collect();
+                match crate::rundir::run_ensemble(config, &list, &inc) {
+                    Ok(sums) => unit
+                        .iter()
+                        .zip(sums)
+                        .map(|(j, s)| (j.replica, Ok(s)))
+                        .collect(),
+                    Err(e) => {
+                        let msg = crate::error::one_line(&e);
+                        unit.iter().map(|j| (j.replica, Err(msg.clone()))).collect()
+                    }
+                }
+            };
             let mut all = results.lock().unwrap_or_else(|p| p.into_inner());
-            let list = all.entry(job.point).or_default();
-            list.push((job.replica, r));
+            let list = all.entry(point).or_default();
+            let n = outcome.len();
+            list.extend(outcome);
             let left = remaining
-                .get(&job.point)
-                .map_or(0, |c| c.fetch_sub(1, Ordering::AcqRel) - 1);
+                .get(&point)
+                .map_or(0, |c| c.fetch_sub(n, Ordering::AcqRel) - n);
             if left == 0 {
                 list.sort_by_key(|x| x.0);
                 let line = point_line(spec, list, start.elapsed().as_secs_f64());
@@ -1196,7 +1241,7 @@ impl Sweep {
             .num_threads(threads.unwrap_or(0))
             .build()
             .context("cannot start the thread pool")?;
-        pool.install(|| jobs.par_iter().for_each(work));
+        pool.install(|| units.par_iter().for_each(work));
         progress.finish();
         let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
         let mut failed = BTreeMap::new();

@@ -276,3 +276,53 @@ fn the_example_plan_is_valid() {
     assert_eq!(list.lines().count(), 6, "{list}");
     assert!(list.starts_with("0\tmodel.N=10 dynamics.T=3.0\t"), "{list}");
 }
+
+/// A point with eight fresh replicas runs them in SIMD lanes; every file of every replica
+/// is byte for byte what `polytube run --replicas 8` writes with one replica per thread
+/// (one by one, no lanes) from the point's own configuration.
+#[test]
+fn replicas_in_lanes_write_what_single_runs_write() {
+    let d = tempfile::tempdir().unwrap();
+    let plan = d.path().join("plan.toml");
+    std::fs::write(
+        &plan,
+        PLAN.replace("replicas = 2", "replicas = 8")
+            .replace("[2, 3]", "[2]"),
+    )
+    .unwrap();
+    let a = d.path().join("a");
+    ok(&polytube(&[
+        "sweep",
+        &s(&plan),
+        "--out",
+        &s(&a),
+        "--threads",
+        "1",
+    ]));
+    let c = json(&a.join("collected.json"));
+    let dir = a.join(c["points"][0]["dir"].as_str().unwrap());
+    let single = d.path().join("single");
+    ok(&polytube(&[
+        "run",
+        &s(&dir.join("config.toml")),
+        "--replicas",
+        "8",
+        "--threads",
+        "8",
+        "--out",
+        &s(&single),
+    ]));
+    for r in 0..8 {
+        let rep = format!("replica-{r:03}");
+        for f in [
+            "final.xyz",
+            "trajectory.xyz",
+            "timeseries.csv",
+            "checkpoint.bin",
+        ] {
+            let x = std::fs::read(dir.join(&rep).join(f)).unwrap();
+            let y = std::fs::read(single.join(&rep).join(f)).unwrap();
+            assert_eq!(x, y, "{rep}/{f}");
+        }
+    }
+}

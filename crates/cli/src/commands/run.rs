@@ -303,21 +303,6 @@ fn resume(dir: &Path, sets: &[String], threads: Option<usize>) -> Result<()> {
     execute(&config, jobs, threads)
 }
 
-/// Whether `replicas` on one thread run faster as one ensemble than one by one: a group
-/// of `LANES` lanes costs `LANES`·c single steps, with c the cost of a lane-step relative
-/// to a single step measured by `cargo run --release -p polytube-core --example
-/// step_profile` (N = 20, zigzag and crossed alike): 0.47 on AVX-512, 0.57 on AVX2, 0.71
-/// on the baseline target.
-fn lanes_pay_off(replicas: usize) -> bool {
-    use polytube_core::Simd;
-    let c = match Simd::detect() {
-        Simd::Avx512 => 0.47,
-        Simd::Avx2 => 0.57,
-        Simd::Baseline => 0.71,
-    };
-    replicas as f64 > polytube_core::ensemble::LANES as f64 * c
-}
-
 fn execute(config: &RunConfig, jobs: Vec<Job>, threads: Option<usize>) -> Result<()> {
     let total = config.dynamics.steps * jobs.len() as u64;
     let bar = ProgressReport::new(total, config.output.progress);
@@ -338,7 +323,7 @@ fn execute(config: &RunConfig, jobs: Vec<Job>, threads: Option<usize>) -> Result
     // the same files, bit for bit, as one run per replica. Replicas resumed from
     // checkpoints, which may stand at different steps, run one by one.
     let per = jobs.len().div_ceil(pool.current_num_threads().max(1));
-    if lanes_pay_off(per) && jobs.iter().all(|j| !j.resume) {
+    if crate::rundir::lanes_pay_off(per) && jobs.iter().all(|j| !j.resume) {
         let groups: Vec<&[Job]> = jobs.chunks(per).collect();
         pool.install(|| {
             groups.par_iter().for_each(|group| {
