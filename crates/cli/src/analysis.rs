@@ -52,10 +52,10 @@ use anyhow::{Context, Result};
 use polytube_analysis::observables::stats::{wrap_angle, BlockedStats, MeanSe};
 use polytube_analysis::observables::{
     angular_diffusion, barrier_from_series, centerline, end_point, log_lag_grid, msd_at_lags,
-    twist, BarrierEstimate, BarrierOptions, ConfoplexKind, ConfostackAccumulator,
-    CurvatureAccumulator, DeflectionAccumulator, DeflectionProfile, DiffusionEstimate,
-    DiffusionOptions, Handedness, KinkAccumulator, KinkSummary, LatticeShape, KINK_THRESHOLD,
-    TRANSITION_HALF_WIDTH,
+    twist, weighted_orientations, BarrierEstimate, BarrierOptions, ConfoplexKind,
+    ConfostackAccumulator, CurvatureAccumulator, DeflectionAccumulator, DeflectionProfile,
+    DiffusionEstimate, DiffusionOptions, Handedness, KinkAccumulator, KinkOrientation, KinkSummary,
+    LatticeShape, KINK_THRESHOLD, TRANSITION_HALF_WIDTH,
 };
 use polytube_analysis::theory::{kink_deflection, kink_density, rotor};
 use polytube_core::ForceField;
@@ -102,6 +102,8 @@ pub struct AnalysisOptions {
     /// How far the confostack must move, in protofilament spacings, to make a counted
     /// kink (in (1/2, 1]; `polytube_analysis::observables::kinks`).
     pub kink_threshold: f64,
+    /// Where the ring orientations of the counted kinks come from.
+    pub kink_orientation: KinkOrientation,
 }
 
 impl Default for AnalysisOptions {
@@ -111,6 +113,7 @@ impl Default for AnalysisOptions {
             fit_range: None,
             bins: 50,
             kink_threshold: KINK_THRESHOLD,
+            kink_orientation: KinkOrientation::Classified,
         }
     }
 }
@@ -700,6 +703,8 @@ pub struct KinkCounts {
 pub struct KinkReport {
     /// The shift from its level, in protofilament spacings, that makes a kink.
     pub threshold: f64,
+    /// Where the ring orientations come from: `classified` or `weighted`.
+    pub orientation: KinkOrientation,
     /// Over all frames.
     pub all: KinkCounts,
     /// Over the transition states.
@@ -1112,6 +1117,10 @@ struct FramePass {
     /// Confostack-kinks counted in every frame and in the transition states.
     kinks_all: Option<KinkAccumulator>,
     kinks_ts: Option<KinkAccumulator>,
+    /// Where the kinks' ring orientations come from, and the curved minimum for the
+    /// weighted ones.
+    kink_orientation: KinkOrientation,
+    s_curved: Option<f64>,
     /// (t, ring, sign) of the first replica's kinks in its first [`KINK_TRACK_FRAMES`]
     /// frames, for the figure.
     kink_marks: Vec<(f64, usize, i8)>,
@@ -1170,6 +1179,15 @@ impl FramePass {
             let rings = stack
                 .push(&s2)
                 .map_err(|e| input_err(format!("{origin}: hinge sines: {e}")))?;
+            let weighted;
+            let kink_rings = match (self.kink_orientation, self.s_curved) {
+                (KinkOrientation::Weighted, Some(sc)) => {
+                    weighted = weighted_orientations(&rings, &s2, &self.shape, sc)
+                        .map_err(|e| input_err(format!("{origin}: kinks: {e}")))?;
+                    &weighted
+                }
+                _ => &rings,
+            };
             let kink_accs = [
                 Some(&mut self.kinks_all),
                 is_transition.then_some(&mut self.kinks_ts),
@@ -1179,7 +1197,7 @@ impl FramePass {
                     continue;
                 };
                 let k = acc
-                    .push(&rings)
+                    .push(kink_rings)
                     .map_err(|e| input_err(format!("{origin}: kinks: {e}")))?;
                 if i == 0 && replica == 0 && self.first_replica_frames < KINK_TRACK_FRAMES {
                     self.kink_marks
@@ -1581,6 +1599,8 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
             ),
             None => None,
         },
+        kink_orientation: opts.kink_orientation,
+        s_curved,
         kink_marks: Vec::new(),
         first_replica_frames: 0,
         kinds: std::array::from_fn(|_| BlockedStats::new(frame_block).expect("block ≥ 1")),
@@ -1827,7 +1847,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
     let kink_report = kink_density_report(&deflection_report, model.n, kt, &mut notes);
 
     // Kinks counted on the lattice.
-    let counted_kinks = counted_kinks_report(&pass, kt, opts.kink_threshold, &mut notes);
+    let counted_kinks = counted_kinks_report(&pass, kt, opts, &mut notes);
 
     // Conformation.
     // The stack accumulator exists exactly when the hinge has a curved minimum.
@@ -2071,7 +2091,7 @@ fn kink_counts(
 fn counted_kinks_report(
     pass: &FramePass,
     kt: f64,
-    threshold: f64,
+    opts: &AnalysisOptions,
     notes: &mut Notes,
 ) -> Option<KinkReport> {
     let Some(acc) = &pass.kinks_all else {
@@ -2140,7 +2160,8 @@ fn counted_kinks_report(
     };
     let frames = s.frames.max(1) as f64;
     Some(KinkReport {
-        threshold,
+        threshold: opts.kink_threshold,
+        orientation: opts.kink_orientation,
         all,
         transition: transition.map(|t| t.0),
         transition_to_all: ratio,

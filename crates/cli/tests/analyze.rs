@@ -302,6 +302,31 @@ fn analyze_a_short_run_and_two_replicas() {
     }
     assert!((num(&v, "inputs.s_curved") + 0.5892).abs() < 1e-3);
 
+    assert_eq!(get(&v, "kinks.orientation"), "classified");
+    assert_eq!(num(&v, "kinks.threshold"), 0.75);
+    // The weighted orientations and another threshold are what the report says it used.
+    let o = polytube(&[
+        "analyze",
+        run.to_str().unwrap(),
+        "--json",
+        "--out",
+        d.path().join("w").to_str().unwrap(),
+        "--kink-orientation",
+        "weighted",
+        "--kink-threshold",
+        "0.9",
+    ]);
+    assert_ok(&o);
+    let w: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(get(&w, "kinks.orientation"), "weighted");
+    assert_eq!(num(&w, "kinks.threshold"), 0.9);
+    assert_eq!(num(&w, "kinks.all.frames"), frames);
+    assert_eq!(
+        get(&w, "diffusion"),
+        get(&v, "diffusion"),
+        "only the kinks change"
+    );
+
     // The human summary: exit 0, a few lines, no JSON.
     let o = polytube(&[
         "analyze",
@@ -480,6 +505,12 @@ fn bad_inputs_exit_2_with_one_line() {
     );
 
     assert_input_error(&polytube(&["analyze", &p(&a), "--bins", "3"]), "--bins");
+    assert_eq!(
+        polytube(&["analyze", &p(&a), "--kink-orientation", "sideways"])
+            .status
+            .code(),
+        Some(2)
+    );
     for t in ["0.5", "1.5", "NaN"] {
         assert_input_error(
             &polytube(&["analyze", &p(&a), "--kink-threshold", t]),

@@ -26,12 +26,19 @@
 //!   quantity of the paper's two-state formula P₁ = e^(−ΔE/kT)/(1 + e^(−ΔE/kT)), and
 //!   P = Prob(K ≥ 1) its "at least one kink on the tube".
 //!
+//! The ring orientations come, by default, from the hinges classified curved (every one
+//! of weight 1). [`KinkOrientation::Weighted`] weighs every hinge instead by how far it
+//! is bent towards the curved minimum, clamp(s/s*, 0, 1), so that a hinge halfway between
+//! the wells counts half: the orientation then moves continuously and the count depends
+//! on the threshold, which measures how much the classification's sharp edge adds.
+//!
 //! [`KinkAccumulator`] averages these over frames with batch-means SEs over blocks of
 //! consecutive frames, and keeps where the kinks were (a count per ring).
 
 use serde::Serialize;
 
-use super::conformation::RingState;
+use super::conformation::{ConfoplexKind, RingState};
+use super::geometry::LatticeShape;
 use super::stats::{BlockedStats, MeanSe};
 use super::{ObservablesError, Result};
 
@@ -53,6 +60,61 @@ pub fn check_threshold(threshold: f64) -> Result<()> {
             ),
         })
     }
+}
+
+/// Where the ring orientations that kinks are counted on come from.
+#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum KinkOrientation {
+    /// The circular mean of the columns of the hinges classified curved.
+    #[default]
+    Classified,
+    /// The mean of every column's direction weighted by clamp(s/s*, 0, 1), for the rings
+    /// classified partial.
+    Weighted,
+}
+
+/// `rings` with the orientation of every partial ring replaced by the weighted one
+/// ([`KinkOrientation::Weighted`]) of the hinge sines `s2[n·P + j]`.
+pub fn weighted_orientations(
+    rings: &[RingState],
+    s2: &[f64],
+    shape: &LatticeShape,
+    s_curved: f64,
+) -> Result<Vec<RingState>> {
+    let p = shape.p();
+    if s2.len() != shape.hinges() || rings.len() != shape.n_sections() {
+        return Err(ObservablesError::WrongLength {
+            what: "s2 or ring states",
+            expected: shape.hinges(),
+            got: s2.len(),
+        });
+    }
+    if !(s_curved.is_finite() && s_curved != 0.0) {
+        return Err(ObservablesError::InvalidParameter {
+            name: "s_curved",
+            reason: format!("must be finite and non-zero, got {s_curved}"),
+        });
+    }
+    Ok(rings
+        .iter()
+        .zip(s2.chunks_exact(p))
+        .map(|(r, ring)| {
+            let mut out = *r;
+            if r.kind == ConfoplexKind::Partial {
+                let (mut sx, mut sy, mut w) = (0.0f64, 0.0f64, 0.0f64);
+                for (j, &s) in ring.iter().enumerate() {
+                    let wt = (s / s_curved).clamp(0.0, 1.0);
+                    let th = shape.theta(j);
+                    sx += wt * th.cos();
+                    sy += wt * th.sin();
+                    w += wt;
+                }
+                out.orientation = (w > 0.0 && sx.hypot(sy) > 1e-9 * w).then(|| sy.atan2(sx));
+            }
+            out
+        })
+        .collect())
 }
 
 /// One confostack-kink.
@@ -319,6 +381,34 @@ mod tests {
             confostack_kinks(&[cylinder(); 4], P, KINK_THRESHOLD).unwrap(),
             FrameKinks::default()
         );
+    }
+
+    #[test]
+    fn weighted_orientations_follow_partly_bent_hinges() {
+        let shape = LatticeShape::new(P, 2).unwrap();
+        let sc = -0.6;
+        // Ring 0: columns 2, 3, 4 fully curved; ring 1: the same and column 5 half bent.
+        let mut s2 = vec![0.0; 2 * P];
+        for j in [2, 3, 4] {
+            s2[j] = sc;
+            s2[P + j] = sc;
+        }
+        s2[P + 5] = 0.5 * sc;
+        s2[7] = 0.3; // bent the other way: weight 0
+        let rings = crate::observables::classify_rings(&s2, &shape, sc).unwrap();
+        let w = weighted_orientations(&rings, &s2, &shape, sc).unwrap();
+        let col = |o: Option<f64>| o.unwrap() * P as f64 / TAU;
+        assert!((col(w[0].orientation) - 3.0).abs() < 1e-12);
+        // Weights 1, 1, 1, 1/2 at columns 2 … 5: the direction of their weighted sum.
+        let (mut x, mut y) = (0.0, 0.0);
+        for (j, wt) in [(2, 1.0), (3, 1.0), (4, 1.0), (5, 0.5)] {
+            let a = TAU * j as f64 / P as f64;
+            x += wt * a.cos();
+            y += wt * a.sin();
+        }
+        assert!((w[1].orientation.unwrap() - y.atan2(x)).abs() < 1e-12);
+        assert!(weighted_orientations(&rings, &s2[1..], &shape, sc).is_err());
+        assert!(weighted_orientations(&rings, &s2, &shape, 0.0).is_err());
     }
 
     #[test]

@@ -98,8 +98,8 @@ pub use geometry::{
     PhaseUnwrapper,
 };
 pub use kinks::{
-    check_threshold, confostack_kinks, FrameKinks, Kink, KinkAccumulator, KinkSummary,
-    KINK_THRESHOLD,
+    check_threshold, confostack_kinks, weighted_orientations, FrameKinks, Kink, KinkAccumulator,
+    KinkOrientation, KinkSummary, KINK_THRESHOLD,
 };
 
 /// Errors of the observables: bad shapes, too little data, invalid parameters.

@@ -6,6 +6,7 @@
 use crate::analysis::{self, AnalysisOptions};
 use anyhow::Result;
 use clap::Args;
+use polytube_analysis::observables::KinkOrientation;
 use std::path::PathBuf;
 
 /// Arguments of `polytube analyze`.
@@ -36,9 +37,22 @@ pub struct AnalyzeArgs {
     /// most 1), for a counted confostack-kink.
     #[arg(long, value_name = "SPACINGS", default_value_t = polytube_analysis::observables::KINK_THRESHOLD)]
     pub kink_threshold: f64,
+    /// Where the ring orientations of the counted kinks come from: `classified` (the
+    /// hinges classified curved) or `weighted` (every hinge by how far it is bent).
+    #[arg(long, value_enum, default_value_t = Orientation::Classified)]
+    pub kink_orientation: Orientation,
     /// Print analysis.json instead of the human summary.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--kink-orientation`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Orientation {
+    /// The circular mean of the columns of the hinges classified curved.
+    Classified,
+    /// Every column's direction weighted by clamp(s/s*, 0, 1).
+    Weighted,
 }
 
 /// Runs `polytube analyze`.
@@ -48,6 +62,10 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<()> {
         fit_range: args.t_min.zip(args.t_max),
         bins: args.bins,
         kink_threshold: args.kink_threshold,
+        kink_orientation: match args.kink_orientation {
+            Orientation::Classified => KinkOrientation::Classified,
+            Orientation::Weighted => KinkOrientation::Weighted,
+        },
     };
     opts.validate()?;
     let set = analysis::discover(&args.run_dirs)?;
