@@ -513,21 +513,41 @@ pub fn lanes_pay_off(replicas: usize) -> bool {
     replicas as f64 > polytube_core::ensemble::LANES as f64 * c
 }
 
-/// Runs new replicas `(dir, replica)` of `config` together in SIMD lanes (one
+/// Runs new replicas `(dir, replica, config)` together in SIMD lanes (one
 /// [`Ensemble`]), each writing its own run directory: the same files, bit for bit, as
-/// running each replica alone. `progress` gets replica-steps.
+/// running each replica alone. The configurations must share the model and the run length,
+/// and their dynamics may differ only in T and seed (`polytube_core::ensemble::lane_compatible`).
+/// `progress` gets replica-steps.
 pub fn run_ensemble(
-    config: &RunConfig,
-    jobs: &[(PathBuf, u64)],
+    jobs: &[(PathBuf, u64, &RunConfig)],
     progress: Progress,
 ) -> Result<Vec<Summary>> {
     use crate::error::InputError;
-    let ids: Vec<u64> = jobs.iter().map(|j| j.1).collect();
-    let mut ens = Ensemble::new(&config.model, &config.dynamics, &ids, None)
+    let Some(&(_, _, config)) = jobs.first() else {
+        return Ok(Vec::new());
+    };
+    if let Some((d, _, _)) = jobs.iter().find(|(_, _, c)| {
+        c.model != config.model
+            || c.dynamics.steps != config.dynamics.steps
+            || !polytube_core::ensemble::lane_compatible(&config.dynamics, &c.dynamics)
+    }) {
+        return Err(InputError::new(format!(
+            "`{}` cannot share SIMD lanes with `{}`: the model, the steps and the dynamics but \
+             for T and seed must be the same",
+            d.display(),
+            jobs[0].0.display()
+        ))
+        .into());
+    }
+    let runs: Vec<(polytube_core::DynamicsParams, u64)> = jobs
+        .iter()
+        .map(|(_, r, c)| (c.dynamics.clone(), *r))
+        .collect();
+    let mut ens = Ensemble::from_runs(&config.model, &runs, None)
         .map_err(|e| InputError::new(e.to_string()))?;
     let mut outs = jobs
         .iter()
-        .map(|(d, _)| Outputs::create(d, config))
+        .map(|(d, _, c)| Outputs::create(d, c))
         .collect::<Result<Vec<Outputs>>>()?;
     let target = config.dynamics.steps;
     let start = Instant::now();

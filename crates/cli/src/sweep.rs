@@ -68,10 +68,11 @@
 //!
 //! A task is one point with all its replicas. [`Sweep::run_tasks`] runs any subset, its
 //! (point, replica) pairs in parallel; a replica with a finished `summary.json` is
-//! skipped, one with a checkpoint resumes, others start afresh. The fresh replicas of a
-//! point with none resumed run together in SIMD lanes, up to `LANES` to a thread, when
-//! there are enough of them to pay for a group (`rundir::lanes_pay_off`): the same files
-//! bit for bit. Tasks may run in any
+//! skipped, one with a checkpoint resumes, others start afresh. Fresh replicas run
+//! together in SIMD lanes, up to `LANES` to a thread, when there are enough of them to pay
+//! for a group (`rundir::lanes_pay_off`): those of one point and those of points whose
+//! configurations differ only in T and seed (an N × T grid groups by N). The files are
+//! the same, bit for bit. Tasks may run in any
 //! order, in separate processes, on any machine that sees `DIR` (never the same task in
 //! two processes at once). [`collect`] checks that every replica of every point finished
 //! and writes `collected.json`, which depends only on the files of the run directories:
@@ -1101,8 +1102,9 @@ impl Sweep {
     }
 
     /// Runs the given tasks (points, all replicas each) on a pool of `threads` (all cores
-    /// by default), (point, replica) pairs in parallel (a point's fresh replicas in SIMD
-    /// lanes when that pays off), skipping finished replicas and resuming started ones. Shows one progress bar and a line per finished point;
+    /// by default), (point, replica) pairs in parallel (fresh replicas of points that
+    /// differ at most in T and seed in SIMD lanes when that pays off), skipping finished
+    /// replicas and resuming started ones. Shows one progress bar and a line per finished point;
     /// rewrites `index.json` at the end.
     pub fn run_tasks(&self, tasks: &[usize], threads: Option<usize>) -> Result<RunReport> {
         struct Job {
@@ -1176,64 +1178,87 @@ impl Sweep {
         }
         let results: Mutex<BTreeMap<usize, ReplicaResults>> = Mutex::new(BTreeMap::new());
         let start = Instant::now();
-        // Fresh replicas of one point run together in SIMD lanes (groups of up to
-        // `LANES`) when that pays off, as `polytube run --replicas` does: the same files,
-        // bit for bit. Resumed replicas run one by one.
+        // Fresh replicas run together in SIMD lanes (groups of up to `LANES`) when that
+        // pays off, as `polytube run --replicas` does, the same files bit for bit: those
+        // of one point, and those of points whose configurations differ only in T and
+        // seed (`Ensemble::from_runs`). Resumed replicas run one by one.
         let lanes = polytube_core::ensemble::LANES;
+        let shareable = |a: &Job, b: &Job| {
+            let (ca, cb) = (&self.points[a.point].1, &self.points[b.point].1);
+            ca.model == cb.model
+                && ca.dynamics.steps == cb.dynamics.steps
+                && polytube_core::ensemble::lane_compatible(&ca.dynamics, &cb.dynamics)
+        };
+        let mut families: Vec<Vec<&Job>> = Vec::new();
         let mut units: Vec<Vec<&Job>> = Vec::new();
-        for &i in &pending_points {
-            let of_point: Vec<&Job> = jobs.iter().filter(|j| j.point == i).collect();
-            if of_point.iter().all(|j| j.state == ReplicaState::Fresh) {
-                for chunk in of_point.chunks(lanes) {
-                    if crate::rundir::lanes_pay_off(chunk.len()) {
-                        units.push(chunk.to_vec());
-                    } else {
-                        units.extend(chunk.iter().map(|j| vec![*j]));
-                    }
-                }
+        for j in &jobs {
+            if j.state != ReplicaState::Fresh {
+                units.push(vec![j]);
+            } else if let Some(f) = families.iter_mut().find(|f| shareable(f[0], j)) {
+                f.push(j);
             } else {
-                units.extend(of_point.into_iter().map(|j| vec![j]));
+                families.push(vec![j]);
+            }
+        }
+        for f in &families {
+            for chunk in f.chunks(lanes) {
+                if crate::rundir::lanes_pay_off(chunk.len()) {
+                    units.push(chunk.to_vec());
+                } else {
+                    units.extend(chunk.iter().map(|j| vec![*j]));
+                }
             }
         }
         let work = |unit: &Vec<&Job>| {
-            let point = unit[0].point;
-            let (spec, config) = &self.points[point];
             let inc = |n: u64| progress.steps(n);
-            let outcome: Vec<(usize, Result<Summary, String>)> = if unit.len() == 1 {
+            let outcome: Vec<(usize, usize, Result<Summary, String>)> = if unit.len() == 1 {
                 let job = unit[0];
+                let config = &self.points[job.point].1;
                 let resume = matches!(job.state, ReplicaState::Resume(_));
                 let r =
                     crate::rundir::run_replica(config, &job.dir, job.replica as u64, resume, &inc)
                         .map_err(|e| crate::error::one_line(&e));
-                vec![(job.replica, r)]
+                vec![(job.point, job.replica, r)]
             } else {
-                let list: Vec<(PathBuf, u64)> = unit
+                let list: Vec<(PathBuf, u64, &RunConfig)> = unit
                     .iter()
-                    .map(|j| (j.dir.clone(), j.replica as u64))
+                    .map(|j| (j.dir.clone(), j.replica as u64, &self.points[j.point].1))
                     .collect();
-                match crate::rundir::run_ensemble(config, &list, &inc) {
+                match crate::rundir::run_ensemble(&list, &inc) {
                     Ok(sums) => unit
                         .iter()
                         .zip(sums)
-                        .map(|(j, s)| (j.replica, Ok(s)))
+                        .map(|(j, s)| (j.point, j.replica, Ok(s)))
                         .collect(),
                     Err(e) => {
                         let msg = crate::error::one_line(&e);
-                        unit.iter().map(|j| (j.replica, Err(msg.clone()))).collect()
+                        unit.iter()
+                            .map(|j| (j.point, j.replica, Err(msg.clone())))
+                            .collect()
                     }
                 }
             };
             let mut all = results.lock().unwrap_or_else(|p| p.into_inner());
-            let list = all.entry(point).or_default();
-            let n = outcome.len();
-            list.extend(outcome);
-            let left = remaining
-                .get(&point)
-                .map_or(0, |c| c.fetch_sub(n, Ordering::AcqRel) - n);
-            if left == 0 {
-                list.sort_by_key(|x| x.0);
-                let line = point_line(spec, list, start.elapsed().as_secs_f64());
-                drop(all);
+            let mut done = Vec::new();
+            for (point, replica, r) in outcome {
+                all.entry(point).or_default().push((replica, r));
+                let left = remaining
+                    .get(&point)
+                    .map_or(0, |c| c.fetch_sub(1, Ordering::AcqRel) - 1);
+                if left == 0 {
+                    done.push(point);
+                }
+            }
+            let lines: Vec<String> = done
+                .into_iter()
+                .map(|point| {
+                    let list = all.entry(point).or_default();
+                    list.sort_by_key(|x| x.0);
+                    point_line(&self.points[point].0, list, start.elapsed().as_secs_f64())
+                })
+                .collect();
+            drop(all);
+            for line in lines {
                 progress.point_done(&line);
             }
         };

@@ -277,17 +277,20 @@ fn the_example_plan_is_valid() {
     assert!(list.starts_with("0\tmodel.N=10 dynamics.T=3.0\t"), "{list}");
 }
 
-/// A point with eight fresh replicas runs them in SIMD lanes; every file of every replica
-/// is byte for byte what `polytube run --replicas 8` writes with one replica per thread
-/// (one by one, no lanes) from the point's own configuration.
+/// Fresh replicas share SIMD lanes, those of one point and those of points that differ
+/// only in T (here 2 points × 4 replicas in one group of 8): every file of every replica
+/// is byte for byte what `polytube run --replicas 4` writes with one replica per thread
+/// (one by one, no lanes) from each point's own configuration.
 #[test]
 fn replicas_in_lanes_write_what_single_runs_write() {
     let d = tempfile::tempdir().unwrap();
     let plan = d.path().join("plan.toml");
     std::fs::write(
         &plan,
-        PLAN.replace("replicas = 2", "replicas = 8")
-            .replace("[2, 3]", "[2]"),
+        PLAN.replace("replicas = 2", "replicas = 4").replace(
+            "\"model.N\" = [2, 3]",
+            "\"model.N\" = [2]\n\"dynamics.T\" = [3.0, 6.0]",
+        ),
     )
     .unwrap();
     let a = d.path().join("a");
@@ -300,29 +303,33 @@ fn replicas_in_lanes_write_what_single_runs_write() {
         "1",
     ]));
     let c = json(&a.join("collected.json"));
-    let dir = a.join(c["points"][0]["dir"].as_str().unwrap());
-    let single = d.path().join("single");
-    ok(&polytube(&[
-        "run",
-        &s(&dir.join("config.toml")),
-        "--replicas",
-        "8",
-        "--threads",
-        "8",
-        "--out",
-        &s(&single),
-    ]));
-    for r in 0..8 {
-        let rep = format!("replica-{r:03}");
-        for f in [
-            "final.xyz",
-            "trajectory.xyz",
-            "timeseries.csv",
-            "checkpoint.bin",
-        ] {
-            let x = std::fs::read(dir.join(&rep).join(f)).unwrap();
-            let y = std::fs::read(single.join(&rep).join(f)).unwrap();
-            assert_eq!(x, y, "{rep}/{f}");
+    let points = c["points"].as_array().unwrap();
+    assert_eq!(points.len(), 2);
+    for (i, p) in points.iter().enumerate() {
+        let dir = a.join(p["dir"].as_str().unwrap());
+        let single = d.path().join(format!("single-{i}"));
+        ok(&polytube(&[
+            "run",
+            &s(&dir.join("config.toml")),
+            "--replicas",
+            "4",
+            "--threads",
+            "4",
+            "--out",
+            &s(&single),
+        ]));
+        for r in 0..4 {
+            let rep = format!("replica-{r:03}");
+            for f in [
+                "final.xyz",
+                "trajectory.xyz",
+                "timeseries.csv",
+                "checkpoint.bin",
+            ] {
+                let x = std::fs::read(dir.join(&rep).join(f)).unwrap();
+                let y = std::fs::read(single.join(&rep).join(f)).unwrap();
+                assert_eq!(x, y, "point {i} {rep}/{f}");
+            }
         }
     }
 }

@@ -1,5 +1,8 @@
 //! Several replicas of one run advanced together, [`LANES`] to a group, in SIMD lanes:
-//! same model, dynamics and topology, each replica with its own noise stream.
+//! same model, dynamics and topology, each replica with its own noise stream. The
+//! replicas may even be runs at different temperatures, from different seeds
+//! ([`Ensemble::from_runs`], [`lane_compatible`]): a temperature enters a step only as
+//! the width of the noise, which each lane keeps.
 //!
 //! State is stored structure-of-arrays within each vertex: `x[i][c]` is a
 //! [`Pack<LANES>`] holding coordinate `c` of vertex `i` for every replica of the group,
@@ -26,10 +29,22 @@ use crate::energy::{mean_over_meshes, EnergyTerms, ForceField};
 use crate::integrate::{self, StepConsts};
 use crate::kernel::Work;
 use crate::lanes::Pack;
-use crate::noise::{layers, LaneStreams, Layers};
+use crate::noise::{layers, LaneStreams, Layers, NoiseRng};
 use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
 use crate::vec3::V3;
 use crate::Simulation;
+
+/// Whether runs with dynamics `a` and `b` can share an ensemble: equal but for the
+/// temperature, the seed and the number of steps.
+pub fn lane_compatible(a: &DynamicsParams, b: &DynamicsParams) -> bool {
+    let b_as_a = DynamicsParams {
+        t: a.t,
+        seed: a.seed,
+        steps: a.steps,
+        ..b.clone()
+    };
+    *a == b_as_a
+}
 
 /// Replicas per group (lanes of a packed value): eight doubles fill an AVX-512 register.
 pub const LANES: usize = 8;
@@ -47,6 +62,8 @@ struct Group {
     /// This step's noise (baoab, gjf), free vertices only.
     noise: Vec<[P; 3]>,
     rng: LaneStreams<LANES>,
+    /// Each lane's noise width (its replica's temperature).
+    sigma: [f64; LANES],
     energy: [EnergyTerms; LANES],
     work: Work<P>,
     hinge_s: Vec<P>,
@@ -56,7 +73,8 @@ struct Group {
 #[derive(Debug, Clone)]
 pub struct Ensemble {
     ff: ForceField,
-    dynamics: DynamicsParams,
+    /// Per replica: the same but for the temperature, the seed and the run length.
+    dynamics: Vec<DynamicsParams>,
     consts: StepConsts,
     free_start: usize,
     step: u64,
@@ -87,7 +105,7 @@ fn mismatch(what: &str) -> DynamicsError {
     DynamicsError::Param(ParamError {
         key: "checkpoints".into(),
         value: what.into(),
-        expected: "the same model, dynamics and step in every checkpoint of an ensemble".into(),
+        expected: "the same model and step in every checkpoint of an ensemble".into(),
     })
 }
 
@@ -100,43 +118,66 @@ impl Ensemble {
         replicas: &[u64],
         initial: Option<Vec<V3>>,
     ) -> Result<Ensemble, DynamicsError> {
-        let sims = replicas
-            .iter()
-            .map(|&r| Simulation::new(model, dynamics, r, initial.clone()))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ensemble::from_simulations(model, dynamics, &sims)
+        let runs: Vec<(DynamicsParams, u64)> =
+            replicas.iter().map(|&r| (dynamics.clone(), r)).collect();
+        Ensemble::from_runs(model, &runs, initial)
     }
 
-    /// Continues several runs from their checkpoints, which must share model, dynamics
-    /// and step count (the replicas, positions and streams differ).
+    /// Runs of one model whose dynamics may differ in the temperature, the seed and the
+    /// run length ([`lane_compatible`]): replica `r` is `Simulation::new(model,
+    /// &runs[r].0, runs[r].1, initial)`, all from `initial` (the reference cylinder if
+    /// `None`), at rest. The temperatures may differ because they enter a step only
+    /// through the noise's width, which each lane keeps for itself.
+    pub fn from_runs(
+        model: &ModelParams,
+        runs: &[(DynamicsParams, u64)],
+        initial: Option<Vec<V3>>,
+    ) -> Result<Ensemble, DynamicsError> {
+        let sims = runs
+            .iter()
+            .map(|(d, r)| Simulation::new(model, d, *r, initial.clone()))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ensemble::from_simulations(model, &sims)
+    }
+
+    /// Continues several runs from their checkpoints, which must share the model, the
+    /// step count and the dynamics but for [`lane_compatible`]'s differences.
     pub fn from_checkpoints(cps: Vec<Checkpoint>) -> Result<Ensemble, DynamicsError> {
         let Some(first) = cps.first() else {
             return Err(mismatch("none"));
         };
-        let (model, dynamics, step) = (first.model.clone(), first.dynamics.clone(), first.step);
-        if cps
-            .iter()
-            .any(|c| c.model != model || c.dynamics != dynamics || c.step != step)
-        {
+        let (model, step) = (first.model.clone(), first.step);
+        if cps.iter().any(|c| c.model != model || c.step != step) {
             return Err(mismatch("checkpoints of different runs"));
         }
         let sims = cps
             .into_iter()
             .map(Simulation::from_checkpoint)
             .collect::<Result<Vec<_>, _>>()?;
-        Ensemble::from_simulations(&model, &dynamics, &sims)
+        Ensemble::from_simulations(&model, &sims)
     }
 
     fn from_simulations(
         model: &ModelParams,
-        dynamics: &DynamicsParams,
         sims: &[Simulation],
     ) -> Result<Ensemble, DynamicsError> {
-        if sims.is_empty() {
+        let Some(first) = sims.first() else {
             return Err(DynamicsError::Param(ParamError {
                 key: "replicas".into(),
                 value: "none".into(),
                 expected: "at least one replica".into(),
+            }));
+        };
+        let dynamics = first.dynamics();
+        if let Some(other) = sims
+            .iter()
+            .find(|s| !lane_compatible(dynamics, s.dynamics()))
+        {
+            return Err(DynamicsError::Param(ParamError {
+                key: "dynamics".into(),
+                value: format!("replica {}", other.replica()),
+                expected: "the dynamics of the ensemble's first replica but for T, seed and steps"
+                    .into(),
             }));
         }
         let ff = ForceField::new(model)?;
@@ -165,6 +206,9 @@ impl Ensemble {
                     pending: if bbk { pack(&ps, nv) } else { Vec::new() },
                     noise: Vec::new(),
                     rng: LaneStreams::new(&cps.iter().map(|c| &c.rng).collect::<Vec<_>>()),
+                    sigma: std::array::from_fn(|l| {
+                        StepConsts::new(chunk.get(l).unwrap_or(&chunk[0]).dynamics()).sigma
+                    }),
                     energy: [EnergyTerms::default(); LANES],
                     work: Work::default(),
                     hinge_s: Vec::new(),
@@ -177,9 +221,9 @@ impl Ensemble {
         Ok(Ensemble {
             consts: StepConsts::new(dynamics),
             free_start: dynamics.clamp_rings * model.p,
-            step: sims[0].steps_done(),
+            step: first.steps_done(),
             replicas: sims.iter().map(|s| s.replica()).collect(),
-            dynamics: dynamics.clone(),
+            dynamics: sims.iter().map(|s| s.dynamics().clone()).collect(),
             groups,
             ff,
             simd: Simd::detect(),
@@ -192,7 +236,7 @@ impl Ensemble {
             ff: &self.ff,
             k: &self.consts,
             fs: self.free_start,
-            kind: self.dynamics.integrator,
+            kind: self.dynamics[0].integrator,
             layers: layers(),
         };
         for g in &mut self.groups {
@@ -274,9 +318,15 @@ impl Ensemble {
         &self.ff
     }
 
-    /// The dynamics parameters.
+    /// The dynamics parameters of replica 0 (the others differ at most in T, seed and
+    /// steps: [`Ensemble::dynamics_of`]).
     pub fn dynamics(&self) -> &DynamicsParams {
-        &self.dynamics
+        &self.dynamics[0]
+    }
+
+    /// The dynamics parameters of replica `r`.
+    pub fn dynamics_of(&self, r: usize) -> &DynamicsParams {
+        &self.dynamics[r]
     }
 
     /// Steps taken (the same for every replica).
@@ -286,7 +336,7 @@ impl Ensemble {
 
     /// Time elapsed, step·Δt.
     pub fn time(&self) -> f64 {
-        self.step as f64 * self.dynamics.dt
+        self.step as f64 * self.dynamics[0].dt
     }
 
     /// Index of the first free vertex (clamp_rings·P).
@@ -333,7 +383,7 @@ impl Ensemble {
     /// Kinetic temperature of replica `r` (as [`Simulation::kinetic_temperature`]).
     pub fn kinetic_temperature(&self, r: usize) -> f64 {
         let v = self.velocities(r);
-        kinetic_temperature(self.dynamics.m, &v[self.free_start..])
+        kinetic_temperature(self.dynamics[0].m, &v[self.free_start..])
     }
 
     /// Replica `r` as a checkpoint, which [`Simulation::from_checkpoint`] (or
@@ -343,7 +393,7 @@ impl Ensemble {
         Checkpoint {
             format: crate::dynamics::CHECKPOINT_FORMAT,
             model: self.ff.params().clone(),
-            dynamics: self.dynamics.clone(),
+            dynamics: self.dynamics[r].clone(),
             replica: self.replicas[r],
             step: self.step,
             x: lane(&g.x, l),
@@ -380,13 +430,13 @@ fn advance(cx: &StepCx, g: &mut Group) {
             let e = cx
                 .ff
                 .compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s);
-            draw(&mut g.rng, cx.layers, k.sigma, &mut g.pending[fs..]);
+            draw(&mut g.rng, cx.layers, &g.sigma, &mut g.pending[fs..]);
             integrate::bbk_second(k, &mut g.v[fs..], &g.f[fs..], &g.pending[fs..]);
             e
         }
         IntegratorKind::Baoab | IntegratorKind::Gjf => {
             g.noise.resize(nfree, [P::default(); 3]);
-            draw(&mut g.rng, cx.layers, k.sigma, &mut g.noise);
+            draw(&mut g.rng, cx.layers, &g.sigma, &mut g.noise);
             let (x, v, f) = (&mut g.x[fs..], &mut g.v[fs..], &g.f[fs..]);
             if cx.kind == IntegratorKind::Baoab {
                 integrate::baoab_first(k, x, v, f, &g.noise);
@@ -403,17 +453,30 @@ fn advance(cx: &StepCx, g: &mut Group) {
     g.energy = lane_energies(e);
 }
 
-/// Noise for every lane from its own stream, in vertex and component order (as
-/// [`crate::noise::fill_normal`] draws it for one replica); zeros and no draws at T = 0.
+/// Noise for every lane from its own stream, scaled by its own width, in vertex and
+/// component order (as [`crate::noise::fill_normal`] draws it for one replica); a lane at
+/// T = 0 gets zeros and its stream does not move.
 #[inline(always)]
-fn draw(rng: &mut LaneStreams<LANES>, layers: &Layers, sigma: f64, out: &mut [[P; 3]]) {
-    if sigma == 0.0 {
+fn draw(rng: &mut LaneStreams<LANES>, layers: &Layers, sigma: &[f64; LANES], out: &mut [[P; 3]]) {
+    let cold = sigma.map(|s| s == 0.0);
+    if cold.iter().all(|&c| c) {
         out.fill([P::default(); 3]);
         return;
     }
+    let kept: [Option<NoiseRng>; LANES] = std::array::from_fn(|l| cold[l].then(|| rng.stream(l)));
     for c in out.iter_mut().flatten() {
         let xi = rng.normal(layers);
-        *c = Pack(std::array::from_fn(|l| sigma * xi[l]));
+        *c = Pack(std::array::from_fn(|l| sigma[l] * xi[l]));
+    }
+    if cold.iter().any(|&c| c) {
+        for (l, k) in kept.iter().enumerate() {
+            if let Some(stream) = k {
+                rng.set_stream(l, stream);
+                for c in out.iter_mut().flatten() {
+                    c.0[l] = 0.0;
+                }
+            }
+        }
     }
 }
 

@@ -204,7 +204,8 @@ impl<const L: usize> LaneStreams<L> {
         }
     }
 
-    fn set_stream(&mut self, l: usize, rng: &NoiseRng) {
+    /// Puts lane `l` at `rng`'s state.
+    pub(crate) fn set_stream(&mut self, l: usize, rng: &NoiseRng) {
         for k in 0..4 {
             self.s[k][l] = rng.s[k];
         }

@@ -95,6 +95,59 @@ fn m_reference(e: &Ensemble) -> Vec<[f64; 3]> {
     e.force_field().lattice().reference.clone()
 }
 
+/// Runs at different temperatures (T = 0 among them, whose stream must not move) and
+/// seeds share lanes, each still its own `Simulation` bit for bit.
+#[test]
+fn runs_at_different_temperatures_share_lanes() {
+    let m = model(Diagonals::Zigzag);
+    for integ in [
+        IntegratorKind::Bbk,
+        IntegratorKind::Baoab,
+        IntegratorKind::Gjf,
+    ] {
+        let at = |t: f64, seed: u64| DynamicsParams {
+            t,
+            seed,
+            ..dynamics(integ)
+        };
+        let runs = vec![
+            (at(3.0, 17), 0),
+            (at(6.0, 17), 0),
+            (at(0.0, 17), 1),
+            (at(10.0, 5), 2),
+            (at(3.0, 5), 2),
+        ];
+        let mut e = Ensemble::from_runs(&m, &runs, None).unwrap();
+        let mut sims: Vec<Simulation> = runs
+            .iter()
+            .map(|(d, r)| Simulation::new(&m, d, *r, None).unwrap())
+            .collect();
+        e.run(300).unwrap();
+        for s in &mut sims {
+            s.run(300).unwrap();
+        }
+        for (r, s) in sims.iter().enumerate() {
+            assert_same(&e, r, s, &format!("{integ:?} run {r}"));
+            assert_eq!(e.dynamics_of(r), s.dynamics());
+        }
+        assert_ne!(e.positions(0), e.positions(1), "T = 3 and 6 differ");
+        assert_ne!(e.positions(3), e.positions(4), "T = 10 and 3 differ");
+    }
+    // Other dynamics than T, seed and steps cannot share lanes.
+    let d = dynamics(IntegratorKind::Bbk);
+    let other = DynamicsParams {
+        gamma: 2.0,
+        ..d.clone()
+    };
+    let err = Ensemble::from_runs(&m, &[(d.clone(), 0), (other, 1)], None).unwrap_err();
+    assert!(err.to_string().contains("dynamics"), "{err}");
+    let longer = DynamicsParams {
+        steps: d.steps + 1,
+        ..d.clone()
+    };
+    assert!(Ensemble::from_runs(&m, &[(d, 0), (longer, 1)], None).is_ok());
+}
+
 #[test]
 fn checkpoints_continue_in_either_form() {
     let (m, dy) = (model(Diagonals::Zigzag), dynamics(IntegratorKind::Bbk));

@@ -327,10 +327,12 @@ fn execute(config: &RunConfig, jobs: Vec<Job>, threads: Option<usize>) -> Result
         let groups: Vec<&[Job]> = jobs.chunks(per).collect();
         pool.install(|| {
             groups.par_iter().for_each(|group| {
-                let list: Vec<(PathBuf, u64)> =
-                    group.iter().map(|j| (j.dir.clone(), j.replica)).collect();
+                let list: Vec<(PathBuf, u64, &RunConfig)> = group
+                    .iter()
+                    .map(|j| (j.dir.clone(), j.replica, config))
+                    .collect();
                 let progress = |n: u64| bar.inc(n);
-                let out = crate::rundir::run_ensemble(config, &list, &progress);
+                let out = crate::rundir::run_ensemble(&list, &progress);
                 let mut res = results.lock().expect("no panics hold this lock");
                 match out {
                     Ok(summaries) => {
