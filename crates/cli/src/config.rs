@@ -316,8 +316,8 @@ fn show_value(v: &toml::Value) -> String {
     }
 }
 
-/// Joins the non-empty lines of a message with "; ".
-fn one_line(s: &str) -> String {
+/// Joins the non-empty lines of a message with "; " (TOML's errors span several lines).
+pub(crate) fn one_line(s: &str) -> String {
     s.lines()
         .map(str::trim)
         .filter(|l| !l.is_empty())

@@ -88,7 +88,9 @@
 //!
 //! To add a plan key: add it to `RawPlan`, to [`Plan`] and to [`Plan::same_sweep`].
 
-use crate::config::{ConfigError, RunConfig, DYNAMICS_KEYS, MODEL_KEYS, OUTPUT_KEYS, TABLES};
+use crate::config::{
+    one_line, ConfigError, RunConfig, DYNAMICS_KEYS, MODEL_KEYS, OUTPUT_KEYS, TABLES,
+};
 use crate::error::InputError;
 use crate::fsio::{fnv1a, write_atomic};
 use crate::rundir::{names, RunState, Summary};
@@ -233,15 +235,6 @@ fn plan_err(origin: &str, line: Option<usize>, msg: impl std::fmt::Display) -> I
         Some(l) => InputError::new(format!("{origin}:{l}: {msg}")),
         None => InputError::new(format!("{origin}: {msg}")),
     }
-}
-
-/// Joins the non-empty lines of a message with "; ".
-fn one_line(s: &str) -> String {
-    s.lines()
-        .map(str::trim)
-        .filter(|l| !l.is_empty())
-        .collect::<Vec<_>>()
-        .join("; ")
 }
 
 /// A table's entries flattened to dotted keys (`{dynamics = {steps = 1}}` →
