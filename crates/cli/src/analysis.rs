@@ -1160,19 +1160,17 @@ impl FramePass {
             .push(&c)
             .map_err(|e| input_err(format!("{origin}: {e}")))?;
         let is_transition = barrier.is_some_and(|b| b.is_transition(phi, TRANSITION_HALF_WIDTH));
-        if let Some(b) = barrier {
-            if b.is_transition(phi, TRANSITION_HALF_WIDTH) {
-                self.deflection_ts
-                    .push(&c)
-                    .map_err(|e| input_err(format!("{origin}: {e}")))?;
-                self.transitions.push(TransitionPoint {
-                    replica,
-                    t,
-                    phi,
-                    x: e.x,
-                    y: e.y,
-                });
-            }
+        if is_transition {
+            self.deflection_ts
+                .push(&c)
+                .map_err(|e| input_err(format!("{origin}: {e}")))?;
+            self.transitions.push(TransitionPoint {
+                replica,
+                t,
+                phi,
+                x: e.x,
+                y: e.y,
+            });
         }
         let s2 = self.ff.hinge_sines(positions);
         if let Some(stack) = &mut self.stack {
