@@ -513,11 +513,18 @@ pub fn lanes_pay_off(replicas: usize) -> bool {
     replicas as f64 > polytube_core::ensemble::LANES as f64 * c
 }
 
+/// Whether runs of `a` and `b` can share an ensemble's lanes ([`run_ensemble`]): the same
+/// model and number of steps, dynamics that differ at most in T and seed.
+pub fn can_share_lanes(a: &RunConfig, b: &RunConfig) -> bool {
+    a.model == b.model
+        && a.dynamics.steps == b.dynamics.steps
+        && polytube_core::ensemble::lane_compatible(&a.dynamics, &b.dynamics)
+}
+
 /// Runs new replicas `(dir, replica, config)` together in SIMD lanes (one
 /// [`Ensemble`]), each writing its own run directory: the same files, bit for bit, as
-/// running each replica alone. The configurations must share the model and the run length,
-/// and their dynamics may differ only in T and seed (`polytube_core::ensemble::lane_compatible`).
-/// `progress` gets replica-steps.
+/// running each replica alone. Every configuration must [`can_share_lanes`] with the
+/// first. `progress` gets replica-steps.
 pub fn run_ensemble(
     jobs: &[(PathBuf, u64, &RunConfig)],
     progress: Progress,
@@ -526,11 +533,7 @@ pub fn run_ensemble(
     let Some(&(_, _, config)) = jobs.first() else {
         return Ok(Vec::new());
     };
-    if let Some((d, _, _)) = jobs.iter().find(|(_, _, c)| {
-        c.model != config.model
-            || c.dynamics.steps != config.dynamics.steps
-            || !polytube_core::ensemble::lane_compatible(&config.dynamics, &c.dynamics)
-    }) {
+    if let Some((d, _, _)) = jobs.iter().find(|(_, _, c)| !can_share_lanes(config, c)) {
         return Err(InputError::new(format!(
             "`{}` cannot share SIMD lanes with `{}`: the model, the steps and the dynamics but \
              for T and seed must be the same",

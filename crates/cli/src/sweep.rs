@@ -1177,10 +1177,7 @@ impl Sweep {
         // seed (`Ensemble::from_runs`). Resumed replicas run one by one.
         let lanes = polytube_core::ensemble::LANES;
         let shareable = |a: &Job, b: &Job| {
-            let (ca, cb) = (&self.points[a.point].1, &self.points[b.point].1);
-            ca.model == cb.model
-                && ca.dynamics.steps == cb.dynamics.steps
-                && polytube_core::ensemble::lane_compatible(&ca.dynamics, &cb.dynamics)
+            crate::rundir::can_share_lanes(&self.points[a.point].1, &self.points[b.point].1)
         };
         let mut families: Vec<Vec<&Job>> = Vec::new();
         let mut units: Vec<Vec<&Job>> = Vec::new();
