@@ -275,6 +275,21 @@ fn the_example_plan_is_valid() {
     ]));
     assert_eq!(list.lines().count(), 6, "{list}");
     assert!(list.starts_with("0\tmodel.N=10 dynamics.T=3.0\t"), "{list}");
+    // Every other plan under examples/ is valid too.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let out = tempfile::tempdir().unwrap();
+            ok(&polytube(&[
+                "sweep",
+                &s(&path),
+                "--list-tasks",
+                "--out",
+                &s(out.path()),
+            ]));
+        }
+    }
 }
 
 /// Fresh replicas share SIMD lanes, those of one point and those of points that differ
