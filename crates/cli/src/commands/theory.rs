@@ -39,15 +39,9 @@ pub enum TheoryCmd {
     Hinge(HingeArgs),
 }
 
-/// Flags of `theory three-circle`.
+/// The hinge potential A s⁴ + B s³ + C s² (SPEC §5's values by default).
 #[derive(Args, Debug, Clone)]
-pub struct ThreeCircleArgs {
-    /// Stretching rigidity μs (kB·T0/d²) of the middle circle.
-    #[arg(long = "mu-s", allow_negative_numbers = true)]
-    pub mu_s: Option<f64>,
-    /// Protofilaments.
-    #[arg(long = "P", default_value_t = 13)]
-    pub p: u32,
+pub struct HingeCoeffs {
     /// Hinge coefficient A (kB·T0).
     #[arg(long = "A", default_value_t = 3350.0, allow_negative_numbers = true)]
     pub a: f64,
@@ -57,6 +51,20 @@ pub struct ThreeCircleArgs {
     /// Hinge coefficient C (kB·T0).
     #[arg(long = "C", default_value_t = 290.0, allow_negative_numbers = true)]
     pub c: f64,
+}
+
+/// Flags of `theory three-circle`.
+#[derive(Args, Debug, Clone)]
+pub struct ThreeCircleArgs {
+    /// Stretching rigidity μs (kB·T0/d²) of the middle circle.
+    #[arg(long = "mu-s", allow_negative_numbers = true)]
+    pub mu_s: Option<f64>,
+    /// Protofilaments.
+    #[arg(long = "P", default_value_t = 13)]
+    pub p: u32,
+    /// The hinge's double well.
+    #[command(flatten)]
+    pub hinge: HingeCoeffs,
     /// Scan μs over FROM:TO:STEPS (STEPS ≥ 2 values, inclusive).
     #[arg(long = "scan")]
     pub scan: Option<String>,
@@ -189,15 +197,9 @@ pub enum DiagonalsArg {
 /// Flags of `theory hinge`.
 #[derive(Args, Debug, Clone)]
 pub struct HingeArgs {
-    /// Hinge coefficient A (kB·T0).
-    #[arg(long = "A", default_value_t = 3350.0, allow_negative_numbers = true)]
-    pub a: f64,
-    /// Hinge coefficient B (kB·T0).
-    #[arg(long = "B", default_value_t = 2960.0, allow_negative_numbers = true)]
-    pub b: f64,
-    /// Hinge coefficient C (kB·T0).
-    #[arg(long = "C", default_value_t = 290.0, allow_negative_numbers = true)]
-    pub c: f64,
+    /// The hinge's double well.
+    #[command(flatten)]
+    pub hinge: HingeCoeffs,
     /// The lattice's split, which sets how often each hinge is counted.
     #[arg(long = "diagonals", value_enum, default_value_t = DiagonalsArg::Crossed)]
     pub diagonals: DiagonalsArg,
@@ -299,10 +301,11 @@ fn parse_scan(s: &str, log: bool) -> Result<MuGrid> {
 }
 
 fn three_circle_cmd(a: &ThreeCircleArgs) -> Result<Output> {
+    let h = &a.hinge;
     protofilaments(a.p, 1)?;
-    positive("--A", a.a)?;
-    finite("--B", a.b)?;
-    finite("--C", a.c)?;
+    positive("--A", h.a)?;
+    finite("--B", h.b)?;
+    finite("--C", h.c)?;
     if let Some(mu) = a.mu_s {
         nonnegative("--mu-s", mu)?;
     }
@@ -317,14 +320,14 @@ fn three_circle_cmd(a: &ThreeCircleArgs) -> Result<Output> {
     let base = ThreeCircleParams {
         mu_s: a.mu_s.unwrap_or(0.0),
         p: a.p,
-        a: a.a,
-        b: a.b,
-        c: a.c,
+        a: h.a,
+        b: h.b,
+        c: h.c,
     };
     let minimum = a.mu_s.map(|_| three_circle::minimise(&base)).transpose()?;
     let scan = grid.map(|g| three_circle::scan(&base, &g)).transpose()?;
     if a.json {
-        let mut v = json!({ "P": a.p, "A": a.a, "B": a.b, "C": a.c });
+        let mut v = json!({ "P": a.p, "A": h.a, "B": h.b, "C": h.c });
         if let Some(m) = &minimum {
             v["mu_s"] = json!(base.mu_s);
             v["delta_r"] = json!(m.delta_r);
@@ -339,7 +342,7 @@ fn three_circle_cmd(a: &ThreeCircleArgs) -> Result<Output> {
     }
     let mut t = format!(
         "three-circle model  P = {}  A = {}  B = {}  C = {}\n",
-        a.p, a.a, a.b, a.c
+        a.p, h.a, h.b, h.c
     );
     if let Some(m) = &minimum {
         t += &format!(
@@ -541,17 +544,18 @@ fn kink_deflection_cmd(a: &KinkDeflectionArgs) -> Result<Output> {
 }
 
 fn hinge_cmd(a: &HingeArgs) -> Result<Output> {
-    positive("--A", a.a)?;
-    finite("--B", a.b)?;
-    positive("--C", a.c)?;
+    let h = &a.hinge;
+    positive("--A", h.a)?;
+    finite("--B", h.b)?;
+    positive("--C", h.c)?;
     let split = match a.diagonals {
         DiagonalsArg::Crossed => HingeSplit::Crossed,
         DiagonalsArg::Zigzag => HingeSplit::Zigzag,
         DiagonalsArg::Uniform => HingeSplit::Uniform,
     };
-    let one = hinge::hinge_figures(a.a, a.b, a.c, 1)
-        .map_err(|e| anyhow::anyhow!("--A {} --B {} --C {}: {e}", a.a, a.b, a.c))?;
-    let lattice = hinge::hinge_figures_for(a.a, a.b, a.c, split)?;
+    let one = hinge::hinge_figures(h.a, h.b, h.c, 1)
+        .map_err(|e| anyhow::anyhow!("--A {} --B {} --C {}: {e}", h.a, h.b, h.c))?;
+    let lattice = hinge::hinge_figures_for(h.a, h.b, h.c, split)?;
     if a.json {
         return Ok(Output::Json(json!({
             "diagonals": split,
@@ -565,7 +569,7 @@ fn hinge_cmd(a: &HingeArgs) -> Result<Output> {
     };
     let mut t = format!(
         "hinge A s^4 + B s^3 + C s^2  A = {}  B = {}  C = {}  diagonals = {:?} (multiplicity {})\n",
-        a.a, a.b, a.c, a.diagonals, lattice.multiplicity
+        h.a, h.b, h.c, a.diagonals, lattice.multiplicity
     );
     t += &format!("{:>26} {:>16} {:>16}\n", "", "per hinge", "this split");
     let rows: [(&str, f64, f64); 6] = [
