@@ -7,29 +7,13 @@
 #![allow(missing_docs)]
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use polytube_core::energy::{ForceField, Scratch};
-use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simd, Simulation};
+use polytube_core::{Diagonals, Ensemble, Simd, Simulation};
 use std::hint::black_box;
 use std::time::Duration;
 
-fn preset(n: usize, diagonals: Diagonals) -> (ModelParams, DynamicsParams) {
-    let model = ModelParams {
-        n,
-        diagonals,
-        ..ModelParams::default()
-    };
-    let dynamics = DynamicsParams {
-        clamp_rings: 2,
-        ..DynamicsParams::default()
-    };
-    (model, dynamics)
-}
-
-/// A thermalised configuration of the preset (not the stress-free reference).
-fn thermal(model: &ModelParams, dynamics: &DynamicsParams) -> Vec<[f64; 3]> {
-    let mut sim = Simulation::new(model, dynamics, 0, None).unwrap();
-    sim.run(2000).unwrap();
-    sim.positions().to_vec()
-}
+#[path = "../examples/preset/mod.rs"]
+mod preset;
+use preset::{preset, thermal};
 
 fn benches(c: &mut Criterion) {
     let splits = [Diagonals::Zigzag, Diagonals::Crossed];

@@ -1,24 +1,15 @@
 //! A fixed number of steps of one configuration, for `valgrind --tool=callgrind`:
 //! `profile_steps zigzag 20 1000 [replicas]` (with replicas, an `Ensemble` of them).
-use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simulation};
+use polytube_core::{Ensemble, Simulation};
+
+mod preset;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let diagonals = match args.get(1).map(String::as_str) {
-        Some("crossed") => Diagonals::Crossed,
-        _ => Diagonals::Zigzag,
-    };
+    let diagonals = preset::split_arg(args.get(1).map(String::as_str));
     let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
     let steps: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1000);
-    let model = ModelParams {
-        n,
-        diagonals,
-        ..ModelParams::default()
-    };
-    let dynamics = DynamicsParams {
-        clamp_rings: 2,
-        ..DynamicsParams::default()
-    };
+    let (model, dynamics) = preset::preset(n, diagonals);
     if let Some(r) = args.get(4).and_then(|s| s.parse::<u64>().ok()) {
         let replicas: Vec<u64> = (0..r).collect();
         let mut e = Ensemble::new(&model, &dynamics, &replicas, None).unwrap();

@@ -2,11 +2,13 @@
 //! [zigzag|crossed] [N]`. Times the energy kernel with subsets of the terms (each subset
 //! adds one group), the noise draw and the integrator's loops, median of 7 repeats.
 use polytube_core::energy::{ForceField, Scratch, Term};
-use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simd, Simulation};
+use polytube_core::{DynamicsParams, Ensemble, Simd, Simulation};
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 use std::hint::black_box;
 use std::time::Instant;
+
+mod preset;
 
 fn median_us(mut f: impl FnMut(), reps: usize) -> f64 {
     let mut t: Vec<f64> = (0..7)
@@ -24,20 +26,9 @@ fn median_us(mut f: impl FnMut(), reps: usize) -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let diagonals = match args.get(1).map(String::as_str) {
-        Some("crossed") => Diagonals::Crossed,
-        _ => Diagonals::Zigzag,
-    };
+    let diagonals = preset::split_arg(args.get(1).map(String::as_str));
     let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
-    let model = ModelParams {
-        n,
-        diagonals,
-        ..ModelParams::default()
-    };
-    let dynamics = DynamicsParams {
-        clamp_rings: 2,
-        ..DynamicsParams::default()
-    };
+    let (model, dynamics) = preset::preset(n, diagonals);
     let mut sim = Simulation::new(&model, &dynamics, 0, None).unwrap();
     sim.run(2000).unwrap();
     let x = sim.positions().to_vec();

@@ -1,8 +1,10 @@
 //! Throughput probe: `cargo run --release -p polytube-core --example steps_per_second`.
 //! The default preset (P = 13, clamp 2, T = 3, bbk) for both splits over an N scan, one
 //! replica, then an ensemble of 8 replicas in lanes; median of 5 timings each.
-use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simulation};
+use polytube_core::{Diagonals, Ensemble, Simulation};
 use std::time::Instant;
+
+mod preset;
 
 fn median(mut f: impl FnMut() -> f64) -> f64 {
     let mut t: Vec<f64> = (0..5).map(|_| f()).collect();
@@ -15,21 +17,13 @@ fn main() {
         Some(s) => s.split(',').filter_map(|x| x.parse().ok()).collect(),
         None => vec![5, 10, 20, 40, 80, 160],
     };
-    let dynamics = DynamicsParams {
-        clamp_rings: 2,
-        ..DynamicsParams::default()
-    };
     println!(
         "split    N   steps/s   µs/step  steps/s×N  ensemble(8, {}) replica-steps/s",
         polytube_core::Simd::detect().name()
     );
     for d in [Diagonals::Zigzag, Diagonals::Crossed] {
         for &n in &ns {
-            let model = ModelParams {
-                n,
-                diagonals: d,
-                ..ModelParams::default()
-            };
+            let (model, dynamics) = preset::preset(n, d);
             let steps = (400_000 / n).max(200) as u64;
             let mut sim = Simulation::new(&model, &dynamics, 0, None).unwrap();
             sim.run(steps / 10).unwrap();
