@@ -33,6 +33,19 @@ pub struct KinkDensity {
     pub mean_kinks: f64,
 }
 
+impl KinkDensity {
+    fn of(barrier: f64, temperature: f64, sections: u32, p1: f64, p: f64) -> KinkDensity {
+        KinkDensity {
+            barrier,
+            temperature,
+            sections,
+            p1,
+            p,
+            mean_kinks: f64::from(sections) * p1,
+        }
+    }
+}
+
 fn check(sections: u32, temperature: f64) -> Result<()> {
     require_at_least("sections", sections, 1, "at least 1")?;
     require_positive("temperature", temperature)
@@ -53,14 +66,7 @@ pub fn from_barrier(barrier: f64, sections: u32, temperature: f64) -> Result<Kin
         (1.0 / (1.0 + e), x - e.ln_1p())
     };
     let p = -(f64::from(sections) * ln_q1).exp_m1();
-    Ok(KinkDensity {
-        barrier,
-        temperature,
-        sections,
-        p1,
-        p,
-        mean_kinks: f64::from(sections) * p1,
-    })
+    Ok(KinkDensity::of(barrier, temperature, sections, p1, p))
 }
 
 /// P₁ and ΔE from the probability P ∈ (0, 1) of at least one kink on N ≥ 1 segments at
@@ -77,14 +83,7 @@ pub fn from_probability(p: f64, sections: u32, temperature: f64) -> Result<KinkD
     let ln_q1 = (-p).ln_1p() / f64::from(sections); // ln(1 − P₁)
     let p1 = -ln_q1.exp_m1();
     let barrier = temperature * (ln_q1 - p1.ln());
-    Ok(KinkDensity {
-        barrier,
-        temperature,
-        sections,
-        p1,
-        p,
-        mean_kinks: f64::from(sections) * p1,
-    })
+    Ok(KinkDensity::of(barrier, temperature, sections, p1, p))
 }
 
 #[cfg(test)]
