@@ -159,9 +159,15 @@ pub(crate) fn bessel_i0_asymptotic_scaled(x: f64) -> f64 {
 }
 
 /// Exponentially scaled modified Bessel function e^(−|x|) I0(x) (A&S Table 9.8 tabulates
-/// it). Dimensionless, even in x, finite for every finite x.
+/// it). Dimensionless, even in x, finite for every finite x; 0 at ±∞, NaN for NaN.
 pub fn bessel_i0e(x: f64) -> f64 {
     let ax = x.abs();
+    if ax.is_nan() {
+        return f64::NAN;
+    }
+    if ax.is_infinite() {
+        return 0.0;
+    }
     if ax <= I0_SERIES_MAX {
         bessel_i0_series(ax) * (-ax).exp()
     } else {
@@ -170,9 +176,15 @@ pub fn bessel_i0e(x: f64) -> f64 {
 }
 
 /// Modified Bessel function of the first kind of order zero I0(x) (A&S 9.6.12).
-/// Dimensionless, even in x, I0(0) = 1; overflows to ∞ above |x| ≈ 713.
+/// Dimensionless, even in x, I0(0) = 1; overflows to ∞ above |x| ≈ 713; NaN for NaN.
 pub fn bessel_i0(x: f64) -> f64 {
     let ax = x.abs();
+    if ax.is_nan() {
+        return f64::NAN;
+    }
+    if ax.is_infinite() {
+        return f64::INFINITY;
+    }
     if ax <= I0_SERIES_MAX {
         bessel_i0_series(ax)
     } else {
@@ -183,6 +195,17 @@ pub fn bessel_i0(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Neither function loops on a value outside the reals (a NaN once did, forever).
+    #[test]
+    fn i0_of_nan_and_infinity() {
+        assert!(bessel_i0(f64::NAN).is_nan());
+        assert!(bessel_i0e(f64::NAN).is_nan());
+        assert_eq!(bessel_i0(f64::INFINITY), f64::INFINITY);
+        assert_eq!(bessel_i0(f64::NEG_INFINITY), f64::INFINITY);
+        assert_eq!(bessel_i0e(f64::INFINITY), 0.0);
+        assert_eq!(bessel_i0(800.0), f64::INFINITY);
+    }
     use std::f64::consts::FRAC_PI_2;
 
     fn rel(a: f64, b: f64) -> f64 {
