@@ -10,6 +10,7 @@
 //! in [`figures`].
 
 mod figs_conformation;
+mod figs_cooperativity;
 mod figs_diffusion;
 mod figs_static;
 mod figs_wobble;
@@ -148,6 +149,12 @@ pub fn figures() -> Vec<FigureDef> {
             paper: "beyond",
             what: "confostack-kinks counted on the lattice over the Fig. 8 sweep: P₁ against N and T, and at the transition states against all frames, beside the paper's inferred P₁ = 0.018 and 3×",
             run: figs_diffusion::kinks,
+        },
+        FigureDef {
+            id: "cooperativity",
+            paper: "beyond",
+            what: "the clamped tube at μc = 50, 400, 800 (N = 20, T = 3): counted kinks, kinks at the transition, ΔE by V(φ) and by the deflection, the mobility over the rotor's, against the paper's P₁ = 0.018, 3× and 12.5",
+            run: figs_cooperativity::cooperativity,
         },
     ]
 }

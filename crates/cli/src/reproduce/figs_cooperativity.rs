@@ -1,0 +1,200 @@
+//! Beyond the paper: the clamped tube (N = 20, T = 3) at several cooperativities μc, SPEC
+//! §5's 50 and much stronger ones, against the paper's kink density (P1 ≈ 0.018), its
+//! threefold excess of kinks at the transition and its barrier of 12.5 found by V(φ) and
+//! by the deflection. A sweep over μc ([`crate::sweep`]), each point analysed with
+//! [`crate::analysis`].
+
+use super::{num, write_csv, Ctx};
+use crate::analysis::{analyze, discover, AnalysisOptions, Measured, Report};
+use crate::plot::{Figure, LegendPosition, Series};
+use crate::sweep::{Plan, Sweep};
+use anyhow::{Context, Result};
+use polytube_analysis::theory::special::bessel_i0;
+use serde_json::{json, Value};
+
+/// The paper's numbers (Secs. IV A 2, IV A 4, IV B 2).
+const PAPER_P1: f64 = 0.018;
+const PAPER_RATIO: f64 = 3.0;
+const PAPER_BARRIER: f64 = 12.5;
+
+fn val(m: &Option<Measured>) -> (f64, f64) {
+    match m {
+        Some(m) => (m.value, m.se.unwrap_or(f64::NAN)),
+        None => (f64::NAN, f64::NAN),
+    }
+}
+
+/// Runs (or resumes) the μc sweep and analyses every point: (μc, report).
+fn points(ctx: &Ctx) -> Result<Vec<(f64, Report)>> {
+    let (n, steps, replicas, traj) = ctx.fidelity.pick(
+        (5, 20_000, 1, 200),
+        (20, 10_000_000, 2, 5000),
+        (20, 100_000_000, 4, 50_000),
+    );
+    let plan_text = format!(
+        "version = 1\nname = \"mu-c-{fid}\"\nbase = \"wobble\"\nreplicas = {replicas}\nseed = 3\n\n\
+         [set]\n\"model.N\" = {n}\n\"dynamics.steps\" = {steps}\n\"dynamics.initial\" = \"arc\"\n\
+         \"output.timeseries_every\" = 100\n\"output.trajectory_every\" = {traj}\n\
+         \"output.progress\" = false\n\n\
+         [grid]\n\"model.mu_c\" = [50.0, 400.0, 800.0]\n",
+        fid = ctx.fidelity.name(),
+    );
+    let folder = ctx.runs.join("mu-c-sweep");
+    std::fs::create_dir_all(&ctx.runs)?;
+    let plan_path = ctx.runs.join(format!("mu-c-{}.toml", ctx.fidelity.name()));
+    crate::fsio::write_atomic(&plan_path, plan_text.as_bytes())?;
+    let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&folder))?;
+    sweep.setup()?;
+    let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
+    sweep.run_tasks(&tasks, ctx.threads)?;
+    (0..sweep.plan.point_count())
+        .map(|i| {
+            let set = discover(&[sweep.point_dir(i)])?;
+            let mu_c = set.config.model.mu_c;
+            let report = analyze(&set, &AnalysisOptions::default())
+                .with_context(|| format!("analysing μc = {mu_c}"))?
+                .report;
+            Ok((mu_c, report))
+        })
+        .collect()
+}
+
+/// The cooperativity study: counted kinks, kinks at the transition, the barrier by V(φ)
+/// and by the deflection, and the mobility over the rigid rotor's, against μc.
+pub fn cooperativity(ctx: &Ctx) -> Result<Value> {
+    let pts = points(ctx)?;
+    let mut rows = Vec::new();
+    let (mut mus, mut p1s, mut p1e) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut ratio, mut ratio_e) = (Vec::new(), Vec::new());
+    let (mut dv, mut dve, mut dd, mut dde) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut out = Vec::new();
+    for (mu_c, r) in &pts {
+        let kt = r.inputs.dynamics.t;
+        let k = r.kinks.as_ref();
+        let (p1, p1se) = val(&k.and_then(|k| k.all.p1));
+        let (mk, mkse) = val(&k.and_then(|k| k.all.mean_kinks));
+        let (tr, trse) = val(&k.and_then(|k| k.transition_to_all));
+        let (de_v, de_v_se) = val(&r.barrier.as_ref().and_then(|b| b.delta_e));
+        let (de_d, de_d_se) = val(&r.kink_density.as_ref().and_then(|k| k.delta_e));
+        let (mob, mob_se) = val(&r.diffusion.as_ref().and_then(|d| d.mobility));
+        let (rot, _) = val(&r.rotor.as_ref().and_then(|x| x.d_tilde0));
+        let (mob_ratio, mob_ratio_se) = (mob / rot, mob_se / rot);
+        // The mobility over the rotor's that each barrier predicts: I0(ΔE/2kT)⁻².
+        let expect = |de: f64| bessel_i0(de / (2.0 * kt)).powi(-2);
+        rows.push(vec![
+            num(*mu_c),
+            r.samples.frames.to_string(),
+            num(mk),
+            num(mkse),
+            num(p1),
+            num(p1se),
+            num(tr),
+            num(trse),
+            num(de_v),
+            num(de_v_se),
+            num(de_d),
+            num(de_d_se),
+            num(mob_ratio),
+            num(mob_ratio_se),
+            num(expect(de_v)),
+            num(expect(de_d)),
+        ]);
+        out.push(json!({
+            "mu_c": mu_c,
+            "frames": r.samples.frames,
+            "mean_kinks": [mk, mkse],
+            "p1": [p1, p1se],
+            "transition_over_all": [tr, trse],
+            "delta_e_v": [de_v, de_v_se],
+            "delta_e_deflection": [de_d, de_d_se],
+            "mobility_over_rotor": [mob_ratio, mob_ratio_se],
+            "expected_from_delta_e_v": expect(de_v),
+            "expected_from_delta_e_deflection": expect(de_d),
+        }));
+        mus.push(*mu_c);
+        p1s.push(p1);
+        p1e.push(p1se);
+        ratio.push(tr);
+        ratio_e.push(trse);
+        dv.push(de_v);
+        dve.push(de_v_se);
+        dd.push(de_d);
+        dde.push(de_d_se);
+    }
+    let span = |y: f64| {
+        let (lo, hi) = mus
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &m| {
+                (a.min(m), b.max(m))
+            });
+        (vec![lo, hi], vec![y; 2])
+    };
+    let paper = |name: &str, y: f64| {
+        let (xs, ys) = span(y);
+        Series::dashed(name, xs, ys).with_color([20, 20, 20])
+    };
+    let mut f = Figure::new(
+        "Confostack-kinks against the cooperativity (N = 20, T = 3)",
+        "mu_c (kB T0)",
+        "P1 per step between rings",
+    );
+    f.x_log = true;
+    f.y_log = true;
+    f.legend = LegendPosition::UpperRight;
+    f = f
+        .with(Series::points("counted", mus.clone(), p1s).with_errors(p1e))
+        .with(paper("paper: P1 = 0.018", PAPER_P1));
+    f.save(&ctx.dir, "cooperativity_kinks")?;
+    let mut f = Figure::new(
+        "The barrier against the cooperativity (N = 20, T = 3)",
+        "mu_c (kB T0)",
+        "Delta E (kB T0)",
+    );
+    f.x_log = true;
+    f.legend = LegendPosition::UpperLeft;
+    f = f
+        .with(Series::points("V(phi)", mus.clone(), dv).with_errors(dve))
+        .with(
+            Series::points("from the deflection (paper's route)", mus.clone(), dd)
+                .with_errors(dde)
+                .with_color([214, 39, 40]),
+        )
+        .with(paper("paper: 12.5", PAPER_BARRIER));
+    f.save(&ctx.dir, "cooperativity_barrier")?;
+    let mut f = Figure::new(
+        "Kinks at the transition states over all frames (N = 20, T = 3)",
+        "mu_c (kB T0)",
+        "<K> transition / <K> all",
+    );
+    f.x_log = true;
+    f = f
+        .with(Series::points("counted", mus.clone(), ratio).with_errors(ratio_e))
+        .with(paper("paper: about 3", PAPER_RATIO));
+    f.save(&ctx.dir, "cooperativity_transition")?;
+    write_csv(
+        &ctx.dir.join("cooperativity.csv"),
+        &[
+            "mu_c",
+            "frames",
+            "mean_kinks",
+            "se",
+            "P1",
+            "se",
+            "transition_over_all",
+            "se",
+            "delta_E_V",
+            "se",
+            "delta_E_deflection",
+            "se",
+            "mobility_over_rotor",
+            "se",
+            "I0_minus2_of_delta_E_V",
+            "I0_minus2_of_delta_E_deflection",
+        ],
+        &rows,
+    )?;
+    Ok(json!({
+        "points": out,
+        "paper": {"p1": PAPER_P1, "transition_over_all": PAPER_RATIO, "delta_e": PAPER_BARRIER},
+    }))
+}
