@@ -4,8 +4,9 @@
 //! by the deflection. A sweep over μc ([`crate::sweep`]), each point analysed with
 //! [`crate::analysis`].
 
+use super::figs_diffusion::val;
 use super::{num, write_csv, Ctx};
-use crate::analysis::{analyze, discover, AnalysisOptions, Measured, Report};
+use crate::analysis::{analyze, discover, AnalysisOptions, Report};
 use crate::plot::{Figure, LegendPosition, Series};
 use crate::sweep::{Plan, Sweep};
 use anyhow::{Context, Result};
@@ -16,13 +17,6 @@ use serde_json::{json, Value};
 const PAPER_P1: f64 = 0.018;
 const PAPER_RATIO: f64 = 3.0;
 const PAPER_BARRIER: f64 = 12.5;
-
-fn val(m: &Option<Measured>) -> (f64, f64) {
-    match m {
-        Some(m) => (m.value, m.se.unwrap_or(f64::NAN)),
-        None => (f64::NAN, f64::NAN),
-    }
-}
 
 /// Runs (or resumes) the μc sweep and analyses every point: (μc, report).
 fn points(ctx: &Ctx) -> Result<Vec<(f64, Report)>> {

@@ -89,7 +89,8 @@ fn sweep_points(ctx: &Ctx) -> Result<Vec<Point>> {
     })
 }
 
-fn val(m: &Option<Measured>) -> (f64, f64) {
+/// A measured number as (value, SE), NaN for what is missing.
+pub(super) fn val(m: &Option<Measured>) -> (f64, f64) {
     match m {
         Some(m) => (m.value, m.se.unwrap_or(f64::NAN)),
         None => (f64::NAN, f64::NAN),
