@@ -34,7 +34,7 @@
 
 use crate::config::RunConfig;
 use crate::error::InputError;
-use crate::render::{self, Framing, RenderError, RenderOptions, Scene, View};
+use crate::render::{self, Framing, LatticeDrawing, RenderError, RenderOptions, View};
 use crate::rundir::centerline;
 use crate::rundir::names;
 use crate::vtk::{DataArray, Encoding, Frame, Series, VtkError};
@@ -159,46 +159,6 @@ fn render_error(e: RenderError) -> anyhow::Error {
     }
 }
 
-/// What a picture of one frame draws, computed from its positions.
-struct Drawing {
-    s2: Vec<f64>,
-    triangles: Vec<[usize; 3]>,
-    edges: Vec<[usize; 2]>,
-    clamped: Vec<usize>,
-    line: Vec<[f64; 3]>,
-}
-
-impl Drawing {
-    fn new(ff: &ForceField, clamp_rings: usize, x: &[[f64; 3]]) -> Drawing {
-        let lattice = ff.lattice();
-        let p = lattice.p;
-        Drawing {
-            s2: ff.vertex_hinge_sines(&ff.hinge_sines(x)),
-            triangles: lattice.display_triangles(),
-            edges: lattice
-                .b1
-                .iter()
-                .chain(&lattice.b2)
-                .chain(&lattice.b3)
-                .map(|e| [e[0] as usize, e[1] as usize])
-                .collect(),
-            clamped: (0..clamp_rings * p).collect(),
-            line: centerline(x, p),
-        }
-    }
-
-    fn scene<'a>(&'a self, x: &'a [[f64; 3]]) -> Scene<'a> {
-        Scene {
-            positions: x,
-            triangles: &self.triangles,
-            scalar: &self.s2,
-            clamped: &self.clamped,
-            edges: &self.edges,
-            centerline: &self.line,
-        }
-    }
-}
-
 /// The bounding box of positions.
 fn bounds<'a>(xs: impl IntoIterator<Item = &'a [f64; 3]>) -> ([f64; 3], [f64; 3]) {
     xs.into_iter().fold(
@@ -283,7 +243,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
     let x = &frame.positions;
     check_finite(x, &args.frame, args.frame_index.unwrap_or(0))?;
     let ff = ForceField::new(model).map_err(|e| InputError::new(e.to_string()))?;
-    let drawing = Drawing::new(&ff, config.dynamics.clamp_rings, x);
+    let drawing = LatticeDrawing::new(&ff, config.dynamics.clamp_rings, x);
     let title = args
         .title
         .clone()
@@ -344,7 +304,7 @@ pub fn movie(args: &MovieArgs) -> Result<()> {
         .into());
     };
     let (lo, hi) = bounds(frames.iter().flat_map(|(_, f)| f.positions.iter()));
-    let first = Drawing::new(&ff, config.dynamics.clamp_rings, &f0.positions);
+    let first = LatticeDrawing::new(&ff, config.dynamics.clamp_rings, &f0.positions);
     let mut base = picture_options(
         &args.view,
         &ff,
@@ -372,7 +332,7 @@ pub fn movie(args: &MovieArgs) -> Result<()> {
         .enumerate()
         .map(|(i, (k, frame))| {
             let x = &frame.positions;
-            let drawing = Drawing::new(&ff, config.dynamics.clamp_rings, x);
+            let drawing = LatticeDrawing::new(&ff, config.dynamics.clamp_rings, x);
             let opts = RenderOptions {
                 title: frame_title(Some(*k), frame, &config),
                 ..base.clone()

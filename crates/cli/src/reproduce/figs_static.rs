@@ -3,7 +3,7 @@
 
 use super::{num, write_csv, Ctx};
 use crate::plot::{Figure, LegendPosition, Series};
-use crate::render::{render_png, RenderOptions, Scene, View};
+use crate::render::{render_png, LatticeDrawing, RenderOptions, Scene, View};
 pub use crate::rundir::centerline;
 use anyhow::Result;
 use polytube_analysis::theory::hinge::{hinge_energy, hinge_figures_for, HingeSplit};
@@ -32,17 +32,11 @@ pub fn snapshot(
     view: View,
 ) -> Result<()> {
     let lat = ff.lattice();
-    let tris = lat.display_triangles();
-    let s2 = ff.vertex_hinge_sines(&ff.hinge_sines(x));
-    let clamped: Vec<usize> = (0..clamp_rings * lat.p).collect();
-    let cl = centerline(x, lat.p);
+    let drawing = LatticeDrawing::new(ff, clamp_rings, x);
+    // Every triangle edge, not only the B1–B3 ones of `polytube render`.
     let scene = Scene {
-        positions: x,
-        triangles: &tris,
-        scalar: &s2,
-        clamped: &clamped,
         edges: &[],
-        centerline: &cl,
+        ..drawing.scene(x)
     };
     // A tall image for a long tube, as `polytube render` does.
     let zr = x
