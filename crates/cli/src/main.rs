@@ -2,7 +2,8 @@
 //! "Confotronic Dynamics of Tubular Lattices"): build the lattice, run Langevin dynamics,
 //! find ground states, analyse the runs and compare with the paper's theory.
 
-use polytube::{commands, error};
+use polytube::commands;
+use polytube_io::error;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -7,9 +7,9 @@
 mod common;
 use common::{assert_input_error, polytube, stderr};
 
-use polytube::analysis::{self, AnalysisOptions};
-use polytube::config::RunConfig;
-use polytube::xyz::{format_frame, FrameOut, Precision, Species};
+use polytube_io::config::RunConfig;
+use polytube_io::xyz::{format_frame, FrameOut, Precision, Species};
+use polytube_runs::analysis::{self, AnalysisOptions};
 use serde_json::Value;
 use std::path::Path;
 use std::process::Output;
@@ -631,7 +631,7 @@ fn synthetic_run_recovers_d_and_kappa_within_their_errors() {
         phi.push(x);
         x += (2.0 * d_true * dt_s).sqrt() * rng.normal();
     }
-    let mut ts = polytube::rundir::timeseries_header();
+    let mut ts = polytube_io::run_files::timeseries_header();
     let length = 2.0 * n as f64;
     let reach = (1.0 - (kappa0 * length).cos()) / kappa0;
     for (i, &f) in phi.iter().enumerate() {
@@ -744,6 +744,6 @@ fn synthetic_run_recovers_d_and_kappa_within_their_errors() {
     );
 
     let out = dir.path().join("analysis");
-    analysis::write_outputs(&mut a, &out).unwrap();
+    polytube_viz::analysis_plots::write_outputs(&mut a, &out).unwrap();
     check_report(&out);
 }

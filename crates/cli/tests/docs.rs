@@ -1,7 +1,7 @@
 //! The configuration example of README.md is valid (the docs are tested as code, as
 //! lumol's `tests/docs.rs` does; the example sweep plan is tested in `tests/sweep.rs`).
 
-use polytube::config::RunConfig;
+use polytube_io::config::RunConfig;
 
 #[test]
 fn the_readme_config_example_parses_and_validates() {

@@ -1,12 +1,12 @@
 //! `polytube analyze RUN_DIR [RUN_DIR...]`: every observable of SPEC §7 from one or several
 //! run directories (replicas pooled), with errors, the theory beside it (SPEC §8),
-//! `analysis.json` and the figures. The work is done by [`crate::analysis`]; this file
+//! `analysis.json` and the figures. The work is done by [`polytube_runs::analysis`]; this file
 //! only reads the flags and prints.
 
-use crate::analysis::{self, AnalysisOptions};
 use anyhow::Result;
 use clap::Args;
 use polytube_analysis::observables::KinkOrientation;
+use polytube_runs::analysis::{self, AnalysisOptions};
 use std::path::PathBuf;
 
 /// Arguments of `polytube analyze`.
@@ -74,7 +74,7 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<()> {
         None => args.run_dirs[0].join("analysis"),
     };
     let mut result = analysis::analyze(&set, &opts)?;
-    analysis::write_outputs(&mut result, &out)?;
+    polytube_viz::analysis_plots::write_outputs(&mut result, &out)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&result.report)?);
     } else {

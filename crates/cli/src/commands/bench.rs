@@ -1,10 +1,10 @@
 //! `polytube bench`: steps per second of the default preset, the N scan and the replicas.
 
-use crate::error::InputError;
 use anyhow::Result;
 use clap::Args;
 use polytube_core::dynamics::Simulation;
 use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simd};
+use polytube_io::error::InputError;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;

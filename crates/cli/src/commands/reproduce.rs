@@ -1,8 +1,9 @@
 //! `polytube reproduce FIG... [--quick | --standard | --full] [--out DIR]`.
 
-use crate::reproduce::{figures, reproduce, Fidelity};
+use crate::progress::Terminal;
 use anyhow::Result;
 use clap::Args;
+use polytube_reproduce::{figures, reproduce, Fidelity};
 use std::path::PathBuf;
 
 /// Arguments of `polytube reproduce`.
@@ -50,5 +51,11 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     } else {
         args.figures.clone()
     };
-    reproduce(&ids, fidelity, &args.out, args.threads)
+    reproduce(
+        &ids,
+        fidelity,
+        &args.out,
+        args.threads,
+        &Terminal::default(),
+    )
 }

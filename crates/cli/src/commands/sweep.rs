@@ -1,12 +1,13 @@
 //! `polytube sweep PLAN.toml`: a grid of parameter points × replicas, run locally in
 //! parallel or split into tasks for a cluster (`--list-tasks`, `--task I`,
 //! `--emit-slurm`), and `polytube sweep collect DIR`. The plan format, the seeds and the
-//! folder layout are described in [`crate::sweep`].
+//! folder layout are described in [`polytube_runs::sweep`].
 
-use crate::error::InputError;
-use crate::sweep::{self, files, Plan, Sweep};
+use crate::progress::Terminal;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
+use polytube_io::error::InputError;
+use polytube_runs::sweep::{self, files, Plan, Sweep};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `polytube sweep`.
@@ -118,7 +119,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         },
         sweep.out.display()
     );
-    let report = sweep.run_tasks(&tasks, args.threads)?;
+    let report = sweep.run_tasks(&tasks, args.threads, &Terminal::default())?;
     if !report.failed.is_empty() {
         let list: Vec<String> = report
             .failed

@@ -211,7 +211,8 @@ pub struct HingeArgs {
 /// Runs one `theory` subcommand, printing to stdout.
 pub fn run(args: &TheoryArgs) -> Result<()> {
     // Every failure of a theory command is a bad flag value: exit status 2.
-    run_cmd(args).map_err(|e| crate::error::InputError::new(crate::error::one_line(&e)).into())
+    run_cmd(args)
+        .map_err(|e| polytube_io::error::InputError::new(polytube_io::error::one_line(&e)).into())
 }
 
 fn run_cmd(args: &TheoryArgs) -> Result<()> {

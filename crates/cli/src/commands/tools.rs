@@ -1,15 +1,17 @@
 //! `polytube energy`, `minimize`, `ground-state` and `presets`: zero-temperature tools.
 
-use crate::config::RunConfig;
-use crate::error::InputError;
-use crate::fsio::write_atomic;
-use crate::rundir::names;
-use crate::xyz::{format_frame, read_frame, ExpectedCount, FrameOut, Precision, Species, Which};
 use anyhow::Result;
 use clap::Args;
 use polytube_core::energy::ForceField;
 use polytube_core::ground_state::{search, SearchOptions};
 use polytube_core::minimize::{minimize, MinimizeOptions};
+use polytube_io::config::RunConfig;
+use polytube_io::error::InputError;
+use polytube_io::fsio::write_atomic;
+use polytube_io::run_files::names;
+use polytube_io::xyz::{
+    format_frame, read_frame, ExpectedCount, FrameOut, Precision, Species, Which,
+};
 use serde_json::{json, Map, Value};
 use std::path::{Path, PathBuf};
 
@@ -384,12 +386,12 @@ pub struct PresetsArgs {
 /// Runs `polytube presets`.
 pub fn presets(args: &PresetsArgs) -> Result<()> {
     if let Some(name) = &args.show {
-        let cfg = crate::presets::preset(name).map_err(InputError::from)?;
+        let cfg = polytube_io::presets::preset(name).map_err(InputError::from)?;
         print!("{}", cfg.to_toml_string().map_err(InputError::from)?);
         return Ok(());
     }
-    for p in crate::presets::all() {
-        let d = if p.name == crate::presets::DEFAULT_PRESET {
+    for p in polytube_io::presets::all() {
+        let d = if p.name == polytube_io::presets::DEFAULT_PRESET {
             " (default)"
         } else {
             ""

@@ -32,17 +32,17 @@
 //! written one at a time, so a long trajectory is never held in memory; the `.pvd`
 //! lists every frame with its `Time`.
 
-use crate::config::RunConfig;
-use crate::error::InputError;
-use crate::render::{self, Framing, LatticeDrawing, RenderError, RenderOptions, View};
-use crate::rundir::centerline;
-use crate::rundir::names;
-use crate::vtk::{DataArray, Encoding, Frame, Series, VtkError};
-use crate::xyz::{read_frame, ExpectedCount, FrameReader, Which};
 use anyhow::{Context, Result};
 use clap::Args;
 use polytube_core::energy::ForceField;
 use polytube_core::ground_state::{curved_minimum, is_curved};
+use polytube_io::config::RunConfig;
+use polytube_io::error::InputError;
+use polytube_io::run_files::names;
+use polytube_io::vtk::{DataArray, Encoding, Frame, Series, VtkError};
+use polytube_io::xyz::{read_frame, ExpectedCount, FrameReader, Which};
+use polytube_runs::rundir::centerline;
+use polytube_viz::render::{self, Framing, LatticeDrawing, RenderError, RenderOptions, View};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `polytube render`.
@@ -205,7 +205,11 @@ fn picture_options(
 
 /// The frame's number and time (its step when it has no time) and the model, as a title
 /// short enough for a portrait picture.
-fn frame_title(index: Option<usize>, frame: &crate::xyz::Frame, config: &RunConfig) -> String {
+fn frame_title(
+    index: Option<usize>,
+    frame: &polytube_io::xyz::Frame,
+    config: &RunConfig,
+) -> String {
     let mut parts = Vec::new();
     if let Some(k) = index {
         parts.push(format!("frame {k}"));

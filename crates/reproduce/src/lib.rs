@@ -15,9 +15,10 @@ mod figs_diffusion;
 mod figs_static;
 mod figs_wobble;
 
-use crate::error::InputError;
-use crate::fsio::write_atomic;
 use anyhow::{Context, Result};
+use polytube_io::error::InputError;
+use polytube_io::fsio::write_atomic;
+use polytube_runs::progress::ProgressFactory;
 use serde::Serialize;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -56,7 +57,7 @@ impl Fidelity {
 }
 
 /// What a figure function gets.
-pub struct Ctx {
+pub struct Ctx<'a> {
     /// The folder of this figure.
     pub dir: PathBuf,
     /// The folder of the simulations shared between figures, one per fidelity so that a
@@ -67,6 +68,8 @@ pub struct Ctx {
     pub fidelity: Fidelity,
     /// Threads for parallel runs (None: all cores).
     pub threads: Option<usize>,
+    /// How runs and sweeps report their progress.
+    pub progress: &'a dyn ProgressFactory,
 }
 
 /// One figure of the paper.
@@ -185,6 +188,7 @@ pub fn reproduce(
     fidelity: Fidelity,
     out: &Path,
     threads: Option<usize>,
+    progress: &dyn ProgressFactory,
 ) -> Result<()> {
     let all = figures();
     let chosen: Vec<&FigureDef> = if ids.iter().any(|i| i == "all") || ids.is_empty() {
@@ -238,6 +242,7 @@ pub fn reproduce(
             runs: out.join("runs").join(fidelity.name()),
             fidelity,
             threads,
+            progress,
         };
         let result = (f.run)(&ctx).with_context(|| format!("{} failed", f.id))?;
         let secs = t.elapsed().as_secs_f64();

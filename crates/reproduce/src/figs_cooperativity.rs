@@ -1,16 +1,16 @@
 //! Beyond the paper: the clamped tube (N = 20, T = 3) at several cooperativities μc, SPEC
 //! §5's 50 and much stronger ones, against the paper's kink density (P1 ≈ 0.018), its
 //! threefold excess of kinks at the transition and its barrier of 12.5 found by V(φ) and
-//! by the deflection. A sweep over μc ([`crate::sweep`]), each point analysed with
-//! [`crate::analysis`].
+//! by the deflection. A sweep over μc ([`polytube_runs::sweep`]), each point analysed with
+//! [`polytube_runs::analysis`].
 
 use super::figs_diffusion::val;
 use super::{num, write_csv, Ctx};
-use crate::analysis::{analyze, discover, AnalysisOptions, Report};
-use crate::plot::{Figure, LegendPosition, Series};
-use crate::sweep::{Plan, Sweep};
 use anyhow::{Context, Result};
 use polytube_analysis::theory::special::bessel_i0;
+use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
+use polytube_runs::sweep::{Plan, Sweep};
+use polytube_viz::plot::{Figure, LegendPosition, Series};
 use serde_json::{json, Value};
 
 /// The paper's numbers (Secs. IV A 2, IV A 4, IV B 2).
@@ -36,11 +36,11 @@ fn points(ctx: &Ctx) -> Result<Vec<(f64, Report)>> {
     let folder = ctx.runs.join("mu-c-sweep");
     std::fs::create_dir_all(&ctx.runs)?;
     let plan_path = ctx.runs.join(format!("mu-c-{}.toml", ctx.fidelity.name()));
-    crate::fsio::write_atomic(&plan_path, plan_text.as_bytes())?;
+    polytube_io::fsio::write_atomic(&plan_path, plan_text.as_bytes())?;
     let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&folder))?;
     sweep.setup()?;
     let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
-    sweep.run_tasks(&tasks, ctx.threads)?;
+    sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
     (0..sweep.plan.point_count())
         .map(|i| {
             let set = discover(&[sweep.point_dir(i)])?;

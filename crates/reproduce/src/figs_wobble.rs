@@ -1,18 +1,19 @@
 //! The clamped wobbling tube (Figs. 6, 7, 9): runs at N = 20 and T = 3, 10, shared by the
-//! three figures, analysed with [`crate::analysis`].
+//! three figures, analysed with [`polytube_runs::analysis`].
 
 use super::figs_conformation::sized;
 use super::figs_static::{centerline, snapshot};
 use super::{num, write_csv, Ctx};
-use crate::analysis::{analyze, discover, write_outputs, Analysis, AnalysisOptions, Measured};
-use crate::commands::run::ensure_run;
-use crate::config::RunConfig;
-use crate::plot::{Figure, LegendPosition, Series};
-use crate::render::View;
-use crate::rundir::names;
-use crate::xyz::{ExpectedCount, FrameReader};
 use anyhow::{Context, Result};
 use polytube_core::ForceField;
+use polytube_io::config::RunConfig;
+use polytube_io::run_files::names;
+use polytube_io::xyz::{ExpectedCount, FrameReader};
+use polytube_runs::analysis::{analyze, discover, Analysis, AnalysisOptions, Measured};
+use polytube_runs::launch::ensure_run;
+use polytube_viz::analysis_plots::write_outputs;
+use polytube_viz::plot::{Figure, LegendPosition, Series};
+use polytube_viz::render::View;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
@@ -58,7 +59,13 @@ pub fn wobble_run(ctx: &Ctx, t: f64, n: usize) -> Result<WobbleRun> {
 
 /// Runs (or resumes) a wobbling-tube run set and analyses it.
 pub fn wobble_analysis(ctx: &Ctx, run: &WobbleRun) -> Result<Analysis> {
-    ensure_run(&run.dir, &run.config, run.replicas, ctx.threads)?;
+    ensure_run(
+        &run.dir,
+        &run.config,
+        run.replicas,
+        ctx.threads,
+        ctx.progress,
+    )?;
     let set = discover(std::slice::from_ref(&run.dir))?;
     analyze(&set, &AnalysisOptions::default())
 }

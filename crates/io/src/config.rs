@@ -317,7 +317,7 @@ fn show_value(v: &toml::Value) -> String {
 }
 
 /// Joins the non-empty lines of a message with "; " (TOML's errors span several lines).
-pub(crate) fn one_line(s: &str) -> String {
+pub fn one_line(s: &str) -> String {
     s.lines()
         .map(str::trim)
         .filter(|l| !l.is_empty())

@@ -14,101 +14,21 @@
 //! the appended files back to those lengths and, since the dynamics continue bit for bit,
 //! writes exactly the frames and rows an uninterrupted run would have.
 
-use crate::config::RunConfig;
-use crate::fsio::{fnv1a, open_truncated, write_atomic};
-use crate::xyz::{format_frame, FrameOut, Precision, Species};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use polytube_core::dynamics::{Checkpoint, Simulation};
 use polytube_core::energy::{EnergyTerms, ForceField};
 use polytube_core::ensemble::Ensemble;
 use polytube_core::vec3::V3;
-use serde::{Deserialize, Serialize};
+use polytube_io::config::RunConfig;
+use polytube_io::fsio::{open_truncated, write_atomic};
+use polytube_io::run_files::{names, timeseries_header, RunState};
+use polytube_io::xyz::{format_frame, FrameOut, Precision, Species};
+use serde::Serialize;
 use std::borrow::Cow;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// Magic bytes that open a checkpoint file.
-const MAGIC: &[u8; 8] = b"PTUBECK1";
-
-/// What a checkpoint file holds: the simulation state and the output state.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct RunState {
-    /// The simulation's state.
-    pub sim: Checkpoint,
-    /// Length of `trajectory.xyz` at this checkpoint, in bytes.
-    pub trajectory_len: u64,
-    /// Length of `timeseries.csv` at this checkpoint, in bytes.
-    pub timeseries_len: u64,
-    /// The last unwrapped azimuth written, to continue the unwrapping.
-    pub phi_last: Option<f64>,
-    /// The first unwrapped azimuth of the run.
-    pub phi_first: Option<f64>,
-    /// Sum and count of the kinetic temperatures of the rows written, for the summary.
-    pub tkin: (f64, u64),
-}
-
-impl RunState {
-    /// Encodes as magic, bincode payload, FNV-1a hash of the payload.
-    pub fn encode(&self) -> Result<Vec<u8>> {
-        let payload = bincode::serialize(self).context("cannot encode the checkpoint")?;
-        let mut out = Vec::with_capacity(payload.len() + 16);
-        out.extend_from_slice(MAGIC);
-        out.extend_from_slice(&payload);
-        out.extend_from_slice(&fnv1a(&payload).to_le_bytes());
-        Ok(out)
-    }
-
-    /// Decodes what [`RunState::encode`] wrote; an error names the file if it is not a
-    /// checkpoint or is corrupt.
-    pub fn decode(bytes: &[u8], origin: &Path) -> Result<RunState> {
-        let o = origin.display();
-        if bytes.len() < 16 || &bytes[..8] != MAGIC {
-            bail!("`{o}` is not a polytube checkpoint");
-        }
-        let (payload, tail) = bytes[8..].split_at(bytes.len() - 16);
-        let hash = u64::from_le_bytes(tail.try_into().expect("8 bytes"));
-        if fnv1a(payload) != hash {
-            bail!("`{o}` is corrupt (checksum mismatch)");
-        }
-        bincode::deserialize(payload).with_context(|| format!("`{o}` cannot be decoded"))
-    }
-
-    /// Reads a checkpoint file.
-    pub fn read(path: &Path) -> Result<RunState> {
-        let bytes =
-            std::fs::read(path).with_context(|| format!("cannot read `{}`", path.display()))?;
-        RunState::decode(&bytes, path)
-    }
-}
-
-/// The names of the files of a run directory.
-pub mod names {
-    /// Fully resolved configuration.
-    pub const CONFIG: &str = "config.toml";
-    /// Extended XYZ trajectory.
-    pub const TRAJECTORY: &str = "trajectory.xyz";
-    /// Time series.
-    pub const TIMESERIES: &str = "timeseries.csv";
-    /// Checkpoint.
-    pub const CHECKPOINT: &str = "checkpoint.bin";
-    /// Last positions, full precision.
-    pub const FINAL: &str = "final.xyz";
-    /// Summary of the run.
-    pub const SUMMARY: &str = "summary.json";
-}
-
-/// The header of `timeseries.csv`.
-pub fn timeseries_header() -> String {
-    let mut h = String::from("step,time");
-    for k in EnergyTerms::KEYS {
-        h.push(',');
-        h.push_str(k);
-    }
-    h.push_str(",T_kin,X,Y,Z,phi,rho\n");
-    h
-}
 
 /// The centerline: the ring means c_k, k = 0 … 2N (SPEC §7).
 pub fn centerline(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
@@ -449,6 +369,41 @@ pub fn ring_counts<V: ReplicaView>(sim: &V) -> RingCounts {
     c
 }
 
+impl Summary {
+    /// Two lines for a person: steps, time and speed, then the energy, ⟨T_kin⟩, Δφ and the
+    /// ring states; prefixed by the replica when `many`.
+    pub fn text(&self, replica: u64, dir: &Path, many: bool) -> String {
+        let head = if many {
+            format!("replica {replica}: ")
+        } else {
+            String::new()
+        };
+        let e = &self.energy;
+        format!(
+            "{head}{} steps (t = {:.3} τ) in {:.2} s, {:.0} steps/s → {}\n{head}E = {:.4} (stretch {:.3}, bend {:.3}, hinge {:.3}, coop {:.3}); ⟨T_kin⟩ = {}; Δφ = {}; rings: {} cylinder, {} partial, {} full",
+            self.steps,
+            self.time,
+            self.wall_seconds,
+            self.steps_per_second,
+            dir.display(),
+            e.total,
+            e.stretch_b1 + e.stretch_b2 + e.stretch_b3 + e.stretch_b4,
+            e.bend_b1 + e.bend_b3 + e.bend_b4,
+            e.hinge,
+            e.coop,
+            self.mean_kinetic_temperature
+                .map(|t| format!("{t:.4}"))
+                .unwrap_or_else(|| "–".into()),
+            self.phi_change
+                .map(|t| format!("{t:.4} rad"))
+                .unwrap_or_else(|| "–".into()),
+            self.rings.cylinder,
+            self.rings.partial,
+            self.rings.full
+        )
+    }
+}
+
 /// Reports progress: a callback with (steps done in this process, steps to do).
 pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
 
@@ -529,7 +484,7 @@ pub fn run_ensemble(
     jobs: &[(PathBuf, u64, &RunConfig)],
     progress: Progress,
 ) -> Result<Vec<Summary>> {
-    use crate::error::InputError;
+    use polytube_io::error::InputError;
     let Some(&(_, _, config)) = jobs.first() else {
         return Ok(Vec::new());
     };
@@ -604,7 +559,7 @@ pub fn run_replica(
     resume: bool,
     progress: Progress,
 ) -> Result<Summary> {
-    use crate::error::InputError;
+    use polytube_io::error::InputError;
     let (mut sim, mut outputs) = if resume {
         let path = dir.join(names::CHECKPOINT);
         let st = RunState::read(&path).map_err(|e| InputError::new(format!("{e:#}")))?;

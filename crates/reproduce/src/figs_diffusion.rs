@@ -1,14 +1,14 @@
 //! Rotary diffusion of the clamped tube against its length (Figs. 8 and 10): a sweep of
-//! N × T run with [`crate::sweep`] (so that it scales out to a cluster with
-//! `polytube sweep PLAN --task I`), each point analysed with [`crate::analysis`].
+//! N × T run with [`polytube_runs::sweep`] (so that it scales out to a cluster with
+//! `polytube sweep PLAN --task I`), each point analysed with [`polytube_runs::analysis`].
 
 use super::{num, write_csv, Ctx};
-use crate::analysis::{analyze, discover, AnalysisOptions, Measured, Report};
-use crate::plot::{Figure, LegendPosition, Series};
-use crate::sweep::{Plan, Sweep};
 use anyhow::{Context, Result};
 use polytube_analysis::theory::rotor::{rotor_diffusion, RotorParams};
 use polytube_analysis::theory::special::bessel_i0;
+use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Measured, Report};
+use polytube_runs::sweep::{Plan, Sweep};
+use polytube_viz::plot::{Figure, LegendPosition, Series};
 use rayon::prelude::*;
 use serde_json::{json, Value};
 
@@ -59,12 +59,12 @@ fn sweep_points(ctx: &Ctx) -> Result<Vec<Point>> {
     let plan_path = ctx
         .runs
         .join(format!("diffusion-{}.toml", ctx.fidelity.name()));
-    crate::fsio::write_atomic(&plan_path, plan_text.as_bytes())?;
+    polytube_io::fsio::write_atomic(&plan_path, plan_text.as_bytes())?;
     let plan = Plan::from_file(&plan_path)?;
     let sweep = Sweep::new(plan, Some(&folder))?;
     sweep.setup()?;
     let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
-    sweep.run_tasks(&tasks, ctx.threads)?;
+    sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
     let specs = sweep.plan.points();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(ctx.threads.unwrap_or(0))

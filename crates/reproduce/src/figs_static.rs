@@ -2,15 +2,15 @@
 //! and the three-circle model (Fig. 4).
 
 use super::{num, write_csv, Ctx};
-use crate::plot::{Figure, LegendPosition, Series};
-use crate::render::{render_png, LatticeDrawing, RenderOptions, Scene, View};
-pub use crate::rundir::centerline;
 use anyhow::Result;
 use polytube_analysis::theory::hinge::{hinge_energy, hinge_figures_for, HingeSplit};
 use polytube_analysis::theory::three_circle::{scan, MuGrid, SectionState, ThreeCircleParams};
 use polytube_core::ground_state::{search, RingState, SearchOptions};
 use polytube_core::lattice::Lattice;
 use polytube_core::{Diagonals, ForceField, ModelParams};
+pub use polytube_runs::rundir::centerline;
+use polytube_viz::plot::{Figure, LegendPosition, Series};
+use polytube_viz::render::{render_png, LatticeDrawing, RenderOptions, Scene, View};
 use serde_json::{json, Value};
 use std::path::Path;
 

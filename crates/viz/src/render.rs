@@ -27,11 +27,11 @@
 //! using `Canvas::line` or `Canvas::dot` (depth tested) or `Canvas::overlay_line` (not).
 
 use super::plot::{self, diverging_color, PlotError, Rgb, MISSING_COLOR};
-use crate::rundir::centerline;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontTransform;
 use polytube_core::ForceField;
+use polytube_runs::rundir::centerline;
 use std::path::Path;
 
 /// Largest number of supersampled pixels one render may allocate.

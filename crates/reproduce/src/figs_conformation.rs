@@ -3,18 +3,18 @@
 
 use super::figs_static::snapshot;
 use super::{num, write_csv, Ctx};
-use crate::commands::run::ensure_run;
-use crate::config::RunConfig;
-use crate::plot::{Figure, Series};
-use crate::presets::preset;
-use crate::render::View;
-use crate::rundir::names;
-use crate::xyz::{ExpectedCount, FrameReader};
 use anyhow::{Context, Result};
 use polytube_analysis::observables::conformation::{ConfostackAccumulator, ConfostackSummary};
 use polytube_analysis::observables::LatticeShape;
 use polytube_core::ground_state::curved_minimum;
 use polytube_core::ForceField;
+use polytube_io::config::RunConfig;
+use polytube_io::presets::preset;
+use polytube_io::run_files::names;
+use polytube_io::xyz::{ExpectedCount, FrameReader};
+use polytube_runs::launch::ensure_run;
+use polytube_viz::plot::{Figure, Series};
+use polytube_viz::render::View;
 use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::path::Path;
@@ -85,7 +85,7 @@ pub fn fig3a(ctx: &Ctx) -> Result<Value> {
     let steps = ctx.fidelity.pick(20_000, 400_000, 4_000_000);
     let cfg = sized("zigzag-repulsive", steps, &[])?;
     let dir = ctx.runs.join("zigzag-repulsive");
-    ensure_run(&dir, &cfg, 1, ctx.threads)?;
+    ensure_run(&dir, &cfg, 1, ctx.threads, ctx.progress)?;
     let (s, last) = conformation_of(&dir, &cfg, 0.25)?;
     let ff = ForceField::new(&cfg.model)?;
     snapshot(
@@ -154,7 +154,7 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
     cases
         .par_iter()
         .zip(configs.par_iter())
-        .map(|((name, _, _), cfg)| ensure_run(&ctx.runs.join(name), cfg, 1, Some(1)))
+        .map(|((name, _, _), cfg)| ensure_run(&ctx.runs.join(name), cfg, 1, Some(1), ctx.progress))
         .collect::<Result<Vec<()>>>()?;
     let mut fig = Figure::new(
         "Confostack orientation correlation, mu_c = 50, N = 40, T = 3",

@@ -20,7 +20,7 @@
 //! ```
 //!
 //! Keys of `[set]` and `[grid]` are the `table.key` names of `--set` (see
-//! [`crate::config`]); quoted (`"model.N" = …`) or dotted (`model.N = …`) both work.
+//! [`polytube_io::config`]); quoted (`"model.N" = …`) or dotted (`model.N = …`) both work.
 //! Every `[grid]` value is a non-empty list of distinct values. `dynamics.seed` may not be
 //! set: the plan derives it. A key may not be both in `[set]` and `[grid]`. Every point is
 //! resolved and validated when the plan is read, so a bad plan (unknown key, empty list,
@@ -88,20 +88,20 @@
 //!
 //! To add a plan key: add it to `RawPlan`, to [`Plan`] and to [`Plan::same_sweep`].
 
-use crate::config::{
+use crate::progress::ProgressFactory;
+use crate::rundir::Summary;
+use crate::schedule::{run_jobs, Job};
+use anyhow::{Context, Result};
+use polytube_io::config::{
     one_line, ConfigError, RunConfig, DYNAMICS_KEYS, MODEL_KEYS, OUTPUT_KEYS, TABLES,
 };
-use crate::error::InputError;
-use crate::fsio::{fnv1a, write_atomic};
-use crate::rundir::{names, RunState, Summary};
-use anyhow::{Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
+use polytube_io::error::InputError;
+use polytube_io::fsio::{fnv1a, write_atomic};
+use polytube_io::run_files::{names, RunState};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -512,7 +512,7 @@ impl Plan {
                 ))
             }
             (Some(toml::Value::String(s)), None) => {
-                crate::presets::lookup(s, "base")
+                polytube_io::presets::lookup(s, "base")
                     .map_err(|e| err(top_line("base"), e.to_string()))?;
                 Base::Preset(s.clone())
             }
@@ -532,7 +532,7 @@ impl Plan {
                     ),
                 ))
             }
-            (None, None) => Base::Preset(crate::presets::DEFAULT_PRESET.to_string()),
+            (None, None) => Base::Preset(polytube_io::presets::DEFAULT_PRESET.to_string()),
         };
         let replicas = match &raw.replicas {
             None => 1,
@@ -1099,15 +1099,20 @@ impl Sweep {
     /// differ at most in T and seed in SIMD lanes when that pays off), skipping finished
     /// replicas and resuming started ones. Shows one progress bar and a line per finished point;
     /// rewrites `index.json` at the end.
-    pub fn run_tasks(&self, tasks: &[usize], threads: Option<usize>) -> Result<RunReport> {
-        struct Job {
+    pub fn run_tasks(
+        &self,
+        tasks: &[usize],
+        threads: Option<usize>,
+        progress: &dyn ProgressFactory,
+    ) -> Result<RunReport> {
+        struct Pending {
             point: usize,
             replica: usize,
             dir: PathBuf,
             state: ReplicaState,
         }
         let mut report = RunReport::default();
-        let mut jobs = Vec::new();
+        let mut pending = Vec::new();
         let mut pending_points = Vec::new();
         for &i in tasks {
             if i >= self.points.len() {
@@ -1128,7 +1133,7 @@ impl Sweep {
                 let state = replica_state(&d, target)?;
                 if state != ReplicaState::Done {
                     any = true;
-                    jobs.push(Job {
+                    pending.push(Pending {
                         point: i,
                         replica: r,
                         dir: d,
@@ -1142,7 +1147,7 @@ impl Sweep {
                 report.skipped += 1;
             }
         }
-        let total_steps: u64 = jobs
+        let total_steps: u64 = pending
             .iter()
             .map(|j| {
                 let target = self.points[j.point].1.dynamics.steps;
@@ -1153,7 +1158,7 @@ impl Sweep {
             })
             .sum();
         let show_bar = self.points.first().is_some_and(|(_, c)| c.output.progress);
-        let progress = SweepProgress::new(total_steps, pending_points.len(), show_bar);
+        let progress = progress.start(total_steps, pending_points.len(), show_bar);
         if report.skipped > 0 {
             progress.line(&format!(
                 "polytube sweep: {} of {} point{} already done",
@@ -1163,100 +1168,47 @@ impl Sweep {
             ));
         }
         let mut remaining: BTreeMap<usize, AtomicUsize> = BTreeMap::new();
-        for j in &jobs {
+        for j in &pending {
             remaining
                 .entry(j.point)
                 .or_insert_with(|| AtomicUsize::new(0))
                 .fetch_add(1, Ordering::Relaxed);
         }
+        let jobs: Vec<Job> = pending
+            .iter()
+            .map(|j| Job {
+                dir: j.dir.clone(),
+                replica: j.replica as u64,
+                config: &self.points[j.point].1,
+                resume: matches!(j.state, ReplicaState::Resume(_)),
+            })
+            .collect();
         let results: Mutex<BTreeMap<usize, ReplicaResults>> = Mutex::new(BTreeMap::new());
         let start = Instant::now();
-        // Fresh replicas run together in SIMD lanes (groups of up to `LANES`) when that
-        // pays off, as `polytube run --replicas` does, the same files bit for bit: those
-        // of one point, and those of points whose configurations differ only in T and
-        // seed (`Ensemble::from_runs`). Resumed replicas run one by one.
-        let lanes = polytube_core::ensemble::LANES;
-        let shareable = |a: &Job, b: &Job| {
-            crate::rundir::can_share_lanes(&self.points[a.point].1, &self.points[b.point].1)
-        };
-        let mut families: Vec<Vec<&Job>> = Vec::new();
-        let mut units: Vec<Vec<&Job>> = Vec::new();
-        for j in &jobs {
-            if j.state != ReplicaState::Fresh {
-                units.push(vec![j]);
-            } else if let Some(f) = families.iter_mut().find(|f| shareable(f[0], j)) {
-                f.push(j);
-            } else {
-                families.push(vec![j]);
-            }
-        }
-        for f in &families {
-            for chunk in f.chunks(lanes) {
-                if crate::rundir::lanes_pay_off(chunk.len()) {
-                    units.push(chunk.to_vec());
-                } else {
-                    units.extend(chunk.iter().map(|j| vec![*j]));
-                }
-            }
-        }
-        let work = |unit: &Vec<&Job>| {
-            let inc = |n: u64| progress.steps(n);
-            let outcome: Vec<(usize, usize, Result<Summary, String>)> = if unit.len() == 1 {
-                let job = unit[0];
-                let config = &self.points[job.point].1;
-                let resume = matches!(job.state, ReplicaState::Resume(_));
-                let r =
-                    crate::rundir::run_replica(config, &job.dir, job.replica as u64, resume, &inc)
-                        .map_err(|e| crate::error::one_line(&e));
-                vec![(job.point, job.replica, r)]
-            } else {
-                let list: Vec<(PathBuf, u64, &RunConfig)> = unit
-                    .iter()
-                    .map(|j| (j.dir.clone(), j.replica as u64, &self.points[j.point].1))
-                    .collect();
-                match crate::rundir::run_ensemble(&list, &inc) {
-                    Ok(sums) => unit
-                        .iter()
-                        .zip(sums)
-                        .map(|(j, s)| (j.point, j.replica, Ok(s)))
-                        .collect(),
-                    Err(e) => {
-                        let msg = crate::error::one_line(&e);
-                        unit.iter()
-                            .map(|j| (j.point, j.replica, Err(msg.clone())))
-                            .collect()
-                    }
-                }
+        let on_done = |i: usize, r: &Result<Summary>| {
+            let job = &pending[i];
+            let r = match r {
+                Ok(s) => Ok(s.clone()),
+                Err(e) => Err(polytube_io::error::one_line(e)),
             };
             let mut all = results.lock().unwrap_or_else(|p| p.into_inner());
-            let mut done = Vec::new();
-            for (point, replica, r) in outcome {
-                all.entry(point).or_default().push((replica, r));
-                let left = remaining
-                    .get(&point)
-                    .map_or(0, |c| c.fetch_sub(1, Ordering::AcqRel) - 1);
-                if left == 0 {
-                    done.push(point);
-                }
-            }
-            let lines: Vec<String> = done
-                .into_iter()
-                .map(|point| {
-                    let list = all.entry(point).or_default();
-                    list.sort_by_key(|x| x.0);
-                    point_line(&self.points[point].0, list, start.elapsed().as_secs_f64())
-                })
-                .collect();
-            drop(all);
-            for line in lines {
-                progress.point_done(&line);
+            all.entry(job.point).or_default().push((job.replica, r));
+            let left = remaining
+                .get(&job.point)
+                .map_or(0, |c| c.fetch_sub(1, Ordering::AcqRel) - 1);
+            if left == 0 {
+                let list = all.entry(job.point).or_default();
+                list.sort_by_key(|x| x.0);
+                let line = point_line(
+                    &self.points[job.point].0,
+                    list,
+                    start.elapsed().as_secs_f64(),
+                );
+                drop(all);
+                progress.item_done(&line);
             }
         };
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads.unwrap_or(0))
-            .build()
-            .context("cannot start the thread pool")?;
-        pool.install(|| units.par_iter().for_each(work));
+        run_jobs(&jobs, threads, progress.as_ref(), &on_done)?;
         progress.finish();
         let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
         let mut failed = BTreeMap::new();
@@ -1319,89 +1271,6 @@ fn point_line(
         ok.len(),
         if ok.len() == 1 { "" } else { "s" },
     )
-}
-
-/// The progress of a sweep: one bar (points done, ETA from the steps) on a terminal, or
-/// a plain line every 10 s otherwise; a line per finished point either way.
-struct SweepProgress {
-    bar: Option<ProgressBar>,
-    total_steps: u64,
-    steps: AtomicU64,
-    points_total: usize,
-    points: AtomicUsize,
-    last_line: Mutex<Instant>,
-    start: Instant,
-    enabled: bool,
-}
-
-impl SweepProgress {
-    fn new(total_steps: u64, points_total: usize, enabled: bool) -> SweepProgress {
-        let bar = (enabled && points_total > 0 && std::io::stderr().is_terminal()).then(|| {
-            let b = ProgressBar::new(total_steps.max(1));
-            if let Ok(style) = ProgressStyle::with_template(
-                "{bar:40.cyan/blue} {msg} points  {percent:>3}% of steps  ETA {eta}",
-            ) {
-                b.set_style(style);
-            }
-            b.set_message(format!("0/{points_total}"));
-            b
-        });
-        SweepProgress {
-            bar,
-            total_steps,
-            steps: AtomicU64::new(0),
-            points_total,
-            points: AtomicUsize::new(0),
-            last_line: Mutex::new(Instant::now()),
-            start: Instant::now(),
-            enabled,
-        }
-    }
-
-    fn line(&self, text: &str) {
-        match &self.bar {
-            Some(b) => b.println(text),
-            None => eprintln!("{text}"),
-        }
-    }
-
-    fn steps(&self, n: u64) {
-        let done = self.steps.fetch_add(n, Ordering::Relaxed) + n;
-        if let Some(b) = &self.bar {
-            b.inc(n);
-            return;
-        }
-        if !self.enabled {
-            return;
-        }
-        let mut last = self.last_line.lock().unwrap_or_else(|p| p.into_inner());
-        if last.elapsed().as_secs_f64() >= 10.0 {
-            *last = Instant::now();
-            let el = self.start.elapsed().as_secs_f64();
-            let rate = done as f64 / el.max(1e-9);
-            let eta = self.total_steps.saturating_sub(done) as f64 / rate.max(1e-9);
-            eprintln!(
-                "progress: {}/{} points, {:.1} % of steps, ETA {eta:.0} s",
-                self.points.load(Ordering::Relaxed),
-                self.points_total,
-                100.0 * done as f64 / self.total_steps.max(1) as f64
-            );
-        }
-    }
-
-    fn point_done(&self, text: &str) {
-        let k = self.points.fetch_add(1, Ordering::Relaxed) + 1;
-        if let Some(b) = &self.bar {
-            b.set_message(format!("{k}/{}", self.points_total));
-        }
-        self.line(&format!("[{k}/{}] {text}", self.points_total));
-    }
-
-    fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-    }
 }
 
 /// The numbers of one finished replica for `collected.json`.
