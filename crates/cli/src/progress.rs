@@ -5,7 +5,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use polytube_runs::progress::{LineProgress, Progress, ProgressFactory};
 use std::io::IsTerminal;
 
-/// Makes a [`Bar`] when standard error is a terminal and progress is enabled, else plain
+/// Makes a progress bar when standard error is a terminal and progress is enabled, else plain
 /// lines.
 #[derive(Debug, Default, Clone, Copy)]
 pub struct Terminal {
