@@ -41,7 +41,7 @@
 //!
 //! To add an observable: compute it in [`analyze`] from the accumulators (or add one to the
 //! frame pass in `FramePass`), add a field to [`Report`] as an `Option` with its reason
-//! recorded through `Notes::miss`, and, if it has a figure, draw it in [`write_outputs`].
+//! recorded through `Notes::miss`, and, if it has a figure, draw it in `polytube_viz::analysis_plots::write_outputs`.
 
 use anyhow::{Context, Result};
 use polytube_analysis::observables::stats::{wrap_angle, BlockedStats, MeanSe};
@@ -774,7 +774,7 @@ pub struct Report {
     pub rotor: Option<RotorReport>,
     /// D̃.
     pub scaled_mobility: Option<ScaledMobilityReport>,
-    /// The figures written (file names), filled by [`write_outputs`].
+    /// The figures written (file names), filled by [`write_report`].
     pub plots: Vec<String>,
     /// Why each missing (`null`) value is missing, keyed by its dotted path.
     pub unavailable: BTreeMap<String, String>,
