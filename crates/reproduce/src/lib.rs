@@ -12,6 +12,7 @@
 mod figs_conformation;
 mod figs_cooperativity;
 mod figs_diffusion;
+mod figs_regime;
 mod figs_static;
 mod figs_wobble;
 
@@ -158,6 +159,12 @@ pub fn figures() -> Vec<FigureDef> {
             paper: "beyond",
             what: "the clamped tube at μc = 50, 400, 800 (N = 20, T = 3): counted kinks, kinks at the transition, ΔE by V(φ) and by the deflection, the mobility over the rotor's, against the paper's P₁ = 0.018, 3× and 12.5",
             run: figs_cooperativity::cooperativity,
+        },
+        FigureDef {
+            id: "regime",
+            paper: "beyond",
+            what: "the search for the paper's confotronic regime: a box of μc × μs × clamping (N = 12, T = 3) mapped by ΔE of V(φ), of the deflection and of the counted P₁, the kinks at the transition and the mobility over the rotor's, against the paper's 12.5, 0.018 and 3×",
+            run: figs_regime::regime,
         },
     ]
 }

@@ -1,0 +1,347 @@
+//! Beyond the paper: the search for its confotronic regime. The paper leaves the
+//! stretching rigidity μs, the cooperativity μc and the clamping of its wobbling tubes
+//! unstated; this figure maps a box of them (`examples/regime-screen*.toml`, N = 12,
+//! T = 3, 8 replicas a point) by every observable the paper reports for its wobbling
+//! tube: the barrier ΔE by its three routes (the histogram V(φ), the deflection of the
+//! transition states, the counted kinks' P₁), the kinks at the transition over all frames,
+//! and the mobility over the rigid rotor's against I0(ΔE/2kT)⁻², with the paper's values
+//! drawn in. The points are run as sweeps ([`polytube_runs::sweep`]) and analysed with
+//! [`polytube_runs::analysis`]; `regime.csv` holds every number with its error.
+
+use super::figs_diffusion::val;
+use super::{num, write_csv, Ctx};
+use anyhow::{Context, Result};
+use polytube_analysis::theory::special::bessel_i0;
+use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
+use polytube_runs::sweep::{Plan, Sweep};
+use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
+use serde_json::{json, Value};
+
+/// The paper's numbers (Secs. IV A 2, IV A 4, IV B 2).
+const PAPER_P1: f64 = 0.018;
+const PAPER_RATIO: f64 = 3.0;
+const PAPER_BARRIER: f64 = 12.5;
+
+/// The screen's plans, as in the repository's examples (so that a sweep run from them can
+/// be placed in the figure's run folder).
+const PLANS: [(&str, &str); 2] = [
+    (
+        "regime-screen",
+        include_str!("../../../examples/regime-screen.toml"),
+    ),
+    (
+        "regime-screen-soft",
+        include_str!("../../../examples/regime-screen-soft.toml"),
+    ),
+];
+
+/// The tiny version of a plan for `--quick`: N = 4, two short replicas, the grid cut to
+/// its first two cooperativities and its first stretching rigidity.
+fn quick(text: &str) -> String {
+    let mut out = String::new();
+    for line in text.lines() {
+        let l = if line.starts_with("\"model.N\"") {
+            "\"model.N\" = 4".to_string()
+        } else if line.starts_with("\"dynamics.steps\"") {
+            "\"dynamics.steps\" = 4000".to_string()
+        } else if line.starts_with("replicas") {
+            "replicas = 2".to_string()
+        } else if line.starts_with("\"output.trajectory_every\"") {
+            "\"output.trajectory_every\" = 100".to_string()
+        } else if line.starts_with("\"output.timeseries_every\"") {
+            "\"output.timeseries_every\" = 10".to_string()
+        } else if let Some(rest) = line.strip_prefix("\"model.mu_c\" = [") {
+            let vals: Vec<&str> = rest.trim_end_matches(']').split(',').take(2).collect();
+            format!("\"model.mu_c\" = [{}]", vals.join(","))
+        } else if let Some(rest) = line.strip_prefix("\"model.mu_s\" = [") {
+            let first = rest.trim_end_matches(']').split(',').next().unwrap_or("");
+            format!("\"model.mu_s\" = [{first}]")
+        } else {
+            line.to_string()
+        };
+        out.push_str(&l);
+        out.push('\n');
+    }
+    out
+}
+
+/// One analysed point: (μc, μs, clamped rings, report).
+type Point = (f64, f64, usize, Report);
+
+/// Runs (or resumes) the screen's sweeps and analyses every point.
+fn points(ctx: &Ctx) -> Result<Vec<Point>> {
+    let mut pts = Vec::new();
+    std::fs::create_dir_all(&ctx.runs)?;
+    for (name, text) in PLANS {
+        let text = match ctx.fidelity {
+            super::Fidelity::Quick => quick(text),
+            _ => text.to_string(),
+        };
+        if ctx.fidelity == super::Fidelity::Quick && name != "regime-screen" {
+            continue;
+        }
+        let plan_path = ctx.runs.join(format!("{name}.toml"));
+        polytube_io::fsio::write_atomic(&plan_path, text.as_bytes())?;
+        let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&ctx.runs.join(name)))?;
+        sweep.setup()?;
+        let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
+        sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
+        for i in tasks {
+            let set = discover(&[sweep.point_dir(i)])?;
+            let m = &set.config.model;
+            let (mu_c, mu_s, clamp) = (m.mu_c, m.mu_s, set.config.dynamics.clamp_rings);
+            let report = analyze(&set, &AnalysisOptions::default())
+                .with_context(|| format!("analysing μc = {mu_c}, μs = {mu_s}, clamp {clamp}"))?
+                .report;
+            pts.push((mu_c, mu_s, clamp, report));
+        }
+    }
+    Ok(pts)
+}
+
+/// The map of the explored box.
+pub fn regime(ctx: &Ctx) -> Result<Value> {
+    let pts = points(ctx)?;
+    let mut rows = Vec::new();
+    let mut out = Vec::new();
+    // One series per (μs, clamping), against μc.
+    let mut families: Vec<(f64, usize)> = Vec::new();
+    for (_, mu_s, clamp, _) in &pts {
+        if !families.contains(&(*mu_s, *clamp)) {
+            families.push((*mu_s, *clamp));
+        }
+    }
+    let mut barrier = Figure::new(
+        "The barrier of V(phi) in the explored box (T = 3)",
+        "mu_c (kB T0)",
+        "Delta E of V(phi) (kB T0)",
+    );
+    let mut p1_fig = Figure::new(
+        "Confostack-kinks counted on the lattice (T = 3)",
+        "mu_c (kB T0)",
+        "P1 per step between rings",
+    );
+    let mut ratio_fig = Figure::new(
+        "Kinks at the transition states over all frames (T = 3)",
+        "mu_c (kB T0)",
+        "<K> transition / <K> all",
+    );
+    let mut mob_fig = Figure::new(
+        "Mobility over the rigid rotor's (T = 3)",
+        "mu_c (kB T0)",
+        "D_phi / D_phi0",
+    );
+    let mut routes = Figure::new(
+        "Three routes to the barrier (T = 3)",
+        "Delta E of V(phi) (kB T0)",
+        "Delta E by another route (kB T0)",
+    );
+    for f in [&mut barrier, &mut p1_fig, &mut ratio_fig, &mut mob_fig] {
+        f.x_log = true;
+        f.legend = LegendPosition::UpperLeft;
+    }
+    p1_fig.y_log = true;
+    p1_fig.legend = LegendPosition::UpperRight;
+    let (mut rv, mut rd, mut rde) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut rv_k, mut rk, mut rke) = (Vec::new(), Vec::new(), Vec::new());
+    // Families side by side around each μc (by a few per cent on the log axis), so that
+    // their error bars do not hide each other; the CSV has the exact values.
+    let shift = |fi: usize| 1.0 + 0.04 * (fi as f64 - (families.len() as f64 - 1.0) / 2.0);
+    for (fi, (mu_s, clamp)) in families.iter().enumerate() {
+        let color = PALETTE[fi % PALETTE.len()];
+        let label = format!(
+            "mu_s = {mu_s:.0}, {clamp} ring{}",
+            if *clamp == 1 { "" } else { "s" }
+        );
+        let mut s: [(Vec<f64>, Vec<f64>, Vec<f64>); 4] = Default::default();
+        for (mu_c, ms, cl, r) in &pts {
+            if ms != mu_s || cl != clamp {
+                continue;
+            }
+            let kt = r.inputs.dynamics.t;
+            let k = r.kinks.as_ref();
+            let (p1, p1se) = val(&k.and_then(|k| k.all.p1));
+            let (tr, trse) = val(&k.and_then(|k| k.transition_to_all));
+            let (de_k, de_k_se) = val(&k.and_then(|k| k.delta_e));
+            let (de_v, de_v_se) = val(&r.barrier.as_ref().and_then(|b| b.delta_e));
+            let (de_d, de_d_se) = val(&r.kink_density.as_ref().and_then(|k| k.delta_e));
+            let (mob, mob_se) = val(&r.diffusion.as_ref().and_then(|d| d.mobility));
+            let (rot, _) = val(&r.rotor.as_ref().and_then(|x| x.d_tilde0));
+            let (mob_ratio, mob_ratio_se) = (mob / rot, mob_se / rot);
+            let (kappa, kappa_se) = val(&r.curvature.as_ref().and_then(|c| c.kappa));
+            let conf = r.conformation.as_ref();
+            let (partial, _) = val(&conf.and_then(|c| c.fractions.partial));
+            let (full, _) = val(&conf.and_then(|c| c.fractions.full));
+            let (lc, lcse) = val(&conf.and_then(|c| c.coherence_length));
+            let expect = |de: f64| bessel_i0(de / (2.0 * kt)).powi(-2);
+            rows.push(vec![
+                r.inputs.model.n.to_string(),
+                num(*mu_c),
+                num(*mu_s),
+                clamp.to_string(),
+                r.samples.frames.to_string(),
+                num(partial),
+                num(full),
+                num(kappa),
+                num(kappa_se),
+                num(lc),
+                num(lcse),
+                num(p1),
+                num(p1se),
+                num(tr),
+                num(trse),
+                num(de_v),
+                num(de_v_se),
+                num(de_d),
+                num(de_d_se),
+                num(de_k),
+                num(de_k_se),
+                num(mob_ratio),
+                num(mob_ratio_se),
+                num(expect(de_v)),
+            ]);
+            out.push(json!({
+                "N": r.inputs.model.n,
+                "mu_c": mu_c,
+                "mu_s": mu_s,
+                "clamp_rings": clamp,
+                "frames": r.samples.frames,
+                "partial_fraction": partial,
+                "full_fraction": full,
+                "kappa": [kappa, kappa_se],
+                "coherence_length": [lc, lcse],
+                "p1": [p1, p1se],
+                "transition_over_all": [tr, trse],
+                "delta_e_v": [de_v, de_v_se],
+                "delta_e_deflection": [de_d, de_d_se],
+                "delta_e_counted_p1": [de_k, de_k_se],
+                "mobility_over_rotor": [mob_ratio, mob_ratio_se],
+                "expected_from_delta_e_v": expect(de_v),
+            }));
+            for (j, (y, e)) in [
+                (de_v, de_v_se),
+                (p1, p1se),
+                (tr, trse),
+                (mob_ratio, mob_ratio_se),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                if y.is_finite() {
+                    s[j].0.push(mu_c * shift(fi));
+                    s[j].1.push(y);
+                    s[j].2.push(if e.is_finite() { e } else { 0.0 });
+                }
+            }
+            if de_v.is_finite() && de_d.is_finite() {
+                rv.push(de_v);
+                rd.push(de_d);
+                rde.push(de_d_se);
+            }
+            if de_v.is_finite() && de_k.is_finite() {
+                rv_k.push(de_v);
+                rk.push(de_k);
+                rke.push(de_k_se);
+            }
+        }
+        let [b, p, t, m] = s;
+        barrier = barrier.with(
+            Series::points(&label, b.0, b.1)
+                .with_errors(b.2)
+                .with_color(color),
+        );
+        p1_fig = p1_fig.with(
+            Series::points(&label, p.0, p.1)
+                .with_errors(p.2)
+                .with_color(color),
+        );
+        ratio_fig = ratio_fig.with(
+            Series::points(&label, t.0, t.1)
+                .with_errors(t.2)
+                .with_color(color),
+        );
+        mob_fig = mob_fig.with(
+            Series::points(&label, m.0, m.1)
+                .with_errors(m.2)
+                .with_color(color),
+        );
+    }
+    let mus: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    let (lo, hi) = mus
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &m| {
+            (a.min(m), b.max(m))
+        });
+    let paper = |name: &str, y: f64| {
+        Series::dashed(name, vec![lo, hi], vec![y, y]).with_color([20, 20, 20])
+    };
+    barrier = barrier.with(paper("paper: 12.5", PAPER_BARRIER));
+    p1_fig = p1_fig.with(paper("paper: P1 = 0.018", PAPER_P1));
+    ratio_fig = ratio_fig.with(paper("paper: about 3", PAPER_RATIO));
+    let (mut de_lo, mut de_hi) = (0.0f64, PAPER_BARRIER);
+    for v in rv.iter().chain(&rd).chain(&rk) {
+        if v.is_finite() {
+            de_lo = de_lo.min(*v);
+            de_hi = de_hi.max(*v);
+        }
+    }
+    routes.legend = LegendPosition::UpperLeft;
+    routes = routes
+        .with(
+            Series::points("from the deflection (paper's route)", rv, rd)
+                .with_errors(rde)
+                .with_color([214, 39, 40]),
+        )
+        .with(
+            Series::points("from the counted P1 (two-state)", rv_k, rk)
+                .with_errors(rke)
+                .with_color([31, 119, 180]),
+        )
+        .with(
+            Series::dashed("equal", vec![de_lo, de_hi], vec![de_lo, de_hi])
+                .with_color([150, 150, 150]),
+        )
+        .with(
+            Series::points("paper", vec![PAPER_BARRIER], vec![PAPER_BARRIER])
+                .with_color([20, 20, 20]),
+        );
+    barrier.save(&ctx.dir, "regime_barrier")?;
+    p1_fig.save(&ctx.dir, "regime_kinks")?;
+    ratio_fig.save(&ctx.dir, "regime_transition")?;
+    mob_fig.save(&ctx.dir, "regime_mobility")?;
+    routes.save(&ctx.dir, "regime_routes")?;
+    write_csv(
+        &ctx.dir.join("regime.csv"),
+        &[
+            "N",
+            "mu_c",
+            "mu_s",
+            "clamp_rings",
+            "frames",
+            "partial_fraction",
+            "full_fraction",
+            "kappa",
+            "se",
+            "coherence_length",
+            "se",
+            "P1",
+            "se",
+            "transition_over_all",
+            "se",
+            "delta_E_V",
+            "se",
+            "delta_E_deflection",
+            "se",
+            "delta_E_counted_P1",
+            "se",
+            "mobility_over_rotor",
+            "se",
+            "I0_minus2_of_delta_E_V",
+        ],
+        &rows,
+    )?;
+    Ok(json!({
+        "points": out,
+        "paper": {"p1": PAPER_P1, "transition_over_all": PAPER_RATIO, "delta_e": PAPER_BARRIER},
+    }))
+}
