@@ -1,0 +1,61 @@
+//! polytube-python: the `polytube._polytube` extension module, Python bindings of
+//! [`polytube_core`] built with pyo3 (abi3, CPython ≥ 3.9) and rust-numpy.
+//!
+//! The Python package `polytube` (`python/polytube/`) re-exports everything defined here:
+//!
+//! - [`model::Model`]: a validated `ModelParams` with its lattice and force field
+//!   (energy by term, forces, hinge sines, the index maps of the lattice);
+//! - [`simulation::Simulation`]: one replica's Langevin run (`core::Simulation`), stepped
+//!   with the GIL released, interruptible by Ctrl-C, with callbacks and checkpoints;
+//! - [`ensemble::Ensemble`]: replicas advanced together in SIMD lanes (`core::Ensemble`),
+//!   replica r bit-identical to `Simulation(..., replica=r)`;
+//! - the exceptions `PolytubeError` (a `ValueError`: bad input, with the core's one-line
+//!   message) and `BlowUpError` (a `RuntimeError`: the run blew up).
+//!
+//! Nothing here reimplements physics: every number comes from the core. Arrays handed to
+//! Python are fresh copies (float64, C order); arrays received are converted with
+//! `numpy.asarray` and their shapes checked ([`convert`]). Checkpoints are bytes of a
+//! small format of this module's own ([`checkpoint`]).
+
+use pyo3::prelude::*;
+
+pub mod checkpoint;
+pub mod convert;
+pub mod ensemble;
+pub mod model;
+pub mod presets;
+pub mod simulation;
+pub mod stepping;
+
+pyo3::create_exception!(
+    _polytube,
+    PolytubeError,
+    pyo3::exceptions::PyValueError,
+    "Bad input to polytube (a parameter out of range, an array of the wrong shape, an \
+     unknown name, a corrupt checkpoint): the message is one line naming what and why."
+);
+
+pyo3::create_exception!(
+    _polytube,
+    BlowUpError,
+    pyo3::exceptions::PyRuntimeError,
+    "A run blew up (a non-finite energy, or an edge stretched past twice its rest length); \
+     the simulation stays at the step where it was detected."
+);
+
+/// The ten keys of an energy breakdown, in order: the nine terms, then `total`.
+pub const ENERGY_KEYS: [&str; 10] = polytube_core::EnergyTerms::KEYS;
+
+#[pymodule]
+fn _polytube(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("ENERGY_KEYS", ENERGY_KEYS.to_vec())?;
+    m.add("CHECKPOINT_VERSION", checkpoint::VERSION)?;
+    m.add("PolytubeError", py.get_type::<PolytubeError>())?;
+    m.add("BlowUpError", py.get_type::<BlowUpError>())?;
+    m.add_class::<model::Model>()?;
+    m.add_class::<simulation::Simulation>()?;
+    m.add_class::<ensemble::Ensemble>()?;
+    Ok(())
+}

@@ -1,0 +1,497 @@
+//! `polytube.Model`: the model parameters, validated, with their lattice and force field.
+//!
+//! A `Model` is immutable: the core's [`ForceField`] (parameters, lattice topology and
+//! reference geometry, the kernel's index tables), built once. Keyword arguments are the
+//! keys of SPEC §5's `[model]` table, defaults [`ModelParams::default`]; so `Model(**d)`
+//! accepts the `[model]` table of a run's `config.toml`, and `model.to_dict()` gives it
+//! back.
+//!
+//! Index maps (SPEC §2): vertex (k, j), ring k = 0…2N, column j = 0…P−1, has index
+//! `k·P + j`; hinge (n, j), section n = 0…N−1, is the B2 edge from vertex (2n+1, j) to
+//! (2n+1, j+1 mod P), with hinge index `n·P + j`; `hinge_sines(x)[n, j]` is its sine.
+
+use crate::convert::{self, bad, energy_dict, indices_out, param_err, vectors_in, vectors_out};
+use numpy::{PyArray1, PyArray2, PyArray3};
+use polytube_core::energy::{ForceField, Scratch};
+use polytube_core::lattice::EdgeKind;
+use polytube_core::params::ModelParams;
+use polytube_core::vec3::V3;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+/// The polymorphic tube model: parameters, lattice and energy (immutable).
+///
+/// Keyword arguments are the keys of the `[model]` table (SPEC §5), with its defaults;
+/// bad values raise `PolytubeError` (a `ValueError`) with the core's one-line message.
+#[pyclass(frozen, module = "polytube._polytube")]
+pub struct Model {
+    ff: ForceField,
+}
+
+/// The optional keyword arguments of `Model(...)` and `Model.replace(...)`.
+#[derive(Default)]
+pub struct Overrides<'a> {
+    /// `P`.
+    pub p: Option<i64>,
+    /// `N`.
+    pub n: Option<i64>,
+    /// `diagonals`.
+    pub diagonals: Option<&'a str>,
+    /// `mu_s`, `mu_s4`, `mu_b1`, `mu_b3`, `mu_b4`, `A`, `B`, `C`, `mu_c`, in that order.
+    pub floats: [Option<f64>; 9],
+}
+
+impl Overrides<'_> {
+    /// `base` with these values laid over it (not validated).
+    pub fn apply(&self, base: &ModelParams) -> PyResult<ModelParams> {
+        let mut m = base.clone();
+        if let Some(p) = self.p {
+            m.p = convert::count("model.P", p)?;
+        }
+        if let Some(n) = self.n {
+            m.n = convert::count("model.N", n)?;
+        }
+        if let Some(d) = self.diagonals {
+            m.diagonals = convert::diagonals(d)?;
+        }
+        let slots = [
+            &mut m.mu_s,
+            &mut m.mu_s4,
+            &mut m.mu_b1,
+            &mut m.mu_b3,
+            &mut m.mu_b4,
+            &mut m.a,
+            &mut m.b,
+            &mut m.c,
+            &mut m.mu_c,
+        ];
+        for (slot, v) in slots.into_iter().zip(self.floats) {
+            if let Some(v) = v {
+                *slot = v;
+            }
+        }
+        Ok(m)
+    }
+}
+
+impl Model {
+    /// The model of valid parameters `params`; an error with the core's message otherwise.
+    pub fn from_params(params: &ModelParams) -> PyResult<Model> {
+        Ok(Model {
+            ff: ForceField::new(params).map_err(param_err)?,
+        })
+    }
+
+    /// The force field.
+    pub fn force_field(&self) -> &ForceField {
+        &self.ff
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ModelParams {
+        self.ff.params()
+    }
+
+    fn nv(&self) -> usize {
+        self.ff.lattice().vertex_count()
+    }
+
+    /// Positions `x` as an `(n_vertices, 3)` array, checked.
+    pub fn positions_in(&self, x: &Bound<'_, PyAny>) -> PyResult<Vec<V3>> {
+        vectors_in(x, "positions", self.nv())
+    }
+
+    /// Hinge sines (one per hinge, `n·P + j`) as an `(N, P)` array.
+    pub fn hinge_array<'py>(&self, py: Python<'py>, s: Vec<f64>) -> Bound<'py, PyArray2<f64>> {
+        let lat = self.ff.lattice();
+        convert::array_out(py, numpy::Ix2(lat.n, lat.p), s)
+    }
+
+    fn check_index(what: &str, i: i64, len: usize) -> PyResult<usize> {
+        usize::try_from(i)
+            .ok()
+            .filter(|&u| u < len)
+            .ok_or_else(|| bad(format!("{what} {i}: expected 0 ≤ {what} < {len}")))
+    }
+
+    fn edge_array<'py>(py: Python<'py>, edges: &[[u32; 2]]) -> Bound<'py, PyArray2<i64>> {
+        let flat: Vec<i64> = edges.iter().flatten().map(|&i| i as i64).collect();
+        let a = numpy::ndarray::Array2::from_shape_vec((edges.len(), 2), flat)
+            .expect("two indices an edge");
+        numpy::PyArray::from_owned_array(py, a)
+    }
+}
+
+#[pymethods]
+impl Model {
+    #[new]
+    #[pyo3(signature = (*, P=None, N=None, diagonals=None, mu_s=None, mu_s4=None, mu_b1=None,
+        mu_b3=None, mu_b4=None, A=None, B=None, C=None, mu_c=None))]
+    #[allow(non_snake_case)]
+    fn new(
+        P: Option<i64>,
+        N: Option<i64>,
+        diagonals: Option<&str>,
+        mu_s: Option<f64>,
+        mu_s4: Option<f64>,
+        mu_b1: Option<f64>,
+        mu_b3: Option<f64>,
+        mu_b4: Option<f64>,
+        A: Option<f64>,
+        B: Option<f64>,
+        C: Option<f64>,
+        mu_c: Option<f64>,
+    ) -> PyResult<Model> {
+        let o = Overrides {
+            p: P,
+            n: N,
+            diagonals,
+            floats: [mu_s, mu_s4, mu_b1, mu_b3, mu_b4, A, B, C, mu_c],
+        };
+        Model::from_params(&o.apply(&ModelParams::default())?)
+    }
+
+    /// A copy with the given parameters changed (the same keywords as `Model`).
+    #[pyo3(signature = (*, P=None, N=None, diagonals=None, mu_s=None, mu_s4=None, mu_b1=None,
+        mu_b3=None, mu_b4=None, A=None, B=None, C=None, mu_c=None))]
+    #[allow(non_snake_case)]
+    fn replace(
+        &self,
+        P: Option<i64>,
+        N: Option<i64>,
+        diagonals: Option<&str>,
+        mu_s: Option<f64>,
+        mu_s4: Option<f64>,
+        mu_b1: Option<f64>,
+        mu_b3: Option<f64>,
+        mu_b4: Option<f64>,
+        A: Option<f64>,
+        B: Option<f64>,
+        C: Option<f64>,
+        mu_c: Option<f64>,
+    ) -> PyResult<Model> {
+        let o = Overrides {
+            p: P,
+            n: N,
+            diagonals,
+            floats: [mu_s, mu_s4, mu_b1, mu_b3, mu_b4, A, B, C, mu_c],
+        };
+        Model::from_params(&o.apply(self.params())?)
+    }
+
+    /// The model of a named preset of the CLI (`polytube presets`): only its `[model]`
+    /// table; its dynamics (T, clamped rings, steps) are not part of a `Model`.
+    #[staticmethod]
+    fn preset(name: &str) -> PyResult<Model> {
+        Model::from_params(&crate::presets::model(name)?)
+    }
+
+    /// The names of the presets `Model.preset` knows, the CLI's default first.
+    #[staticmethod]
+    fn preset_names() -> Vec<&'static str> {
+        crate::presets::names()
+    }
+
+    /// The parameters as a dict with the keys of the `[model]` table.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let m = self.params();
+        let d = PyDict::new(py);
+        d.set_item("P", m.p)?;
+        d.set_item("N", m.n)?;
+        d.set_item("diagonals", m.diagonals.name())?;
+        for (k, v) in [
+            ("mu_s", m.mu_s),
+            ("mu_s4", m.mu_s4),
+            ("mu_b1", m.mu_b1),
+            ("mu_b3", m.mu_b3),
+            ("mu_b4", m.mu_b4),
+            ("A", m.a),
+            ("B", m.b),
+            ("C", m.c),
+            ("mu_c", m.mu_c),
+        ] {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// For pickling and `copy`: the keyword arguments that rebuild this model.
+    fn __getnewargs_ex__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        Ok((PyTuple::empty(py), self.to_dict(py)?))
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let d = self.to_dict(py)?;
+        let mut parts = Vec::new();
+        for (k, v) in d.iter() {
+            parts.push(format!("{}={}", k, v.repr()?));
+        }
+        Ok(format!("Model({})", parts.join(", ")))
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<Model>()
+            .is_ok_and(|o| o.get().params() == self.params())
+    }
+
+    /// Protofilaments P.
+    #[getter(P)]
+    fn p(&self) -> usize {
+        self.params().p
+    }
+
+    /// Sections N.
+    #[getter(N)]
+    fn n(&self) -> usize {
+        self.params().n
+    }
+
+    /// The split of the squares: `crossed`, `zigzag` or `uniform`.
+    #[getter]
+    fn diagonals(&self) -> &'static str {
+        self.params().diagonals.name()
+    }
+
+    /// Stretching rigidity μs of B1, B2, B3 edges.
+    #[getter]
+    fn mu_s(&self) -> f64 {
+        self.params().mu_s
+    }
+
+    /// Stretching rigidity μs4 of B4 diagonals.
+    #[getter]
+    fn mu_s4(&self) -> f64 {
+        self.params().mu_s4
+    }
+
+    /// Bending rigidity μb1.
+    #[getter]
+    fn mu_b1(&self) -> f64 {
+        self.params().mu_b1
+    }
+
+    /// Bending rigidity μb3.
+    #[getter]
+    fn mu_b3(&self) -> f64 {
+        self.params().mu_b3
+    }
+
+    /// Bending rigidity μb4.
+    #[getter]
+    fn mu_b4(&self) -> f64 {
+        self.params().mu_b4
+    }
+
+    /// Hinge coefficient A (s⁴).
+    #[getter(A)]
+    fn a(&self) -> f64 {
+        self.params().a
+    }
+
+    /// Hinge coefficient B (s³).
+    #[getter(B)]
+    fn b(&self) -> f64 {
+        self.params().b
+    }
+
+    /// Hinge coefficient C (s²).
+    #[getter(C)]
+    fn c(&self) -> f64 {
+        self.params().c
+    }
+
+    /// Cooperativity μc.
+    #[getter]
+    fn mu_c(&self) -> f64 {
+        self.params().mu_c
+    }
+
+    /// Number of vertices, (2N+1)·P.
+    #[getter]
+    fn n_vertices(&self) -> usize {
+        self.nv()
+    }
+
+    /// Number of vertex rings, 2N+1.
+    #[getter]
+    fn n_rings(&self) -> usize {
+        self.ff.lattice().rings()
+    }
+
+    /// Number of hinges, N·P.
+    #[getter]
+    fn n_hinges(&self) -> usize {
+        self.params().n * self.params().p
+    }
+
+    /// Number of triangulated meshes: 2 for `crossed`, else 1.
+    #[getter]
+    fn n_meshes(&self) -> usize {
+        self.params().diagonals.meshes()
+    }
+
+    /// Tube radius R = d / (2 sin(π/P)).
+    #[getter]
+    fn radius(&self) -> f64 {
+        self.ff.lattice().radius
+    }
+
+    /// The reference (straight cylinder) positions, `(n_vertices, 3)`.
+    fn reference_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors_out(py, &self.ff.lattice().reference)
+    }
+
+    /// The energy at positions `x` (`(n_vertices, 3)`), by term: a dict of the ten keys
+    /// of `ENERGY_KEYS` (as `polytube energy` prints them), in kB·T0.
+    fn energy<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        let x = self.positions_in(x)?;
+        let mut f = vec![[0.0; 3]; x.len()];
+        let e = py.detach(|| self.ff.compute(&x, &mut f, &mut Scratch::default()));
+        energy_dict(py, &e)
+    }
+
+    /// The forces −∇E at positions `x`, `(n_vertices, 3)`.
+    fn forces<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let x = self.positions_in(x)?;
+        let (_, f) = py.detach(|| self.ff.energy_forces(&x));
+        Ok(vectors_out(py, &f))
+    }
+
+    /// Energy and forces in one pass: `(energy dict, forces array)`.
+    fn energy_forces<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyArray2<f64>>)> {
+        let x = self.positions_in(x)?;
+        let (e, f) = py.detach(|| self.ff.energy_forces(&x));
+        Ok((energy_dict(py, &e)?, vectors_out(py, &f)))
+    }
+
+    /// The sine of every hinge at positions `x`, `(N, P)`: entry `[n, j]` is hinge
+    /// `n·P + j`, the mean over the meshes (both meshes of `crossed`), as the analysis
+    /// takes it.
+    fn hinge_sines<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let x = self.positions_in(x)?;
+        let s = self.ff.hinge_sines(&x);
+        Ok(self.hinge_array(py, s))
+    }
+
+    /// The hinge sines of each mesh apart, `(n_meshes, N, P)`.
+    fn hinge_sines_per_mesh<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let x = self.positions_in(x)?;
+        let [_, b2, _, _] = self.ff.sines(&x);
+        let lat = self.ff.lattice();
+        let meshes = lat.meshes.len();
+        Ok(convert::array_out(py, numpy::Ix3(meshes, lat.n, lat.p), b2))
+    }
+
+    /// A hinge sine per vertex, `(n_vertices,)`, as trajectories' `s2` column holds it: on
+    /// a hinge ring the mean of the two hinges meeting at the vertex, on a boundary ring
+    /// the mean of the same column's values on the neighbouring hinge rings.
+    fn vertex_hinge_sines<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = self.positions_in(x)?;
+        let s = self.ff.vertex_hinge_sines(&self.ff.hinge_sines(&x));
+        Ok(PyArray1::from_vec(py, s))
+    }
+
+    /// Index of vertex (k, j): `k·P + j` (ring k = 0…2N, column j = 0…P−1).
+    fn vertex(&self, k: i64, j: i64) -> PyResult<usize> {
+        let k = Model::check_index("k", k, self.ff.lattice().rings())?;
+        let j = Model::check_index("j", j, self.params().p)?;
+        Ok(self.ff.lattice().vertex(k, j))
+    }
+
+    /// The vertex indices of ring k (0…2N; odd rings carry the hinges), `(P,)`.
+    fn ring<'py>(&self, py: Python<'py>, k: i64) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        let k = Model::check_index("k", k, self.ff.lattice().rings())?;
+        let p = self.params().p;
+        Ok(indices_out(
+            py,
+            (k * p..(k + 1) * p).map(|i| i as i64).collect(),
+        ))
+    }
+
+    /// The vertex indices of protofilament (column) j, ring 0 up, `(2N+1,)`.
+    fn protofilament<'py>(&self, py: Python<'py>, j: i64) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        let p = self.params().p;
+        let j = Model::check_index("j", j, p)?;
+        let rings = self.ff.lattice().rings();
+        Ok(indices_out(
+            py,
+            (0..rings).map(|k| (k * p + j) as i64).collect(),
+        ))
+    }
+
+    /// The two vertices (u, v) of hinge (n, j): the B2 edge from (2n+1, j) to
+    /// (2n+1, j+1 mod P), hinge index `n·P + j`.
+    fn hinge_vertices(&self, n: i64, j: i64) -> PyResult<(usize, usize)> {
+        let n = Model::check_index("n", n, self.params().n)?;
+        let p = self.params().p;
+        let j = Model::check_index("j", j, p)?;
+        let [u, v] = self.ff.lattice().b2[n * p + j];
+        Ok((u as usize, v as usize))
+    }
+
+    /// Every hinge's two vertices, `(N·P, 2)`, row `n·P + j` for hinge (n, j).
+    fn hinges<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+        Model::edge_array(py, &self.ff.lattice().b2)
+    }
+
+    /// The stretching edges of a type (`"b1"`, `"b2"`, `"b3"`, `"b4"`), `(E, 2)`, in the
+    /// core's order (B4: the rising mesh's first for `crossed`).
+    fn edges<'py>(&self, py: Python<'py>, kind: &str) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let kind = match kind.to_ascii_lowercase().as_str() {
+            "b1" => EdgeKind::B1,
+            "b2" => EdgeKind::B2,
+            "b3" => EdgeKind::B3,
+            "b4" => EdgeKind::B4,
+            _ => {
+                return Err(bad(format!(
+                    "edge kind {kind:?}: expected one of b1, b2, b3, b4"
+                )))
+            }
+        };
+        let edges: Vec<[u32; 2]> = self
+            .ff
+            .lattice()
+            .edges()
+            .filter(|(k, _)| *k == kind)
+            .map(|(_, e)| e)
+            .collect();
+        Ok(Model::edge_array(py, &edges))
+    }
+
+    /// The triangles of mesh `mesh` (0, or 1 for the falling mesh of `crossed`), `(T, 3)`,
+    /// each oriented outward on the reference.
+    #[pyo3(signature = (mesh=0))]
+    fn triangles<'py>(&self, py: Python<'py>, mesh: i64) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let meshes = &self.ff.lattice().meshes;
+        let m = Model::check_index("mesh", mesh, meshes.len())?;
+        let tris = &meshes[m].triangles;
+        let flat: Vec<i64> = tris.iter().flatten().map(|&i| i as i64).collect();
+        let a = numpy::ndarray::Array2::from_shape_vec((tris.len(), 3), flat)
+            .expect("three indices a triangle");
+        Ok(numpy::PyArray::from_owned_array(py, a))
+    }
+}

@@ -1,0 +1,377 @@
+//! `polytube.Simulation`: one replica's Langevin run, the core's [`Simulation`].
+//!
+//! Keyword arguments are the keys of SPEC §5's `[dynamics]` table, with
+//! [`DynamicsParams::default`]'s values except `clamp_rings`, which defaults to 2 like the
+//! CLI's default preset (`wobble`): so `Simulation(Model())` is the run `polytube run`
+//! makes, and `Simulation(Model(**cfg["model"]), **cfg["dynamics"])` the run of a
+//! `config.toml`. `replica` selects the noise stream (replica r of a CLI run with
+//! `--replicas`, or lane r of an [`crate::ensemble::Ensemble`]).
+//!
+//! Stepping releases the GIL and checks for Ctrl-C between chunks ([`crate::stepping`]).
+
+use crate::checkpoint;
+use crate::convert::{self, bad, dyn_err, energy_dict, vectors_out};
+use crate::model::Model;
+use crate::stepping::{call_back, drive, Callback};
+use numpy::{PyArray1, PyArray2};
+use polytube_core::params::{DynamicsParams, IntegratorKind};
+use polytube_core::{Checkpoint, Simulation as CoreSimulation};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+
+/// The default number of clamped rings: the CLI's default preset's.
+pub const DEFAULT_CLAMP_RINGS: usize = 2;
+
+/// The optional `[dynamics]` keyword arguments of `Simulation` and `Ensemble`.
+#[derive(Default)]
+pub struct DynamicsOptions<'a> {
+    /// `T`.
+    pub t: Option<f64>,
+    /// `gamma`.
+    pub gamma: Option<f64>,
+    /// `m`.
+    pub m: Option<f64>,
+    /// `dt`.
+    pub dt: Option<f64>,
+    /// `integrator`.
+    pub integrator: Option<&'a str>,
+    /// `seed`.
+    pub seed: Option<u64>,
+    /// `clamp_rings`.
+    pub clamp_rings: Option<i64>,
+    /// `steps`.
+    pub steps: Option<u64>,
+    /// `initial`.
+    pub initial: Option<&'a str>,
+}
+
+impl DynamicsOptions<'_> {
+    /// The dynamics: [`DynamicsParams::default`] with [`DEFAULT_CLAMP_RINGS`], these values
+    /// laid over it (validated later, against the model, by the core).
+    pub fn params(&self) -> PyResult<DynamicsParams> {
+        let mut d = DynamicsParams {
+            clamp_rings: DEFAULT_CLAMP_RINGS,
+            ..DynamicsParams::default()
+        };
+        if let Some(v) = self.t {
+            d.t = v;
+        }
+        if let Some(v) = self.gamma {
+            d.gamma = v;
+        }
+        if let Some(v) = self.m {
+            d.m = v;
+        }
+        if let Some(v) = self.dt {
+            d.dt = v;
+        }
+        if let Some(v) = self.integrator {
+            d.integrator = convert::integrator(v)?;
+        }
+        if let Some(v) = self.seed {
+            d.seed = v;
+        }
+        if let Some(v) = self.clamp_rings {
+            d.clamp_rings = convert::count("dynamics.clamp_rings", v)?;
+        }
+        if let Some(v) = self.steps {
+            d.steps = v;
+        }
+        if let Some(v) = self.initial {
+            d.initial = convert::initial_shape(v)?;
+        }
+        Ok(d)
+    }
+}
+
+/// The dynamics as a dict with the keys of the `[dynamics]` table.
+pub fn dynamics_dict<'py>(py: Python<'py>, d: &DynamicsParams) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("T", d.t)?;
+    out.set_item("gamma", d.gamma)?;
+    out.set_item("m", d.m)?;
+    out.set_item("dt", d.dt)?;
+    out.set_item("integrator", d.integrator.name())?;
+    out.set_item("seed", d.seed)?;
+    out.set_item("clamp_rings", d.clamp_rings)?;
+    out.set_item("steps", d.steps)?;
+    out.set_item("initial", d.initial.name())?;
+    Ok(out)
+}
+
+/// Checks what the core's `from_checkpoint` takes on trust: every per-vertex list has a
+/// row per vertex (the integrator's pending noise only for `bbk`).
+pub fn check_checkpoint(cp: &Checkpoint) -> PyResult<()> {
+    let nv = cp.model.vertex_count();
+    let pending = if cp.dynamics.integrator == IntegratorKind::Bbk {
+        nv
+    } else {
+        0
+    };
+    if cp.x.len() != nv || cp.v.len() != nv || cp.pending.len() != pending {
+        return Err(bad(format!(
+            "checkpoint: {} positions, {} velocities and {} pending noise rows for a model \
+             of {nv} vertices ({} integrator)",
+            cp.x.len(),
+            cp.v.len(),
+            cp.pending.len(),
+            cp.dynamics.integrator.name()
+        )));
+    }
+    Ok(())
+}
+
+/// A Langevin run of one replica: positions, velocities, forces, noise stream.
+///
+/// `Simulation(model, *, T=3.0, seed=1, integrator="bbk", dt=0.001, gamma=1.0, m=1.0,
+/// clamp_rings=2, initial="cylinder", steps=100000, replica=0, positions=None)`.
+#[pyclass(module = "polytube._polytube")]
+pub struct Simulation {
+    sim: CoreSimulation,
+    model: Py<Model>,
+}
+
+impl Simulation {
+    /// Wraps a core simulation, with a `Model` of its parameters.
+    pub fn wrap(py: Python<'_>, sim: CoreSimulation) -> PyResult<Simulation> {
+        let model = Py::new(py, Model::from_params(sim.force_field().params())?)?;
+        Ok(Simulation { sim, model })
+    }
+
+    /// The core simulation.
+    pub fn core(&self) -> &CoreSimulation {
+        &self.sim
+    }
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    #[pyo3(signature = (model, *, T=None, seed=None, integrator=None, dt=None, gamma=None,
+        m=None, clamp_rings=None, initial=None, steps=None, replica=None, positions=None))]
+    #[allow(non_snake_case)]
+    fn new(
+        py: Python<'_>,
+        model: Bound<'_, Model>,
+        T: Option<f64>,
+        seed: Option<Bound<'_, PyAny>>,
+        integrator: Option<&str>,
+        dt: Option<f64>,
+        gamma: Option<f64>,
+        m: Option<f64>,
+        clamp_rings: Option<i64>,
+        initial: Option<&str>,
+        steps: Option<Bound<'_, PyAny>>,
+        replica: Option<Bound<'_, PyAny>>,
+        positions: Option<Bound<'_, PyAny>>,
+    ) -> PyResult<Simulation> {
+        let opts = DynamicsOptions {
+            t: T,
+            gamma,
+            m,
+            dt,
+            integrator,
+            seed: seed
+                .map(|s| convert::unsigned("dynamics.seed", &s))
+                .transpose()?,
+            clamp_rings,
+            steps: steps
+                .map(|s| convert::unsigned("dynamics.steps", &s))
+                .transpose()?,
+            initial,
+        };
+        let dynamics = opts.params()?;
+        let replica = replica
+            .map(|r| convert::unsigned("replica", &r))
+            .transpose()?
+            .unwrap_or(0);
+        let m = model.get();
+        let x = positions.map(|p| m.positions_in(&p)).transpose()?;
+        let params = m.params().clone();
+        let sim = py
+            .detach(|| CoreSimulation::new(&params, &dynamics, replica, x))
+            .map_err(dyn_err)?;
+        Ok(Simulation {
+            sim,
+            model: model.unbind(),
+        })
+    }
+
+    /// Advances `n` steps (default 1), with the GIL released; Ctrl-C raises
+    /// `KeyboardInterrupt` within a fraction of a second, leaving the simulation at the
+    /// step it reached. A blow-up raises `BlowUpError`.
+    #[pyo3(signature = (n=1))]
+    fn step(slf: &Bound<'_, Self>, n: i64) -> PyResult<()> {
+        let n = convert::count("n", n)? as u64;
+        Simulation::run(slf, Some(n as i64), None, None).map(|_| ())
+    }
+
+    /// Advances `n` steps (default: up to `steps` in all), calling `callback(step, sim)`
+    /// after every step that is a multiple of `every` (the absolute step count; `every`
+    /// is required with a callback). A callback returning `False` stops the run; its
+    /// exceptions propagate. Returns the number of steps taken.
+    #[pyo3(signature = (n=None, every=None, callback=None))]
+    fn run(
+        slf: &Bound<'_, Self>,
+        n: Option<i64>,
+        every: Option<i64>,
+        callback: Option<Bound<'_, PyAny>>,
+    ) -> PyResult<u64> {
+        let py = slf.py();
+        let (start, total) = {
+            let me = slf.try_borrow()?;
+            (me.sim.steps_done(), me.sim.dynamics().steps)
+        };
+        let n = match n {
+            Some(n) => convert::count("n", n)? as u64,
+            None => total.saturating_sub(start),
+        };
+        let every = every
+            .map(|e| convert::count("every", e).map(|e| e as u64))
+            .transpose()?;
+        if callback.is_some() && every.is_none() {
+            return Err(bad("callback: give `every` too (call it every k steps)"));
+        }
+        let obj = slf.as_any();
+        let mut cb = callback.map(|f| move |s: u64| call_back(&f, s, obj));
+        drive(
+            py,
+            n,
+            start,
+            every,
+            |k| {
+                let mut me = slf.try_borrow_mut()?;
+                let sim = &mut me.sim;
+                py.detach(|| sim.run(k)).map_err(dyn_err)
+            },
+            cb.as_mut().map(|c| c as Callback<'_>),
+        )
+    }
+
+    /// The model.
+    #[getter]
+    fn model(&self, py: Python<'_>) -> Py<Model> {
+        self.model.clone_ref(py)
+    }
+
+    /// The dynamics as a dict with the keys of the `[dynamics]` table.
+    #[getter]
+    fn dynamics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        dynamics_dict(py, self.sim.dynamics())
+    }
+
+    /// The noise stream's replica index.
+    #[getter]
+    fn replica(&self) -> u64 {
+        self.sim.replica()
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn step_count(&self) -> u64 {
+        self.sim.steps_done()
+    }
+
+    /// Time elapsed, step_count·dt, in τ.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.sim.time()
+    }
+
+    /// Index of the first free vertex (clamp_rings·P); the vertices before it never move.
+    #[getter]
+    fn free_start(&self) -> usize {
+        self.sim.free_start()
+    }
+
+    /// Positions, `(n_vertices, 3)` (a copy).
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors_out(py, self.sim.positions())
+    }
+
+    /// Velocities, `(n_vertices, 3)` (a copy).
+    #[getter]
+    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors_out(py, self.sim.velocities())
+    }
+
+    /// Forces at the current positions, `(n_vertices, 3)` (a copy).
+    #[getter]
+    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors_out(py, self.sim.forces())
+    }
+
+    /// The energy at the current positions, by term (the ten keys of `ENERGY_KEYS`).
+    fn energies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        energy_dict(py, self.sim.energy())
+    }
+
+    /// The hinge sines at the current positions, `(N, P)` (as `Model.hinge_sines`).
+    fn hinge_sines<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let m = self.model.get();
+        m.hinge_array(py, m.force_field().hinge_sines(self.sim.positions()))
+    }
+
+    /// A hinge sine per vertex, `(n_vertices,)` (as `Model.vertex_hinge_sines`).
+    fn vertex_hinge_sines<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let ff = self.model.get().force_field();
+        PyArray1::from_vec(
+            py,
+            ff.vertex_hinge_sines(&ff.hinge_sines(self.sim.positions())),
+        )
+    }
+
+    /// Kinetic temperature Σ m v² / (3 n_free) over the free vertices.
+    fn kinetic_temperature(&self) -> f64 {
+        self.sim.kinetic_temperature()
+    }
+
+    /// The whole state as bytes (see `polytube_python::checkpoint` for the layout);
+    /// `Simulation.restore` continues the run bit for bit.
+    fn checkpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &checkpoint::encode_one(&self.sim.checkpoint()))
+    }
+
+    /// The simulation saved by `checkpoint()`, continuing bit for bit.
+    #[staticmethod]
+    fn restore(py: Python<'_>, data: &[u8]) -> PyResult<Simulation> {
+        let cp = checkpoint::decode_one(data)?;
+        check_checkpoint(&cp)?;
+        let sim = py
+            .detach(|| CoreSimulation::from_checkpoint(cp))
+            .map_err(dyn_err)?;
+        Simulation::wrap(py, sim)
+    }
+
+    /// An independent copy of the whole state (it continues as this one would).
+    fn copy(&self, py: Python<'_>) -> Simulation {
+        Simulation {
+            sim: self.sim.clone(),
+            model: self.model.clone_ref(py),
+        }
+    }
+
+    fn __copy__(&self, py: Python<'_>) -> Simulation {
+        self.copy(py)
+    }
+
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> Simulation {
+        self.copy(py)
+    }
+
+    fn __repr__(&self) -> String {
+        let d = self.sim.dynamics();
+        let m = self.sim.force_field().params();
+        format!(
+            "Simulation(P={}, N={}, T={}, seed={}, replica={}, integrator={:?}, step_count={})",
+            m.p,
+            m.n,
+            d.t,
+            d.seed,
+            self.sim.replica(),
+            d.integrator.name(),
+            self.sim.steps_done()
+        )
+    }
+}
