@@ -212,7 +212,7 @@ impl Ensemble {
         drive(
             py,
             n,
-            start,
+            || Ok(slf.try_borrow()?.ens.steps_done()),
             every,
             |k| {
                 let mut me = slf.try_borrow_mut()?;

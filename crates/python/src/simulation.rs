@@ -237,7 +237,7 @@ impl Simulation {
         drive(
             py,
             n,
-            start,
+            || Ok(slf.try_borrow()?.sim.steps_done()),
             every,
             |k| {
                 let mut me = slf.try_borrow_mut()?;

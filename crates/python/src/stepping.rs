@@ -51,13 +51,14 @@ impl Pacer {
 /// A callback of [`drive`]: called with the step reached, `Ok(false)` stops the run.
 pub type Callback<'a> = &'a mut dyn FnMut(u64) -> PyResult<bool>;
 
-/// Runs `n` steps from step `start`: `advance(k)` takes k steps (releasing the GIL
-/// itself); between chunks signals are checked, and after every step that is a multiple of
-/// `every` (the absolute step count) `callback` is called. Returns the steps taken.
+/// Runs `n` steps: `advance(k)` takes k steps (releasing the GIL itself); between chunks
+/// signals are checked, and after every step that is a multiple of `every` (the absolute
+/// step count, `step_count()`) `callback` is called. Returns the steps taken here (steps
+/// a callback takes itself are not counted, but shift the multiples).
 pub fn drive(
     py: Python<'_>,
     n: u64,
-    start: u64,
+    step_count: impl Fn() -> PyResult<u64>,
     every: Option<u64>,
     mut advance: impl FnMut(u64) -> PyResult<()>,
     mut callback: Option<Callback<'_>>,
@@ -68,7 +69,7 @@ pub fn drive(
     let mut pacer = Pacer::default();
     let mut done = 0;
     while done < n {
-        let now = start + done;
+        let now = step_count()?;
         let mut k = pacer.next(n - done);
         if let (Some(e), Some(_)) = (every, &callback) {
             k = k.min(e - now % e);
@@ -78,7 +79,7 @@ pub fn drive(
         pacer.record(k, t.elapsed().as_secs_f64());
         done += k;
         py.check_signals()?;
-        let now = start + done;
+        let now = step_count()?;
         if let (Some(e), Some(cb)) = (every, callback.as_mut()) {
             if now.is_multiple_of(e) && !cb(now)? {
                 break;

@@ -1,0 +1,65 @@
+"""Shared fixtures: the `polytube` binary (for the parity tests) and XYZ reading."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def find_binary() -> str | None:
+    """The `polytube` binary: $POLYTUBE_BIN, else target/release/polytube of this
+    repository, else `polytube` on the PATH."""
+    env = os.environ.get("POLYTUBE_BIN")
+    if env:
+        return env
+    built = REPO / "target" / "release" / "polytube"
+    if built.exists():
+        return str(built)
+    return shutil.which("polytube")
+
+
+@pytest.fixture(scope="session")
+def polytube_bin() -> str:
+    exe = find_binary()
+    if exe is None:
+        pytest.skip(
+            "the polytube binary was not found: build it with `cargo build --release` "
+            "or point POLYTUBE_BIN at it"
+        )
+    return exe
+
+
+def run_cli(exe: str, *args: str) -> str:
+    """Runs the binary; its stdout (a failure shows its stderr)."""
+    p = subprocess.run([exe, *args], capture_output=True, text=True, check=False)
+    assert p.returncode == 0, f"polytube {' '.join(args)} failed:\n{p.stderr}"
+    return p.stdout
+
+
+def read_xyz_last(path: Path) -> np.ndarray:
+    """The positions of the last frame of a (plain or extended) XYZ file, parsed with
+    Python's float(), which reads the CLI's shortest round-trip output exactly."""
+    lines = path.read_text().splitlines()
+    frames = []
+    i = 0
+    while i < len(lines) and lines[i].strip():
+        n = int(lines[i])
+        rows = [ln.split() for ln in lines[i + 2 : i + 2 + n]]
+        frames.append(np.array([[float(v) for v in r[1:4]] for r in rows]))
+        i += n + 2
+    return frames[-1]
+
+
+@pytest.fixture(scope="session")
+def cli_run(polytube_bin: str, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A 200-step run of the CLI's default preset (`wobble`)."""
+    out = tmp_path_factory.mktemp("cli") / "run"
+    run_cli(polytube_bin, "run", "--set", "dynamics.steps=200", "--out", str(out))
+    return out

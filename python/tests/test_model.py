@@ -1,0 +1,180 @@
+"""Model: parameters, validation, energy and forces, index maps."""
+
+from __future__ import annotations
+
+import copy
+import pickle
+
+import numpy as np
+import pytest
+
+import polytube
+from polytube import Model, PolytubeError
+
+
+def test_defaults_are_the_core_defaults():
+    m = Model()
+    assert m.to_dict() == {
+        "P": 13,
+        "N": 20,
+        "diagonals": "crossed",
+        "mu_s": 4.0e4,
+        "mu_s4": 1000.0,
+        "mu_b1": 0.0,
+        "mu_b3": 1500.0,
+        "mu_b4": 500.0,
+        "A": 3350.0,
+        "B": 2960.0,
+        "C": 290.0,
+        "mu_c": 50.0,
+    }
+    assert (m.P, m.N, m.diagonals, m.mu_c, m.A) == (13, 20, "crossed", 50.0, 3350.0)
+    assert m.n_vertices == 41 * 13
+    assert (m.n_rings, m.n_hinges, m.n_meshes) == (41, 260, 2)
+    assert m.radius == pytest.approx(1 / (2 * np.sin(np.pi / 13)))
+    assert Model(**m.to_dict()) == m
+    assert m.replace(mu_c=400.0).mu_c == 400.0
+    assert m.replace(mu_c=400.0) != m
+    assert pickle.loads(pickle.dumps(m)) == m
+    assert copy.deepcopy(m) == m
+    assert "mu_c=50.0" in repr(m)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"P": 4}, "`model.P` = 4: expected an integer ≥ 5"),
+        ({"P": -3}, "`model.P` = -3: expected an integer ≥ 0"),
+        ({"N": 0}, "`model.N` = 0: expected an integer ≥ 1"),
+        ({"mu_b3": -1.0}, "`model.mu_b3` = -1: expected a finite number ≥ 0"),
+        ({"A": float("nan")}, "`model.A` = NaN: expected a finite number ≥ 0"),
+        ({"B": float("inf")}, "`model.B` = inf: expected a finite number"),
+        ({"diagonals": "diagonal"}, '`model.diagonals` = "diagonal": expected one of'),
+    ],
+)
+def test_bad_parameters_raise_the_core_message(kwargs, message):
+    with pytest.raises(PolytubeError) as err:
+        Model(**kwargs)
+    assert str(err.value).startswith(message)
+    assert "\n" not in str(err.value)
+    assert isinstance(err.value, ValueError)
+
+
+def test_unknown_keywords_and_types_are_rejected():
+    with pytest.raises(TypeError):
+        Model(mu_q=1.0)
+    with pytest.raises(TypeError):
+        Model(P="thirteen")
+
+
+def test_presets():
+    assert Model.preset_names()[0] == "wobble"
+    assert Model.preset("wobble") == Model()
+    ring = Model.preset("ring")
+    assert (ring.N, ring.mu_c) == (1, 0.0)
+    assert Model.preset("coop-helix-200").mu_b1 == 200.0
+    with pytest.raises(PolytubeError, match="unknown preset `wibble`; known presets: wobble"):
+        Model.preset("wibble")
+
+
+def test_reference_is_a_ground_state_of_stretching():
+    m = Model(P=7, N=3)
+    x = m.reference_positions()
+    assert x.shape == (m.n_vertices, 3)
+    assert x.dtype == np.float64
+    e = m.energy(x)
+    assert list(e) == list(polytube.ENERGY_KEYS)
+    assert e["total"] == pytest.approx(sum(e[k] for k in polytube.ENERGY_KEYS[:-1]))
+    assert abs(e["total"]) < 1e-15
+    np.testing.assert_allclose(m.forces(x), 0.0, atol=1e-9)
+    np.testing.assert_allclose(m.hinge_sines(x), 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("diagonals", ["crossed", "zigzag", "uniform"])
+def test_forces_are_minus_the_gradient(diagonals):
+    m = Model(P=5, N=2, diagonals=diagonals, mu_b1=300.0)
+    rng = np.random.default_rng(7)
+    x = m.reference_positions() + rng.normal(scale=0.05, size=(m.n_vertices, 3))
+    f = m.forces(x)
+    h = 1e-6
+    grad = np.zeros_like(x)
+    for i in range(m.n_vertices):
+        for c in range(3):
+            xp, xm = x.copy(), x.copy()
+            xp[i, c] += h
+            xm[i, c] -= h
+            grad[i, c] = (m.energy(xp)["total"] - m.energy(xm)["total"]) / (2 * h)
+    scale = np.abs(f).max()
+    np.testing.assert_allclose(f, -grad, rtol=0, atol=1e-6 * scale)
+
+
+def test_index_maps():
+    m = Model(P=6, N=3)
+    p = m.P
+    assert m.vertex(2, 5) == 2 * p + 5
+    assert list(m.ring(3)) == list(range(3 * p, 4 * p))
+    assert list(m.protofilament(1)) == [k * p + 1 for k in range(m.n_rings)]
+    assert m.hinge_vertices(1, 5) == (3 * p + 5, 3 * p)
+    hinges = m.hinges()
+    assert hinges.shape == (m.n_hinges, 2)
+    assert tuple(hinges[1 * p + 5]) == m.hinge_vertices(1, 5)
+    assert np.array_equal(m.edges("b2"), hinges)
+    assert m.edges("b1").shape == ((m.N + 1) * p, 2)
+    assert m.edges("b3").shape == (2 * m.N * p, 2)
+    assert m.edges("B4").shape == (4 * m.N * p, 2)
+    assert m.triangles().shape == (4 * m.N * p, 3)
+    assert m.triangles(1).shape == (4 * m.N * p, 3)
+    for bad in [lambda: m.ring(m.n_rings), lambda: m.ring(-1), lambda: m.protofilament(p)]:
+        with pytest.raises(PolytubeError, match="expected 0 ≤"):
+            bad()
+    with pytest.raises(PolytubeError, match="n 3: expected 0 ≤ n < 3"):
+        m.hinge_vertices(3, 0)
+    with pytest.raises(PolytubeError, match="expected 0 ≤ mesh < 1"):
+        Model(P=6, N=3, diagonals="zigzag").triangles(1)
+    with pytest.raises(PolytubeError, match="edge kind"):
+        m.edges("b5")
+
+
+def test_hinge_sines_are_the_mean_of_the_meshes():
+    m = Model(P=7, N=4)
+    rng = np.random.default_rng(3)
+    x = m.reference_positions() + rng.normal(scale=0.03, size=(m.n_vertices, 3))
+    s = m.hinge_sines(x)
+    per = m.hinge_sines_per_mesh(x)
+    assert s.shape == (m.N, m.P)
+    assert per.shape == (2, m.N, m.P)
+    np.testing.assert_allclose(s, per.mean(axis=0), rtol=0, atol=1e-15)
+    # Bending one hinge ring's vertices inward bends those hinges (s changes sign with
+    # the fold's direction): a ring pulled in gives s of one sign on every hinge.
+    y = m.reference_positions()
+    ring = m.ring(3)  # hinge ring of section n = 1
+    y[ring, :2] *= 0.97
+    s = m.hinge_sines(y)
+    assert np.all(np.sign(s[1]) == np.sign(s[1, 0])) and abs(s[1, 0]) > 1e-3
+    np.testing.assert_allclose(s[3], 0.0, atol=1e-12)
+    v = m.vertex_hinge_sines(y)
+    assert v.shape == (m.n_vertices,)
+
+
+def test_bad_arrays_name_expected_and_got():
+    m = Model(P=5, N=1)
+    with pytest.raises(PolytubeError, match=r"positions: expected shape \(15, 3\), got \(14, 3\)"):
+        m.energy(np.zeros((14, 3)))
+    with pytest.raises(PolytubeError, match=r"expected shape \(15, 3\), got \(45,\)"):
+        m.forces(np.zeros(45))
+    with pytest.raises(PolytubeError, match=r"got \(15, 3, 1\)"):
+        m.hinge_sines(np.zeros((15, 3, 1)))
+    with pytest.raises(PolytubeError, match="expected an array of numbers"):
+        m.energy("not an array")
+    with pytest.raises(PolytubeError, match="expected an array of numbers"):
+        m.energy([[1, 2], [3]])
+    # Lists, other dtypes and non-contiguous arrays are converted.
+    x = m.reference_positions()
+    e = m.energy(x)
+    assert m.energy(x.tolist()) == e
+    assert m.energy(np.asfortranarray(x)) == e
+    assert m.energy(np.hstack([x, x])[:, :3]) == e
+    # Non-finite positions give non-finite energies, not a crash.
+    y = x.copy()
+    y[3, 0] = np.nan
+    assert np.isnan(m.energy(y)["total"])
