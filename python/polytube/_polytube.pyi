@@ -1,0 +1,268 @@
+"""Type stubs of the extension module `polytube._polytube` (crates/python)."""
+
+from collections.abc import Callable, Sequence
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+ENERGY_KEYS: list[str]
+"""The ten keys of an energy breakdown: the nine terms, then ``total``."""
+CHECKPOINT_VERSION: int
+"""The header version of the bytes of ``checkpoint()``."""
+
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
+ArrayLike = npt.ArrayLike
+Diagonals = Literal["crossed", "zigzag", "uniform"]
+Integrator = Literal["bbk", "baoab", "gjf"]
+Initial = Literal["cylinder", "full", "arc", "zigzag", "helix", "random"]
+Simd = Literal["baseline", "avx2", "avx512"]
+
+class PolytubeError(ValueError):
+    """Bad input: a parameter out of range, an array of the wrong shape, an unknown name,
+    a corrupt checkpoint. The message is one line."""
+
+class BlowUpError(RuntimeError):
+    """The run blew up (a non-finite energy, or an edge past twice its rest length)."""
+
+class Model:
+    """The model: the ``[model]`` table's parameters (validated), lattice and energy.
+
+    Vertex ``(k, j)`` (ring ``k = 0..2N``, column ``j = 0..P-1``) is row ``k*P + j``;
+    hinge ``(n, j)`` (section ``n = 0..N-1``) is the B2 edge from ``(2n+1, j)`` to
+    ``(2n+1, j+1 mod P)``, hinge index ``n*P + j``.
+    """
+
+    def __init__(
+        self,
+        *,
+        P: int = 13,
+        N: int = 20,
+        diagonals: Diagonals = "crossed",
+        mu_s: float = 4.0e4,
+        mu_s4: float = 1000.0,
+        mu_b1: float = 0.0,
+        mu_b3: float = 1500.0,
+        mu_b4: float = 500.0,
+        A: float = 3350.0,
+        B: float = 2960.0,
+        C: float = 290.0,
+        mu_c: float = 50.0,
+    ) -> None: ...
+    def replace(
+        self,
+        *,
+        P: int = ...,
+        N: int = ...,
+        diagonals: Diagonals = ...,
+        mu_s: float = ...,
+        mu_s4: float = ...,
+        mu_b1: float = ...,
+        mu_b3: float = ...,
+        mu_b4: float = ...,
+        A: float = ...,
+        B: float = ...,
+        C: float = ...,
+        mu_c: float = ...,
+    ) -> Model:
+        """A copy with the given parameters changed."""
+    @staticmethod
+    def preset(name: str) -> Model:
+        """The ``[model]`` table of a CLI preset (``polytube presets``)."""
+    @staticmethod
+    def preset_names() -> list[str]:
+        """The preset names, the CLI's default first."""
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters with the keys of the ``[model]`` table."""
+    def __eq__(self, other: object) -> bool: ...
+    @property
+    def P(self) -> int: ...
+    @property
+    def N(self) -> int: ...
+    @property
+    def diagonals(self) -> Diagonals: ...
+    @property
+    def mu_s(self) -> float: ...
+    @property
+    def mu_s4(self) -> float: ...
+    @property
+    def mu_b1(self) -> float: ...
+    @property
+    def mu_b3(self) -> float: ...
+    @property
+    def mu_b4(self) -> float: ...
+    @property
+    def A(self) -> float: ...
+    @property
+    def B(self) -> float: ...
+    @property
+    def C(self) -> float: ...
+    @property
+    def mu_c(self) -> float: ...
+    @property
+    def n_vertices(self) -> int:
+        """(2N+1)·P."""
+    @property
+    def n_rings(self) -> int:
+        """2N+1."""
+    @property
+    def n_hinges(self) -> int:
+        """N·P."""
+    @property
+    def n_meshes(self) -> int:
+        """2 for ``crossed``, else 1."""
+    @property
+    def radius(self) -> float:
+        """Tube radius 1 / (2 sin(π/P))."""
+    def reference_positions(self) -> F64:
+        """The straight cylinder, ``(n_vertices, 3)``."""
+    def energy(self, x: ArrayLike) -> dict[str, float]:
+        """The energy at ``x`` by term: the ten ``ENERGY_KEYS``."""
+    def forces(self, x: ArrayLike) -> F64:
+        """−∇E at ``x``, ``(n_vertices, 3)``."""
+    def energy_forces(self, x: ArrayLike) -> tuple[dict[str, float], F64]:
+        """Both in one pass."""
+    def hinge_sines(self, x: ArrayLike) -> F64:
+        """Hinge sines ``(N, P)``, the mean over the meshes."""
+    def hinge_sines_per_mesh(self, x: ArrayLike) -> F64:
+        """Hinge sines of each mesh, ``(n_meshes, N, P)``."""
+    def vertex_hinge_sines(self, x: ArrayLike) -> F64:
+        """A hinge sine per vertex (the trajectories' ``s2``), ``(n_vertices,)``."""
+    def vertex(self, k: int, j: int) -> int:
+        """``k*P + j``."""
+    def ring(self, k: int) -> I64:
+        """Vertex indices of ring ``k``, ``(P,)``."""
+    def protofilament(self, j: int) -> I64:
+        """Vertex indices of column ``j``, ring 0 up, ``(2N+1,)``."""
+    def hinge_vertices(self, n: int, j: int) -> tuple[int, int]:
+        """The two vertices of hinge ``(n, j)``."""
+    def hinges(self) -> I64:
+        """Every hinge's vertices, ``(N*P, 2)``, row ``n*P + j``."""
+    def edges(self, kind: Literal["b1", "b2", "b3", "b4"]) -> I64:
+        """The stretching edges of a type, ``(E, 2)``."""
+    def triangles(self, mesh: int = 0) -> I64:
+        """The triangles of a mesh, ``(4*N*P, 3)``, outward on the reference."""
+
+class Simulation:
+    """One replica's Langevin run (the ``[dynamics]`` table's keywords; ``clamp_rings``
+    defaults to 2, like the CLI's default preset)."""
+
+    def __init__(
+        self,
+        model: Model,
+        *,
+        T: float = 3.0,
+        seed: int = 1,
+        integrator: Integrator = "bbk",
+        dt: float = 0.001,
+        gamma: float = 1.0,
+        m: float = 1.0,
+        clamp_rings: int = 2,
+        initial: Initial = "cylinder",
+        steps: int = 100000,
+        replica: int = 0,
+        positions: ArrayLike | None = None,
+    ) -> None: ...
+    def step(self, n: int = 1) -> None:
+        """Advances ``n`` steps, GIL released, Ctrl-C checked between chunks."""
+    def run(
+        self,
+        n: int | None = None,
+        every: int | None = None,
+        callback: Callable[[int, Simulation], Any] | None = None,
+    ) -> int:
+        """Advances ``n`` steps (default: up to ``steps``), calling ``callback(step, sim)``
+        at every multiple of ``every``; ``False`` from it stops. Returns the steps taken."""
+    @property
+    def model(self) -> Model: ...
+    @property
+    def dynamics(self) -> dict[str, Any]: ...
+    @property
+    def replica(self) -> int: ...
+    @property
+    def step_count(self) -> int: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def free_start(self) -> int:
+        """clamp_rings·P: the vertices before it never move."""
+    @property
+    def positions(self) -> F64: ...
+    @property
+    def velocities(self) -> F64: ...
+    @property
+    def forces(self) -> F64: ...
+    def energies(self) -> dict[str, float]: ...
+    def hinge_sines(self) -> F64: ...
+    def vertex_hinge_sines(self) -> F64: ...
+    def kinetic_temperature(self) -> float: ...
+    def checkpoint(self) -> bytes:
+        """The whole state; ``Simulation.restore`` continues bit for bit."""
+    @staticmethod
+    def restore(data: bytes) -> Simulation: ...
+    def copy(self) -> Simulation: ...
+    def __copy__(self) -> Simulation: ...
+    def __deepcopy__(self, memo: Any) -> Simulation: ...
+
+class Ensemble:
+    """Replicas in SIMD lanes; replica ``r`` equals ``Simulation(..., replica=replicas[r])``
+    bit for bit. ``T`` and ``seed`` may be one value or one per replica."""
+
+    def __init__(
+        self,
+        model: Model,
+        replicas: int | Sequence[int] = 8,
+        *,
+        T: float | Sequence[float] = 3.0,
+        seed: int | Sequence[int] = 1,
+        integrator: Integrator = "bbk",
+        dt: float = 0.001,
+        gamma: float = 1.0,
+        m: float = 1.0,
+        clamp_rings: int = 2,
+        initial: Initial = "cylinder",
+        steps: int = 100000,
+        positions: ArrayLike | None = None,
+        simd: Simd | None = None,
+    ) -> None: ...
+    def step(self, n: int = 1) -> None: ...
+    def run(
+        self,
+        n: int | None = None,
+        every: int | None = None,
+        callback: Callable[[int, Ensemble], Any] | None = None,
+    ) -> int: ...
+    def __len__(self) -> int: ...
+    @property
+    def model(self) -> Model: ...
+    @property
+    def replicas(self) -> list[int]: ...
+    @property
+    def dynamics(self) -> list[dict[str, Any]]: ...
+    @property
+    def step_count(self) -> int: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def simd(self) -> Simd: ...
+    @simd.setter
+    def simd(self, name: Simd) -> None: ...
+    @property
+    def positions(self) -> F64:
+        """``(R, n_vertices, 3)``."""
+    @property
+    def velocities(self) -> F64: ...
+    @property
+    def forces(self) -> F64: ...
+    def energies(self) -> dict[str, F64]:
+        """The ten keys, each an ``(R,)`` array."""
+    def hinge_sines(self) -> F64:
+        """``(R, N, P)``."""
+    def kinetic_temperatures(self) -> F64: ...
+    def simulation(self, r: int) -> Simulation:
+        """Replica ``r`` as a Simulation continuing from the current state."""
+    def checkpoint(self) -> bytes: ...
+    @staticmethod
+    def restore(data: bytes) -> Ensemble: ...
