@@ -70,6 +70,10 @@ def main() -> int:
     ]:
         t = best_of(lambda f=f: [f(x) for _ in range(calls)])
         print(f"{what + ', N = 20, crossed':<48} {1e6 * t / calls:>10.1f} µs/call")
+    tiny = polytube.Model(P=5, N=1)
+    y = tiny.reference_positions()
+    t = best_of(lambda: [tiny.energy(y) for _ in range(calls)])
+    print(f"{'Model.energy(x), P = 5, N = 1 (overhead)':<48} {1e6 * t / calls:>10.1f} µs/call")
     sim = sim_for("crossed")
     t = best_of(lambda: [sim.positions for _ in range(calls)])
     print(f"{'Simulation.positions (copy), N = 20':<48} {1e6 * t / calls:>10.2f} µs/call")

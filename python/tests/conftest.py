@@ -29,6 +29,8 @@ def find_binary() -> str | None:
 def polytube_bin() -> str:
     exe = find_binary()
     if exe is None:
+        if os.environ.get("POLYTUBE_REQUIRE_BIN"):
+            pytest.fail("POLYTUBE_REQUIRE_BIN is set but no polytube binary was found")
         pytest.skip(
             "the polytube binary was not found: build it with `cargo build --release` "
             "or point POLYTUBE_BIN at it"
