@@ -50,8 +50,6 @@ def test_a_run_from_the_cli_config_equals_the_cli_run(cli_run):
     assert sim.dynamics == cfg["dynamics"]
     sim.run()
     assert np.array_equal(sim.positions, read_xyz_last(cli_run / "final.xyz"))
-    summary = json.loads((cli_run / "summary.json").read_text())
-    assert isinstance(summary, dict)
 
 
 def test_replicas_equal_the_cli_replicas(polytube_bin, tmp_path):

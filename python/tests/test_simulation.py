@@ -230,10 +230,17 @@ def test_gil_is_released_while_stepping():
     ticks = 0
     worker = threading.Thread(target=sim.step, args=(n,))
     worker.start()
+    busy = 0
     while worker.is_alive():
         time.sleep(0.002)
         ticks += 1
+        try:  # between chunks a consistent snapshot, during one a clean error
+            assert sim.positions.shape == (533, 3)
+        except RuntimeError as e:
+            assert "borrowed" in str(e)
+            busy += 1
     worker.join()
+    assert busy > 0
     assert sim.step_count == 200 + n
     # Holding the GIL, the loop would tick once a chunk (about 20 times a second).
     assert ticks > 100, ticks
