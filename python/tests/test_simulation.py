@@ -212,6 +212,16 @@ def test_blow_up_raises_and_keeps_the_state():
     assert 0 < sim.step_count < 10_000
 
 
+def test_non_finite_start_positions_are_bad_input():
+    m = Model(**SMALL)
+    x = m.reference_positions()
+    x[-1, 2] = np.inf
+    with pytest.raises(PolytubeError, match="blew up at step 0"):
+        Simulation(m, positions=x)
+    with pytest.raises(PolytubeError, match="blew up at step 0"):
+        polytube.Ensemble(m, 2, positions=x)
+
+
 def test_zero_temperature_is_deterministic_and_cold():
     a, b = small(T=0.0, seed=1), small(T=0.0, seed=2)
     a.step(50)

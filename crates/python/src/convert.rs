@@ -35,6 +35,12 @@ pub fn dyn_err(e: DynamicsError) -> PyErr {
     }
 }
 
+/// An error building a run (new, or from a checkpoint): always `PolytubeError`, a blow-up
+/// included (positions whose energy is not finite are bad input).
+pub fn start_err(e: DynamicsError) -> PyErr {
+    bad(e.to_string())
+}
+
 /// A shape as Python prints it: `(533, 3)`, `(8,)`.
 pub fn shape_text(shape: &[usize]) -> String {
     match shape {

@@ -9,7 +9,7 @@
 //! as their first axis.
 
 use crate::checkpoint;
-use crate::convert::{self, bad, dyn_err, energy_dict_lanes};
+use crate::convert::{self, bad, dyn_err, energy_dict_lanes, start_err};
 use crate::model::Model;
 use crate::simulation::{check_checkpoint, dynamics_dict, DynamicsOptions, Simulation};
 use crate::stepping::{call_back, drive, Callback};
@@ -164,7 +164,7 @@ impl Ensemble {
         let params = mm.params().clone();
         let mut ens = py
             .detach(|| CoreEnsemble::from_runs(&params, &runs, x))
-            .map_err(dyn_err)?;
+            .map_err(start_err)?;
         if let Some(s) = simd {
             ens.set_simd(simd_named(s)?).map_err(dyn_err)?;
         }
@@ -334,7 +334,7 @@ impl Ensemble {
         cps.iter().try_for_each(check_checkpoint)?;
         let ens = py
             .detach(|| CoreEnsemble::from_checkpoints(cps))
-            .map_err(dyn_err)?;
+            .map_err(start_err)?;
         let model = Py::new(py, Model::from_params(ens.force_field().params())?)?;
         Ok(Ensemble { ens, model })
     }

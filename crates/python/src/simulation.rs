@@ -10,7 +10,7 @@
 //! Stepping releases the GIL and checks for Ctrl-C between chunks ([`crate::stepping`]).
 
 use crate::checkpoint;
-use crate::convert::{self, bad, dyn_err, energy_dict, vectors_out};
+use crate::convert::{self, bad, dyn_err, energy_dict, start_err, vectors_out};
 use crate::model::Model;
 use crate::stepping::{call_back, drive, Callback};
 use numpy::{PyArray1, PyArray2};
@@ -190,7 +190,7 @@ impl Simulation {
         let params = m.params().clone();
         let sim = py
             .detach(|| CoreSimulation::new(&params, &dynamics, replica, x))
-            .map_err(dyn_err)?;
+            .map_err(start_err)?;
         Ok(Simulation {
             sim,
             model: model.unbind(),
@@ -340,7 +340,7 @@ impl Simulation {
         check_checkpoint(&cp)?;
         let sim = py
             .detach(|| CoreSimulation::from_checkpoint(cp))
-            .map_err(dyn_err)?;
+            .map_err(start_err)?;
         Simulation::wrap(py, sim)
     }
 
