@@ -9,7 +9,8 @@
 //! replica), [`noise`] (the streams and normal numbers, for one replica and for lanes),
 //! [`ensemble`] (several replicas in SIMD lanes, each bit-identical to its
 //! [`Simulation`], on the widest instruction set the CPU has), [`minimize`] and
-//! [`ground_state`] (zero temperature), [`thermo`] (temperature estimators). Nothing here
+//! [`ground_state`] (zero temperature), [`thermo`] (temperature estimators), [`observe`]
+//! (the run loop, and the hook through which anything watches a run). Nothing here
 //! reads files or prints.
 
 pub mod dynamics;
@@ -22,6 +23,7 @@ pub mod lanes;
 pub mod lattice;
 pub mod minimize;
 pub mod noise;
+pub mod observe;
 pub mod params;
 pub mod reference;
 pub mod thermo;
@@ -31,6 +33,7 @@ pub use dynamics::{Checkpoint, DynamicsError, Simulation};
 pub use energy::{EnergyTerms, ForceField, Term};
 pub use ensemble::{Ensemble, Simd};
 pub use lattice::Lattice;
+pub use observe::{Flow, Frame, Observer, RunEnd};
 pub use params::{
     Diagonals, DynamicsParams, InitialShape, IntegratorKind, ModelParams, ParamError,
 };

@@ -1,0 +1,466 @@
+//! Watching a run: the one run loop, and the hook through which writers, analyses,
+//! progress bars and stop requests see it.
+//!
+//! An [`Observer`] has a small life cycle (lumol's `Output`): [`Observer::setup`] once
+//! with the state the run starts from, [`Observer::observe`] every
+//! [`Observer::interval`] steps with a [`Frame`] (a view of one replica: a
+//! [`Simulation`], or one lane of an [`Ensemble`]), and [`Observer::finish`] once with the
+//! state the run ends in. [`Simulation::run_observed`] and [`Ensemble::run_observed`] take
+//! a list of observers; they advance exactly as [`Simulation::run`] and
+//! [`Ensemble::run`] do (which are the same loop with no observers), so watching a run
+//! never changes its bits.
+//!
+//! Which steps are seen: step `t` is observed when `t` is a multiple of the interval, after
+//! the step that reached it. The state a run starts from is observed too when it is step
+//! 0 (a fresh run); a run that continues an earlier one (a second call, or a run from a
+//! [`crate::Checkpoint`]) does not observe its first state again, so over a chain of calls
+//! every multiple of the interval is seen exactly once. An interval of 0 never observes
+//! (`setup` and `finish` are still called).
+//!
+//! Stopping: [`Observer::observe`] returns [`Flow::Stop`] to end the run after the current
+//! step (every observer due at that step still sees it, then every observer's `finish`);
+//! the run returns [`RunEnd::Stopped`]. [`StopFlag`] stops a run when another thread (a
+//! Ctrl-C handler) raises a flag. An error, from an observer or from the dynamics (a
+//! blow-up), ends the run at once and is returned; `finish` is not called, so an observer
+//! keeps the state of the last good step (a writer, its last checkpoint).
+//!
+//! In an ensemble every observer sees every replica's frame (replica after replica,
+//! [`Frame::index`] telling which); [`OnReplica`] restricts one to a single replica, e.g.
+//! the writer of that replica's run directory.
+//!
+//! ```
+//! use polytube_core::observe::{every, Flow, Frame, Observer};
+//! use polytube_core::{DynamicsError, DynamicsParams, ModelParams, Simulation};
+//!
+//! let model = ModelParams { n: 2, ..ModelParams::default() };
+//! let dynamics = DynamicsParams { t: 3.0, ..DynamicsParams::default() };
+//! let mut sim = Simulation::new(&model, &dynamics, 0, None)?;
+//! let mut energies = Vec::new();
+//! // The energy at steps 0, 10, 20 and 30, and a stop at step 20.
+//! let mut watch = every(10, |frame: &Frame| {
+//!     energies.push((frame.step(), frame.energy().total));
+//!     Ok::<_, DynamicsError>(if frame.step() == 20 { Flow::Stop } else { Flow::Continue })
+//! });
+//! let end = sim.run_observed(35, &mut [&mut watch as &mut dyn Observer<DynamicsError>])?;
+//! assert!(end.stopped());
+//! assert_eq!(sim.steps_done(), 20);
+//! drop(watch);
+//! assert_eq!(energies.iter().map(|e| e.0).collect::<Vec<_>>(), [0, 10, 20]);
+//! # Ok::<(), DynamicsError>(())
+//! ```
+
+use crate::dynamics::{Checkpoint, DynamicsError, Simulation};
+use crate::energy::{EnergyTerms, ForceField};
+use crate::ensemble::Ensemble;
+use crate::params::DynamicsParams;
+use crate::vec3::V3;
+use std::borrow::Cow;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Whether a run goes on after an observation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flow {
+    /// Go on.
+    Continue,
+    /// End the run after this step.
+    Stop,
+}
+
+/// How an observed run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunEnd {
+    /// Every step asked for was taken.
+    Completed,
+    /// An observer stopped the run at this step (steps taken in all).
+    Stopped {
+        /// The step the run stopped at.
+        step: u64,
+    },
+}
+
+impl RunEnd {
+    /// Whether an observer stopped the run early.
+    pub fn stopped(self) -> bool {
+        matches!(self, RunEnd::Stopped { .. })
+    }
+}
+
+/// One replica's state at one step, as an observer sees it: of a [`Simulation`], or of
+/// one lane of an [`Ensemble`] (whose positions and velocities are copied out of the
+/// lanes when asked for).
+#[derive(Debug, Clone, Copy)]
+pub struct Frame<'a> {
+    source: Source<'a>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Source<'a> {
+    Single(&'a Simulation),
+    Lane(&'a Ensemble, usize),
+}
+
+impl<'a> Frame<'a> {
+    /// The frame of a simulation.
+    pub fn of_simulation(sim: &'a Simulation) -> Frame<'a> {
+        Frame {
+            source: Source::Single(sim),
+        }
+    }
+
+    /// The frame of replica `r` of an ensemble (`r` < [`Ensemble::len`]; panics otherwise).
+    pub fn of_lane(ens: &'a Ensemble, r: usize) -> Frame<'a> {
+        assert!(r < ens.len(), "replica {r} of {}", ens.len());
+        Frame {
+            source: Source::Lane(ens, r),
+        }
+    }
+
+    /// The replica's index among those observed: 0 for a simulation, its index in the
+    /// ensemble for a lane.
+    pub fn index(&self) -> usize {
+        match self.source {
+            Source::Single(_) => 0,
+            Source::Lane(_, r) => r,
+        }
+    }
+
+    /// The replica's noise-stream index ([`Simulation::replica`], [`Ensemble::replicas`]).
+    pub fn replica(&self) -> u64 {
+        match self.source {
+            Source::Single(s) => s.replica(),
+            Source::Lane(e, r) => e.replicas()[r],
+        }
+    }
+
+    /// Steps taken.
+    pub fn step(&self) -> u64 {
+        match self.source {
+            Source::Single(s) => s.steps_done(),
+            Source::Lane(e, _) => e.steps_done(),
+        }
+    }
+
+    /// Time elapsed, step·Δt.
+    pub fn time(&self) -> f64 {
+        match self.source {
+            Source::Single(s) => s.time(),
+            Source::Lane(e, _) => e.time(),
+        }
+    }
+
+    /// Positions (borrowed from a simulation, copied out of an ensemble's lanes).
+    pub fn positions(&self) -> Cow<'a, [V3]> {
+        match self.source {
+            Source::Single(s) => Cow::Borrowed(s.positions()),
+            Source::Lane(e, r) => Cow::Owned(e.positions(r)),
+        }
+    }
+
+    /// Velocities.
+    pub fn velocities(&self) -> Cow<'a, [V3]> {
+        match self.source {
+            Source::Single(s) => Cow::Borrowed(s.velocities()),
+            Source::Lane(e, r) => Cow::Owned(e.velocities(r)),
+        }
+    }
+
+    /// Forces at the current positions.
+    pub fn forces(&self) -> Cow<'a, [V3]> {
+        match self.source {
+            Source::Single(s) => Cow::Borrowed(s.forces()),
+            Source::Lane(e, r) => Cow::Owned(e.forces(r)),
+        }
+    }
+
+    /// The energy at the current positions, by term.
+    pub fn energy(&self) -> EnergyTerms {
+        match self.source {
+            Source::Single(s) => *s.energy(),
+            Source::Lane(e, r) => e.energy(r),
+        }
+    }
+
+    /// Kinetic temperature of the free vertices ([`Simulation::kinetic_temperature`]).
+    pub fn kinetic_temperature(&self) -> f64 {
+        match self.source {
+            Source::Single(s) => s.kinetic_temperature(),
+            Source::Lane(e, r) => e.kinetic_temperature(r),
+        }
+    }
+
+    /// One hinge sine per hinge `n·P + j`: the mean over meshes.
+    pub fn hinge_sines(&self) -> Vec<f64> {
+        match self.source {
+            Source::Single(s) => s.hinge_sines(),
+            Source::Lane(e, r) => e.hinge_sines(r),
+        }
+    }
+
+    /// Hinge sines, mesh after mesh ([`Simulation::hinge_sines_per_mesh`]).
+    pub fn hinge_sines_per_mesh(&self) -> Cow<'a, [f64]> {
+        match self.source {
+            Source::Single(s) => Cow::Borrowed(s.hinge_sines_per_mesh()),
+            Source::Lane(e, r) => Cow::Owned(e.hinge_sines_per_mesh(r)),
+        }
+    }
+
+    /// The replica's state as a checkpoint, which [`Simulation::from_checkpoint`]
+    /// continues bit for bit.
+    pub fn checkpoint(&self) -> Checkpoint {
+        match self.source {
+            Source::Single(s) => s.checkpoint(),
+            Source::Lane(e, r) => e.checkpoint(r),
+        }
+    }
+
+    /// The force field (model and lattice).
+    pub fn force_field(&self) -> &'a ForceField {
+        match self.source {
+            Source::Single(s) => s.force_field(),
+            Source::Lane(e, _) => e.force_field(),
+        }
+    }
+
+    /// The replica's dynamics parameters.
+    pub fn dynamics(&self) -> &'a DynamicsParams {
+        match self.source {
+            Source::Single(s) => s.dynamics(),
+            Source::Lane(e, r) => e.dynamics_of(r),
+        }
+    }
+
+    /// Index of the first free vertex (clamp_rings·P).
+    pub fn free_start(&self) -> usize {
+        match self.source {
+            Source::Single(s) => s.free_start(),
+            Source::Lane(e, _) => e.free_start(),
+        }
+    }
+}
+
+/// Something that watches a run (module doc): a writer, an analysis, a progress report,
+/// a stop request. `E` is the error type of the run it watches, which must take the
+/// dynamics' errors (`From<DynamicsError>`): [`DynamicsError`] itself, `anyhow::Error`, a
+/// binding's error type.
+pub trait Observer<E> {
+    /// Observe every this many steps (0: never). Read once, when the run starts (after
+    /// `setup`). The default is every step.
+    fn interval(&self) -> u64 {
+        1
+    }
+
+    /// Called once per replica with the state the run starts from, before any step.
+    fn setup(&mut self, _frame: &Frame) -> Result<(), E> {
+        Ok(())
+    }
+
+    /// Called at every step that is a multiple of the interval (module doc), once per
+    /// replica; [`Flow::Stop`] ends the run after this step.
+    fn observe(&mut self, frame: &Frame) -> Result<Flow, E>;
+
+    /// Called once per replica with the state the run ends in, when it completed or was
+    /// stopped (not after an error).
+    fn finish(&mut self, _frame: &Frame) -> Result<(), E> {
+        Ok(())
+    }
+}
+
+/// A closure called every `interval` steps, as an [`Observer`] ([`every`]).
+#[derive(Debug, Clone)]
+pub struct Every<F> {
+    interval: u64,
+    f: F,
+}
+
+/// An observer that calls `f` with every `interval`-th frame (0: never).
+pub fn every<F>(interval: u64, f: F) -> Every<F> {
+    Every { interval, f }
+}
+
+impl<E, F: FnMut(&Frame) -> Result<Flow, E>> Observer<E> for Every<F> {
+    fn interval(&self) -> u64 {
+        self.interval
+    }
+    fn observe(&mut self, frame: &Frame) -> Result<Flow, E> {
+        (self.f)(frame)
+    }
+}
+
+/// An observer of one replica of an ensemble only: `inner` sees the frames of replica
+/// `index` (index in the ensemble, [`Frame::index`]; 0 for a simulation) and no other.
+#[derive(Debug, Clone)]
+pub struct OnReplica<O> {
+    /// The replica's index.
+    pub index: usize,
+    /// The observer.
+    pub inner: O,
+}
+
+impl<O> OnReplica<O> {
+    /// `inner`, restricted to replica `index`.
+    pub fn new(index: usize, inner: O) -> OnReplica<O> {
+        OnReplica { index, inner }
+    }
+}
+
+impl<E, O: Observer<E>> Observer<E> for OnReplica<O> {
+    fn interval(&self) -> u64 {
+        self.inner.interval()
+    }
+    fn setup(&mut self, frame: &Frame) -> Result<(), E> {
+        if frame.index() == self.index {
+            self.inner.setup(frame)?;
+        }
+        Ok(())
+    }
+    fn observe(&mut self, frame: &Frame) -> Result<Flow, E> {
+        if frame.index() == self.index {
+            self.inner.observe(frame)
+        } else {
+            Ok(Flow::Continue)
+        }
+    }
+    fn finish(&mut self, frame: &Frame) -> Result<(), E> {
+        if frame.index() == self.index {
+            self.inner.finish(frame)?;
+        }
+        Ok(())
+    }
+}
+
+/// Stops a run at the first step at which the flag is raised (checked every step): the
+/// hook for Ctrl-C, from a signal handler or another thread.
+#[derive(Debug, Clone, Default)]
+pub struct StopFlag(pub Arc<AtomicBool>);
+
+impl StopFlag {
+    /// A lowered flag.
+    pub fn new() -> StopFlag {
+        StopFlag::default()
+    }
+
+    /// Raises the flag: the run stops after the step it is taking.
+    pub fn raise(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether the flag is raised.
+    pub fn is_raised(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+impl<E> Observer<E> for StopFlag {
+    fn observe(&mut self, _frame: &Frame) -> Result<Flow, E> {
+        Ok(if self.is_raised() {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        })
+    }
+}
+
+/// What the run loop needs of the thing it advances.
+pub(crate) trait Advance {
+    fn advance(&mut self) -> Result<(), DynamicsError>;
+    fn steps_done(&self) -> u64;
+    /// Number of replicas.
+    fn replica_count(&self) -> usize;
+    fn frame(&self, r: usize) -> Frame<'_>;
+}
+
+impl Advance for Simulation {
+    fn advance(&mut self) -> Result<(), DynamicsError> {
+        self.step()
+    }
+    fn steps_done(&self) -> u64 {
+        Simulation::steps_done(self)
+    }
+    fn replica_count(&self) -> usize {
+        1
+    }
+    fn frame(&self, _r: usize) -> Frame<'_> {
+        Frame::of_simulation(self)
+    }
+}
+
+impl Advance for Ensemble {
+    fn advance(&mut self) -> Result<(), DynamicsError> {
+        self.step()
+    }
+    fn steps_done(&self) -> u64 {
+        Ensemble::steps_done(self)
+    }
+    fn replica_count(&self) -> usize {
+        self.len()
+    }
+    fn frame(&self, r: usize) -> Frame<'_> {
+        Frame::of_lane(self, r)
+    }
+}
+
+/// The run loop (module doc): `steps` steps of `run`, watched by `observers`.
+pub(crate) fn run<A: Advance, E: From<DynamicsError>>(
+    run: &mut A,
+    steps: u64,
+    observers: &mut [&mut dyn Observer<E>],
+) -> Result<RunEnd, E> {
+    let each = |run: &A, o: &mut dyn Observer<E>, what: Call| -> Result<Flow, E> {
+        let mut flow = Flow::Continue;
+        for r in 0..run.replica_count() {
+            let frame = run.frame(r);
+            match what {
+                Call::Setup => o.setup(&frame)?,
+                Call::Observe => {
+                    if o.observe(&frame)? == Flow::Stop {
+                        flow = Flow::Stop;
+                    }
+                }
+                Call::Finish => o.finish(&frame)?,
+            }
+        }
+        Ok(flow)
+    };
+    for o in observers.iter_mut() {
+        each(run, &mut **o, Call::Setup)?;
+    }
+    let intervals: Vec<u64> = observers.iter().map(|o| o.interval()).collect();
+    let due = |k: u64, step: u64| k > 0 && step.is_multiple_of(k);
+    let mut flow = Flow::Continue;
+    let start = run.steps_done();
+    if start == 0 {
+        for (o, &k) in observers.iter_mut().zip(&intervals) {
+            if due(k, 0) && each(run, &mut **o, Call::Observe)? == Flow::Stop {
+                flow = Flow::Stop;
+            }
+        }
+    }
+    let mut taken = 0;
+    while flow == Flow::Continue && taken < steps {
+        run.advance()?;
+        taken += 1;
+        let step = run.steps_done();
+        for (o, &k) in observers.iter_mut().zip(&intervals) {
+            if due(k, step) && each(run, &mut **o, Call::Observe)? == Flow::Stop {
+                flow = Flow::Stop;
+            }
+        }
+    }
+    for o in observers.iter_mut() {
+        each(run, &mut **o, Call::Finish)?;
+    }
+    Ok(match flow {
+        Flow::Stop => RunEnd::Stopped {
+            step: run.steps_done(),
+        },
+        Flow::Continue => RunEnd::Completed,
+    })
+}
+
+#[derive(Clone, Copy)]
+enum Call {
+    Setup,
+    Observe,
+    Finish,
+}
