@@ -10,6 +10,7 @@
 //! few random pulls. To add a start: push another (name, positions) pair in
 //! [`start_shapes`].
 
+use crate::energy::laws::Hinge;
 use crate::energy::{EnergyTerms, ForceField};
 use crate::minimize::{minimize, MinimizeOptions, MinimizeReport};
 use crate::params::{InitialShape, ModelParams, ParamError};
@@ -30,21 +31,15 @@ pub enum RingState {
     Full,
 }
 
-/// The curved minimum s* < 0 of the hinge double well A s⁴ + B s³ + C s², the lower root
-/// of E'(s)/s = 4A s² + 3B s + 2C; `None` if the well has no second minimum below zero.
+/// The curved minimum s* < 0 of the hinge double well A s⁴ + B s³ + C s²
+/// ([`Hinge::stationary`]); `None` if the well has no second minimum below zero.
 pub fn curved_minimum(a: f64, b: f64, c: f64) -> Option<f64> {
-    if a <= 0.0 {
-        return None;
-    }
-    let disc = 9.0 * b * b - 32.0 * a * c;
-    if disc <= 0.0 {
-        return None;
-    }
-    let s = (-3.0 * b - disc.sqrt()) / (8.0 * a);
+    let s = Hinge::<f64>::new(a, b, c).stationary()?.curved;
     (s < 0.0).then_some(s)
 }
 
-/// Whether a hinge of sine `s` is curved: nearer the curved minimum than the straight state.
+/// Whether a hinge of sine `s` is curved: nearer the curved minimum than the straight
+/// state, |s − s*| < |s| (the one rule, which the analysis of trajectories applies too).
 pub fn is_curved(s: f64, s_curved: Option<f64>) -> bool {
     match s_curved {
         Some(sc) => (s - sc).abs() < s.abs(),
@@ -52,21 +47,36 @@ pub fn is_curved(s: f64, s_curved: Option<f64>) -> bool {
     }
 }
 
+impl RingState {
+    /// The state of a ring of `hinges` hinges of which `curved` are curved: none a
+    /// cylinder, all a full confoplex, some a partial one.
+    pub fn of_count(curved: usize, hinges: usize) -> RingState {
+        if curved == 0 {
+            RingState::Cylinder
+        } else if curved == hinges {
+            RingState::Full
+        } else {
+            RingState::Partial
+        }
+    }
+}
+
 /// Classifies a ring from its P hinge sines.
 pub fn classify_ring(s2: &[f64], s_curved: Option<f64>) -> RingState {
     let curved = s2.iter().filter(|&&s| is_curved(s, s_curved)).count();
-    if curved == 0 {
-        RingState::Cylinder
-    } else if curved == s2.len() {
-        RingState::Full
-    } else {
-        RingState::Partial
-    }
+    RingState::of_count(curved, s2.len())
 }
 
 /// Classifies every ring of a tube from its hinge sines `n·P + j`.
 pub fn classify_rings(s2: &[f64], p: usize, s_curved: Option<f64>) -> Vec<RingState> {
     s2.chunks(p).map(|r| classify_ring(r, s_curved)).collect()
+}
+
+/// How far a start pulls a hinge-ring vertex towards the axis: the depth that folds each
+/// half of a dimer by half the curved angle asin |s*| (s* = −0.5 without a curved minimum).
+fn fold_depth(params: &ModelParams) -> f64 {
+    let s_star = curved_minimum(params.a, params.b, params.c).unwrap_or(-0.5);
+    (0.5 * s_star.abs().min(1.0).asin()).sin()
 }
 
 /// Settings of the search.
@@ -144,9 +154,7 @@ pub fn initial_shape(ff: &ForceField, shape: InitialShape, seed: u64) -> Vec<V3>
     let lat = ff.lattice();
     let (p, n) = (lat.p, lat.n);
     let mut x = lat.reference.clone();
-    let params = ff.params();
-    let s_star = curved_minimum(params.a, params.b, params.c).unwrap_or(-0.5);
-    let depth = (0.5 * s_star.abs().min(1.0).asin()).sin();
+    let depth = fold_depth(ff.params());
     let half = p.div_ceil(2);
     let cluster = |x: &mut Vec<V3>, nn: usize, centre: usize| {
         for c in 0..half {
@@ -178,10 +186,7 @@ pub fn start_shapes(ff: &ForceField, opts: &SearchOptions) -> Vec<(String, Vec<V
     let lat = ff.lattice();
     let (p, n) = (lat.p, lat.n);
     let reference = lat.reference.clone();
-    let params = ff.params();
-    // Depth that folds each half of a dimer by half the curved angle asin|s*|.
-    let s_star = curved_minimum(params.a, params.b, params.c).unwrap_or(-0.5);
-    let depth = (0.5 * s_star.abs().min(1.0).asin()).sin();
+    let depth = fold_depth(ff.params());
     let mut out = vec![("cylinder".to_string(), reference.clone())];
     let mut full = reference.clone();
     for nn in 0..n {

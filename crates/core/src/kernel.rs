@@ -25,6 +25,7 @@
 //! the order of every operation is fixed by this source, so results are reproducible
 //! bit for bit and independent of how replicas are grouped into lanes.
 
+use crate::energy::laws::Hinge;
 use crate::lanes::v::{add, add_to, cross, dot, scale, sub, sub_from};
 use crate::lanes::Real;
 use crate::lattice::{BendEdge, Lattice};
@@ -248,12 +249,7 @@ pub(crate) fn compute<R: Real>(
             continue;
         }
         let hs = &hinge_s[m * np..(m + 1) * np];
-        let (a, b, c) = (R::splat(k.a), R::splat(k.b), R::splat(k.c));
-        let (a4, b3, c2) = (
-            R::splat(4.0 * k.a),
-            R::splat(3.0 * k.b),
-            R::splat(2.0 * k.c),
-        );
+        let law = Hinge::<R>::new(k.a, k.b, k.c);
         let mu2 = R::splat(2.0 * k.mu_c);
         let (mut e_h, mut e_c) = (z, z);
         let p = t.p;
@@ -261,9 +257,9 @@ pub(crate) fn compute<R: Real>(
             let s = hs[i];
             let mut de = z;
             if hinge_on {
-                let s2 = s * s;
-                e_h += s2 * (a * s2 + b * s + c);
-                de += s * (a4 * s2 + b3 * s + c2);
+                let (eh, dh) = law.eval(s);
+                e_h += eh;
+                de += dh;
             }
             if coop_on {
                 // Pair (i, i+P) counted once, from its lower hinge.

@@ -77,6 +77,7 @@ fn scatter(f: &mut [V3], e: &BendEdge, g: &BendGeom, de_ds: f64) {
 pub fn compute(ff: &ForceField, x: &[V3], forces: &mut [V3]) -> EnergyTerms {
     let lat = ff.lattice();
     let p = ff.params();
+    let hinge_law = laws::Hinge::<f64>::new(p.a, p.b, p.c);
     assert_eq!(x.len(), lat.vertex_count(), "position count");
     assert_eq!(forces.len(), x.len(), "force count");
     forces.iter_mut().for_each(|f| *f = [0.0; 3]);
@@ -152,7 +153,7 @@ pub fn compute(ff: &ForceField, x: &[V3], forces: &mut [V3]) -> EnergyTerms {
             let s = hs[i];
             let mut de = 0.0;
             if hinge_on {
-                let (eh, dh) = laws::hinge(p.a, p.b, p.c, s);
+                let (eh, dh) = hinge_law.eval(s);
                 e_h += eh;
                 de += dh;
             }

@@ -26,6 +26,7 @@
 //! parameter: add its sums to the per-block `Sums`, and compute it from summed `Sums` so
 //! that the jackknife covers it.
 
+use polytube_core::ground_state::{is_curved, RingState as CoreRing};
 use serde::Serialize;
 
 use super::geometry::{LatticeShape, PhaseUnwrapper};
@@ -41,9 +42,10 @@ pub enum HingeState {
     Curved,
 }
 
-/// Hinge state from its sine: curved when |s2 − s_curved| < |s2| (module doc).
+/// Hinge state from its sine: curved when |s2 − s_curved| < |s2| (module doc; the core's
+/// rule, [`is_curved`]).
 pub fn classify_hinge(s2: f64, s_curved: f64) -> HingeState {
-    if (s2 - s_curved).abs() < s2.abs() {
+    if is_curved(s2, Some(s_curved)) {
         HingeState::Curved
     } else {
         HingeState::Straight
@@ -59,6 +61,17 @@ pub enum ConfoplexKind {
     Partial,
     /// All hinges curved: the catenoid-like full confoplex.
     Full,
+}
+
+impl From<CoreRing> for ConfoplexKind {
+    /// The core's ring state under this module's names (a cylinder is `None`).
+    fn from(r: CoreRing) -> ConfoplexKind {
+        match r {
+            CoreRing::Cylinder => ConfoplexKind::None,
+            CoreRing::Partial => ConfoplexKind::Partial,
+            CoreRing::Full => ConfoplexKind::Full,
+        }
+    }
 }
 
 /// State of one dimer ring.
@@ -92,11 +105,7 @@ pub fn classify_rings(s2: &[f64], shape: &LatticeShape, s_curved: f64) -> Result
             let curved: Vec<usize> = (0..p)
                 .filter(|&j| classify_hinge(ring[j], s_curved) == HingeState::Curved)
                 .collect();
-            let kind = match curved.len() {
-                0 => ConfoplexKind::None,
-                c if c == p => ConfoplexKind::Full,
-                _ => ConfoplexKind::Partial,
-            };
+            let kind = ConfoplexKind::from(CoreRing::of_count(curved.len(), p));
             let orientation = match kind {
                 ConfoplexKind::Partial => circular_mean(curved.iter().map(|&j| shape.theta(j))),
                 _ => None,

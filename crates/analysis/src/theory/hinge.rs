@@ -1,6 +1,7 @@
 //! Derived figures of the hinge double well (paper eq. (anharmonic), Appendix A; SPEC §9).
 //!
-//! A hinge (a B₂ edge) of sine s costs E₂(s) = A s⁴ + B s³ + C s² (kB·T0; no factor ½).
+//! A hinge (a B₂ edge) of sine s costs E₂(s) = A s⁴ + B s³ + C s² (kB·T0; no factor ½),
+//! the core's one law of the hinge ([`Hinge`]), which the force kernel evaluates too.
 //! Its stationary points are s = 0 and the roots of E₂′/s = 4A s² + 3B s + 2C:
 //!
 //!   s± = (−3B ± √(9B² − 32AC)) / (8A),
@@ -18,6 +19,7 @@
 //! "200" and "1"; the paper's μb2 ≈ 2000 is E₂″/2).
 
 use super::{require_at_least, require_finite, require_positive, Result, TheoryError};
+use polytube_core::energy::laws::{Hinge, Stationary};
 use serde::Serialize;
 
 /// How the lattice's squares are split (SPEC §2), which sets how often each hinge's
@@ -70,14 +72,14 @@ pub struct HingeFigures {
     pub free_dimer_angle_deg: Option<f64>,
 }
 
-/// E₂(s) = A s⁴ + B s³ + C s², kB·T0.
+/// E₂(s) = A s⁴ + B s³ + C s², kB·T0 (the core's law, [`Hinge`]).
 pub fn hinge_energy(a: f64, b: f64, c: f64, s: f64) -> f64 {
-    s * s * (c + s * (b + s * a))
+    Hinge::new(a, b, c).energy(s)
 }
 
-/// E₂″(s) = 12A s² + 6B s + 2C, kB·T0.
+/// E₂″(s) = 12A s² + 6B s + 2C, kB·T0 ([`Hinge::curvature`]).
 pub fn hinge_curvature(a: f64, b: f64, c: f64, s: f64) -> f64 {
-    2.0 * c + s * (6.0 * b + s * 12.0 * a)
+    Hinge::new(a, b, c).curvature(s)
 }
 
 /// The figures of A s⁴ + B s³ + C s² (module doc), counted `multiplicity` ≥ 1 times.
@@ -88,27 +90,29 @@ pub fn hinge_figures(a: f64, b: f64, c: f64, multiplicity: u32) -> Result<HingeF
     require_finite("B", b)?;
     require_positive("C", c)?;
     require_at_least("multiplicity", multiplicity, 1, "at least 1")?;
-    let disc = 9.0 * b * b - 32.0 * a * c;
-    if disc <= 0.0 {
+    let law = Hinge::new(a, b, c);
+    let Some(Stationary {
+        curved: far,
+        barrier: near,
+    }) = law.stationary()
+    else {
         return Err(TheoryError::NoSolution(format!(
-            "no curved minimum: 9B² − 32AC = {disc} ≤ 0"
+            "no curved minimum: 9B² − 32AC = {} ≤ 0",
+            law.discriminant()
         )));
-    }
-    // Stable roots of 4A s² + 3B s + 2C: the one of larger magnitude is the minimum.
-    let q = -0.5 * (3.0 * b + b.signum() * disc.sqrt());
-    let (far, near) = (q / (4.0 * a), 2.0 * c / q);
+    };
     let m = f64::from(multiplicity);
     let e0 = 0.0;
-    let curvature = hinge_curvature(a, b, c, far);
+    let curvature = law.curvature(far);
     Ok(HingeFigures {
         a,
         b,
         c,
         multiplicity,
         s_min: far,
-        depth: m * (e0 - hinge_energy(a, b, c, far)),
+        depth: m * (e0 - law.energy(far)),
         s_barrier: near,
-        barrier: m * (hinge_energy(a, b, c, near) - e0),
+        barrier: m * (law.energy(near) - e0),
         curvature: m * curvature,
         mu_b2: m * curvature,
         free_dimer_angle_deg: (far.abs() <= 1.0).then(|| far.abs().asin().to_degrees()),
