@@ -28,6 +28,7 @@ use crate::noise::fill_normal;
 use crate::noise::NoiseRng;
 use crate::observe::{self, Frame, Observer, RunEnd};
 use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
+use crate::seeding;
 use crate::vec3::{norm2, sub, V3};
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
@@ -91,17 +92,9 @@ pub struct Checkpoint {
 pub const CHECKPOINT_FORMAT: u32 = 1;
 
 /// The noise stream of replica `replica` of a run with seed `seed`: seeded by SplitMix64 of
-/// the pair, so that streams of different replicas are unrelated.
+/// the pair ([`crate::seeding::mix`]), so that streams of different replicas are unrelated.
 pub fn noise_stream(seed: u64, replica: u64) -> NoiseRng {
-    let mixed = splitmix64(seed ^ splitmix64(replica.wrapping_add(0x9E37_79B9_7F4A_7C15)));
-    NoiseRng::seed_from_u64(mixed)
-}
-
-fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    NoiseRng::seed_from_u64(seeding::mix(seed, replica.wrapping_add(seeding::GAMMA)))
 }
 
 /// A run: the force field, the dynamics parameters and the state.

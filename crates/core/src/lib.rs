@@ -10,7 +10,8 @@
 //! [`ensemble`] (several replicas in SIMD lanes, each bit-identical to its
 //! [`Simulation`], on the widest instruction set the CPU has), [`minimize`] and
 //! [`ground_state`] (zero temperature), [`thermo`] (temperature estimators), [`observe`]
-//! (the run loop, and the hook through which anything watches a run). Nothing here
+//! (the run loop, and the hook through which anything watches a run), [`seeding`]
+//! (SplitMix64, from which every seed is derived). Nothing here
 //! reads files or prints.
 
 pub mod dynamics;
@@ -26,6 +27,7 @@ pub mod noise;
 pub mod observe;
 pub mod params;
 pub mod reference;
+pub mod seeding;
 pub mod thermo;
 pub mod vec3;
 

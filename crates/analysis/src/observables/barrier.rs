@@ -23,8 +23,9 @@
 
 use serde::Serialize;
 
-use super::stats::{wrap_period, RunningStats, SplitMix64};
+use super::stats::{below, wrap_period, RunningStats, SplitMix64};
 use super::{ObservablesError, Result};
+use polytube_core::seeding::SeedableRng;
 
 /// Half-width (rad) of the transition-state window around the maximum of V (SPEC §7).
 pub const TRANSITION_HALF_WIDTH: f64 = 0.05;
@@ -227,7 +228,7 @@ impl BarrierAccumulator {
         let h = self.period / bins as f64;
         let (v_kt, ext) = extremes(&counts, h, self.opts.fit_half_width);
 
-        let mut rng = SplitMix64::new(self.opts.seed);
+        let mut rng = SplitMix64::seed_from_u64(self.opts.seed);
         let (mut de, mut pmin, mut pmax) = (
             RunningStats::new(),
             RunningStats::new(),
@@ -237,7 +238,7 @@ impl BarrierAccumulator {
         for _ in 0..self.opts.bootstrap {
             rep.iter_mut().for_each(|c| *c = 0);
             for _ in 0..blocks.len() {
-                for &(i, c) in blocks[rng.below(blocks.len())] {
+                for &(i, c) in blocks[below(&mut rng, blocks.len())] {
                     rep[i] += c;
                 }
             }

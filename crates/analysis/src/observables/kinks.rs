@@ -281,6 +281,7 @@ mod tests {
     use super::*;
     use crate::observables::conformation::ConfoplexKind;
     use crate::observables::stats::SplitMix64;
+    use polytube_core::seeding::{RngCore, SeedableRng};
     use std::f64::consts::TAU;
 
     const P: usize = 13;
@@ -435,7 +436,7 @@ mod tests {
     #[test]
     fn the_accumulator_recovers_a_known_kink_probability() {
         let (n, q, frames) = (20usize, 0.05, 20_000);
-        let mut rng = SplitMix64::new(7);
+        let mut rng = SplitMix64::seed_from_u64(7);
         let mut acc = KinkAccumulator::new(P, n, KINK_THRESHOLD, 200).unwrap();
         let mut total = 0usize;
         for _ in 0..frames {

@@ -335,28 +335,13 @@ pub fn circular_mean(angles: impl IntoIterator<Item = f64>) -> Option<f64> {
     }
 }
 
-/// SplitMix64, a tiny deterministic generator for the block bootstrap (Steele, Lea and
-/// Flood 2014): enough for resampling indices, no dependency needed.
-#[derive(Debug, Clone)]
-pub(crate) struct SplitMix64(u64);
+/// The generator of the block bootstrap: the core's SplitMix64 ([`polytube_core::seeding`]).
+pub(crate) use polytube_core::seeding::SplitMix64;
 
-impl SplitMix64 {
-    pub(crate) fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    pub(crate) fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform index in 0..n (n ≥ 1), by Lemire's multiply-shift (bias < n/2⁶⁴).
-    pub(crate) fn below(&mut self, n: usize) -> usize {
-        ((self.next_u64() as u128 * n as u128) >> 64) as usize
-    }
+/// Uniform index in 0..n (n ≥ 1) from `rng`, by Lemire's multiply-shift (bias < n/2⁶⁴).
+pub(crate) fn below(rng: &mut SplitMix64, n: usize) -> usize {
+    use polytube_core::seeding::RngCore;
+    ((rng.next_u64() as u128 * n as u128) >> 64) as usize
 }
 
 #[cfg(test)]
@@ -427,7 +412,10 @@ mod tests {
         assert!((wrap_angle(m - PI)).abs() < 1e-12);
         assert!(circular_mean([0.0, PI]).is_none());
         assert!(circular_mean(std::iter::empty()).is_none());
-        let mut g = SplitMix64::new(1);
-        assert!((0..1000).all(|_| g.below(7) < 7));
+        use polytube_core::seeding::SeedableRng;
+        let mut g = SplitMix64::seed_from_u64(1);
+        let draws: Vec<usize> = (0..1000).map(|_| below(&mut g, 7)).collect();
+        assert!(draws.iter().all(|&i| i < 7));
+        assert!((0..7).all(|i| draws.contains(&i)));
     }
 }
