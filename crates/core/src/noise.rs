@@ -18,16 +18,17 @@
 //! rand_distr does. So lane `l` yields the same numbers, in the same order, leaving its
 //! stream in the same state, as [`StandardNormal`] sampled from the stream alone.
 //!
-//! The layer table X is rand_distr's own, read out of it once by sampling it with chosen
-//! words ([`ziggurat_x`]); the equivalence tests compare millions of draws, slow paths
-//! and the tail included.
+//! The layer table X is rand_distr's own, written out in the source ([`ZIGGURAT_X`]; a
+//! test reads it out of rand_distr and compares); the equivalence tests compare millions
+//! of draws, slow paths and the tail included, and golden values (here and in tests/golden.rs)
+//! pin the streams, the normal numbers and a short trajectory to their bits, so that an
+//! upgrade of rand_distr or rand_xoshiro that changed a number fails a test.
 
+use crate::seeding::SplitMix64;
 use rand::Rng;
 use rand_core::{impls, le, Error, RngCore, SeedableRng};
 use rand_distr::StandardNormal;
-use rand_xoshiro::SplitMix64;
 use serde::{Deserialize, Serialize};
-use std::sync::OnceLock;
 
 /// xoshiro256++, the numbers of `rand_xoshiro::Xoshiro256PlusPlus` with an open state.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -113,44 +114,105 @@ pub(crate) fn fill_normal<G: Rng>(rng: &mut G, sigma: f64, out: &mut [[f64; 3]])
 /// The exponent bits that turn 52 random mantissa bits into a float in [2, 4).
 const EXP_2_4: u64 = 0x4000_0000_0000_0000;
 
-/// The ziggurat's layer edges X(0) … X(256) as rand_distr uses them: X(0) the base
+/// The ziggurat's layer edges X(0) … X(256) as rand_distr 0.4 uses them: X(0) the base
 /// strip's equivalent width, X(1) = R ≈ 3.654, decreasing to X(256) = 0.
 ///
-/// Read out of rand_distr once: a word with layer bits i < 256 and mantissa bits that make
-/// u = 2⁻³ exactly yields x = u·X(i) (by the fast path where the layer's core holds it,
-/// by the slow path, fed a uniform just below 1, elsewhere), and X(i) = x/u exactly; X(256)
-/// is the apex, 0, which no draw returns.
+/// Owned here, so that no upgrade of a dependency can change the fast path's numbers
+/// unnoticed: generated once from rand_distr (read out of it as the test
+/// `the_table_is_rand_distrs` still does, and compares bit for bit).
+#[rustfmt::skip]
+pub const ZIGGURAT_X: [f64; 257] = [
+    3.91075795953709, 3.654152885361009, 3.4492782985609645,
+    3.320244733839166, 3.224575052047029, 3.14788928951715,
+    3.083526132001233, 3.0278377917686354, 2.978603279880845,
+    2.9343668672078542, 2.894121053612348, 2.8571387308721325,
+    2.822877396825325, 2.7909211740007858, 2.7609440052788226,
+    2.732685359042827, 2.705933656121858, 2.680514643284522,
+    2.6562830375755024, 2.6331163936303246, 2.6109105184875485,
+    2.589575986706995, 2.5690354526805366, 2.5492215503234608,
+    2.530075232158517, 2.5115444416253423, 2.4935830412696807,
+    2.4761499396691433, 2.4592083743333113, 2.4427253181989568,
+    2.426670984935726, 2.4110184138996855, 2.3957431197804806,
+    2.380822795170626, 2.3662370567158186, 2.35196722737766,
+    2.3379961487950314, 2.324308018869623, 2.31088825059985,
+    2.2977233489013296, 2.284800802722946, 2.272108990226824,
+    2.259637095172218, 2.2473750329458078, 2.235313384928328,
+    2.2234433400909057, 2.2117566428825444, 2.200245546609648,
+    2.1889027716247207, 2.1777214677386416, 2.166695180352646,
+    2.1558178198750633, 2.1450836340462036, 2.13448718284432,
+    2.1240233156878157, 2.113687150684934, 2.103474055713147,
+    2.0933796311370503, 2.083399693996552, 2.0735302635169788,
+    2.0637675478099564, 2.054107931648865, 2.044547965215733,
+    2.0350843537278087, 2.025713947862033, 2.0164337349043717,
+    2.007240830558685, 1.9981324713565642, 1.9891060076155713,
+    1.9801588968985984, 1.9712886979317696, 1.962493064942462,
+    1.953769742382734, 1.945116560006754, 1.936531428273759,
+    1.9280123340507183, 1.9195573365912288, 1.9111645637692822,
+    1.9028322085484464, 1.89455852566871, 1.8863418285347764,
+    1.8781804862909777, 1.8700729210692368, 1.8620176053976323,
+    1.8540130597581481, 1.8460578502831198, 1.8381505865807286,
+    1.8302899196806666, 1.8224745400917832, 1.8147031759641676,
+    1.8069745913486934, 1.7992875845475802, 1.79164098655001,
+    1.7840336595472763, 1.776464495522345, 1.768932414909078,
+    1.7614363653167067, 1.753975320315455, 1.746548278279493,
+    1.739154261283669, 1.7317923140507072, 1.7244615029457757,
+    1.7171609150155407, 1.709889657069006, 1.702646854797614,
+    1.6954316519322385, 1.6882432094348587, 1.6810807047228233,
+    1.6739433309237604, 1.6668302961592867, 1.6597408228557895,
+    1.6526741470806485, 1.6456295179023603, 1.6386061967731111,
+    1.631603456932422, 1.6246205828305684, 1.6176568695705342,
+    1.6107116223673337, 1.603784156023583, 1.5968737944202613,
+    1.5899798700216485, 1.5831017233934714, 1.5762387027333329,
+    1.5693901634125345, 1.5625554675284397, 1.555733983466555,
+    1.5489250854715355, 1.5421281532263476, 1.5353425714388431,
+    1.5285677294350246, 1.521803020758293, 1.5150478427739924,
+    1.508301596278572, 1.5015636851127065, 1.4948335157777184,
+    1.4881104970546544, 1.4813940396253757, 1.4746835556950255,
+    1.467978458615231, 1.4612781625074078, 1.4545820818855233,
+    1.4478896312776697, 1.441200224845798, 1.4345132760029464,
+    1.4278281970272904, 1.4211443986723231, 1.4144612897724647,
+    1.4077782768433715, 1.4010947636762026, 1.3944101509250713,
+    1.3877238356868846, 1.381035211072742, 1.3743436657700305,
+    1.367648583594318, 1.3609493430301018, 1.3542453167594306,
+    1.3475358711773593, 1.3408203658931521, 1.3340981532160836,
+    1.3273685776246247, 1.32063097521773, 1.313884673146869,
+    1.3071289890273539, 1.3003632303274337, 1.2935866937335176,
+    1.2867986644897864, 1.2799984157103332, 1.2731852076618437,
+    1.2663582870146883, 1.2595168860601442, 1.2526602218912979,
+    1.245787495544998, 1.2388978911020274, 1.231990574742445,
+    1.225064693752808, 1.2181193754817266, 1.2111537262399112,
+    1.2041668301405601, 1.197157747875586, 1.1901255154228016,
+    1.1830691426787607, 1.1759876120114898, 1.1688798767268338,
+    1.1617448594415742, 1.1545814503558518, 1.1473885054167339,
+    1.1401648443639958, 1.132909248648337, 1.1256204592112944,
+    1.118297174115063, 1.1109380460092495, 1.1035416794202682,
+    1.0961066278476035, 1.0886313906495142, 1.0811144096988894,
+    1.0735540657878717, 1.0659486747575067, 1.0582964833260065,
+    1.0505956645862071, 1.0428443131393705, 1.0350404398286053,
+    1.0271819660307513, 1.0192667174605292, 1.0112924174349784,
+    1.0032566795395914, 0.9951569996299431, 0.9869907470938463,
+    0.9787551552889378, 0.9704473110588646, 0.9620641432176052,
+    0.9536024098755727, 0.9450586844625711, 0.9364293402808969,
+    0.9277105333962348, 0.918898183643735, 0.909987953490769,
+    0.9009752244551745, 0.8918550707267924, 0.8826222295789101,
+    0.8732710680824946, 0.8637955455468269, 0.8541891710015606,
+    0.8444449549024237, 0.8345553540795188, 0.8245122087452886,
+    0.8143066701280643, 0.8039291169826649, 0.7933690588331528,
+    0.7826150232995888, 0.7716544242167394, 0.7604734064220832,
+    0.7490566620095817, 0.7373872114258386, 0.7254461409013035,
+    0.7132122851820227, 0.7006618410975844, 0.6877678927862577,
+    0.6744998228274365, 0.660822574234206, 0.6466957148843889,
+    0.6320722363750246, 0.6168969899962355, 0.6011046177439404,
+    0.5846167660937223, 0.567338257040473, 0.5491517023130268,
+    0.5299097206464951, 0.5094233295859334, 0.48744396612175434,
+    0.46363433677176324, 0.43751840218666266, 0.40838913458800075,
+    0.3751213328504657, 0.33573751918045946, 0.2861745917472605,
+    0.2152418959132738, 0.0,
+];
+
+/// The layer table, [`ZIGGURAT_X`].
 pub fn ziggurat_x() -> &'static [f64; 257] {
-    static X: OnceLock<[f64; 257]> = OnceLock::new();
-    X.get_or_init(|| {
-        struct Words([u64; 2], usize);
-        impl RngCore for Words {
-            fn next_u32(&mut self) -> u32 {
-                (self.next_u64() >> 32) as u32
-            }
-            fn next_u64(&mut self) -> u64 {
-                let w = self.0[self.1.min(1)];
-                self.1 += 1;
-                w
-            }
-            fn fill_bytes(&mut self, dest: &mut [u8]) {
-                impls::fill_bytes_via_next(self, dest)
-            }
-            fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), Error> {
-                self.fill_bytes(dest);
-                Ok(())
-            }
-        }
-        let u = 0.125;
-        let mantissa = (3.0f64 + u).to_bits() & ((1 << 52) - 1);
-        let mut x = [0.0; 257];
-        for (i, xi) in x.iter_mut().enumerate().take(256) {
-            let mut w = Words([(mantissa << 12) | i as u64, u64::MAX], 0);
-            let v: f64 = w.sample(StandardNormal);
-            *xi = v / u;
-        }
-        x
-    })
+    &ZIGGURAT_X
 }
 
 /// The fast path's view of [`ziggurat_x`]: each layer's edge and the next one's, side by
@@ -161,16 +223,19 @@ pub(crate) struct Layers {
     next: [f64; 256],
 }
 
-/// The layers, built once.
+/// The layers, from [`ZIGGURAT_X`].
 pub(crate) fn layers() -> &'static Layers {
-    static L: OnceLock<Layers> = OnceLock::new();
-    L.get_or_init(|| {
-        let x = ziggurat_x();
-        Layers {
-            x: std::array::from_fn(|i| x[i]),
-            next: std::array::from_fn(|i| x[i + 1]),
+    static L: Layers = {
+        let (mut x, mut next) = ([0.0; 256], [0.0; 256]);
+        let mut i = 0;
+        while i < 256 {
+            x[i] = ZIGGURAT_X[i];
+            next[i] = ZIGGURAT_X[i + 1];
+            i += 1;
         }
-    })
+        Layers { x, next }
+    };
+    &L
 }
 
 #[inline(always)]
@@ -310,6 +375,50 @@ mod tests {
         assert_eq!(ours.next_u64(), theirs.next_u64());
     }
 
+    /// The layer table read out of rand_distr: a word with layer bits i < 256 and
+    /// mantissa bits that make u = 2⁻³ exactly yields x = u·X(i) (by the fast path where
+    /// the layer's core holds it, by the slow path, fed a uniform just below 1,
+    /// elsewhere), and X(i) = x/u exactly; X(256) is the apex, 0, which no draw returns.
+    fn read_from_rand_distr() -> [f64; 257] {
+        struct Words([u64; 2], usize);
+        impl RngCore for Words {
+            fn next_u32(&mut self) -> u32 {
+                (self.next_u64() >> 32) as u32
+            }
+            fn next_u64(&mut self) -> u64 {
+                let w = self.0[self.1.min(1)];
+                self.1 += 1;
+                w
+            }
+            fn fill_bytes(&mut self, dest: &mut [u8]) {
+                impls::fill_bytes_via_next(self, dest)
+            }
+            fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), Error> {
+                self.fill_bytes(dest);
+                Ok(())
+            }
+        }
+        let u = 0.125;
+        let mantissa = (3.0f64 + u).to_bits() & ((1 << 52) - 1);
+        let mut x = [0.0; 257];
+        for (i, xi) in x.iter_mut().enumerate().take(256) {
+            let mut w = Words([(mantissa << 12) | i as u64, u64::MAX], 0);
+            let v: f64 = w.sample(StandardNormal);
+            *xi = v / u;
+        }
+        x
+    }
+
+    #[test]
+    fn the_table_is_rand_distrs() {
+        let theirs = read_from_rand_distr();
+        for (i, (a, b)) in ZIGGURAT_X.iter().zip(&theirs).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "X({i}): {a} vs rand_distr's {b}");
+        }
+        let l = layers();
+        assert!((0..256).all(|i| l.x[i] == ZIGGURAT_X[i] && l.next[i] == ZIGGURAT_X[i + 1]));
+    }
+
     #[test]
     fn the_layer_table_decreases_from_r() {
         let x = ziggurat_x();
@@ -369,5 +478,107 @@ mod tests {
         let _ = lanes.normal(layers());
         assert_ne!(lanes.stream(0), a);
         assert_eq!(lanes.stream(0), lanes.stream(2));
+    }
+}
+
+/// Golden values: the streams and normal numbers of fixed seeds, as literals, so that a
+/// change of any bit (a dependency's upgrade, a change of the seeding or of the
+/// ziggurat) fails here rather than silently breaking the continuation of a checkpoint.
+#[cfg(test)]
+mod golden {
+    use super::*;
+    use crate::dynamics::noise_stream;
+
+    /// FNV-1a over the bits of many draws: pins the slow path and the tail too.
+    fn digest(values: impl Iterator<Item = f64>) -> u64 {
+        values.fold(0xcbf2_9ce4_8422_2325, |h, v| {
+            (h ^ v.to_bits()).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    }
+
+    /// `digest` of 200 000 normals of `noise_stream(12345, 3)`.
+    const SINGLE_DIGEST: u64 = 11_630_466_740_415_453_424;
+    /// `digest` of 25 000 × 8 lane normals after [`LANE_NORMAL`].
+    const LANES_DIGEST: u64 = 12_889_839_505_569_543_600;
+
+    #[rustfmt::skip]
+    const RAW: [u64; 8] = [
+        0x12a7_ed14_a2f4_9b03, 0x633a_6b99_77c4_8edf, 0xbd95_cb51_2997_1fbd,
+        0x4635_d298_cce7_75c5, 0x09f5_0656_599d_1da2, 0x3035_d151_200f_0514,
+        0x4628_886d_df65_f393, 0x9597_14fb_d272_aaf2,
+    ];
+
+    #[rustfmt::skip]
+    const NORMAL: [f64; 24] = [
+        -2.836320067399057, -0.18759106340897866, 0.5380506320062618,
+        -0.47780230314648436, -1.2054473437900506, -1.6275309559785363,
+        -0.6361581567722656, 0.10139021280863478, 0.5385836146023074,
+        -0.2649293567520726, -0.2856270914597671, -1.1068333182486632,
+        0.6496734633693608, -0.15482899107738407, -0.39368403840179617,
+        -0.5349148456744577, 0.7316619074046498, 0.07386227332761462,
+        2.229188483226357, 1.397184247817967, 0.8475680841999963,
+        -1.126194499864886, -0.184271972574366, 2.0594017413529166,
+    ];
+
+    #[rustfmt::skip]
+    const LANE_NORMAL: [[f64; 8]; 4] = [
+        [
+            -0.22036286826608287, -0.4533823820294489, -0.2813030785927889, -2.037922596086591,
+            -0.7668452041169609, -0.15623366193277635, -0.0023627041679989635, 0.5312777567057032,
+        ],
+        [
+            0.4050420112115989, 1.0292758147983943, 0.15168901651623967, 0.27555401905755256,
+            1.4003644934852721, 0.6251858024744469, 1.0373092222106899, -0.4829632919558773,
+        ],
+        [
+            0.012596564807466234, -0.7822822397707112, 0.277943746501782, 1.8171259490045182,
+            -1.0563452146260286, 0.20373835252243877, 0.3333157201671588, -1.1246133645070646,
+        ],
+        [
+            0.3630237175635573, -0.463286781990381, -1.3524807574172337, -1.8190526539126641,
+            0.15005816102728384, -0.24384400196314482, -0.5388829332730629, 0.4810394852045282,
+        ],
+    ];
+
+    #[rustfmt::skip]
+    const LANE_STATE: [[u64; 4]; 8] = [
+        [0xb5e0b1b29378df36, 0x77c8d1bca1161332, 0x693e03dadf274a25, 0xaa9f83bc01e53517],
+        [0x18276534721133c5, 0xa2574c9e101e1050, 0x1e17830125e408e8, 0x6356a56ec73954d5],
+        [0xe4b5bcd84159fb97, 0xd2017b8a11ffe791, 0x6d60c05caea5c9ac, 0x3e46f4effebe092b],
+        [0x49125d0bf041e2ab, 0x39faa4098e9a3017, 0xd1b1ee3592639dc5, 0x79f4a27c83d17e6a],
+        [0x5ce419ab00373333, 0xa0bfbf65abc60f5b, 0x305bd32856fca024, 0x686f91749f2c473a],
+        [0x258a8eea89b8b840, 0xacb33d54f56ff7d7, 0xfb1c266c8cc26f90, 0xc21de8ae17453f51],
+        [0xc2409adc8d33a057, 0xf84c5d35a45a5fb3, 0xa79796cf1baa4aa9, 0x8675f8bf9ada9830],
+        [0xd05505ffb7224998, 0x3c0227055a32537f, 0xf7081cd9f7578360, 0xfc4cf2d4564cc686],
+    ];
+
+    #[test]
+    fn a_replicas_stream_and_normals_are_pinned() {
+        let mut rng = noise_stream(12345, 3);
+        assert_eq!(RAW.map(|_| rng.next_u64()), RAW);
+        let mut rng = noise_stream(12345, 3);
+        for (k, want) in NORMAL.iter().enumerate() {
+            assert_eq!(normal(&mut rng).to_bits(), want.to_bits(), "normal {k}");
+        }
+        let mut rng = noise_stream(12345, 3);
+        assert_eq!(
+            digest((0..200_000).map(|_| normal(&mut rng))),
+            SINGLE_DIGEST
+        );
+    }
+
+    #[test]
+    fn eight_lanes_are_pinned() {
+        let streams: Vec<NoiseRng> = (0..8).map(|r| noise_stream(2024, r)).collect();
+        let mut lanes = LaneStreams::<8>::new(&streams.iter().collect::<Vec<_>>());
+        for (k, want) in LANE_NORMAL.iter().enumerate() {
+            let got = lanes.normal(layers());
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "draw {k}");
+        }
+        for (l, want) in LANE_STATE.iter().enumerate() {
+            assert_eq!(lanes.stream(l).s, *want, "state of lane {l}");
+        }
+        let d = digest((0..25_000).flat_map(|_| lanes.normal(layers())));
+        assert_eq!(d, LANES_DIGEST);
     }
 }
