@@ -16,7 +16,8 @@
 //! that the same source serves one replica and SIMD ensembles): edge lengths once for
 //! stretching and bending, every triangle's unit normal once (shared by its three edges),
 //! then every interior edge's sine with its gradient, which the term's law dE/ds turns
-//! into forces. The scalar laws live in [`laws`]; the kernel applies them in fused form
+//! into forces. The scalar laws live in [`laws`]; the kernel evaluates the hinge's law
+//! itself ([`laws::Hinge`], generic over the lane type) and the harmonic ones in fused form
 //! (sums of squares scaled once per list). [`crate::reference`] keeps the
 //! straightforward term-by-term implementation that tests check the kernel against. To
 //! add a term: give it a [`Term`], a field in [`EnergyTerms`], a law, a loop over the

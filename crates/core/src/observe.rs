@@ -44,7 +44,6 @@
 //! let end = sim.run_observed(35, &mut [&mut watch as &mut dyn Observer<DynamicsError>])?;
 //! assert!(end.stopped());
 //! assert_eq!(sim.steps_done(), 20);
-//! drop(watch);
 //! assert_eq!(energies.iter().map(|e| e.0).collect::<Vec<_>>(), [0, 10, 20]);
 //! # Ok::<(), DynamicsError>(())
 //! ```
@@ -86,9 +85,11 @@ impl RunEnd {
     }
 }
 
-/// One replica's state at one step, as an observer sees it: of a [`Simulation`], or of
-/// one lane of an [`Ensemble`] (whose positions and velocities are copied out of the
-/// lanes when asked for).
+/// One replica's state at one step, as an observer sees it: of a [`Simulation`]
+/// ([`Simulation::frame`]), or of one lane of an [`Ensemble`] ([`Ensemble::frame`], whose
+/// positions and velocities are copied out of the lanes when asked for). What a writer of
+/// a run directory reads: step, time, positions, velocities, forces, energies, kinetic
+/// temperature, hinge sines, the checkpoint, the force field and the dynamics.
 #[derive(Debug, Clone, Copy)]
 pub struct Frame<'a> {
     source: Source<'a>,
@@ -101,15 +102,16 @@ enum Source<'a> {
 }
 
 impl<'a> Frame<'a> {
-    /// The frame of a simulation.
-    pub fn of_simulation(sim: &'a Simulation) -> Frame<'a> {
+    /// The frame of a simulation ([`Simulation::frame`]).
+    pub(crate) fn of_simulation(sim: &'a Simulation) -> Frame<'a> {
         Frame {
             source: Source::Single(sim),
         }
     }
 
-    /// The frame of replica `r` of an ensemble (`r` < [`Ensemble::len`]; panics otherwise).
-    pub fn of_lane(ens: &'a Ensemble, r: usize) -> Frame<'a> {
+    /// The frame of replica `r` of an ensemble ([`Ensemble::frame`]; panics unless
+    /// `r` < [`Ensemble::len`]).
+    pub(crate) fn of_lane(ens: &'a Ensemble, r: usize) -> Frame<'a> {
         assert!(r < ens.len(), "replica {r} of {}", ens.len());
         Frame {
             source: Source::Lane(ens, r),

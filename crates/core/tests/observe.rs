@@ -83,6 +83,9 @@ impl Observer<DynamicsError> for Log {
     }
 }
 
+/// What the ensemble test records of a frame.
+type Seen = (usize, u64, u64, Vec<[u64; 3]>, f64);
+
 fn multiples(k: u64, from: u64, to: u64) -> Vec<u64> {
     (from..=to).filter(|s| s % k == 0).collect()
 }
@@ -194,7 +197,6 @@ fn observed_runs_are_bit_identical_to_plain_runs() {
     watched
         .run_observed(250, &mut [&mut record, &mut l1])
         .unwrap();
-    drop(record);
     assert_eq!(bits(watched.positions()), bits(plain.positions()));
     assert_eq!(bits(watched.velocities()), bits(plain.velocities()));
     assert_eq!(watched.checkpoint(), plain.checkpoint());
@@ -214,7 +216,8 @@ fn ensemble_lanes_are_observed_as_their_replicas() {
     let mut ens = Ensemble::new(&model(), &dynamics(), &replicas, None).unwrap();
     let mut all = Log::every(50);
     let mut only = OnReplica::new(1, Log::every(7));
-    let mut frames: Vec<(usize, u64, u64, Vec<[u64; 3]>, f64)> = Vec::new();
+    // (index, stream, step, positions, kinetic temperature) of every frame seen.
+    let mut frames: Vec<Seen> = Vec::new();
     let mut record = every(25, |f: &Frame| {
         frames.push((
             f.index(),
@@ -228,7 +231,6 @@ fn ensemble_lanes_are_observed_as_their_replicas() {
     let end = ens
         .run_observed(130, &mut [&mut all, &mut only, &mut record])
         .unwrap();
-    drop(record);
     assert_eq!(end, RunEnd::Completed);
     // Every replica is observed at every due step, replica after replica.
     let expect: Vec<(usize, u64)> = multiples(50, 0, 130)
