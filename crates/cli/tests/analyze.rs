@@ -5,6 +5,7 @@
 //! recovers D and κ within their own error bars.
 
 mod common;
+use polytube_core::seeding::{RngCore, SeedableRng, SplitMix64};
 use common::{assert_input_error, polytube, stderr};
 
 use polytube_io::config::RunConfig;
@@ -584,15 +585,11 @@ fn bad_inputs_exit_2_with_one_line() {
 // The pipeline on a synthetic run directory with known answers.
 
 /// SplitMix64 and Box–Muller: a tiny seeded normal generator (no extra dependency).
-struct Rng(u64);
+struct Rng(SplitMix64);
 
 impl Rng {
     fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 
     fn normal(&mut self) -> f64 {
@@ -624,7 +621,7 @@ fn synthetic_run_recovers_d_and_kappa_within_their_errors() {
 
     // φ: a Brownian walk of D_true sampled every ts_every·dt.
     let dt_s = ts_every as f64 * cfg.dynamics.dt;
-    let mut rng = Rng(20_240_601);
+    let mut rng = Rng(SplitMix64::seed_from_u64(20_240_601));
     let mut phi = Vec::with_capacity(rows);
     let mut x = 0.3;
     for _ in 0..rows {

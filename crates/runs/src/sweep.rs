@@ -376,14 +376,6 @@ fn short(s: &str) -> String {
     }
 }
 
-/// The 64-bit finaliser of SplitMix64.
-fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 /// The seed of a point: from the plan's seed and the point's grid values (see the
 /// module docs), at most 2⁶³−1.
 pub fn point_seed(plan_seed: u64, params: &[(String, toml::Value)]) -> u64 {
@@ -396,7 +388,7 @@ pub fn point_seed(plan_seed: u64, params: &[(String, toml::Value)]) -> u64 {
         text.push_str(&v.to_string());
         text.push('\n');
     }
-    splitmix64(plan_seed ^ splitmix64(fnv1a(text.as_bytes()))) & (i64::MAX as u64)
+    polytube_core::seeding::mix(plan_seed, fnv1a(text.as_bytes())) & (i64::MAX as u64)
 }
 
 /// A value as it appears in a folder name: letters, digits, `.`, `+` and `-` only.
