@@ -1,0 +1,87 @@
+//! A library user's program: build the clamped wobbling tube from a configuration, run it
+//! with an observer of one's own (the free end's azimuth every 100 steps), and analyse the
+//! azimuth in memory: its angular diffusion D_φ and the lattice barrier V(φ), with errors.
+//! No run directory, no files, no command line.
+//!
+//! ```sh
+//! cargo run --release -p polytube-runs --example azimuth_observer
+//! ```
+
+use polytube_analysis::observables::barrier::{barrier_from_series, BarrierOptions};
+use polytube_analysis::observables::diffusion::{angular_diffusion, DiffusionOptions};
+use polytube_analysis::observables::geometry::PhaseUnwrapper;
+use polytube_core::observe::{every, Flow, Frame, Observer};
+use polytube_core::Simulation;
+use polytube_io::config::RunConfig;
+
+/// The configuration: the `wobble` preset (the default) made short and small so the
+/// example ends in seconds. Any TOML a run takes works here.
+const CONFIG: &str = r#"
+version = 1
+preset = "wobble"
+[model]
+N = 8
+[dynamics]
+initial = "arc"
+steps = 200000
+"#;
+
+/// Steps between two observations of the azimuth.
+const EVERY: u64 = 100;
+
+fn main() -> anyhow::Result<()> {
+    let config = RunConfig::from_str(CONFIG, "the example's configuration")?;
+    let (model, dynamics) = (&config.model, &config.dynamics);
+    let mut sim = Simulation::new(model, dynamics, 0, None)?;
+    let p = model.p;
+
+    // The observer: the end of the centerline is the mean of the last vertex ring; its
+    // azimuth φ = atan2(Y, X), unwrapped in time.
+    let mut unwrap = PhaseUnwrapper::new();
+    let mut phi = Vec::new();
+    let mut azimuth = every(EVERY, |frame: &Frame| {
+        let x = frame.positions();
+        let last = &x[x.len() - p..];
+        let (sx, sy) = last
+            .iter()
+            .fold((0.0, 0.0), |(a, b), v| (a + v[0], b + v[1]));
+        let (ex, ey) = (sx / p as f64, sy / p as f64);
+        phi.push(unwrap.push(ey.atan2(ex)));
+        Ok::<_, anyhow::Error>(Flow::Continue)
+    });
+    let observers: &mut [&mut dyn Observer<anyhow::Error>] = &mut [&mut azimuth];
+    sim.run_observed(dynamics.steps, observers)?;
+    drop(azimuth);
+
+    // The analysis, in memory: skip the first tenth (the arc settling), then D_φ from the
+    // mean square displacement and V(φ) from the histogram of φ modulo 2π/P.
+    let phi = &phi[phi.len() / 10..];
+    let dt = EVERY as f64 * dynamics.dt;
+    let d = angular_diffusion(
+        &[phi],
+        &DiffusionOptions {
+            dt,
+            ..DiffusionOptions::default()
+        },
+    )?;
+    let kt = dynamics.t;
+    let opts = BarrierOptions {
+        block_len: phi.len() / 10,
+        ..BarrierOptions::new(p, kt)
+    };
+    let v = barrier_from_series(&[phi], opts)?;
+    println!(
+        "{} samples of φ every {dt} τ: net turn {:.3} rad",
+        phi.len(),
+        phi[phi.len() - 1] - phi[0]
+    );
+    println!(
+        "D_φ = {:.3e} ± {:.1e} rad²/τ (fit over {:.1} … {:.1} τ)",
+        d.d, d.se, d.fit_t_min, d.fit_t_max
+    );
+    println!(
+        "barrier of V(φ): ΔE = {:.2} ± {:.2} kB·T0 (a short run overstates it: see docs/tutorial.md)",
+        v.delta_e, v.delta_e_se
+    );
+    Ok(())
+}
