@@ -53,6 +53,10 @@ pub enum DynamicsError {
         /// What was seen.
         reason: String,
     },
+    /// A checkpoint whose fields do not make a state of its model (see
+    /// [`Checkpoint::validate`]).
+    #[error("checkpoint: {0}")]
+    Checkpoint(String),
     /// A checkpoint of another format version.
     #[error("checkpoint format {found}: this build reads format {expected}")]
     Format {
@@ -84,6 +88,65 @@ pub struct Checkpoint {
     pub pending: Vec<V3>,
     /// The noise stream.
     pub rng: NoiseRng,
+}
+
+impl Checkpoint {
+    /// Checks the fields against each other, before anything is built from them: the
+    /// format, the parameters' ranges, the lengths of `x`, `v` and `pending` against the
+    /// lattice of the model (`pending` holds one noise vector per vertex for bbk and is
+    /// empty otherwise), finite numbers, a noise stream that is not the all-zero state
+    /// (which xoshiro never leaves) and `step ≤ dynamics.steps`.
+    pub fn validate(&self) -> Result<(), DynamicsError> {
+        if self.format != CHECKPOINT_FORMAT {
+            return Err(DynamicsError::Format {
+                found: self.format,
+                expected: CHECKPOINT_FORMAT,
+            });
+        }
+        self.model.validate()?;
+        self.dynamics.validate(&self.model)?;
+        let bad = |m: String| Err(DynamicsError::Checkpoint(m));
+        let nv = self
+            .model
+            .p
+            .saturating_mul(self.model.n.saturating_mul(2).saturating_add(1));
+        for (name, list) in [("x", &self.x), ("v", &self.v)] {
+            if list.len() != nv {
+                return bad(format!(
+                    "{name} has {} vertices, the lattice {nv}",
+                    list.len()
+                ));
+            }
+        }
+        let want = if self.dynamics.integrator == IntegratorKind::Bbk {
+            nv
+        } else {
+            0
+        };
+        if self.pending.len() != want {
+            return bad(format!(
+                "pending noise has {} vectors, the {} integrator {want}",
+                self.pending.len(),
+                self.dynamics.integrator.name()
+            ));
+        }
+        for (name, list) in [("x", &self.x), ("v", &self.v), ("pending", &self.pending)] {
+            if let Some(i) = list.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+                return bad(format!("{name}[{i}] is not finite"));
+            }
+        }
+        let mut probe = self.rng.clone();
+        if (0..4).all(|_| rand_core::RngCore::next_u64(&mut probe) == 0) {
+            return bad("the noise stream is in the all-zero state".to_string());
+        }
+        if self.step > self.dynamics.steps {
+            return bad(format!(
+                "step {} is past dynamics.steps = {}",
+                self.step, self.dynamics.steps
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// The checkpoint format this build writes and reads.
@@ -184,12 +247,7 @@ impl Simulation {
 
     /// Continues a run from its checkpoint.
     pub fn from_checkpoint(cp: Checkpoint) -> Result<Simulation, DynamicsError> {
-        if cp.format != CHECKPOINT_FORMAT {
-            return Err(DynamicsError::Format {
-                found: cp.format,
-                expected: CHECKPOINT_FORMAT,
-            });
-        }
+        cp.validate()?;
         let mut sim = Simulation::new(&cp.model, &cp.dynamics, cp.replica, Some(cp.x))?;
         let nv = sim.x.len();
         if cp.v.len() != nv || (!cp.pending.is_empty() && cp.pending.len() != nv) {

@@ -291,7 +291,11 @@ fn expected_type(table: Table, key: &str) -> String {
         .and_then(|t| t.get(key));
     match default {
         Some(toml::Value::Float(_)) => "a number".to_string(),
-        Some(toml::Value::Integer(_)) => "an integer ≥ 0".to_string(),
+        Some(toml::Value::Integer(_)) => match (table.name(), key) {
+            ("model", "P") => "an integer ≥ 5".to_string(),
+            ("model", "N") => "an integer ≥ 1".to_string(),
+            _ => format!("an integer from 0 to {TOML_INT_MAX}"),
+        },
         Some(toml::Value::Boolean(_)) => "true or false".to_string(),
         _ => "a value of the key's type".to_string(),
     }
@@ -742,6 +746,26 @@ impl RunConfig {
             });
         }
         self.model.validate().map_err(|e| param_error(e, prov))?;
+        let vertices = (self.model.p as u128) * (2 * self.model.n as u128 + 1);
+        if vertices > MAX_VERTICES as u128 {
+            let key = if prov.keys.contains_key("model.N") || !prov.keys.contains_key("model.P") {
+                "model.N"
+            } else {
+                "model.P"
+            };
+            return Err(ConfigError::Invalid {
+                origin: prov.origin(key),
+                key: key.to_string(),
+                value: if key == "model.N" { self.model.n.to_string() } else { self.model.p.to_string() },
+                expected: format!(
+                    "a lattice of at most {MAX_VERTICES} vertices (about {:.1} GB): P·(2N+1) = {} · {} = {vertices} vertices would need about {:.1} GB",
+                    MAX_VERTICES as f64 * BYTES_PER_VERTEX as f64 / 1e9,
+                    self.model.p,
+                    2 * self.model.n as u128 + 1,
+                    vertices as f64 * BYTES_PER_VERTEX as f64 / 1e9
+                ),
+            });
+        }
         self.dynamics
             .validate(&self.model)
             .map_err(|e| param_error(e, prov))?;
@@ -783,6 +807,13 @@ impl RunConfig {
         Ok(out)
     }
 }
+
+/// The most vertices a lattice may have, P·(2N+1): refused before anything is allocated.
+pub const MAX_VERTICES: u64 = 2_000_000;
+
+/// Memory a run needs per vertex, about (the state, the lattice's index tables, the force
+/// scratch; measured: 10.6 MB for N = 160, 6.7 MB for N = 20, P = 13).
+pub const BYTES_PER_VERTEX: u64 = 1_100;
 
 /// The operating system's reason, without Rust's " (os error N)" suffix.
 fn io_reason(e: &std::io::Error) -> String {

@@ -38,8 +38,36 @@ impl From<crate::xyz::XyzError> for InputError {
     }
 }
 
-/// The exit status for an error: 2 if any cause is an [`InputError`], else 1.
+/// A run stopped on request (a signal, or a caller setting the stop flag) after saving its
+/// state, so that it can be resumed: exit status 128 + the signal number (130 for SIGINT,
+/// 143 for SIGTERM, 129 for SIGHUP), as a shell reports a process the signal ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interrupted {
+    /// The signal number (or another reason code ≥ 1).
+    pub signal: i32,
+    /// Where the run stopped and how to continue it.
+    pub message: String,
+}
+
+impl fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// The [`Interrupted`] cause of an error, if any.
+pub fn interrupted(e: &anyhow::Error) -> Option<&Interrupted> {
+    e.chain().find_map(|c| c.downcast_ref::<Interrupted>())
+}
+
+/// The exit status for an error: 128 + the signal for an [`Interrupted`] run, 2 if any
+/// cause is an [`InputError`], else 1.
 pub fn exit_status(e: &anyhow::Error) -> u8 {
+    if let Some(i) = interrupted(e) {
+        return u8::try_from(128 + i.signal.clamp(1, 127)).unwrap_or(1);
+    }
     if e.chain().any(|c| c.downcast_ref::<InputError>().is_some()) {
         2
     } else {

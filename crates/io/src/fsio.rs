@@ -5,35 +5,184 @@
 //! to those lengths.
 
 use anyhow::{Context, Result};
+use std::collections::HashMap;
 use std::fs::{self, File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, OnceLock, Weak};
 
 /// Writes `bytes` to `path` atomically (temporary file, fsync, rename, fsync of the folder).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = tmp_path(path);
-    {
+    let written = (|| -> Result<()> {
         let mut f =
             File::create(&tmp).with_context(|| format!("cannot create `{}`", tmp.display()))?;
         f.write_all(bytes)
             .with_context(|| format!("cannot write `{}`", tmp.display()))?;
         f.sync_all()
             .with_context(|| format!("cannot sync `{}`", tmp.display()))?;
+        fs::rename(&tmp, path)
+            .with_context(|| format!("cannot rename `{}` to `{}`", tmp.display(), path.display()))
+    })();
+    if written.is_err() {
+        let _ = fs::remove_file(&tmp);
     }
-    fs::rename(&tmp, path)
-        .with_context(|| format!("cannot rename `{}` to `{}`", tmp.display(), path.display()))?;
+    written?;
     sync_dir(path);
     Ok(())
 }
 
-/// The temporary sibling used by [`write_atomic`]: `NAME.tmp` beside `path`.
+/// A fresh temporary sibling for [`write_atomic`]: `.NAME.PID.COUNTER.tmp` beside `path`,
+/// unique to this process and call, so that processes (and threads) writing the same file
+/// at once never share a temporary and the last rename wins whole.
 pub fn tmp_path(path: &Path) -> PathBuf {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(".tmp");
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let k = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let mut name = std::ffi::OsString::from(".");
+    name.push(path.file_name().unwrap_or_default());
+    name.push(format!(".{}.{k}.tmp", std::process::id()));
     path.with_file_name(name)
+}
+
+/// Whether `name` is a temporary file of [`write_atomic`] for the file `target`
+/// (`.TARGET.PID.COUNTER.tmp`), or the `TARGET.tmp` of earlier versions.
+pub fn is_tmp_of(name: &str, target: &str) -> bool {
+    if name == format!("{target}.tmp") {
+        return true;
+    }
+    let Some(rest) = name
+        .strip_prefix('.')
+        .and_then(|r| r.strip_prefix(target))
+        .and_then(|r| r.strip_prefix('.'))
+        .and_then(|r| r.strip_suffix(".tmp"))
+    else {
+        return false;
+    };
+    let mut parts = rest.split('.');
+    let digits =
+        |p: Option<&str>| p.is_some_and(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()));
+    digits(parts.next()) && digits(parts.next()) && parts.next().is_none()
+}
+
+/// The name of the lock file of a directory held by a polytube process.
+pub const LOCK_FILE: &str = ".polytube.lock";
+
+/// An advisory lock on a directory: `DIR/.polytube.lock`, holding the pid of the process,
+/// locked with the operating system's file lock (flock) for as long as any clone of the
+/// guard lives. The operating system releases it when the process ends, however it ends
+/// (kill -9 included). Taking the lock of a directory this process already holds returns
+/// the same lock, so nested callers (a run inside a reproduction) do not lock themselves
+/// out.
+#[derive(Clone, Debug)]
+pub struct DirLock {
+    _inner: Arc<LockInner>,
+}
+
+#[derive(Debug)]
+struct LockInner {
+    key: PathBuf,
+    _file: File,
+}
+
+impl Drop for LockInner {
+    fn drop(&mut self) {
+        let mut held = held_locks().lock().unwrap_or_else(|p| p.into_inner());
+        if held.get(&self.key).is_some_and(|w| w.strong_count() == 0) {
+            held.remove(&self.key);
+        }
+    }
+}
+
+fn held_locks() -> &'static Mutex<HashMap<PathBuf, Weak<LockInner>>> {
+    static HELD: OnceLock<Mutex<HashMap<PathBuf, Weak<LockInner>>>> = OnceLock::new();
+    HELD.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// The pid written in a lock file, for messages ("pid N", or "another process").
+fn holder(lock: &Path) -> String {
+    match fs::read_to_string(lock)
+        .ok()
+        .and_then(|s| s.trim().parse::<u32>().ok())
+    {
+        Some(pid) => format!("polytube process {pid}"),
+        None => "another polytube process".to_string(),
+    }
+}
+
+impl DirLock {
+    /// Locks the existing directory `dir`, or fails at once with a one-line error naming the
+    /// pid of the process that holds it.
+    pub fn acquire(dir: &Path) -> Result<DirLock> {
+        Self::take(dir, false)
+    }
+
+    /// Locks the existing directory `dir`, waiting for another process to release it (for
+    /// short updates of files that many processes share, such as a sweep's index).
+    pub fn acquire_wait(dir: &Path) -> Result<DirLock> {
+        Self::take(dir, true)
+    }
+
+    fn take(dir: &Path, wait: bool) -> Result<DirLock> {
+        let key =
+            fs::canonicalize(dir).with_context(|| format!("cannot lock `{}`", dir.display()))?;
+        let mut held = held_locks().lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(inner) = held.get(&key).and_then(Weak::upgrade) {
+            return Ok(DirLock { _inner: inner });
+        }
+        let path = dir.join(LOCK_FILE);
+        let mut file = OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .read(true)
+            .write(true)
+            .open(&path)
+            .with_context(|| format!("cannot open the lock file `{}`", path.display()))?;
+        if wait {
+            drop(held);
+            file.lock()
+                .with_context(|| format!("cannot lock `{}`", path.display()))?;
+            held = held_locks().lock().unwrap_or_else(|p| p.into_inner());
+        } else {
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(std::fs::TryLockError::WouldBlock) => {
+                    anyhow::bail!(crate::error::InputError::new(format!(
+                        "`{}` is in use by {} (its lock `{}` is held): wait for it to finish, or choose another directory",
+                        dir.display(),
+                        holder(&path),
+                        path.display()
+                    )));
+                }
+                Err(std::fs::TryLockError::Error(e)) => {
+                    return Err(e).with_context(|| format!("cannot lock `{}`", path.display()));
+                }
+            }
+        }
+        file.set_len(0)
+            .and_then(|()| file.write_all(format!("{}\n", std::process::id()).as_bytes()))
+            .with_context(|| format!("cannot write `{}`", path.display()))?;
+        let inner = Arc::new(LockInner {
+            key: key.clone(),
+            _file: file,
+        });
+        held.insert(key, Arc::downgrade(&inner));
+        Ok(DirLock { _inner: inner })
+    }
+}
+
+/// Creates the directory `dir` as a claim: succeeds only for the one process (or thread)
+/// that created it; `Ok(false)` when it existed already. Its parent is created as needed.
+pub fn claim_dir(dir: &Path) -> Result<bool> {
+    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+        fs::create_dir_all(parent)
+            .with_context(|| format!("cannot create `{}`", parent.display()))?;
+    }
+    match fs::create_dir(dir) {
+        Ok(()) => Ok(true),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
+        Err(e) => Err(e).with_context(|| format!("cannot create `{}`", dir.display())),
+    }
 }
 
 /// Syncs the folder holding `path`, so that a rename in it is durable (best effort: not
@@ -97,7 +246,59 @@ mod tests {
         write_atomic(&p, b"one").unwrap();
         write_atomic(&p, b"two").unwrap();
         assert_eq!(fs::read(&p).unwrap(), b"two");
-        assert!(!tmp_path(&p).exists());
+        let left: Vec<_> = fs::read_dir(d.path()).unwrap().collect();
+        assert_eq!(left.len(), 1, "only a.txt is left");
+    }
+
+    #[test]
+    fn temporaries_are_unique_and_recognised() {
+        let p = Path::new("d/config.toml");
+        let (a, b) = (tmp_path(p), tmp_path(p));
+        assert_ne!(a, b);
+        let name = a.file_name().unwrap().to_str().unwrap();
+        assert!(is_tmp_of(name, "config.toml"), "{name}");
+        assert!(is_tmp_of("config.toml.tmp", "config.toml"));
+        assert!(!is_tmp_of("notes.tmp", "config.toml"));
+        assert!(!is_tmp_of(".config.toml.x.1.tmp", "config.toml"));
+    }
+
+    #[test]
+    fn many_threads_write_one_file_at_once() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("index.json");
+        std::thread::scope(|s| {
+            for t in 0..8 {
+                let p = &p;
+                s.spawn(move || {
+                    for _ in 0..50 {
+                        write_atomic(p, format!("{t}").as_bytes()).unwrap();
+                    }
+                });
+            }
+        });
+        assert_eq!(fs::read_dir(d.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_lock_is_shared_within_a_process_and_released_on_drop() {
+        let d = tempfile::tempdir().unwrap();
+        let a = DirLock::acquire(d.path()).unwrap();
+        let b = DirLock::acquire(d.path()).unwrap();
+        let pid = fs::read_to_string(d.path().join(LOCK_FILE)).unwrap();
+        assert_eq!(pid.trim(), std::process::id().to_string());
+        // Another open file description conflicts, as another process would.
+        let other = File::open(d.path().join(LOCK_FILE)).unwrap();
+        assert!(other.try_lock().is_err());
+        drop((a, b));
+        other.try_lock().unwrap();
+    }
+
+    #[test]
+    fn a_directory_is_claimed_once() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("runs").join("a");
+        assert!(claim_dir(&p).unwrap());
+        assert!(!claim_dir(&p).unwrap());
     }
 
     #[test]

@@ -13,9 +13,31 @@ use crate::schedule::{run_jobs, Job};
 use anyhow::{Context, Result};
 use polytube_io::config::RunConfig;
 use polytube_io::error::InputError;
-use polytube_io::fsio::write_atomic;
+use polytube_io::fsio::{claim_dir, is_tmp_of, write_atomic, DirLock, LOCK_FILE};
 use polytube_io::run_files::{names, RunState};
 use std::path::{Path, PathBuf};
+
+/// The most threads a run or sweep takes: this many times the cores the system has.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// Checks a `--threads` value: at least 1 and at most [`THREADS_PER_CORE`] × the cores
+/// available (more only cost time to start and switch between).
+pub fn check_threads(threads: Option<usize>) -> Result<Option<usize>, InputError> {
+    let Some(t) = threads else {
+        return Ok(None);
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let limit = THREADS_PER_CORE * cores;
+    if t == 0 {
+        return Err(InputError::new("--threads must be at least 1"));
+    }
+    if t > limit {
+        return Err(InputError::new(format!(
+            "--threads {t}: at most {limit} ({THREADS_PER_CORE} × the {cores} cores of this machine)"
+        )));
+    }
+    Ok(Some(t))
+}
 
 /// A replica of a planned run: its directory, index, and whether it resumes.
 pub type Planned = (PathBuf, u64, bool);
@@ -36,7 +58,9 @@ pub fn replica_dirs(out: &Path, replicas: usize) -> Result<Vec<PathBuf>> {
         .collect()
 }
 
-/// A fresh default run directory name, `runs/NAME-YYYYmmdd-HHMMSS[-k]`.
+/// Claims a fresh default run directory, `runs/NAME-YYYYmmdd-HHMMSS[-k]`: creates it with
+/// `create_dir` (which only one process can do for a name) and tries the next suffix when
+/// another process got there first, so runs started together never share a directory.
 pub fn default_dir(name: &str) -> Result<PathBuf> {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
@@ -44,92 +68,219 @@ pub fn default_dir(name: &str) -> Result<PathBuf> {
         .unwrap_or(0);
     let stamp = polytube_io::util::utc_stamp(secs);
     let base = PathBuf::from("runs");
-    for k in 0..1000 {
+    for k in 0..10_000 {
         let d = if k == 0 {
             base.join(format!("{name}-{stamp}"))
         } else {
             base.join(format!("{name}-{stamp}-{k}"))
         };
-        if !d.exists() {
+        if claim_dir(&d)? {
             return Ok(d);
         }
     }
     anyhow::bail!("cannot find a free run directory name under runs/")
 }
 
-/// Creates `dir`, or checks that it is empty; with `force`, removes the run files (and
-/// replica folders) of a previous run in it, and nothing else.
-pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
-    if dir.exists() {
-        if !dir.is_dir() {
-            return Err(InputError::new(format!(
-                "`{}` exists and is not a directory",
-                dir.display()
-            ))
-            .into());
-        }
-        let mut entries = std::fs::read_dir(dir)
-            .with_context(|| format!("cannot read `{}`", dir.display()))?
-            .peekable();
-        if entries.peek().is_some() {
-            if !force {
-                return Err(InputError::new(format!(
-                    "run directory `{}` is not empty: choose another --out, resume it with --resume, or pass --force to replace it",
-                    dir.display()
-                ))
-                .into());
-            }
-            for e in std::fs::read_dir(dir)? {
-                let e = e?;
-                let name = e.file_name().to_string_lossy().into_owned();
-                let run_file = [
-                    names::CONFIG,
-                    names::TRAJECTORY,
-                    names::TIMESERIES,
-                    names::CHECKPOINT,
-                    names::FINAL,
-                    names::SUMMARY,
-                ]
-                .contains(&name.as_str())
-                    || name.ends_with(".tmp");
-                if run_file {
-                    std::fs::remove_file(e.path())?;
-                } else if name.starts_with("replica-") && e.path().is_dir() {
-                    std::fs::remove_dir_all(e.path())?;
+/// The files polytube writes in a run directory, by name.
+const RUN_FILES: [&str; 6] = [
+    names::CONFIG,
+    names::TRAJECTORY,
+    names::TIMESERIES,
+    names::CHECKPOINT,
+    names::FINAL,
+    names::SUMMARY,
+];
+
+/// Whether `name` is a file polytube writes in a run directory: a run file, a temporary
+/// of one, or the lock file.
+fn is_own_file(name: &str) -> bool {
+    RUN_FILES.contains(&name) || name == LOCK_FILE || RUN_FILES.iter().any(|f| is_tmp_of(name, f))
+}
+
+/// Whether `name` is a replica folder's name, `replica-NNN`.
+fn is_replica_name(name: &str) -> bool {
+    name.strip_prefix("replica-")
+        .is_some_and(|d| d.len() >= 3 && d.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Whether `path` (a `config.toml`) is one polytube wrote: the fully resolved form that
+/// reading and writing it back gives, byte for byte.
+fn is_own_config(path: &Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return false;
+    };
+    RunConfig::from_file(path)
+        .ok()
+        .and_then(|c| c.to_toml_string().ok())
+        .is_some_and(|t| t == text)
+}
+
+/// Removes polytube's files from the folder `dir` (a run or replica folder) for
+/// `--force`, by name, and nothing else; replica folders inside are emptied the same way
+/// and removed when nothing else was in them. A `config.toml` that polytube did not write
+/// is refused, not removed.
+fn remove_own_files(dir: &Path, top: bool) -> Result<()> {
+    let cfg = dir.join(names::CONFIG);
+    if cfg.exists() && !is_own_config(&cfg) {
+        return Err(InputError::new(format!(
+            "`{}` was not written by polytube: --force keeps it; move it away or choose another --out",
+            cfg.display()
+        ))
+        .into());
+    }
+    let entries =
+        std::fs::read_dir(dir).with_context(|| format!("cannot read `{}`", dir.display()))?;
+    for e in entries {
+        let e = e.with_context(|| format!("cannot read `{}`", dir.display()))?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        let path = e.path();
+        let kind = e
+            .file_type()
+            .with_context(|| format!("cannot read `{}`", path.display()))?;
+        if kind.is_file() && is_own_file(&name) && name != LOCK_FILE {
+            std::fs::remove_file(&path)
+                .with_context(|| format!("cannot remove `{}`", path.display()))?;
+        } else if top && kind.is_dir() && is_replica_name(&name) {
+            remove_own_files(&path, false)?;
+            let rest = std::fs::read_dir(&path)
+                .with_context(|| format!("cannot read `{}`", path.display()))?
+                .filter_map(|e| e.ok())
+                .any(|e| e.file_name() != LOCK_FILE);
+            if !rest {
+                let lock = path.join(LOCK_FILE);
+                if lock.exists() {
+                    // A lock file that another process holds means a live run: keep it.
+                    let held = std::fs::File::open(&lock)
+                        .map(|f| f.try_lock().is_err())
+                        .unwrap_or(false);
+                    if held {
+                        continue;
+                    }
+                    let _ = std::fs::remove_file(&lock);
                 }
+                std::fs::remove_dir(&path)
+                    .with_context(|| format!("cannot remove `{}`", path.display()))?;
             }
         }
-    } else {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create `{}`", dir.display()))?;
     }
     Ok(())
 }
 
+/// Creates `dir`, or checks that it is empty (but for a lock file); with `force`, removes
+/// the files polytube writes (run files, their temporaries, replica folders of nothing
+/// else) and nothing else. Returns the lock of the directory, held while the guard lives:
+/// another process preparing or running in it gets an error naming this one's pid.
+pub fn prepare_dir(dir: &Path, force: bool) -> Result<DirLock> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(
+            InputError::new(format!("`{}` exists and is not a directory", dir.display())).into(),
+        );
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    let lock = DirLock::acquire(dir)?;
+    let occupied = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read `{}`", dir.display()))?
+        .filter_map(|e| e.ok())
+        .any(|e| e.file_name() != LOCK_FILE);
+    if occupied {
+        if !force {
+            return Err(InputError::new(format!(
+                "run directory `{}` is not empty: choose another --out, resume it with --resume, or pass --force to replace it",
+                dir.display()
+            ))
+            .into());
+        }
+        remove_own_files(dir, true)?;
+    }
+    Ok(lock)
+}
+
 /// Prepares `out` for a new run of `config` with `replicas` replicas (see
-/// [`prepare_dir`] for `force`), writes its `config.toml` and returns the replicas to run.
+/// [`prepare_dir`] for `force`), makes its replica folders, writes its `config.toml` and
+/// returns the replicas to run and the directory's lock (keep it while they run).
 pub fn new_run(
     out: &Path,
     config: &RunConfig,
     replicas: usize,
     force: bool,
-) -> Result<Vec<Planned>> {
-    prepare_dir(out, force)?;
+) -> Result<(Vec<Planned>, DirLock)> {
+    let lock = prepare_dir(out, force)?;
     let text = config.to_toml_string().map_err(InputError::from)?;
+    // The replica folders first: a config.toml means they exist.
+    let dirs = replica_dirs(out, replicas)?;
     write_atomic(&out.join(names::CONFIG), text.as_bytes())?;
-    Ok(replica_dirs(out, replicas)?
+    let planned = dirs
         .into_iter()
         .enumerate()
         .map(|(r, d)| (d, r as u64, false))
-        .collect())
+        .collect();
+    Ok((planned, lock))
 }
 
-/// Reads the stopped run in `dir` back, with `sets` applied (only `dynamics.steps` and the
-/// checkpoint and progress settings may change), rewrites its `config.toml` if they
-/// changed it, and returns the configuration and the replicas to continue.
-pub fn plan_resume(dir: &Path, sets: &[String]) -> Result<(RunConfig, Vec<Planned>)> {
+/// Counts the newlines in the first `len` bytes of `path`.
+fn count_lines(path: &Path, len: u64) -> Result<u64> {
+    use std::io::{BufRead, Read};
+    let f =
+        std::fs::File::open(path).with_context(|| format!("cannot open `{}`", path.display()))?;
+    let mut r = std::io::BufReader::with_capacity(1 << 16, f).take(len);
+    let mut n = 0u64;
+    loop {
+        let buf = r
+            .fill_buf()
+            .with_context(|| format!("cannot read `{}`", path.display()))?;
+        if buf.is_empty() {
+            return Ok(n);
+        }
+        n += buf.iter().filter(|&&b| b == b'\n').count() as u64;
+        let k = buf.len();
+        r.consume(k);
+    }
+}
+
+/// Checks that the files of the stopped run in `dir` hold what `config`'s output intervals
+/// give up to the checkpoint's step (a row every `timeseries_every` steps, a frame every
+/// `trajectory_every`), so that the intervals are those the run was made with.
+fn check_intervals(dir: &Path, config: &RunConfig, state: &RunState) -> Result<()> {
+    let step = state.sim.step;
+    let expect = |every: u64| if every == 0 { 0 } else { step / every + 1 };
+    let cfg = dir.join(names::CONFIG);
+    let ts = dir.join(names::TIMESERIES);
+    let rows = count_lines(&ts, state.timeseries_len)?.saturating_sub(1);
+    let every = config.output.timeseries_every;
+    if rows != expect(every) {
+        return Err(InputError::new(format!(
+            "`{}` gives output.timeseries_every = {every}, but `{}` holds {rows} rows at step {step} (that interval gives {}): the run was made with another interval, which cannot change on --resume",
+            cfg.display(),
+            ts.display(),
+            expect(every)
+        ))
+        .into());
+    }
+    let tr = dir.join(names::TRAJECTORY);
+    let per_frame = state.sim.x.len() as u64 + 2;
+    let frames = count_lines(&tr, state.trajectory_len)? / per_frame;
+    let every = config.output.trajectory_every;
+    if frames != expect(every) {
+        return Err(InputError::new(format!(
+            "`{}` gives output.trajectory_every = {every}, but `{}` holds {frames} frames at step {step} (that interval gives {}): the run was made with another interval, which cannot change on --resume",
+            cfg.display(),
+            tr.display(),
+            expect(every)
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+/// Reads the stopped run in `dir` back, with `sets` applied (only `dynamics.steps`
+/// (upward) and the checkpoint and progress settings may change), checks its
+/// `config.toml` against every checkpoint (each model and dynamics value, the output
+/// intervals against the files, the steps against those done), rewrites `config.toml` if
+/// the sets changed it, and returns the configuration, the replicas to continue (a replica
+/// stopped before its first checkpoint starts afresh) and the directory's lock.
+pub fn plan_resume(dir: &Path, sets: &[String]) -> Result<(RunConfig, Vec<Planned>, DirLock)> {
     let cfg_path = dir.join(names::CONFIG);
-    if !cfg_path.exists() {
+    if !cfg_path.is_file() {
         return Err(InputError::new(format!(
             "`{}` is not a run directory: it has no {}",
             dir.display(),
@@ -137,6 +288,7 @@ pub fn plan_resume(dir: &Path, sets: &[String]) -> Result<(RunConfig, Vec<Planne
         ))
         .into());
     }
+    let lock = DirLock::acquire(dir)?;
     let base =
         RunConfig::resolve(Some(&cfg_path), None, &[] as &[&str]).map_err(InputError::from)?;
     let config = RunConfig::resolve(Some(&cfg_path), None, sets).map_err(InputError::from)?;
@@ -152,38 +304,32 @@ pub fn plan_resume(dir: &Path, sets: &[String]) -> Result<(RunConfig, Vec<Planne
         )
         .into());
     }
+    let mut jobs = Vec::new();
+    let mut reps: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read `{}`", dir.display()))?
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().is_dir() && is_replica_name(&e.file_name().to_string_lossy()))
+        .map(|e| e.path())
+        .collect();
+    reps.sort();
+    if dir.join(names::CHECKPOINT).exists() || reps.is_empty() {
+        reps = vec![dir.to_path_buf()];
+    }
+    for (r, d) in reps.into_iter().enumerate() {
+        let cp = d.join(names::CHECKPOINT);
+        let has = cp.exists();
+        if has {
+            let state = RunState::read(&cp).map_err(|e| InputError::new(format!("{e:#}")))?;
+            crate::rundir::check_checkpoint(&config, &state.sim, r as u64, &cp)?;
+            check_intervals(&d, &config, &state)?;
+        }
+        jobs.push((d, r as u64, has));
+    }
     if config != base {
         let text = config.to_toml_string().map_err(InputError::from)?;
         write_atomic(&cfg_path, text.as_bytes())?;
     }
-    let mut jobs = Vec::new();
-    if dir.join(names::CHECKPOINT).exists() {
-        jobs.push((dir.to_path_buf(), 0, true));
-    } else {
-        let mut reps: Vec<PathBuf> = std::fs::read_dir(dir)?
-            .filter_map(|e| e.ok())
-            .map(|e| e.path())
-            .filter(|p| {
-                p.is_dir()
-                    && p.file_name()
-                        .is_some_and(|n| n.to_string_lossy().starts_with("replica-"))
-            })
-            .collect();
-        reps.sort();
-        if reps.is_empty() {
-            return Err(InputError::new(format!(
-                "`{}` has no {} to resume from",
-                dir.display(),
-                names::CHECKPOINT
-            ))
-            .into());
-        }
-        for (r, d) in reps.into_iter().enumerate() {
-            let has = d.join(names::CHECKPOINT).exists();
-            jobs.push((d, r as u64, has));
-        }
-    }
-    Ok((config, jobs))
+    Ok((config, jobs, lock))
 }
 
 /// Runs the planned replicas of `config` through the scheduler, reporting to a progress
@@ -245,6 +391,8 @@ pub fn ensure_run(
     progress: &dyn ProgressFactory,
 ) -> Result<()> {
     let cfg_path = dir.join(names::CONFIG);
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    let _lock = DirLock::acquire(dir)?;
     let same = RunConfig::from_file(&cfg_path).ok().is_some_and(|old| {
         let mut a = old.clone();
         a.dynamics.steps = config.dynamics.steps;

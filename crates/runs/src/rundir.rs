@@ -20,6 +20,7 @@ use polytube_core::energy::{EnergyTerms, ForceField};
 use polytube_core::ensemble::Ensemble;
 use polytube_core::vec3::V3;
 use polytube_io::config::RunConfig;
+use polytube_io::error::{InputError, Interrupted};
 use polytube_io::fsio::{open_truncated, write_atomic};
 use polytube_io::run_files::{names, timeseries_header, RunState};
 use polytube_io::xyz::{format_frame, FrameOut, Precision, Species};
@@ -28,7 +29,62 @@ use std::borrow::Cow;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
+
+/// A request to stop the runs of this process: 0 while they should go on, else the reason
+/// (the number of the signal that asked). Every run loop reads the process's flag
+/// ([`stop_flag`]) after each step; when it is set, the run writes a checkpoint at the step
+/// it reached and returns an [`Interrupted`] error, so the directory resumes to the bytes
+/// of an uninterrupted run. The library installs no signal handler: a program does (the
+/// `polytube` binary sets it on SIGINT, SIGTERM and SIGHUP through [`StopFlag::handle`]),
+/// and any caller may [`StopFlag::request`] a stop.
+#[derive(Debug, Clone, Default)]
+pub struct StopFlag(Arc<AtomicUsize>);
+
+impl StopFlag {
+    /// Asks the runs to stop, with a reason ≥ 1 (a signal number).
+    pub fn request(&self, reason: usize) {
+        self.0.store(reason.max(1), Ordering::SeqCst);
+    }
+
+    /// The reason of a pending stop request, if any.
+    pub fn requested(&self) -> Option<usize> {
+        match self.0.load(Ordering::Relaxed) {
+            0 => None,
+            r => Some(r),
+        }
+    }
+
+    /// Withdraws a stop request.
+    pub fn clear(&self) {
+        self.0.store(0, Ordering::SeqCst);
+    }
+
+    /// The shared counter itself, for a signal handler that stores the signal number in it
+    /// (`signal_hook::flag::register_usize`).
+    pub fn handle(&self) -> Arc<AtomicUsize> {
+        Arc::clone(&self.0)
+    }
+}
+
+/// The stop flag of this process, read by [`run_loop`] and [`run_ensemble`].
+pub fn stop_flag() -> &'static StopFlag {
+    static FLAG: OnceLock<StopFlag> = OnceLock::new();
+    FLAG.get_or_init(StopFlag::default)
+}
+
+/// The error of a run that stopped on request at `step` of `target` in `dirs`.
+fn stopped(reason: usize, step: u64, target: u64, dirs: &str) -> anyhow::Error {
+    anyhow::Error::new(Interrupted {
+        signal: i32::try_from(reason).unwrap_or(1),
+        message: format!(
+            "stopped at step {step} of {target} in {dirs} (state saved in {})",
+            names::CHECKPOINT
+        ),
+    })
+}
 
 /// The centerline: the ring means c_k, k = 0 … 2N (SPEC §7).
 pub fn centerline(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
@@ -408,8 +464,11 @@ impl Summary {
 pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
 
 /// Runs one simulation to `dynamics.steps`, writing into `dir`: a new run from `sim` (at
-/// step 0) when `outputs` was created, or a resumed one. On a blow-up the last good
-/// checkpoint stays and the error names the step.
+/// step 0) when `outputs` was created, or a resumed one. A new run writes its first
+/// checkpoint at step 0, so that it can be resumed from its first moment. On a blow-up the
+/// last good checkpoint stays and the error names the step; when the process's
+/// [`stop_flag`] is set, the run checkpoints the step it reached and returns an
+/// [`Interrupted`] error.
 pub fn run_loop(
     sim: &mut Simulation,
     outputs: &mut Outputs,
@@ -420,7 +479,11 @@ pub fn run_loop(
     let first = sim.steps_done();
     if first == 0 {
         outputs.record(sim)?;
+        if target > 0 {
+            outputs.checkpoint(sim)?;
+        }
     }
+    let stop = stop_flag();
     let mut reported = 0u64;
     while sim.steps_done() < target {
         sim.step()?;
@@ -428,6 +491,12 @@ pub fn run_loop(
         let step = sim.steps_done();
         if outputs.checkpoint_due(step) && step < target {
             outputs.checkpoint(sim)?;
+        }
+        if let Some(reason) = stop.requested().filter(|_| step < target) {
+            outputs.checkpoint(sim)?;
+            progress(step - first - reported);
+            let dir = format!("`{}`", outputs.dir.display());
+            return Err(stopped(reason, step, target, &dir));
         }
         let done = step - first;
         if done - reported >= 1000 || step == target {
@@ -484,10 +553,10 @@ pub fn run_ensemble(
     jobs: &[(PathBuf, u64, &RunConfig)],
     progress: Progress,
 ) -> Result<Vec<Summary>> {
-    use polytube_io::error::InputError;
     let Some(&(_, _, config)) = jobs.first() else {
         return Ok(Vec::new());
     };
+    let stop = stop_flag();
     if let Some((d, _, _)) = jobs.iter().find(|(_, _, c)| !can_share_lanes(config, c)) {
         return Err(InputError::new(format!(
             "`{}` cannot share SIMD lanes with `{}`: the model, the steps and the dynamics but \
@@ -501,6 +570,19 @@ pub fn run_ensemble(
         .iter()
         .map(|(_, r, c)| (c.dynamics.clone(), *r))
         .collect();
+    let dirs = || {
+        jobs.iter()
+            .map(|j| format!("`{}`", j.0.display()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if let Some(reason) = stop.requested() {
+        return Err(stopped(reason, 0, config.dynamics.steps, &dirs()));
+    }
+    let _locks = jobs
+        .iter()
+        .map(|j| polytube_io::fsio::DirLock::acquire(&j.0))
+        .collect::<Result<Vec<_>>>()?;
     let mut ens = Ensemble::from_runs(&config.model, &runs, None)
         .map_err(|e| InputError::new(e.to_string()))?;
     let mut outs = jobs
@@ -510,15 +592,13 @@ pub fn run_ensemble(
     let target = config.dynamics.steps;
     let start = Instant::now();
     for (r, o) in outs.iter_mut().enumerate() {
-        o.record(&Lane { ens: &ens, r })?;
+        let lane = Lane { ens: &ens, r };
+        o.record(&lane)?;
+        if target > 0 {
+            o.checkpoint(&lane)?;
+        }
     }
     let mut reported = 0u64;
-    let dirs = || {
-        jobs.iter()
-            .map(|j| format!("`{}`", j.0.display()))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
     while ens.steps_done() < target {
         ens.step().with_context(|| {
             format!(
@@ -527,12 +607,17 @@ pub fn run_ensemble(
             )
         })?;
         let step = ens.steps_done();
+        let halt = stop.requested().filter(|_| step < target);
         for (r, o) in outs.iter_mut().enumerate() {
             let lane = Lane { ens: &ens, r };
             o.record(&lane)?;
-            if o.checkpoint_due(step) && step < target {
+            if (halt.is_some() || o.checkpoint_due(step)) && step < target {
                 o.checkpoint(&lane)?;
             }
+        }
+        if let Some(reason) = halt {
+            progress((step - reported) * jobs.len() as u64);
+            return Err(stopped(reason, step, target, &dirs()));
         }
         if step - reported >= 1000 || step == target {
             progress((step - reported) * jobs.len() as u64);
@@ -559,19 +644,20 @@ pub fn run_replica(
     resume: bool,
     progress: Progress,
 ) -> Result<Summary> {
-    use polytube_io::error::InputError;
+    if let Some(reason) = stop_flag().requested() {
+        return Err(stopped(
+            reason,
+            0,
+            config.dynamics.steps,
+            &format!("`{}`", dir.display()),
+        ));
+    }
+    let _lock = polytube_io::fsio::DirLock::acquire(dir)?;
     let (mut sim, mut outputs) = if resume {
         let path = dir.join(names::CHECKPOINT);
         let st = RunState::read(&path).map_err(|e| InputError::new(format!("{e:#}")))?;
         let mut cp = st.sim.clone();
-        if cp.model != config.model || cp.replica != replica {
-            return Err(InputError::new(format!(
-                "`{}` does not belong to the model and replica of {}",
-                path.display(),
-                names::CONFIG
-            ))
-            .into());
-        }
+        check_checkpoint(config, &cp, replica, &path)?;
         cp.dynamics.steps = config.dynamics.steps;
         let sim = Simulation::from_checkpoint(cp)
             .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))?;
@@ -582,10 +668,86 @@ pub fn run_replica(
             .map_err(|e| InputError::new(e.to_string()))?;
         (sim, Outputs::create(dir, config)?)
     };
-    run_loop(&mut sim, &mut outputs, progress).with_context(|| {
-        format!(
-            "run in `{}` stopped; its last checkpoint is kept",
-            dir.display()
-        )
+    run_loop(&mut sim, &mut outputs, progress).map_err(|e| {
+        if polytube_io::error::interrupted(&e).is_some() {
+            return e;
+        }
+        let what = if dir.join(names::CHECKPOINT).exists() {
+            "its last checkpoint is kept"
+        } else {
+            "it stopped before its first checkpoint"
+        };
+        e.context(format!("run in `{}` stopped; {what}", dir.display()))
     })
+}
+
+/// Checks that the checkpoint at `path` belongs to `config` (every model and dynamics
+/// value but `dynamics.steps`, which may grow but not fall below the steps done) and to
+/// replica `replica`; a difference is refused naming the key and both values.
+pub fn check_checkpoint(
+    config: &RunConfig,
+    cp: &Checkpoint,
+    replica: u64,
+    path: &Path,
+) -> Result<(), InputError> {
+    let origin = path.with_file_name(names::CONFIG);
+    if cp.replica != replica {
+        return Err(InputError::new(format!(
+            "`{}` is the checkpoint of replica {}, not of replica {replica}",
+            path.display(),
+            cp.replica
+        )));
+    }
+    let table = |v: Result<toml::Value, toml::ser::Error>| {
+        v.ok()
+            .and_then(|v| v.as_table().cloned())
+            .unwrap_or_default()
+    };
+    for (section, had, has) in [
+        (
+            "model",
+            table(toml::Value::try_from(&cp.model)),
+            table(toml::Value::try_from(&config.model)),
+        ),
+        (
+            "dynamics",
+            table(toml::Value::try_from(&cp.dynamics)),
+            table(toml::Value::try_from(&config.dynamics)),
+        ),
+    ] {
+        let keys: std::collections::BTreeSet<&String> = had.keys().chain(has.keys()).collect();
+        for key in keys {
+            if section == "dynamics" && key == "steps" {
+                continue;
+            }
+            let (a, b) = (had.get(key.as_str()), has.get(key.as_str()));
+            if a != b {
+                let show = |v: Option<&toml::Value>| v.map_or("nothing".into(), |v| v.to_string());
+                return Err(InputError::new(format!(
+                    "`{}` gives {section}.{key} = {}, but the run was made with {} (its checkpoint `{}`): only dynamics.steps, output.checkpoint_every, output.checkpoint_seconds and output.progress may change on --resume",
+                    origin.display(),
+                    show(b),
+                    show(a),
+                    path.display()
+                )));
+            }
+        }
+    }
+    if cp.model != config.model {
+        return Err(InputError::new(format!(
+            "`{}` does not belong to the model of `{}`",
+            path.display(),
+            origin.display()
+        )));
+    }
+    if config.dynamics.steps < cp.step {
+        return Err(InputError::new(format!(
+            "`{}` gives dynamics.steps = {}, but the run has done {} steps (its checkpoint `{}`): a run cannot be shortened",
+            origin.display(),
+            config.dynamics.steps,
+            cp.step,
+            path.display()
+        )));
+    }
+    Ok(())
 }

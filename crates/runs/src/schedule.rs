@@ -90,6 +90,12 @@ pub fn run_jobs(
                 .collect();
             match run_ensemble(&list, &inc) {
                 Ok(sums) => unit.iter().copied().zip(sums.into_iter().map(Ok)).collect(),
+                Err(e) if polytube_io::error::interrupted(&e).is_some() => {
+                    let stop = polytube_io::error::interrupted(&e).cloned();
+                    unit.iter()
+                        .map(|&i| (i, Err(anyhow::Error::new(stop.clone().expect("checked")))))
+                        .collect()
+                }
                 Err(e) => {
                     let msg = one_line(&e);
                     let input = exit_status(&e) == 2;

@@ -96,7 +96,7 @@ use polytube_io::config::{
     one_line, ConfigError, RunConfig, DYNAMICS_KEYS, MODEL_KEYS, OUTPUT_KEYS, TABLES,
 };
 use polytube_io::error::InputError;
-use polytube_io::fsio::{fnv1a, write_atomic};
+use polytube_io::fsio::{fnv1a, write_atomic, DirLock, LOCK_FILE};
 use polytube_io::run_files::{names, RunState};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -940,35 +940,38 @@ impl Sweep {
     pub fn setup(&self) -> Result<()> {
         let out = &self.out;
         let plan_copy = out.join(files::PLAN);
-        if out.exists() {
-            if !out.is_dir() {
-                return Err(InputError::new(format!(
-                    "`{}` exists and is not a directory",
-                    out.display()
-                ))
-                .into());
-            }
-            if plan_copy.exists() {
-                let old = Plan::from_file(&plan_copy)?;
-                self.plan.same_sweep(&old).map_err(|what| {
-                    InputError::new(format!(
-                        "`{}` holds a different sweep ({what} differs from {}): choose another --out",
-                        out.display(),
-                        self.plan.origin
-                    ))
-                })?;
-            } else if std::fs::read_dir(out)
-                .with_context(|| format!("cannot read `{}`", out.display()))?
-                .next()
-                .is_some()
-            {
-                return Err(InputError::new(format!(
-                    "`{}` is not empty and holds no {}: choose another --out",
+        if out.exists() && !out.is_dir() {
+            return Err(InputError::new(format!(
+                "`{}` exists and is not a directory",
+                out.display()
+            ))
+            .into());
+        }
+        std::fs::create_dir_all(out)
+            .with_context(|| format!("cannot create `{}`", out.display()))?;
+        // The shared files are checked and written under the sweep's lock, which every
+        // task takes in turn for a moment.
+        let _lock = DirLock::acquire_wait(out)?;
+        if plan_copy.exists() {
+            let old = Plan::from_file(&plan_copy)?;
+            self.plan.same_sweep(&old).map_err(|what| {
+                InputError::new(format!(
+                    "`{}` holds a different sweep ({what} differs from {}): choose another --out",
                     out.display(),
-                    files::PLAN
+                    self.plan.origin
                 ))
-                .into());
-            }
+            })?;
+        } else if std::fs::read_dir(out)
+            .with_context(|| format!("cannot read `{}`", out.display()))?
+            .filter_map(|e| e.ok())
+            .any(|e| e.file_name() != LOCK_FILE)
+        {
+            return Err(InputError::new(format!(
+                "`{}` is not empty and holds no {}: choose another --out",
+                out.display(),
+                files::PLAN
+            ))
+            .into());
         }
         std::fs::create_dir_all(out.join(files::POINTS))
             .with_context(|| format!("cannot create `{}`", out.display()))?;
@@ -982,7 +985,10 @@ impl Sweep {
             let src = self.plan.folder.join(p);
             let bytes =
                 std::fs::read(&src).with_context(|| format!("cannot read `{}`", src.display()))?;
-            write_atomic(&out.join("base_config.toml"), &bytes)?;
+            let dst = out.join("base_config.toml");
+            if std::fs::read(&dst).ok().as_deref() != Some(&bytes[..]) {
+                write_atomic(&dst, &bytes)?;
+            }
         }
         self.write_index(&BTreeMap::new())?;
         Ok(())
@@ -1013,6 +1019,9 @@ impl Sweep {
     /// Writes `index.json`: every point with its status from the files, or `failed` and
     /// the message for those in `failed`.
     pub fn write_index(&self, failed: &BTreeMap<usize, String>) -> Result<()> {
+        // Under the sweep's lock, so that the statuses read are those of the files when
+        // it is written, and the last task to finish writes the last word.
+        let _lock = DirLock::acquire_wait(&self.out)?;
         let mut points = Vec::new();
         for (spec, _) in &self.points {
             let mut p = json!({
@@ -1358,7 +1367,8 @@ pub fn collect(dir: &Path) -> Result<(PathBuf, usize)> {
             "replicas": replicas,
         }));
     }
-    // Refresh index.json from the files.
+    // Refresh index.json from the files (under the sweep's lock, see Sweep::write_index).
+    let _lock = DirLock::acquire_wait(dir)?;
     let index_points: Vec<Value> = specs
         .iter()
         .zip(&statuses)

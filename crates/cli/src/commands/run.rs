@@ -45,11 +45,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if args.replicas == 0 {
         return Err(InputError::new("--replicas must be at least 1").into());
     }
-    let (config, planned, out) = match &args.resume {
+    let threads = launch::check_threads(args.threads)?;
+    crate::signals::install()?;
+    let (config, planned, out, _lock) = match &args.resume {
         Some(dir) => {
-            let (config, planned) = launch::plan_resume(dir, &args.set)?;
+            let (config, planned, lock) = launch::plan_resume(dir, &args.set)?;
             eprintln!("polytube run: resuming {}", dir.display());
-            (config, planned, dir.clone())
+            (config, planned, dir.clone(), lock)
         }
         None => {
             let config =
@@ -59,7 +61,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 Some(d) => d.clone(),
                 None => launch::default_dir(&default_name(args))?,
             };
-            let planned = launch::new_run(&out, &config, args.replicas, args.force)?;
+            let (planned, lock) = launch::new_run(&out, &config, args.replicas, args.force)?;
             eprintln!(
                 "polytube run: P = {}, N = {}, {} split, T = {}, {} steps of {} ({}), {} → {}",
                 config.model.p,
@@ -76,23 +78,47 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 },
                 out.display()
             );
-            (config, planned, out)
+            (config, planned, out, lock)
         }
     };
-    let _ = out;
-    let results = launch::execute(
-        &config,
-        planned,
-        args.threads,
-        &Terminal { quiet_items: true },
-    )?;
+    let results = launch::execute(&config, planned, threads, &Terminal { quiet_items: true })?;
     let many = results.len() > 1;
+    let mut stop = None;
     for (r, dir, res) in &results {
         match res {
             Ok(s) => println!("{}", s.text(*r, dir, many)),
-            Err(e) if many => eprintln!("polytube: replica {r} ({}): {e:#}", dir.display()),
-            Err(_) => {}
+            Err(e) => match polytube_io::error::interrupted(e) {
+                Some(i) => {
+                    stop = Some(i.signal);
+                    if many {
+                        eprintln!("polytube: replica {r}: {i}");
+                    }
+                }
+                None if many => eprintln!("polytube: replica {r} ({}): {e:#}", dir.display()),
+                None => {}
+            },
         }
+    }
+    if let Some(signal) = stop {
+        let what = if many {
+            "the run's replicas"
+        } else {
+            "the run"
+        };
+        return Err(polytube_io::error::Interrupted {
+            signal,
+            message: format!(
+                "{} ({}): {what} stopped and saved their state; continue with `polytube run --resume {}`",
+                crate::signals::name(signal),
+                results
+                    .iter()
+                    .find_map(|(_, _, r)| r.as_ref().err().and_then(polytube_io::error::interrupted))
+                    .map(|i| i.message.clone())
+                    .unwrap_or_default(),
+                out.display()
+            ),
+        }
+        .into());
     }
     launch::first_error(results)
 }

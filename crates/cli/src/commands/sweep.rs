@@ -66,9 +66,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let Some(plan_path) = &args.plan else {
         return Err(InputError::new("sweep: give a plan file, or `collect DIR`").into());
     };
-    if args.threads == Some(0) {
-        return Err(InputError::new("--threads must be at least 1").into());
-    }
+    let threads = polytube_runs::launch::check_threads(args.threads)?;
     let plan = Plan::from_file(plan_path)?;
     let sweep = Sweep::new(plan, args.out.as_deref())?;
     if args.list_tasks {
@@ -90,7 +88,6 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         print!("{script}");
         return Ok(());
     }
-    sweep.setup()?;
     let tasks: Vec<usize> = match args.task {
         Some(i) => {
             if i >= sweep.points.len() {
@@ -106,6 +103,8 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         }
         None => (0..sweep.points.len()).collect(),
     };
+    crate::signals::install()?;
+    sweep.setup()?;
     eprintln!(
         "polytube sweep `{}`: {} point{} × {} replica{}, {} → {}",
         sweep.plan.name,
@@ -119,7 +118,17 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         },
         sweep.out.display()
     );
-    let report = sweep.run_tasks(&tasks, args.threads, &Terminal::default())?;
+    let report = sweep.run_tasks(&tasks, threads, &Terminal::default())?;
+    if let Some(signal) = polytube_runs::rundir::stop_flag().requested() {
+        return Err(polytube_io::error::Interrupted {
+            signal: i32::try_from(signal).unwrap_or(1),
+            message: format!(
+                "{}: the sweep's runs stopped and saved their state; continue with the same command",
+                crate::signals::name(i32::try_from(signal).unwrap_or(1))
+            ),
+        }
+        .into());
+    }
     if !report.failed.is_empty() {
         let list: Vec<String> = report
             .failed

@@ -243,6 +243,13 @@ fn finite(flag: &str, v: f64) -> Result<()> {
     Ok(())
 }
 
+/// The most beads `theory rotor --from-arc` places (48 MB of positions).
+const MAX_BEADS: u64 = 2_000_000;
+/// The most points of `theory kink-deflection`'s profile.
+const MAX_DEFLECTION_POINTS: u64 = 10_000_000;
+/// The most (kink, point) evaluations of `theory kink-deflection`.
+const MAX_DEFLECTION_WORK: u64 = 50_000_000;
+
 fn positive(flag: &str, v: f64) -> Result<()> {
     if !(v.is_finite() && v > 0.0) {
         bail!("{flag} must be positive, got {v}");
@@ -470,6 +477,18 @@ fn rotor_cmd(a: &RotorArgs) -> Result<Output> {
     positive("--temperature", a.temperature)?;
     nonnegative("--barrier", a.barrier)?;
     protofilaments(a.p, if a.from_arc { 3 } else { 1 })?;
+    if a.from_arc {
+        // The arc's beads are held in memory: (2N + 1)·P positions of 24 bytes.
+        let beads = (2 * u64::from(n) + 1) * u64::from(a.p);
+        if beads > MAX_BEADS {
+            bail!(
+                "--sections {n} with --P {} and --from-arc: (2N+1)·P = {beads} beads (about {:.1} GB); at most {MAX_BEADS} (about {:.2} GB)",
+                a.p,
+                beads as f64 * 24.0 / 1e9,
+                MAX_BEADS as f64 * 24.0 / 1e9
+            );
+        }
+    }
     positive("--gamma", a.gamma)?;
     positive("--mass", a.mass)?;
     if a.clamp_rings > 2 * n {
@@ -524,6 +543,15 @@ fn kink_deflection_cmd(a: &KinkDeflectionArgs) -> Result<Output> {
     protofilaments(a.p, 1)?;
     if a.points_per_d < 1 {
         bail!("--points-per-d must be at least 1, got {}", a.points_per_d);
+    }
+    // N kinks, each evaluated at 2N·points_per_d + 1 points: O(N²) work.
+    let points = 2 * u64::from(n) * u64::from(a.points_per_d) + 1;
+    let work = u64::from(n) * points;
+    if points > MAX_DEFLECTION_POINTS || work > MAX_DEFLECTION_WORK {
+        bail!(
+            "--sections {n} with --points-per-d {}: {points} points × {n} kinks = {work} evaluations; at most {MAX_DEFLECTION_POINTS} points and {MAX_DEFLECTION_WORK} evaluations (about a second)",
+            a.points_per_d
+        );
     }
     let d = kink_deflection::kink_deflection(a.kappa, n, a.p, a.points_per_d)?;
     if a.json {

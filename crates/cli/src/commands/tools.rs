@@ -152,6 +152,25 @@ pub fn energy(args: &EnergyArgs) -> Result<()> {
     let x = read_positions(&args.xyz, args.frame, &cfg.model)?;
     let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
     let (e, f) = ff.energy_forces(&x);
+    // A frame the model cannot evaluate (a coordinate near the largest float, vertices on
+    // top of each other) is bad input, not a result.
+    let bad_term = polytube_core::EnergyTerms::KEYS
+        .iter()
+        .zip(e.values())
+        .find(|(_, v)| !v.is_finite());
+    let bad_force = f.iter().position(|v| v.iter().any(|c| !c.is_finite()));
+    if bad_term.is_some() || bad_force.is_some() {
+        let what = match (bad_term, bad_force) {
+            (Some((k, v)), _) => format!("the energy term {k} is {v}"),
+            (None, Some(i)) => format!("the force on vertex {i} is not finite"),
+            (None, None) => unreachable!("checked"),
+        };
+        return Err(InputError::new(format!(
+            "`{}`: {what}: the frame's positions give no finite energy (overlapping vertices or coordinates too large)",
+            args.xyz.display()
+        ))
+        .into());
+    }
     let out = energy_json(&e, args.forces.then_some(&f[..]));
     println!("{}", serde_json::to_string(&out)?);
     Ok(())

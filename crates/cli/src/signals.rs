@@ -1,0 +1,41 @@
+//! The binary's signal handlers: SIGINT (Ctrl-C), SIGTERM (a batch scheduler's time
+//! limit) and SIGHUP set the library's stop flag ([`polytube_runs::rundir::stop_flag`])
+//! to the signal's number; every run then checkpoints the step it reached and the program
+//! exits with 128 + the signal (130, 143, 129). A second signal of the same kind while
+//! the first is handled ends the program at once (its runs resume from their last
+//! checkpoint).
+
+use anyhow::{Context, Result};
+use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+/// Installs the handlers (once per process; later calls do nothing).
+pub fn install() -> Result<()> {
+    static DONE: std::sync::OnceLock<()> = std::sync::OnceLock::new();
+    if DONE.get().is_some() {
+        return Ok(());
+    }
+    let flag = polytube_runs::rundir::stop_flag().handle();
+    for sig in [SIGINT, SIGTERM, SIGHUP] {
+        // A second signal while the flag is up ends the process (the default action).
+        let armed = Arc::new(AtomicBool::new(false));
+        signal_hook::flag::register_conditional_default(sig, Arc::clone(&armed))
+            .context("cannot install a signal handler")?;
+        signal_hook::flag::register(sig, armed).context("cannot install a signal handler")?;
+        signal_hook::flag::register_usize(sig, Arc::clone(&flag), sig as usize)
+            .context("cannot install a signal handler")?;
+    }
+    let _ = DONE.set(());
+    Ok(())
+}
+
+/// The name of a signal number, for messages.
+pub fn name(signal: i32) -> &'static str {
+    match signal {
+        SIGINT => "interrupted (SIGINT)",
+        SIGTERM => "terminated (SIGTERM)",
+        SIGHUP => "hung up (SIGHUP)",
+        _ => "stopped",
+    }
+}
