@@ -80,7 +80,7 @@ fn stopped(reason: usize, step: u64, target: u64, dirs: &str) -> anyhow::Error {
     anyhow::Error::new(Interrupted {
         signal: i32::try_from(reason).unwrap_or(1),
         message: format!(
-            "stopped at step {step} of {target} in {dirs} (state saved in {})",
+            "stopped at step {step} of {target} in {dirs}, its state saved in {}",
             names::CHECKPOINT
         ),
     })
@@ -217,6 +217,9 @@ pub struct Outputs {
     tkin: (f64, u64),
     /// The first azimuth of the run.
     phi_first: Option<f64>,
+    /// Whether the files were created by [`Outputs::create`] (a new run, whose step 0 is
+    /// still to be recorded), not reopened by [`Outputs::resume`].
+    fresh: bool,
 }
 
 impl Outputs {
@@ -238,6 +241,7 @@ impl Outputs {
             last_checkpoint: Instant::now(),
             tkin: (0.0, 0),
             phi_first: None,
+            fresh: true,
         };
         let header = timeseries_header();
         out.timeseries.write_all(header.as_bytes())?;
@@ -260,6 +264,7 @@ impl Outputs {
             last_checkpoint: Instant::now(),
             tkin: state.tkin,
             phi_first: state.phi_first,
+            fresh: false,
         })
     }
 
@@ -477,7 +482,8 @@ pub fn run_loop(
     let target = sim.dynamics().steps;
     let start = Instant::now();
     let first = sim.steps_done();
-    if first == 0 {
+    if first == 0 && outputs.fresh {
+        // A resumed run that stopped at step 0 has recorded it already.
         outputs.record(sim)?;
         if target > 0 {
             outputs.checkpoint(sim)?;
@@ -749,5 +755,8 @@ pub fn check_checkpoint(
             path.display()
         )));
     }
-    Ok(())
+    let mut full = cp.clone();
+    full.dynamics.steps = config.dynamics.steps;
+    full.validate()
+        .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))
 }
