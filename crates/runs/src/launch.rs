@@ -242,7 +242,7 @@ fn count_lines(path: &Path, len: u64) -> Result<u64> {
 /// `trajectory_every`), so that the intervals are those the run was made with.
 fn check_intervals(dir: &Path, config: &RunConfig, state: &RunState) -> Result<()> {
     let step = state.sim.step;
-    let expect = |every: u64| if every == 0 { 0 } else { step / every + 1 };
+    let expect = |every: u64| step.checked_div(every).map_or(0, |k| k + 1);
     let cfg = dir.join(names::CONFIG);
     let ts = dir.join(names::TIMESERIES);
     let rows = count_lines(&ts, state.timeseries_len)?.saturating_sub(1);
