@@ -16,16 +16,15 @@
 
 use anyhow::{Context, Result};
 use polytube_core::dynamics::{Checkpoint, Simulation};
-use polytube_core::energy::{EnergyTerms, ForceField};
+use polytube_core::energy::EnergyTerms;
 use polytube_core::ensemble::Ensemble;
-use polytube_core::vec3::V3;
+use polytube_core::observe::{Flow, Frame, Observer, OnReplica};
 use polytube_io::config::RunConfig;
 use polytube_io::error::{InputError, Interrupted};
 use polytube_io::fsio::{open_truncated, write_atomic};
 use polytube_io::run_files::{names, timeseries_header, RunState};
 use polytube_io::xyz::{format_frame, FrameOut, Precision, Species};
 use serde::Serialize;
-use std::borrow::Cow;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -112,97 +111,6 @@ pub fn unwrap_next(prev: Option<f64>, raw: f64) -> f64 {
     }
 }
 
-/// What the outputs read of one replica: a [`Simulation`], or one lane of an
-/// [`Ensemble`] ([`Lane`]).
-pub trait ReplicaView {
-    /// Steps taken.
-    fn steps_done(&self) -> u64;
-    /// Time elapsed, τ.
-    fn time(&self) -> f64;
-    /// Positions.
-    fn positions(&self) -> Cow<'_, [V3]>;
-    /// The force field.
-    fn force_field(&self) -> &ForceField;
-    /// Index of the first free vertex.
-    fn free_start(&self) -> usize;
-    /// One hinge sine per hinge `n·P + j`.
-    fn hinge_sines(&self) -> Vec<f64>;
-    /// The energy by term.
-    fn energy(&self) -> EnergyTerms;
-    /// Kinetic temperature of the free vertices.
-    fn kinetic_temperature(&self) -> f64;
-    /// The state as a checkpoint.
-    fn checkpoint(&self) -> Checkpoint;
-}
-
-impl ReplicaView for Simulation {
-    fn steps_done(&self) -> u64 {
-        Simulation::steps_done(self)
-    }
-    fn time(&self) -> f64 {
-        Simulation::time(self)
-    }
-    fn positions(&self) -> Cow<'_, [V3]> {
-        Cow::Borrowed(Simulation::positions(self))
-    }
-    fn force_field(&self) -> &ForceField {
-        Simulation::force_field(self)
-    }
-    fn free_start(&self) -> usize {
-        Simulation::free_start(self)
-    }
-    fn hinge_sines(&self) -> Vec<f64> {
-        Simulation::hinge_sines(self)
-    }
-    fn energy(&self) -> EnergyTerms {
-        *Simulation::energy(self)
-    }
-    fn kinetic_temperature(&self) -> f64 {
-        Simulation::kinetic_temperature(self)
-    }
-    fn checkpoint(&self) -> Checkpoint {
-        Simulation::checkpoint(self)
-    }
-}
-
-/// Replica `r` of an ensemble.
-pub struct Lane<'a> {
-    /// The ensemble.
-    pub ens: &'a Ensemble,
-    /// The replica's index in it.
-    pub r: usize,
-}
-
-impl ReplicaView for Lane<'_> {
-    fn steps_done(&self) -> u64 {
-        self.ens.steps_done()
-    }
-    fn time(&self) -> f64 {
-        self.ens.time()
-    }
-    fn positions(&self) -> Cow<'_, [V3]> {
-        Cow::Owned(self.ens.positions(self.r))
-    }
-    fn force_field(&self) -> &ForceField {
-        self.ens.force_field()
-    }
-    fn free_start(&self) -> usize {
-        self.ens.free_start()
-    }
-    fn hinge_sines(&self) -> Vec<f64> {
-        self.ens.hinge_sines(self.r)
-    }
-    fn energy(&self) -> EnergyTerms {
-        self.ens.energy(self.r)
-    }
-    fn kinetic_temperature(&self) -> f64 {
-        self.ens.kinetic_temperature(self.r)
-    }
-    fn checkpoint(&self) -> Checkpoint {
-        self.ens.checkpoint(self.r)
-    }
-}
-
 /// The files of a run being written.
 pub struct Outputs {
     dir: PathBuf,
@@ -269,8 +177,8 @@ impl Outputs {
     }
 
     /// Writes what is due at the simulation's current step (step 0 included).
-    pub fn record<V: ReplicaView>(&mut self, sim: &V) -> Result<()> {
-        let step = sim.steps_done();
+    pub fn record(&mut self, sim: &Frame) -> Result<()> {
+        let step = sim.step();
         let (ts_every, traj_every) = (
             self.config.output.timeseries_every,
             self.config.output.trajectory_every,
@@ -288,7 +196,7 @@ impl Outputs {
         Ok(())
     }
 
-    fn timeseries_row<V: ReplicaView>(&mut self, sim: &V) -> String {
+    fn timeseries_row(&mut self, sim: &Frame) -> String {
         use std::fmt::Write as _;
         let p = sim.force_field().lattice().p;
         let e = *centerline(&sim.positions(), p)
@@ -302,7 +210,7 @@ impl Outputs {
         let tk = sim.kinetic_temperature();
         self.tkin.0 += tk;
         self.tkin.1 += 1;
-        let mut row = format!("{},{:?}", sim.steps_done(), sim.time());
+        let mut row = format!("{},{:?}", sim.step(), sim.time());
         for v in sim.energy().values() {
             let _ = write!(row, ",{v:?}");
         }
@@ -324,7 +232,7 @@ impl Outputs {
     }
 
     /// Syncs the appended files and writes the checkpoint atomically.
-    pub fn checkpoint<V: ReplicaView>(&mut self, sim: &V) -> Result<()> {
+    pub fn checkpoint(&mut self, sim: &Frame) -> Result<()> {
         self.trajectory.flush()?;
         self.timeseries.flush()?;
         self.trajectory.get_ref().sync_data()?;
@@ -343,7 +251,7 @@ impl Outputs {
     }
 
     /// The final checkpoint, `final.xyz` and `summary.json`.
-    pub fn finish<V: ReplicaView>(&mut self, sim: &V, summary: &Summary) -> Result<()> {
+    pub fn finish(&mut self, sim: &Frame, summary: &Summary) -> Result<()> {
         self.checkpoint(sim)?;
         let text = frame_text(sim, Precision::Full)?;
         write_atomic(&self.dir.join(names::FINAL), text.as_bytes())?;
@@ -365,7 +273,7 @@ impl Outputs {
 
 /// One extended XYZ frame of the simulation's positions, species `B` for the clamped
 /// vertices and `C` for the free ones, with the hinge sine of each vertex.
-pub fn frame_text<V: ReplicaView>(sim: &V, precision: Precision) -> Result<String> {
+pub fn frame_text(sim: &Frame, precision: Precision) -> Result<String> {
     let ff = sim.force_field();
     let s2 = ff.vertex_hinge_sines(&sim.hinge_sines());
     let x = sim.positions();
@@ -377,7 +285,7 @@ pub fn frame_text<V: ReplicaView>(sim: &V, precision: Precision) -> Result<Strin
         species: Species::PerVertex(&species),
         scalar: Some(("s2", &s2)),
         time: sim.time(),
-        step: sim.steps_done(),
+        step: sim.step(),
     };
     Ok(format_frame(&frame, precision)?)
 }
@@ -415,7 +323,7 @@ pub struct RingCounts {
 }
 
 /// Counts the ring states of the simulation's current hinge sines.
-pub fn ring_counts<V: ReplicaView>(sim: &V) -> RingCounts {
+pub fn ring_counts(sim: &Frame) -> RingCounts {
     use polytube_core::ground_state::{classify_rings, curved_minimum, RingState};
     let p = sim.force_field().params();
     let sc = curved_minimum(p.a, p.b, p.c);
@@ -468,11 +376,98 @@ impl Summary {
 /// Reports progress: a callback with (steps done in this process, steps to do).
 pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
 
+/// The writer of one run directory, an observer of every step of its replica: it records
+/// what is due, checkpoints when due (a new run also at step 0, so that it can be resumed
+/// from its first moment), reports progress, stops the run at a step when the process's
+/// [`stop_flag`] is set (after checkpointing it), and at the end writes the final
+/// checkpoint, `final.xyz` and `summary.json`.
+struct Writer<'a, 'p> {
+    outputs: &'a mut Outputs,
+    progress: Progress<'p>,
+    target: u64,
+    start: Instant,
+    first: u64,
+    reported: u64,
+    /// The reason of the stop request the run stopped on.
+    stopped: Option<usize>,
+    summary: Option<Summary>,
+}
+
+impl<'a, 'p> Writer<'a, 'p> {
+    fn new(outputs: &'a mut Outputs, progress: Progress<'p>, target: u64) -> Self {
+        Writer {
+            outputs,
+            progress,
+            target,
+            start: Instant::now(),
+            first: 0,
+            reported: 0,
+            stopped: None,
+            summary: None,
+        }
+    }
+}
+
+impl Observer<anyhow::Error> for Writer<'_, '_> {
+    fn setup(&mut self, frame: &Frame) -> Result<()> {
+        self.first = frame.step();
+        self.start = Instant::now();
+        Ok(())
+    }
+
+    fn observe(&mut self, frame: &Frame) -> Result<Flow> {
+        let step = frame.step();
+        if step == self.first {
+            // The state the run starts from: a new run records it and checkpoints it; a
+            // resumed one has done both already.
+            if step == 0 && self.outputs.fresh {
+                self.outputs.record(frame)?;
+                if self.target > 0 {
+                    self.outputs.checkpoint(frame)?;
+                }
+            }
+            return Ok(Flow::Continue);
+        }
+        self.outputs.record(frame)?;
+        if self.outputs.checkpoint_due(step) && step < self.target {
+            self.outputs.checkpoint(frame)?;
+        }
+        let done = step - self.first;
+        if let Some(reason) = stop_flag().requested().filter(|_| step < self.target) {
+            (self.progress)(done - self.reported);
+            self.reported = done;
+            self.stopped = Some(reason);
+            return Ok(Flow::Stop);
+        }
+        if done - self.reported >= 1000 || step == self.target {
+            (self.progress)(done - self.reported);
+            self.reported = done;
+        }
+        Ok(Flow::Continue)
+    }
+
+    fn finish(&mut self, frame: &Frame) -> Result<()> {
+        if frame.step() < self.target {
+            // Stopped on request (by this writer, or, in an ensemble, by another lane's):
+            // the state of this step is saved, and the run resumes from it.
+            self.outputs.checkpoint(frame)?;
+            self.stopped = self.stopped.or(stop_flag().requested()).or(Some(1));
+            return Ok(());
+        }
+        let wall = self.start.elapsed().as_secs_f64();
+        let summary = summary_of(frame, self.outputs, self.first, wall);
+        self.outputs.finish(frame, &summary)?;
+        self.summary = Some(summary);
+        Ok(())
+    }
+}
+
 /// Runs one simulation to `dynamics.steps`, writing into `dir`: a new run from `sim` (at
-/// step 0) when `outputs` was created, or a resumed one. A new run writes its first
-/// checkpoint at step 0, so that it can be resumed from its first moment. On a blow-up the
-/// last good checkpoint stays and the error names the step; when the process's
-/// [`stop_flag`] is set, the run checkpoints the step it reached and returns an
+/// step 0) when `outputs` was created, or a resumed one, through the core's observer hook
+/// ([`Simulation::run_observed`]) with the run directory's writer. A new run writes its
+/// first checkpoint at step 0, so that it can be resumed from its first moment. On a
+/// blow-up the last good checkpoint stays and the error names the step; when the
+/// process's [`stop_flag`] is set, the run checkpoints the step it reached and returns an
 /// [`Interrupted`] error.
 pub fn run_loop(
     sim: &mut Simulation,
@@ -480,47 +475,24 @@ pub fn run_loop(
     progress: Progress,
 ) -> Result<Summary> {
     let target = sim.dynamics().steps;
-    let start = Instant::now();
-    let first = sim.steps_done();
-    if first == 0 && outputs.fresh {
-        // A resumed run that stopped at step 0 has recorded it already.
-        outputs.record(sim)?;
-        if target > 0 {
-            outputs.checkpoint(sim)?;
-        }
+    let dir = format!("`{}`", outputs.dir.display());
+    let mut writer = Writer::new(outputs, progress, target);
+    let left = target.saturating_sub(sim.steps_done());
+    sim.run_observed(left, &mut [&mut writer as &mut dyn Observer<anyhow::Error>])?;
+    if let Some(reason) = writer.stopped {
+        return Err(stopped(reason, sim.steps_done(), target, &dir));
     }
-    let stop = stop_flag();
-    let mut reported = 0u64;
-    while sim.steps_done() < target {
-        sim.step()?;
-        outputs.record(sim)?;
-        let step = sim.steps_done();
-        if outputs.checkpoint_due(step) && step < target {
-            outputs.checkpoint(sim)?;
-        }
-        if let Some(reason) = stop.requested().filter(|_| step < target) {
-            outputs.checkpoint(sim)?;
-            progress(step - first - reported);
-            let dir = format!("`{}`", outputs.dir.display());
-            return Err(stopped(reason, step, target, &dir));
-        }
-        let done = step - first;
-        if done - reported >= 1000 || step == target {
-            progress(done - reported);
-            reported = done;
-        }
-    }
-    let summary = summary_of(sim, outputs, first, start.elapsed().as_secs_f64());
-    outputs.finish(sim, &summary)?;
-    Ok(summary)
+    writer
+        .summary
+        .ok_or_else(|| anyhow::anyhow!("the run in {dir} ended before step {target}"))
 }
 
-fn summary_of<V: ReplicaView>(sim: &V, outputs: &Outputs, first: u64, wall: f64) -> Summary {
+fn summary_of(sim: &Frame, outputs: &Outputs, first: u64, wall: f64) -> Summary {
     Summary {
-        steps: sim.steps_done(),
+        steps: sim.step(),
         time: sim.time(),
         wall_seconds: wall,
-        steps_per_second: (sim.steps_done() - first) as f64 / wall.max(1e-9),
+        steps_per_second: (sim.step() - first) as f64 / wall.max(1e-9),
         energy: sim.energy(),
         mean_kinetic_temperature: outputs.mean_tkin(),
         phi_change: outputs.phi_change(),
@@ -596,49 +568,34 @@ pub fn run_ensemble(
         .map(|(d, _, c)| Outputs::create(d, c))
         .collect::<Result<Vec<Outputs>>>()?;
     let target = config.dynamics.steps;
-    let start = Instant::now();
-    for (r, o) in outs.iter_mut().enumerate() {
-        let lane = Lane { ens: &ens, r };
-        o.record(&lane)?;
-        if target > 0 {
-            o.checkpoint(&lane)?;
-        }
+    // One writer per lane, each seeing only its own replica's frames.
+    let mut writers: Vec<OnReplica<Writer>> = outs
+        .iter_mut()
+        .enumerate()
+        .map(|(r, o)| OnReplica::new(r, Writer::new(o, progress, target)))
+        .collect();
+    let mut observers: Vec<&mut dyn Observer<anyhow::Error>> = writers
+        .iter_mut()
+        .map(|w| w as &mut dyn Observer<anyhow::Error>)
+        .collect();
+    ens.run_observed(target, &mut observers).with_context(|| {
+        format!(
+            "runs in {} stopped; their last checkpoints are kept",
+            dirs()
+        )
+    })?;
+    drop(observers);
+    if let Some(reason) = writers.iter().find_map(|w| w.inner.stopped) {
+        return Err(stopped(reason, ens.steps_done(), target, &dirs()));
     }
-    let mut reported = 0u64;
-    while ens.steps_done() < target {
-        ens.step().with_context(|| {
-            format!(
-                "runs in {} stopped; their last checkpoints are kept",
-                dirs()
-            )
-        })?;
-        let step = ens.steps_done();
-        let halt = stop.requested().filter(|_| step < target);
-        for (r, o) in outs.iter_mut().enumerate() {
-            let lane = Lane { ens: &ens, r };
-            o.record(&lane)?;
-            if (halt.is_some() || o.checkpoint_due(step)) && step < target {
-                o.checkpoint(&lane)?;
-            }
-        }
-        if let Some(reason) = halt {
-            progress((step - reported) * jobs.len() as u64);
-            return Err(stopped(reason, step, target, &dirs()));
-        }
-        if step - reported >= 1000 || step == target {
-            progress((step - reported) * jobs.len() as u64);
-            reported = step;
-        }
-    }
-    let wall = start.elapsed().as_secs_f64();
-    let mut summaries = Vec::new();
-    for (r, o) in outs.iter_mut().enumerate() {
-        let lane = Lane { ens: &ens, r };
-        let s = summary_of(&lane, o, 0, wall);
-        o.finish(&lane, &s)?;
-        summaries.push(s);
-    }
-    Ok(summaries)
+    writers
+        .into_iter()
+        .map(|w| {
+            w.inner
+                .summary
+                .ok_or_else(|| anyhow::anyhow!("the runs in {} ended early", dirs()))
+        })
+        .collect()
 }
 
 /// Runs replica `replica` of `config` in `dir` to `dynamics.steps`: from its checkpoint when
