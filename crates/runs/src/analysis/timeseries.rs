@@ -1,0 +1,229 @@
+//! The pass over a replica's `timeseries.csv`: the unwrapped φ of every row after the
+//! skip, the end point's ρ and Z into block accumulators, thinned copies for the plots.
+
+use super::report::Notes;
+use super::{input_err, PLOT_POINTS};
+use anyhow::{Context, Result};
+use polytube_analysis::observables::stats::BlockedStats;
+use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
+use std::path::Path;
+
+#[derive(Debug, Clone)]
+pub(super) struct Thinner<T> {
+    pub(super) cap: usize,
+    pub(super) stride: usize,
+    pub(super) seen: usize,
+    pub(super) points: Vec<T>,
+}
+
+impl<T: Copy> Thinner<T> {
+    pub(super) fn new(cap: usize) -> Self {
+        Thinner {
+            cap: cap.max(1),
+            stride: 1,
+            seen: 0,
+            points: Vec::new(),
+        }
+    }
+
+    pub(super) fn push(&mut self, x: T) {
+        if self.seen.is_multiple_of(self.stride) {
+            self.points.push(x);
+            if self.points.len() >= 2 * self.cap {
+                self.points = self.points.iter().step_by(2).copied().collect();
+                self.stride *= 2;
+            }
+        }
+        self.seen += 1;
+    }
+}
+
+/// One replica's time series after the skip.
+pub(super) struct Timeseries {
+    pub(super) first_step: Option<u64>,
+    pub(super) last_step: Option<u64>,
+    pub(super) rows_total: usize,
+    pub(super) phi: Vec<f64>,
+    pub(super) plot_phi: Thinner<(f64, f64)>,
+    pub(super) plot_xy: Thinner<(f64, f64)>,
+}
+
+/// The step of the last complete row of a time series (read from the file's tail).
+pub(super) fn last_recorded_step(path: &Path) -> Result<Option<u64>> {
+    let mut f = std::fs::File::open(path)
+        .map_err(|e| input_err(format!("cannot open `{}`: {e}", path.display())))?;
+    let len = f.metadata().map(|m| m.len()).unwrap_or(0);
+    let start = len.saturating_sub(65_536);
+    f.seek(SeekFrom::Start(start))
+        .with_context(|| format!("cannot read `{}`", path.display()))?;
+    let mut tail = Vec::new();
+    f.read_to_end(&mut tail)
+        .with_context(|| format!("cannot read `{}`", path.display()))?;
+    let text = String::from_utf8_lossy(&tail);
+    Ok(text
+        .split('\n')
+        .rev()
+        .skip(1) // the part after the last newline: empty, or a row cut short
+        .find_map(|l| l.split(',').next()?.trim().parse::<u64>().ok()))
+}
+
+/// Column indices of the fields the analysis reads.
+struct Columns {
+    count: usize,
+    step: usize,
+    x: usize,
+    y: usize,
+    z: usize,
+    phi: usize,
+}
+
+fn columns(header: &str, path: &Path) -> Result<Columns> {
+    let names: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
+    let find = |n: &str| {
+        names.iter().position(|c| *c == n).ok_or_else(|| {
+            input_err(format!(
+                "`{}`: the header has no column `{n}` (is it a polytube time series?)",
+                path.display()
+            ))
+        })
+    };
+    Ok(Columns {
+        count: names.len(),
+        step: find("step")?,
+        x: find("X")?,
+        y: find("Y")?,
+        z: find("Z")?,
+        phi: find("phi")?,
+    })
+}
+
+pub(super) fn read_timeseries(
+    path: &Path,
+    every: u64,
+    dt: f64,
+    skip: u64,
+    rho: &mut BlockedStats,
+    z: &mut BlockedStats,
+    notes: &mut Notes,
+) -> Result<Timeseries> {
+    let shown = path.display().to_string();
+    let file =
+        std::fs::File::open(path).map_err(|e| input_err(format!("cannot open `{shown}`: {e}")))?;
+    let mut reader = BufReader::new(file);
+    let mut line = String::new();
+    let mut read_line = |line: &mut String| -> Result<usize> {
+        line.clear();
+        reader
+            .read_line(line)
+            .map_err(|e| input_err(format!("cannot read `{shown}`: {e}")))
+    };
+    if read_line(&mut line)? == 0 {
+        return Err(input_err(format!("`{shown}` is empty (no header)")));
+    }
+    let cols = columns(line.trim_end(), path)?;
+    let mut ts = Timeseries {
+        first_step: None,
+        last_step: None,
+        rows_total: 0,
+        phi: Vec::new(),
+        plot_phi: Thinner::new(PLOT_POINTS),
+        plot_xy: Thinner::new(PLOT_POINTS),
+    };
+    let mut prev: Option<u64> = None;
+    let mut lineno = 1usize;
+    loop {
+        let n = read_line(&mut line)?;
+        if n == 0 {
+            break;
+        }
+        lineno += 1;
+        let complete = line.ends_with('\n');
+        let text = line.trim_end();
+        if text.is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = text.split(',').collect();
+        let parsed = (fields.len() == cols.count)
+            .then(|| {
+                let f = |i: usize| {
+                    fields[i]
+                        .trim()
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|v| v.is_finite())
+                };
+                Some((
+                    fields[cols.step].trim().parse::<u64>().ok()?,
+                    [f(cols.x)?, f(cols.y)?, f(cols.z)?],
+                    f(cols.phi)?,
+                ))
+            })
+            .flatten();
+        let Some((step, [x, y, zz], phi)) = parsed else {
+            if !complete {
+                notes.warnings.push(format!(
+                    "{shown}:{lineno}: the last row is cut short (a run stopped while writing it); ignored"
+                ));
+                break;
+            }
+            return Err(input_err(format!(
+                "{shown}:{lineno}: expected {} comma-separated numbers (finite step, X, Y, Z, phi)",
+                cols.count
+            )));
+        };
+        if let Some(p) = prev {
+            if p.checked_add(every) != Some(step) {
+                return Err(input_err(format!(
+                    "{shown}:{lineno}: step {step} follows step {p}, but rows must come every \
+                     output.timeseries_every = {every} steps"
+                )));
+            }
+        }
+        prev = Some(step);
+        ts.rows_total += 1;
+        if step < skip {
+            continue;
+        }
+        ts.first_step.get_or_insert(step);
+        ts.last_step = Some(step);
+        ts.phi.push(phi);
+        rho.push(x.hypot(y));
+        z.push(zz);
+        let t = step as f64 * dt;
+        ts.plot_phi.push((t, phi));
+        ts.plot_xy.push((x, y));
+    }
+    Ok(ts)
+}
+
+/// The kymograph accumulator: columns of `per_col` frames, merged pairwise whenever
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thinner_keeps_a_regular_subsample_of_bounded_size() {
+        let mut t = Thinner::new(10);
+        for i in 0..1000usize {
+            t.push(i);
+        }
+        assert!(
+            t.points.len() < 20 && t.points.len() >= 10,
+            "{}",
+            t.points.len()
+        );
+        let stride = t.stride;
+        assert!(t.points.iter().enumerate().all(|(k, &v)| v == k * stride));
+    }
+
+    #[test]
+    fn last_step_comes_from_the_last_complete_row() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("ts.csv");
+        std::fs::write(&p, "step,phi\n0,0.1\n10,0.2\n20,0.").unwrap();
+        assert_eq!(last_recorded_step(&p).unwrap(), Some(10));
+        std::fs::write(&p, "step,phi\n").unwrap();
+        assert_eq!(last_recorded_step(&p).unwrap(), None);
+    }
+}
