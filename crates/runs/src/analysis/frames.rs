@@ -108,6 +108,9 @@ pub(super) struct FramePass {
     /// Frames of the first replica seen.
     pub(super) first_replica_frames: usize,
     pub(super) kinds: [BlockedStats; 3],
+    /// Per replica: the sums of the fractions of cylinder, partial and full rings over
+    /// its frames, and its frames (for the check that pooled replicas share a state).
+    pub(super) replica_kinds: Vec<([f64; 3], usize)>,
     pub(super) curved_per_ring: BlockedStats,
     pub(super) handedness: [usize; 3],
     pub(super) frames: usize,
@@ -197,6 +200,14 @@ impl FramePass {
             for i in 0..3 {
                 self.kinds[i].push(k[i] as f64 / n);
             }
+            if self.replica_kinds.len() <= replica {
+                self.replica_kinds.resize(replica + 1, ([0.0; 3], 0));
+            }
+            let own = &mut self.replica_kinds[replica];
+            for i in 0..3 {
+                own.0[i] += k[i] as f64 / n;
+            }
+            own.1 += 1;
             self.curved_per_ring.push(curved as f64 / n);
             if let Ok(tw) = twist(&rings) {
                 self.handedness[match tw.handedness {

@@ -47,9 +47,10 @@
 //! configurations and whether they pool), `timeseries` (the pass over `timeseries.csv`),
 //! `frames` (the frame pass and the kymograph), `pipeline` ([`analyze`], one function per
 //! step), `subreports` (kink density, counted kinks, conformation, rotor, scaled mobility),
-//! `report` (the types of
+//! `checks` (warnings about numbers the data cannot support), `report` (the types of
 //! `analysis.json` and of the figures' data) and `summary` (the printed summary).
 
+mod checks;
 mod discover;
 mod frames;
 mod pipeline;

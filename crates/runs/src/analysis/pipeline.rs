@@ -1,6 +1,8 @@
 //! [`analyze`], cut into its steps: the setup, the time series, D_φ, V(φ), the frame pass,
-//! the transition states, κ, the deflection, then the sub-reports and the checks.
+//! the transition states, κ, the deflection, then the sub-reports and the checks
+//! (`checks`: warnings about numbers the data cannot support).
 
+use super::checks;
 use super::discover::RunSet;
 use super::frames::{is_cut_tail, FramePass, KymoAcc};
 use super::report::*;
@@ -144,6 +146,22 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         rotor_report.as_ref().and_then(|r| r.d_tilde0),
         &mut notes,
     );
+
+    notes.warnings.extend(checks::warnings(&checks::Evidence {
+        replicas: &rows.replicas,
+        series: rows
+            .series
+            .iter()
+            .map(|s| (s.phi.as_slice(), s.energy.as_slice()))
+            .collect(),
+        p: model.p,
+        period: setup.shape.period(),
+        sample_dt: setup.sample_dt,
+        phase_min: barrier.as_ref().map(|b| b.phase_min),
+        diffusion: diffusion_report.as_ref(),
+        conformation: conformation_report.as_ref(),
+        replica_kinds: &pass.replica_kinds,
+    }));
 
     plots.transitions = thin_vec(&pass.transitions, PLOT_CIRCLES);
     plots.kink_marks = std::mem::take(&mut pass.kink_marks);
@@ -589,6 +607,7 @@ fn frame_pass(
         frames: 0,
         transitions: Vec::new(),
         kymo: None,
+        replica_kinds: Vec::new(),
     };
     let expected = ExpectedCount::for_model(model);
     for (i, (r, ts)) in set.runs.iter().zip(&rows.series).enumerate() {

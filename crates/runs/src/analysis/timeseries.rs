@@ -44,6 +44,9 @@ pub(super) struct Timeseries {
     pub(super) last_step: Option<u64>,
     pub(super) rows_total: usize,
     pub(super) phi: Vec<f64>,
+    /// The total energy of the same rows, kB·T0 (NaN where the file has none; only for
+    /// the equilibration check).
+    pub(super) energy: Vec<f64>,
     pub(super) plot_phi: Thinner<(f64, f64)>,
     pub(super) plot_xy: Thinner<(f64, f64)>,
 }
@@ -75,6 +78,7 @@ struct Columns {
     y: usize,
     z: usize,
     phi: usize,
+    total: Option<usize>,
 }
 
 fn columns(header: &str, path: &Path) -> Result<Columns> {
@@ -94,6 +98,7 @@ fn columns(header: &str, path: &Path) -> Result<Columns> {
         y: find("Y")?,
         z: find("Z")?,
         phi: find("phi")?,
+        total: names.iter().position(|c| *c == "total"),
     })
 }
 
@@ -126,6 +131,7 @@ pub(super) fn read_timeseries(
         last_step: None,
         rows_total: 0,
         phi: Vec::new(),
+        energy: Vec::new(),
         plot_phi: Thinner::new(PLOT_POINTS),
         plot_xy: Thinner::new(PLOT_POINTS),
     };
@@ -187,6 +193,11 @@ pub(super) fn read_timeseries(
         ts.first_step.get_or_insert(step);
         ts.last_step = Some(step);
         ts.phi.push(phi);
+        ts.energy.push(
+            cols.total
+                .and_then(|i| fields.get(i)?.trim().parse::<f64>().ok())
+                .unwrap_or(f64::NAN),
+        );
         rho.push(x.hypot(y));
         z.push(zz);
         let t = step as f64 * dt;
