@@ -69,7 +69,9 @@ fn cylinders_mixed_states_and_short_runs_are_flagged() {
     assert!(printed.contains("warning: no confostack"), "{printed}");
     // The numbers are still there.
     assert!(v["barrier"]["delta_e"]["value"].is_number());
-    assert!(!w.iter().any(|w| w.contains("different conformational states")));
+    assert!(!w
+        .iter()
+        .any(|w| w.contains("different conformational states")));
 
     // A full confoplex start pooled with a cylinder: different states (the second's
     // configuration is made the first's so that they pool, as replicas would).
@@ -77,7 +79,8 @@ fn cylinders_mixed_states_and_short_runs_are_flagged() {
     let (v, printed) = analyze(&[&cyl, &arc], &tmp.path().join("a-mixed"));
     let w = warnings(&v);
     assert!(
-        w.iter().any(|w| w.contains("different conformational states")),
+        w.iter()
+            .any(|w| w.contains("different conformational states")),
         "{w:?}"
     );
     assert!(printed.contains("different conformational states"));

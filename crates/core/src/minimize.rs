@@ -62,6 +62,21 @@ pub fn minimize(
     fixed: usize,
     opts: &MinimizeOptions,
 ) -> MinimizeReport {
+    minimize_observed(ff, x, fixed, opts, &mut |_, _| {})
+}
+
+/// Iterations between two calls of the observer of [`minimize_observed`].
+pub const OBSERVE_EVERY: usize = 1024;
+
+/// [`minimize`], calling `observe(iterations, largest force)` every [`OBSERVE_EVERY`]
+/// iterations (for a progress display); the iterations and their result are the same.
+pub fn minimize_observed(
+    ff: &ForceField,
+    x: &mut [V3],
+    fixed: usize,
+    opts: &MinimizeOptions,
+    observe: &mut dyn FnMut(usize, f64),
+) -> MinimizeReport {
     const N_MIN: usize = 5;
     const F_INC: f64 = 1.1;
     const F_DEC: f64 = 0.5;
@@ -125,6 +140,9 @@ pub fn minimize(
             since_negative = 0;
         }
         steps += 1;
+        if steps.is_multiple_of(OBSERVE_EVERY) {
+            observe(steps, fmax);
+        }
     }
     MinimizeReport {
         energy,

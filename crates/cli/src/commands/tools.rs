@@ -4,7 +4,7 @@ use anyhow::Result;
 use clap::Args;
 use polytube_core::energy::ForceField;
 use polytube_core::ground_state::{search, SearchOptions};
-use polytube_core::minimize::{minimize, MinimizeOptions};
+use polytube_core::minimize::MinimizeOptions;
 use polytube_io::config::RunConfig;
 use polytube_io::error::InputError;
 use polytube_io::fsio::write_atomic;
@@ -18,8 +18,8 @@ use std::path::{Path, PathBuf};
 /// Where the model comes from: a config file, a preset, overrides.
 #[derive(Debug, Args, Clone)]
 pub struct ModelSource {
-    /// Configuration file (TOML); without one, the run directory's config.toml when the
-    /// frame is in one, else the preset (default: `wobble`).
+    /// Configuration file (TOML); without one, the preset (default: `wobble`), or, for
+    /// `energy --xyz` and `minimize --xyz`, the config.toml of the frame's run directory.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Start from this preset (see `polytube presets`).
@@ -157,10 +157,14 @@ pub fn energy(args: &EnergyArgs) -> Result<()> {
     Ok(())
 }
 
+/// Iterations `polytube minimize` allows by default: a few seconds for N = 20.
+pub const MINIMIZE_DEFAULT_STEPS: usize = 50_000;
+
 /// Arguments of `polytube minimize`.
 #[derive(Debug, Args)]
 pub struct MinimizeArgs {
-    /// The model.
+    /// The model (without --config or --preset, the run directory's config.toml when the
+    /// --xyz frame is in one).
     #[command(flatten)]
     pub source: ModelSource,
     /// Start from this frame (default: the reference cylinder).
@@ -169,15 +173,20 @@ pub struct MinimizeArgs {
     /// Frame number K (from 0) of a multi-frame file.
     #[arg(long)]
     pub frame: Option<usize>,
-    /// Converged when every force component is below this.
+    /// Converged when every force component is below this, kB·T0/d.
     #[arg(long, default_value_t = 1e-6)]
     pub ftol: f64,
-    /// Largest number of iterations.
-    #[arg(long, default_value_t = 2_000_000)]
+    /// Largest number of iterations (about 60 µs each for N = 20).
+    #[arg(long, default_value_t = MINIMIZE_DEFAULT_STEPS)]
     pub max_steps: usize,
-    /// Write the minimised frame here (extended XYZ, full precision).
+    /// Write the minimised frame here (extended XYZ, full precision); only when it
+    /// converged.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// When it does not converge, write the last (finite) frame to OUT.unconverged.xyz
+    /// (next to --out) instead of nothing.
+    #[arg(long, requires = "out")]
+    pub write_unconverged: bool,
     /// Replace --out if it exists.
     #[arg(long)]
     pub force: bool,
@@ -224,11 +233,43 @@ pub fn write_positions(path: &Path, ff: &ForceField, x: &[[f64; 3]], fixed: usiz
     write_atomic(path, text.as_bytes())
 }
 
+/// `OUT.unconverged.xyz` for `OUT.xyz` (the extension kept, "unconverged" before it).
+pub fn unconverged_path(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = out
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "xyz".into());
+    out.with_file_name(format!("{stem}.unconverged.{ext}"))
+}
+
+/// A loose tolerance to suggest after a failure: the largest force reached, rounded up to
+/// one significant digit.
+fn looser_ftol(fmax: f64) -> String {
+    if !(fmax.is_finite() && fmax > 0.0) {
+        return "1e-3".into();
+    }
+    let e = fmax.log10().floor();
+    let m = (fmax / 10f64.powf(e)).ceil();
+    let (m, e) = if m >= 10.0 { (1.0, e + 1.0) } else { (m, e) };
+    format!("{m}e{e}")
+}
+
 /// Runs `polytube minimize`.
 pub fn minimize_cmd(args: &MinimizeArgs) -> Result<()> {
-    let cfg = args.source.resolve()?;
+    use std::io::IsTerminal;
+    let cfg = match &args.xyz {
+        Some(p) => args.source.resolve_for_frame(p)?,
+        None => args.source.resolve()?,
+    };
     if let Some(o) = &args.out {
         check_out(o, args.force)?;
+        if args.write_unconverged {
+            check_out(&unconverged_path(o), args.force)?;
+        }
     }
     let opts = minimize_options(args.ftol, args.max_steps)?;
     let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
@@ -237,7 +278,28 @@ pub fn minimize_cmd(args: &MinimizeArgs) -> Result<()> {
         None => ff.lattice().reference.clone(),
     };
     let fixed = cfg.dynamics.clamp_rings * cfg.model.p;
-    let rep = minimize(&ff, &mut x, fixed, &opts);
+    // Progress on a terminal: every 2 s the iteration and the largest force.
+    let tty = std::io::stderr().is_terminal();
+    let start = std::time::Instant::now();
+    let mut last = start;
+    let mut shown = false;
+    let mut observe = |steps: usize, fmax: f64| {
+        if tty && last.elapsed().as_secs_f64() >= 2.0 {
+            last = std::time::Instant::now();
+            shown = true;
+            eprint!(
+                "\rminimize: iteration {steps} of at most {}, largest force {fmax:.3e} (tolerance {:.1e}), {:.0} s   ",
+                opts.max_steps,
+                opts.ftol,
+                start.elapsed().as_secs_f64()
+            );
+        }
+    };
+    let rep = polytube_core::minimize::minimize_observed(&ff, &mut x, fixed, &opts, &mut observe);
+    if shown {
+        eprintln!();
+    }
+    let finite = x.iter().flatten().all(|v| v.is_finite());
     let sc = polytube_core::ground_state::curved_minimum(cfg.model.a, cfg.model.b, cfg.model.c);
     let rings = polytube_core::ground_state::classify_rings(&ff.hinge_sines(&x), cfg.model.p, sc);
     let out = json!({
@@ -248,18 +310,46 @@ pub fn minimize_cmd(args: &MinimizeArgs) -> Result<()> {
         "rings": rings,
     });
     println!("{}", serde_json::to_string_pretty(&out)?);
-    if let Some(o) = &args.out {
-        write_positions(o, &ff, &x, fixed)?;
+    if rep.converged && finite {
+        if let Some(o) = &args.out {
+            write_positions(o, &ff, &x, fixed)?;
+        }
+        return Ok(());
     }
-    if !rep.converged {
+    let mut written = String::new();
+    if let Some(o) = &args.out {
+        if args.write_unconverged && finite {
+            let u = unconverged_path(o);
+            write_positions(&u, &ff, &x, fixed)?;
+            written = format!("; the last frame is in `{}`", u.display());
+        } else {
+            written = format!(
+                "; `{}` not written{}",
+                o.display(),
+                if finite {
+                    " (--write-unconverged writes the last frame to OUT.unconverged.xyz)"
+                } else {
+                    ""
+                }
+            );
+        }
+    }
+    if !finite || !rep.max_force.is_finite() {
         anyhow::bail!(
-            "not converged after {} iterations: largest force {:.3e} ≥ ftol {:.1e}",
-            rep.steps,
-            rep.max_force,
-            args.ftol
+            "minimisation failed after {} iterations: the positions or forces are not finite \
+             (a blow-up; start from a better frame, or check the model){written}",
+            rep.steps
         );
     }
-    Ok(())
+    anyhow::bail!(
+        "not converged after {} iterations: largest force {:.3e} (tolerance {:.1e}); try \
+         --max-steps {} or a looser --ftol {}{written}",
+        rep.steps,
+        rep.max_force,
+        args.ftol,
+        rep.steps.saturating_mul(10).max(10),
+        looser_ftol(rep.max_force)
+    )
 }
 
 /// Arguments of `polytube ground-state`.
