@@ -8,7 +8,7 @@ use polytube_analysis::theory::rotor::{rotor_diffusion, RotorParams};
 use polytube_analysis::theory::special::bessel_i0;
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Measured, Report};
 use polytube_runs::sweep::{Plan, Sweep};
-use polytube_viz::plot::{Figure, LegendPosition, Series};
+use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
 use rayon::prelude::*;
 use serde_json::{json, Value};
 
@@ -146,13 +146,15 @@ pub fn fig8(ctx: &Ctx) -> Result<Value> {
     let mut fig = Figure::new(
         "Mobility of the wobbling mode",
         "N (sections)",
-        "D_phi / kT (rad^2 / tau kT0)",
+        "D_φ/kT (rad² τ⁻¹ (kB·T0)⁻¹)",
     );
     fig.x_log = true;
     fig.y_log = true;
     fig.legend = LegendPosition::UpperRight;
     let mut fits = Vec::new();
-    for t in temperatures(&points) {
+    for (ti, t) in temperatures(&points).into_iter().enumerate() {
+        // The points of one temperature and their fit share a colour.
+        let color = PALETTE[ti % PALETTE.len()];
         let mut sel: Vec<&Point> = points.iter().filter(|p| p.t == t).collect();
         sel.sort_by_key(|p| p.n);
         let ns: Vec<f64> = sel.iter().map(|p| p.n as f64).collect();
@@ -175,7 +177,9 @@ pub fn fig8(ctx: &Ctx) -> Result<Value> {
             ]);
         }
         fig = fig.with(
-            Series::points(&format!("T = {t}"), ns.clone(), ds.clone()).with_errors(es.clone()),
+            Series::points(&format!("T = {t}"), ns.clone(), ds.clone())
+                .with_errors(es.clone())
+                .with_color(color),
         );
         let fit = power_law(&ns, &ds, &es);
         if let Some((b, se, a)) = fit {
@@ -184,11 +188,10 @@ pub fn fig8(ctx: &Ctx) -> Result<Value> {
                 .map(|i| lo * (hi / lo).powf(i as f64 / 20.0))
                 .collect();
             let ys: Vec<f64> = xs.iter().map(|x| (a + b * x.ln()).exp()).collect();
-            fig = fig.with(Series::dashed(
-                &format!("T = {t}: N^({b:.2} ± {se:.2})"),
-                xs,
-                ys,
-            ));
+            fig = fig.with(
+                Series::dashed(&format!("T = {t}: fit ∝ N^({b:.2} ± {se:.2})"), xs, ys)
+                    .with_color(color),
+            );
         }
         fits.push(json!({"T": t, "exponent": fit.map(|f| f.0), "exponent_se": fit.map(|f| f.1), "points": ns.len()}));
     }
@@ -232,7 +235,7 @@ pub fn fig10(ctx: &Ctx) -> Result<Value> {
     let mut fig = Figure::new(
         &format!("Scaled mobility D_phi/kT * I0(dE/2kT)^2, dE = {de:.2}"),
         "N (sections)",
-        "scaled D (rad^2 / tau kT0)",
+        "scaled D̃ (rad² τ⁻¹ (kB·T0)⁻¹)",
     );
     fig.x_log = true;
     fig.y_log = true;

@@ -4,9 +4,7 @@
 
 use crate::plot::{ColorRange, Colormap, Figure, Heatmap, LegendPosition, PlotError, Series};
 use anyhow::Result;
-use polytube_runs::analysis::{
-    prepare_out, write_report, Analysis, MsdRow, PlotData, Report, KINK_TRACK_FRAMES,
-};
+use polytube_runs::analysis::{prepare_out, write_report, Analysis, MsdRow, PlotData, Report};
 use std::path::{Path, PathBuf};
 
 /// Writes the figures (PNG and SVG) and `analysis.json` into `out` (created if needed), and
@@ -39,7 +37,7 @@ pub fn write_outputs(analysis: &mut Analysis, out: &Path) -> Result<()> {
     save("deflection", plot_deflection(report, out))?;
     save("kymograph", plot_kymograph(report, data, out))?;
     save("kinks", plot_kinks(report, out))?;
-    save("kink_tracks", plot_kink_tracks(data, out))?;
+    save("kink_tracks", plot_kink_tracks(report, data, out))?;
     write_report(analysis, out, written, missing)
 }
 
@@ -158,7 +156,7 @@ fn plot_msd(report: &Report, data: &PlotData, out: &Path) -> Result<Option<Vec<P
     if pts.is_empty() {
         return Ok(None);
     }
-    let mut fig = Figure::new("Angular mean-square displacement", "t (tau)", "MSD (rad^2)");
+    let mut fig = Figure::new("Angular mean-square displacement", "t (τ)", "MSD (rad²)");
     fig.x_log = true;
     fig.y_log = true;
     fig.legend = LegendPosition::UpperLeft;
@@ -187,6 +185,19 @@ fn plot_msd(report: &Report, data: &PlotData, out: &Path) -> Result<Option<Vec<P
     saved(fig.save(out, "msd"))
 }
 
+/// The start of a window of one period in which the phases `a` and `b` both lie at least
+/// a quarter period from the edges: the edge goes in the middle of the larger gap between
+/// them on the circle.
+pub fn barrier_window(a: f64, b: f64, period: f64) -> f64 {
+    let (a, b) = (a.rem_euclid(period), b.rem_euclid(period));
+    let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+    if hi - lo >= period / 2.0 {
+        (lo + hi) / 2.0 - period
+    } else {
+        (hi + lo + period) / 2.0 - period
+    }
+}
+
 fn plot_barrier(report: &Report, data: &PlotData, out: &Path) -> Result<Option<Vec<PathBuf>>> {
     let bins = data.histogram.len();
     let cmax = data.histogram.iter().copied().max().unwrap_or(0);
@@ -195,23 +206,48 @@ fn plot_barrier(report: &Report, data: &PlotData, out: &Path) -> Result<Option<V
     }
     let period = std::f64::consts::TAU / report.inputs.model.p as f64;
     let h = period / bins as f64;
-    let mut xs = Vec::new();
-    let mut ys = Vec::new();
-    let mut es = Vec::new();
+    let extremes = report
+        .barrier
+        .as_ref()
+        .and_then(|b| Some((b.phase_min?.value, b.phase_max?.value)));
+    // The window of one period shown: [0, 2π/P) unless an extreme of V would sit on its
+    // frame.
+    let w0 = match extremes {
+        Some((a, b)) => {
+            let near_edge = |x: f64| {
+                let u = x.rem_euclid(period);
+                u.min(period - u) < 0.1 * period
+            };
+            if near_edge(a) || near_edge(b) {
+                barrier_window(a, b, period)
+            } else {
+                0.0
+            }
+        }
+        None => 0.0,
+    };
+    let place = |x: f64| w0 + (x - w0).rem_euclid(period);
+    let mut pts: Vec<(f64, f64, f64)> = Vec::new();
     for (i, &c) in data.histogram.iter().enumerate() {
         if c > 0 {
-            xs.push((i as f64 + 0.5) * h);
-            ys.push(-(c as f64 / cmax as f64).ln());
-            es.push(1.0 / (c as f64).sqrt());
+            pts.push((
+                place((i as f64 + 0.5) * h),
+                -(c as f64 / cmax as f64).ln(),
+                1.0 / (c as f64).sqrt(),
+            ));
         }
     }
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
+    let es: Vec<f64> = pts.iter().map(|p| p.2).collect();
     let mut fig = Figure::new(
-        "Barrier V(phi) over one period (0 = a protofilament direction)",
-        "phi mod 2 pi/P (rad)",
+        "Barrier V(φ) over one period (0 = a protofilament direction)",
+        "φ mod 2π/P (rad)",
         "V/kT",
     );
-    fig.x_range = Some((0.0, period));
-    fig = fig.with(Series::line("-ln p(phi)", xs, ys.clone()).with_errors(es));
+    fig.x_range = Some((w0, w0 + period));
+    fig = fig.with(Series::line("−ln p(φ)", xs, ys.clone()).with_errors(es));
     if let Some(b) = &report.barrier {
         let top = ys.iter().copied().fold(0.0, f64::max).max(1e-3);
         for (name, ph, color) in [
@@ -219,7 +255,7 @@ fn plot_barrier(report: &Report, data: &PlotData, out: &Path) -> Result<Option<V
             ("maximum", b.phase_max, RED),
         ] {
             if let Some(ph) = ph {
-                let x = ph.value.rem_euclid(period);
+                let x = place(ph.value);
                 fig = fig.with(Series::dashed(name, vec![x, x], vec![0.0, top]).with_color(color));
             }
         }
@@ -289,16 +325,29 @@ fn plot_kinks(report: &Report, out: &Path) -> Result<Option<Vec<PathBuf>>> {
     saved(fig.save(out, "kinks"))
 }
 
-fn plot_kink_tracks(data: &PlotData, out: &Path) -> Result<Option<Vec<PathBuf>>> {
+fn plot_kink_tracks(report: &Report, data: &PlotData, out: &Path) -> Result<Option<Vec<PathBuf>>> {
     if data.kink_marks.is_empty() {
         return Ok(None);
     }
     let mut fig = Figure::new(
-        &format!("Confostack-kinks in the first {KINK_TRACK_FRAMES} frames of the first replica"),
-        "t (tau)",
-        "ring n",
+        &format!(
+            "Confostack-kinks in the first {} frames of the first replica",
+            data.kink_track_frames
+        ),
+        "t (τ)",
+        "ring n (upper ring of the kink's step)",
     );
-    for (sign, name, color) in [(1, "+1 (towards growing psi)", RED), (-1, "-1", BLUE)] {
+    // Room above the top ring for the legend.
+    let n = report.inputs.model.n as f64;
+    fig.y_range = Some((-0.5, n - 0.5 + 0.2 * n.max(5.0)));
+    for (sign, name, color) in [
+        (
+            1,
+            "+1: the confostack turns towards growing ψ (its azimuth, counter-clockwise from +Z) as n grows",
+            RED,
+        ),
+        (-1, "−1: towards decreasing ψ", BLUE),
+    ] {
         let (ts, ns): (Vec<f64>, Vec<f64>) = data
             .kink_marks
             .iter()
@@ -328,9 +377,12 @@ fn plot_kymograph(report: &Report, data: &PlotData, out: &Path) -> Result<Option
                 .unwrap_or("the run"),
             k.frames_per_column
         ),
-        x_label: "t (tau)".into(),
+        x_label: "t (τ)".into(),
         y_label: "ring n + column j / P".into(),
-        colorbar_label: "s2".into(),
+        colorbar_label: match report.inputs.s_curved {
+            Some(sc) => format!("hinge sine s₂ (straight 0, curved {sc:.2})"),
+            None => "hinge sine s₂ (straight 0)".into(),
+        },
         n_rows: k.rows,
         n_cols: k.cols,
         values: k.values.clone(),
@@ -345,4 +397,30 @@ fn plot_kymograph(report: &Report, data: &PlotData, out: &Path) -> Result<Option
         ..Heatmap::default()
     };
     saved(map.save(out, "kymograph"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::barrier_window;
+
+    #[test]
+    fn the_barrier_window_keeps_both_extremes_off_the_frame() {
+        let p = 0.48;
+        for (a, b) in [
+            (0.4802, 0.08),
+            (-0.003, 0.2),
+            (0.1, 0.34),
+            (0.0, 0.24),
+            (0.3, 0.31),
+        ] {
+            let w0 = barrier_window(a, b, p);
+            for x in [a, b] {
+                let u = (x - w0).rem_euclid(p);
+                assert!(
+                    u >= p / 4.0 - 1e-12 && u <= 3.0 * p / 4.0 + 1e-12,
+                    "{a} {b}: {x} at {u} of {p}"
+                );
+            }
+        }
+    }
 }

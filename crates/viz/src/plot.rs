@@ -505,14 +505,25 @@ impl Axis {
                     m == 1.0 || m == 2.0 || m == 5.0
                 })
                 .collect();
-            if major.len() < 3 {
-                major = minor.clone();
-            }
         }
         self.major = major;
         self.minor = minor;
-        if self.major.len() < 2 {
-            // Well inside one decade (e.g. 12 … 18): linear ticks read best.
+        if self.major.len() < 3 {
+            // Less than a decade with fewer than three 1-2-5 values (e.g. 8 … 20, where
+            // they are 10 and 20 only): finer mantissas, kept about evenly spaced on the
+            // log scale (8, 10, 12, 14, 16, 20).
+            let fine = self.fine_log_ticks();
+            if fine.len() >= 3 {
+                self.decimals = fine.iter().map(|&v| decimals_of(v)).max().unwrap_or(0);
+                let max_abs = self.lo.abs().max(self.hi.abs());
+                self.scientific = !(1e-3..1e5).contains(&max_abs);
+                self.major = fine;
+                self.linear_labels = true;
+                return;
+            }
+        }
+        if self.major.len() < 3 {
+            // Well inside one decade (e.g. 12 … 13): linear ticks read best.
             let mut lin = Axis {
                 log: false,
                 major: Vec::new(),
@@ -526,6 +537,32 @@ impl Axis {
             self.scientific = lin.scientific;
             self.linear_labels = true;
         }
+    }
+
+    /// Mantissas 1, 1.2, 1.4, … 2, 2.5, 3, … 9 of every decade inside the axis, thinned
+    /// so that neighbours are at least an eighth of the axis apart on the log scale.
+    fn fine_log_ticks(&self) -> Vec<f64> {
+        const MANTISSAS: [f64; 14] = [
+            1.0, 1.2, 1.4, 1.6, 1.8, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0,
+        ];
+        let (llo, lhi) = (self.lo.log10(), self.hi.log10());
+        let gap = (lhi - llo) / 8.0;
+        let mut out: Vec<f64> = Vec::new();
+        for e in llo.floor() as i32..=lhi.ceil() as i32 {
+            for m in MANTISSAS {
+                let v = m * 10f64.powi(e);
+                if v < self.lo * (1.0 - 1e-12) || v > self.hi * (1.0 + 1e-12) {
+                    continue;
+                }
+                if out
+                    .last()
+                    .is_none_or(|&p| v.log10() - p.log10() >= gap * (1.0 - 1e-9))
+                {
+                    out.push(v);
+                }
+            }
+        }
+        out
     }
 
     fn fraction(&self, v: f64) -> f64 {
@@ -569,6 +606,16 @@ impl Axis {
             format!("{:.*}", self.decimals, v)
         }
     }
+}
+
+/// The decimals that print `v` exactly (up to 6).
+fn decimals_of(v: f64) -> usize {
+    (0..6)
+        .find(|&d| {
+            let f = 10f64.powi(d as i32);
+            ((v * f).round() / f - v).abs() <= 1e-9 * v.abs().max(1e-300)
+        })
+        .unwrap_or(6)
 }
 
 fn superscript(n: i32) -> String {
@@ -1929,17 +1976,23 @@ mod tests {
         let a = Axis::new(-0.13, 0.13, false);
         assert!(a.major.contains(&0.0));
         assert_eq!(a.label(0.05), "0.05");
-        // Less than a decade: every mantissa is labelled rather than just 10 and 20.
+        // Less than a decade: finer mantissas about evenly spread on the log scale,
+        // rather than just 10 and 20 (or 8, 9, 10, 20).
         let narrow = Axis::new(6.0, 28.0, true);
-        assert_eq!(narrow.major, vec![6.0, 7.0, 8.0, 9.0, 10.0, 20.0]);
+        assert_eq!(narrow.major, vec![6.0, 8.0, 10.0, 14.0, 18.0, 25.0]);
+        let fig8 = Axis::new(7.5, 21.0, true);
+        assert_eq!(fig8.major, vec![8.0, 10.0, 12.0, 14.0, 16.0, 20.0]);
+        assert_eq!(fig8.label(12.0), "12");
+        let small = Axis::new(0.11, 0.33, true);
+        assert!(small.major.contains(&0.12), "{:?}", small.major);
+        assert_eq!(small.label(0.12), "0.12");
         let wide = Axis::new(0.5, 3000.0, true);
         assert_eq!(wide.major, vec![1.0, 10.0, 100.0, 1000.0]);
         let narrower = Axis::new(12.0, 18.0, true);
-        assert_eq!(
-            narrower.major,
-            vec![12.0, 13.0, 14.0, 15.0, 16.0, 17.0, 18.0]
-        );
-        assert_eq!(narrower.label(15.0), "15");
+        assert_eq!(narrower.major, vec![12.0, 14.0, 16.0, 18.0]);
+        let narrowest = Axis::new(12.0, 13.0, true);
+        assert!(narrowest.major.len() >= 3);
+        assert_eq!(narrower.label(14.0), "14");
     }
 
     #[test]

@@ -347,7 +347,7 @@ fn three_circle_cmd(a: &ThreeCircleArgs) -> Result<Output> {
     );
     if let Some(m) = &minimum {
         t += &format!(
-            "mu_s = {}\n  delta_r = {:.8}\n  delta_x = {:.8}\n  energy  = {:.8}\n  state   = {}\n",
+            "mu_s = {} kB·T0/d²\n  delta_r = {:.8} d\n  delta_x = {:.8} d\n  energy  = {:.8} kB·T0\n  state   = {}\n",
             base.mu_s,
             m.delta_r,
             m.delta_x,
@@ -356,6 +356,7 @@ fn three_circle_cmd(a: &ThreeCircleArgs) -> Result<Output> {
         );
     }
     if let Some(s) = &scan {
+        t += "mu_s in kB·T0/d², energies in kB·T0, delta_r and delta_x in d\n";
         t += &format!(
             "{:>14} {:>14} {:>14} {:>14} {:>12} {:>12}  state\n",
             "mu_s", "E_cylinder", "E_full", "E_global", "delta_r", "delta_x"
@@ -377,7 +378,7 @@ fn three_circle_cmd(a: &ThreeCircleArgs) -> Result<Output> {
         }
         for tr in &s.transitions {
             t += &format!(
-                "transition {} -> {} at mu_s = {:.10e}\n",
+                "transition {} -> {} at mu_s = {:.10e} kB·T0/d²\n",
                 tr.from.as_str(),
                 tr.to.as_str(),
                 tr.mu_s
@@ -420,14 +421,14 @@ fn kink_cmd(a: &KinkArgs) -> Result<Output> {
         return Ok(Output::Json(v));
     }
     let mut t = format!(
-        "confostack kink  Cp = {}  W = {}  L = {}  P = {}\n  ell             = {:.10}\n  pi*ell          = {:.10}\n  regime          = {}\n",
+        "confostack kink  Cp = {} kB·T0·d  W = {} kB·T0/d  L = {} d  P = {}\n  ell             = {:.10} d\n  pi*ell          = {:.10} d  (the length where the kink appears)\n  regime          = {}\n",
         a.cp, a.w, a.length, a.p, sol.ell, sol.critical_length, regime
     );
     if let (Some(m), Some(m1)) = (sol.m, sol.m_complement) {
         t += &format!("  m               = {m:.12}\n  (m-1)/m         = {m1:.6e}\n");
     }
     t += &format!(
-        "  barrier         = {:.10}  (integrated along the profile)\n  closed form     = {:.10}  (paper eq. deltaEapp)\n  W L             = {:.10}\n  8 Cp~/ell       = {:.10}\n",
+        "  barrier         = {:.10} kB·T0  (integrated along the profile)\n  closed form     = {:.10} kB·T0  (the paper's approximate closed form of the barrier)\n  W L             = {:.10} kB·T0  (the uniform state)\n  8 Cp~/ell       = {:.10} kB·T0  (the infinite-length plateau)\n",
         sol.barrier, sol.barrier_closed_form, sol.barrier_uniform, sol.barrier_plateau
     );
     if let Some(p) = &profile {
@@ -459,7 +460,7 @@ fn kink_density_cmd(a: &KinkDensityArgs) -> Result<Output> {
         return Ok(Output::Json(serde_json::to_value(d)?));
     }
     Ok(Output::Text(format!(
-        "kink density  N = {}  T = {}\n  P          = {:.10}\n  P1         = {:.10}\n  barrier    = {:.10}\n  N*P1       = {:.10}\n",
+        "kink density  N = {}  T = {} kB·T0\n  P          = {:.10}  (probability of at least one kink)\n  P1         = {:.10}  (probability of a kink per section)\n  barrier    = {:.10} kB·T0\n  N*P1       = {:.10}  (mean number of kinks)\n",
         d.sections, d.temperature, d.p, d.p1, d.barrier, d.mean_kinks
     )))
 }
@@ -502,13 +503,13 @@ fn rotor_cmd(a: &RotorArgs) -> Result<Output> {
         return Ok(Output::Json(v));
     }
     let mut t = format!(
-        "rigid rotor  kappa = {}  N = {}  T = {}  barrier = {}  P = {}  gamma = {}  m = {}\n  xi_perp  = {:.8e}\n  xi_phi0  = {:.8e}\n  D_phi0   = {:.8e}\n  I0(dE/2kT) = {:.8e}\n  D_phi    = {:.8e}\n  D_tilde  = {:.8e}\n",
+        "rigid rotor  kappa = {} 1/d  N = {}  T = {} kB·T0  barrier = {} kB·T0  P = {}  gamma = {} 1/τ  m = {}\n  xi_perp  = {:.8e} kB·T0·τ/d³  (friction per length)\n  xi_phi0  = {:.8e} kB·T0·τ/rad²  (rotational friction)\n  D_phi0   = {:.8e} rad²/τ\n  I0(dE/2kT) = {:.8e}\n  D_phi    = {:.8e} rad²/τ\n  D_tilde  = {:.8e} rad² τ⁻¹ (kB·T0)⁻¹\n",
         a.kappa, n, a.temperature, a.barrier, a.p, a.gamma, a.mass,
         r.xi_perp, r.xi_phi0, r.d_phi0, r.i0, r.d_phi, r.d_tilde
     );
     if let Some(f) = &arc {
         t += &format!(
-            "bead arc (clamped rings left out: {})\n{:>14} {:>16} {:>16}\n{:>14} {:>16.8e} {:>16.8e}\n{:>14} {:>16.8e} {:>16.8e}\n{:>14} {:>16.8e} {:>16.8e}\n",
+            "bead arc (clamped rings left out: {}; xi in kB·T0·τ/rad², D in rad²/τ)\n{:>14} {:>16} {:>16}\n{:>14} {:>16.8e} {:>16.8e}\n{:>14} {:>16.8e} {:>16.8e}\n{:>14} {:>16.8e} {:>16.8e}\n",
             f.clamp_rings, "", "xi", "D = kT/xi",
             "beads", f.xi_beads, f.d_beads,
             "centerline", f.xi_centerline, f.d_centerline,
@@ -534,13 +535,13 @@ fn kink_deflection_cmd(a: &KinkDeflectionArgs) -> Result<Output> {
         })));
     }
     let mut t = format!(
-        "single short kink model  kappa = {}  N = {}  P = {}\n{:>10} {:>16}\n",
-        d.kappa, d.sections, d.p, "s", "rms_y"
+        "single short kink model  kappa = {} 1/d  N = {}  P = {}\n{:>10} {:>16}\n",
+        d.kappa, d.sections, d.p, "s (d)", "rms_y (d)"
     );
     for (s, y) in d.s.iter().zip(&d.rms_y) {
         t += &format!("{s:>10.4} {y:>16.8e}\n");
     }
-    t += &format!("max rms_y = {:.8e} at s = {}\n", d.max, d.s_at_max);
+    t += &format!("max rms_y = {:.8e} d at s = {} d\n", d.max, d.s_at_max);
     Ok(Output::Text(t))
 }
 
@@ -575,11 +576,15 @@ fn hinge_cmd(a: &HingeArgs) -> Result<Output> {
     t += &format!("{:>26} {:>16} {:>16}\n", "", "per hinge", "this split");
     let rows: [(&str, f64, f64); 6] = [
         ("curved minimum s*", one.s_min, lattice.s_min),
-        ("depth dG", one.depth, lattice.depth),
+        ("depth dG (kB·T0)", one.depth, lattice.depth),
         ("barrier position s_b", one.s_barrier, lattice.s_barrier),
-        ("barrier dG_b", one.barrier, lattice.barrier),
-        ("curvature E''(s*)", one.curvature, lattice.curvature),
-        ("mu_b2", one.mu_b2, lattice.mu_b2),
+        ("barrier dG_b (kB·T0)", one.barrier, lattice.barrier),
+        (
+            "curvature E''(s*) (kB·T0)",
+            one.curvature,
+            lattice.curvature,
+        ),
+        ("mu_b2 (kB·T0)", one.mu_b2, lattice.mu_b2),
     ];
     for (name, x, y) in rows {
         t += &format!("{name:>26} {x:>16.6} {y:>16.6}\n");

@@ -12,7 +12,7 @@ use super::subreports::{
 use super::timeseries::{last_recorded_step, read_timeseries, Timeseries};
 use super::{
     input_err, thin_vec, AnalysisOptions, BLOCKS_PER_REPLICA, DEFAULT_SKIP_FRACTION, FORMAT,
-    PLOT_CIRCLES,
+    KINK_TRACK_FRAMES, PLOT_CIRCLES,
 };
 use anyhow::Result;
 use polytube_analysis::observables::stats::BlockedStats;
@@ -165,6 +165,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
 
     plots.transitions = thin_vec(&pass.transitions, PLOT_CIRCLES);
     plots.kink_marks = std::mem::take(&mut pass.kink_marks);
+    plots.kink_track_frames = pass.first_replica_frames.min(KINK_TRACK_FRAMES);
 
     let report = Report {
         format: FORMAT,

@@ -519,8 +519,11 @@ pub struct PlotData {
     pub msd_without_fit: Vec<MsdRow>,
     /// The kymograph of the first replica.
     pub kymograph: Option<Kymograph>,
-    /// (t, ring, sign) of the counted kinks in the first replica's first 400 frames.
+    /// (t, ring, sign) of the counted kinks in the first replica's first
+    /// [`KINK_TRACK_FRAMES`](super::KINK_TRACK_FRAMES) frames.
     pub kink_marks: Vec<(f64, usize, i8)>,
+    /// The frames those marks come from (at most `KINK_TRACK_FRAMES`).
+    pub kink_track_frames: usize,
 }
 
 // ---------------------------------------------------------------------------------------

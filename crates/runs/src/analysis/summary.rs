@@ -151,7 +151,8 @@ pub fn summary_text(r: &Report) -> String {
     if let Some(c) = &r.conformation {
         let _ = writeln!(
             s,
-            "rings: cylinder {}, partial {}, full {}; curved hinges/ring {}; zigzag {}; \
+            "rings: cylinder {}, partial {}, full {}; curved hinges/ring {}; neighbour alignment \
+             <cos(psi_n+1 - psi_n)> = {} (+1: aligned, as in an arc; -1: a perfect zigzag); \
              twist {} rad/ring ({}), coherence length {} rings",
             m(&c.fractions.cylinder),
             m(&c.fractions.partial),
