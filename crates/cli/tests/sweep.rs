@@ -121,7 +121,8 @@ fn local_and_task_runs_collect_identically() {
         &s(&wider),
         "--out",
         &s(&w),
-        "--emit-slurm",
+        "--task",
+        "0",
     ]));
     let wi = json(&w.join("index.json"));
     let seed_of = |doc: &serde_json::Value, n: i64| {
@@ -215,9 +216,10 @@ fn list_tasks_and_emit_slurm() {
         script.contains(&format!("--out '{}'", s(&out_dir))),
         "{script}"
     );
+    assert!(!out_dir.exists(), "--emit-slurm writes nothing");
     assert!(
-        out_dir.join("slurm").is_dir(),
-        "the log folder exists for sbatch"
+        script.contains(&format!("mkdir -p '{}'", s(&out_dir.join("slurm")))),
+        "the script says to create the log folder: {script}"
     );
 
     let o = polytube(&[

@@ -183,11 +183,17 @@ pub fn num(x: f64) -> String {
 }
 
 /// Runs the figures `ids` (or every one for `all`) into `out`.
+///
+/// A figure whose `summary.json` in `out` records another fidelity (for example the
+/// committed standard results under `reproduction/`) is not overwritten unless
+/// `overwrite`: the call then fails, before computing anything, with an [`InputError`]
+/// naming the figures and what to do.
 pub fn reproduce(
     ids: &[String],
     fidelity: Fidelity,
     out: &Path,
     threads: Option<usize>,
+    overwrite: bool,
     progress: &dyn ProgressFactory,
 ) -> Result<()> {
     let all = figures();
@@ -210,6 +216,27 @@ pub fn reproduce(
         }
         v
     };
+    if !overwrite {
+        let clash: Vec<String> = chosen
+            .iter()
+            .filter_map(|f| {
+                let path = out.join(f.id).join("summary.json");
+                let prev = read_summary(&path)?;
+                let had = prev.get("fidelity").and_then(Value::as_str)?.to_string();
+                (had != fidelity.name()).then(|| format!("`{}` ({had})", path.display()))
+            })
+            .collect();
+        if !clash.is_empty() {
+            return Err(InputError::new(format!(
+                "--{} would overwrite results of another fidelity: {}; pass another --out \
+                 (e.g. --out runs/reproduction-{}) or --overwrite to replace them",
+                fidelity.name(),
+                clash.join(", "),
+                fidelity.name()
+            ))
+            .into());
+        }
+    }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create `{}`", out.display()))?;
     let total = Instant::now();
     for (k, f) in chosen.iter().enumerate() {

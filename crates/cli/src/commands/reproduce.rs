@@ -20,9 +20,14 @@ pub struct ReproduceArgs {
     /// The paper's statistics.
     #[arg(long)]
     pub full: bool,
-    /// Output folder (one sub-folder per figure).
+    /// Output folder (one sub-folder per figure). A figure there whose summary.json
+    /// records another fidelity (the committed standard results under `reproduction/`)
+    /// is refused unless --overwrite.
     #[arg(long, default_value = "reproduction")]
     pub out: PathBuf,
+    /// Replace the results of a figure computed at another fidelity.
+    #[arg(long, alias = "force")]
+    pub overwrite: bool,
     /// Threads for parallel runs (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -56,6 +61,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         fidelity,
         &args.out,
         args.threads,
+        args.overwrite,
         &Terminal::default(),
     )
 }

@@ -83,9 +83,8 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         return Ok(());
     }
     if args.emit_slurm {
-        sweep.setup()?;
-        std::fs::create_dir_all(sweep.out.join(files::SLURM))
-            .with_context(|| format!("cannot create `{}`", sweep.out.display()))?;
+        // Writes nothing: the tasks set the sweep folder up themselves, and the script
+        // says to create the log folder before submitting.
         let script = slurm_script(&sweep, plan_path, args)?;
         print!("{script}");
         return Ok(());
@@ -245,7 +244,13 @@ fn slurm_script(sweep: &Sweep, plan_path: &Path, args: &SweepArgs) -> Result<Str
         sweep.plan.replicas,
         if sweep.plan.replicas == 1 { "" } else { "s" }
     ));
-    s.push_str("# Submit with `sbatch SCRIPT`; when every task has finished, merge them with\n");
+    s.push_str(&format!(
+        "# Submit with `mkdir -p {} && sbatch SCRIPT` (Slurm writes the tasks' logs there\n",
+        sh_quote(&out.join(files::SLURM).display().to_string())
+    ));
+    s.push_str(
+        "# and does not create the folder); when every task has finished, merge them with\n",
+    );
     s.push_str(&format!(
         "#   {} sweep collect {}\n",
         sh_quote(&exe.display().to_string()),
