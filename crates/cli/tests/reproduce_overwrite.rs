@@ -15,7 +15,12 @@ fn results_of_another_fidelity_are_kept_unless_overwrite() {
     let o = polytube(&["reproduce", "fig1", "--quick", "--out", &out]);
     assert_input_error(&o, "would overwrite results of another fidelity");
     assert_eq!(std::fs::read_to_string(&summary).unwrap(), standard);
-    assert_eq!(std::fs::read_dir(summary.parent().unwrap()).unwrap().count(), 1);
+    assert_eq!(
+        std::fs::read_dir(summary.parent().unwrap())
+            .unwrap()
+            .count(),
+        1
+    );
     ok(&polytube(&[
         "reproduce",
         "fig1",

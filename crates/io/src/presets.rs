@@ -120,6 +120,157 @@ pub fn lookup(name: &str, origin: &str) -> Result<RunConfig, ConfigError> {
         })
 }
 
+/// The unit and meaning of every key of a configuration, `(table, key, comment)`, for
+/// [`annotated_toml`].
+pub const KEY_NOTES: &[(&str, &str, &str)] = &[
+    ("", "version", "configuration format version"),
+    ("model", "P", "P, protofilaments (vertices per ring)"),
+    (
+        "model",
+        "N",
+        "N, sections (dimer rings); the tube has 2N + 1 vertex rings",
+    ),
+    (
+        "model",
+        "diagonals",
+        "how squares are split into triangles: crossed, zigzag or uniform",
+    ),
+    (
+        "model",
+        "mu_s",
+        "μs, stretching rigidity of B1–B3 edges, kB·T0/d²",
+    ),
+    (
+        "model",
+        "mu_s4",
+        "μs4, stretching rigidity of the B4 diagonals, kB·T0/d²",
+    ),
+    (
+        "model",
+        "mu_b1",
+        "μb1, bending rigidity across B1 edges, kB·T0",
+    ),
+    (
+        "model",
+        "mu_b3",
+        "μb3, bending rigidity across B3 edges, kB·T0",
+    ),
+    (
+        "model",
+        "mu_b4",
+        "μb4, bending rigidity across B4 diagonals, kB·T0",
+    ),
+    (
+        "model",
+        "A",
+        "A, quartic coefficient of the hinge potential A s⁴ + B s³ + C s², kB·T0",
+    ),
+    (
+        "model",
+        "B",
+        "B, cubic coefficient of the hinge potential, kB·T0",
+    ),
+    (
+        "model",
+        "C",
+        "C, quadratic coefficient of the hinge potential, kB·T0",
+    ),
+    (
+        "model",
+        "mu_c",
+        "μc, cooperativity of consecutive hinges of a protofilament, kB·T0",
+    ),
+    (
+        "dynamics",
+        "T",
+        "T, temperature, T0 (kB·T = T); 0 runs deterministic",
+    ),
+    ("dynamics", "gamma", "γ, damping rate, 1/τ"),
+    ("dynamics", "m", "m, bead mass, units of m"),
+    ("dynamics", "dt", "Δt, time step, τ"),
+    ("dynamics", "integrator", "bbk (the paper's), baoab or gjf"),
+    ("dynamics", "seed", "seed of the noise stream"),
+    (
+        "dynamics",
+        "clamp_rings",
+        "rings held at their reference positions, from ring 0 (0: free)",
+    ),
+    ("dynamics", "steps", "steps of the run"),
+    (
+        "dynamics",
+        "initial",
+        "start shape: cylinder, full, arc, zigzag, helix or random",
+    ),
+    (
+        "output",
+        "trajectory_every",
+        "steps between trajectory frames (0: none)",
+    ),
+    (
+        "output",
+        "timeseries_every",
+        "steps between time-series rows (0: none)",
+    ),
+    (
+        "output",
+        "checkpoint_every",
+        "steps between checkpoints (0: by time only)",
+    ),
+    (
+        "output",
+        "checkpoint_seconds",
+        "wall-clock seconds between checkpoints (0: off)",
+    ),
+    ("output", "progress", "progress bar on a terminal"),
+];
+
+/// `text`, a configuration as [`RunConfig::to_toml_string`] writes it, with the unit and
+/// meaning of every key of [`KEY_NOTES`] as a TOML comment at the end of its line
+/// (aligned), e.g. `mu_s = 40000.0   # μs, stretching rigidity of B1–B3 edges, kB·T0/d²`.
+/// The result is still the same configuration as TOML.
+pub fn annotate_toml(text: &str) -> String {
+    let mut table = String::new();
+    let lines: Vec<&str> = text.lines().collect();
+    let width = lines
+        .iter()
+        .filter(|l| l.contains(" = ") && !l.starts_with('#'))
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0);
+    let mut out = String::new();
+    for line in lines {
+        let trimmed = line.trim();
+        if let Some(name) = trimmed.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
+            table = name.to_string();
+        }
+        let note = trimmed
+            .split_once(" = ")
+            .filter(|_| !trimmed.starts_with('#'))
+            .and_then(|(key, _)| {
+                KEY_NOTES
+                    .iter()
+                    .find(|(t, k, _)| *t == table && *k == key.trim())
+            });
+        match note {
+            Some((_, _, n)) => {
+                let pad = width + 3 - line.chars().count();
+                out.push_str(&format!("{line}{}# {n}\n", " ".repeat(pad)));
+            }
+            None => {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+    }
+    out
+}
+
+/// The configuration as TOML with every key's unit and meaning as a comment
+/// ([`annotate_toml`]); what `polytube presets --show NAME` prints.
+pub fn annotated_toml(cfg: &RunConfig) -> Result<String, ConfigError> {
+    Ok(annotate_toml(&cfg.to_toml_string()?))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -232,6 +383,23 @@ mod tests {
             e,
             "preset: unknown preset `wibble`; known presets: wobble, ring, zigzag-repulsive, \
              coop-helix-300, coop-helix-200, coop-arc-0"
+        );
+    }
+    #[test]
+    fn annotated_toml_comments_every_key_and_parses_back_to_the_same_config() {
+        for p in all() {
+            let text = annotated_toml(&p.config).unwrap();
+            let back = RunConfig::from_str(&text, p.name).unwrap();
+            assert_eq!(back, p.config, "{}", p.name);
+            for line in text.lines().filter(|l| l.contains(" = ")) {
+                assert!(line.contains("   # "), "{}: no comment on `{line}`", p.name);
+            }
+        }
+        let text = annotated_toml(&preset("wobble").unwrap()).unwrap();
+        assert!(
+            text.contains("mu_s = 40000.0")
+                && text.contains("# μs, stretching rigidity of B1–B3 edges, kB·T0/d²"),
+            "{text}"
         );
     }
 }

@@ -468,7 +468,8 @@ fn summarize_rings(rings: &[String]) -> String {
 /// Arguments of `polytube presets`.
 #[derive(Debug, Args)]
 pub struct PresetsArgs {
-    /// Print this preset's full configuration as TOML.
+    /// Print this preset's full configuration as TOML, every key's unit and meaning in a
+    /// comment (a file that `polytube run` accepts).
     #[arg(long)]
     pub show: Option<String>,
 }
@@ -477,7 +478,10 @@ pub struct PresetsArgs {
 pub fn presets(args: &PresetsArgs) -> Result<()> {
     if let Some(name) = &args.show {
         let cfg = polytube_io::presets::preset(name).map_err(InputError::from)?;
-        print!("{}", cfg.to_toml_string().map_err(InputError::from)?);
+        print!(
+            "{}",
+            polytube_io::presets::annotated_toml(&cfg).map_err(InputError::from)?
+        );
         return Ok(());
     }
     for p in polytube_io::presets::all() {
