@@ -80,7 +80,7 @@ pub(super) fn short_for_diffusion(
     let msd_reached = d.curve.iter().map(|r| r.msd).fold(f64::NAN, f64::max);
     let p2 = period * period;
     let hop = p2 / (2.0 * dphi);
-    let short_msd = !(msd_reached >= PERIODS_SQUARED * p2);
+    let short_msd = msd_reached.is_finite() && msd_reached < PERIODS_SQUARED * p2;
     let short_time = dphi > 0.0 && longest_replica < PERIODS_SQUARED * hop;
     (short_msd || short_time).then(|| {
         format!(

@@ -15,6 +15,7 @@ use polytube_core::ForceField;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 
+/// The kymograph accumulator: columns of `per_col` frames, merged pairwise whenever
 /// there are more than [`KYMOGRAPH_COLUMNS`].
 pub(super) struct KymoAcc {
     rows: usize,

@@ -429,7 +429,7 @@ pub struct ScaledMobilityReport {
 /// Everything `analysis.json` holds.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
-    /// [`FORMAT`].
+    /// [`FORMAT`](super::FORMAT).
     pub format: &'static str,
     /// What went in.
     pub inputs: Inputs,
@@ -457,7 +457,7 @@ pub struct Report {
     pub rotor: Option<RotorReport>,
     /// D̃.
     pub scaled_mobility: Option<ScaledMobilityReport>,
-    /// The figures written (file names), filled by [`write_report`].
+    /// The figures written (file names), filled by [`write_report`](super::write_report).
     pub plots: Vec<String>,
     /// Why each missing (`null`) value is missing, keyed by its dotted path.
     pub unavailable: BTreeMap<String, String>,
@@ -477,7 +477,7 @@ pub struct Analysis {
 /// A transition state, for the figures.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TransitionPoint {
-    /// Index of the replica (in the order of [`RunSet::runs`]).
+    /// Index of the replica (in the order of [`RunSet::runs`](super::RunSet::runs)).
     pub replica: usize,
     /// Time, τ.
     pub t: f64,

@@ -207,8 +207,6 @@ pub(super) fn read_timeseries(
     Ok(ts)
 }
 
-/// The kymograph accumulator: columns of `per_col` frames, merged pairwise whenever
-
 #[cfg(test)]
 mod tests {
     use super::*;
