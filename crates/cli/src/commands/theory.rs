@@ -460,7 +460,7 @@ fn kink_density_cmd(a: &KinkDensityArgs) -> Result<Output> {
         return Ok(Output::Json(serde_json::to_value(d)?));
     }
     Ok(Output::Text(format!(
-        "kink density  N = {}  T = {} kB·T0\n  P          = {:.10}  (probability of at least one kink)\n  P1         = {:.10}  (probability of a kink per section)\n  barrier    = {:.10} kB·T0\n  N*P1       = {:.10}  (mean number of kinks)\n",
+        "kink density  N = {}  T = {} T0\n  P          = {:.10}  (probability of at least one kink)\n  P1         = {:.10}  (probability of a kink per section)\n  barrier    = {:.10} kB·T0\n  N*P1       = {:.10}  (mean number of kinks)\n",
         d.sections, d.temperature, d.p, d.p1, d.barrier, d.mean_kinks
     )))
 }
@@ -503,7 +503,7 @@ fn rotor_cmd(a: &RotorArgs) -> Result<Output> {
         return Ok(Output::Json(v));
     }
     let mut t = format!(
-        "rigid rotor  kappa = {} 1/d  N = {}  T = {} kB·T0  barrier = {} kB·T0  P = {}  gamma = {} 1/τ  m = {}\n  xi_perp  = {:.8e} kB·T0·τ/d³  (friction per length)\n  xi_phi0  = {:.8e} kB·T0·τ/rad²  (rotational friction)\n  D_phi0   = {:.8e} rad²/τ\n  I0(dE/2kT) = {:.8e}\n  D_phi    = {:.8e} rad²/τ\n  D_tilde  = {:.8e} rad² τ⁻¹ (kB·T0)⁻¹\n",
+        "rigid rotor  kappa = {} 1/d  N = {}  T = {} T0  barrier = {} kB·T0  P = {}  gamma = {} 1/τ  m = {}\n  xi_perp  = {:.8e} kB·T0·τ/d³  (friction per length)\n  xi_phi0  = {:.8e} kB·T0·τ/rad²  (rotational friction)\n  D_phi0   = {:.8e} rad²/τ\n  I0(dE/2kT) = {:.8e}\n  D_phi    = {:.8e} rad²/τ\n  D_tilde  = {:.8e} rad² τ⁻¹ (kB·T0)⁻¹\n",
         a.kappa, n, a.temperature, a.barrier, a.p, a.gamma, a.mass,
         r.xi_perp, r.xi_phi0, r.d_phi0, r.i0, r.d_phi, r.d_tilde
     );
