@@ -1,10 +1,10 @@
-//! The paper's experiments as named run configurations (SPEC §5's table of presets).
+//! The paper's experiments as named run configurations.
 //!
-//! A preset is a complete [`RunConfig`]: SPEC §5's defaults with the experiment's values
+//! A preset is a complete [`RunConfig`]: the model's defaults with the experiment's values
 //! laid over them. A configuration file or the command line starts from one
 //! (`preset = "ring"`, `--preset ring`) and overrides what it needs (`--set
 //! model.mu_s=1e5` for the other ring of Fig. 2). Values the paper does not state are
-//! the ones SPEC §5 marks with *. To add a preset: add a `Preset` to [`all`], with a
+//! the defaults of `polytube_core::ModelParams` and `DynamicsParams`. To add a preset: add a `Preset` to [`all`], with a
 //! one-line description naming its figure; the tests check that every preset validates
 //! and that the names are unique.
 
@@ -24,7 +24,7 @@ pub struct Preset {
     pub config: RunConfig,
 }
 
-/// SPEC §5's defaults with the given model and dynamics changes, and output intervals.
+/// The defaults with the given model and dynamics changes, and output intervals.
 fn base(
     n: usize,
     t: f64,
@@ -350,7 +350,7 @@ mod tests {
                 "{name}"
             );
         }
-        // Everything a preset does not name stays at SPEC §5's default.
+        // Everything a preset does not name stays at its default.
         let d = RunConfig::default();
         for p in all() {
             let m = &p.config.model;

@@ -1,5 +1,5 @@
-//! Beyond the paper: the clamped tube (N = 20, T = 3) at several cooperativities μc, SPEC
-//! §5's 50 and much stronger ones, against the paper's kink density (P1 ≈ 0.018), its
+//! Beyond the paper: the clamped tube (N = 20, T = 3) at several cooperativities μc, the
+//! default 50 and much stronger ones, against the paper's kink density (P1 ≈ 0.018), its
 //! threefold excess of kinks at the transition and its barrier of 12.5 found by V(φ) and
 //! by the deflection. A sweep over μc ([`polytube_runs::sweep`]), each point analysed with
 //! [`polytube_runs::analysis`].

@@ -284,7 +284,7 @@ pub fn fig7(ctx: &Ctx) -> Result<Value> {
 }
 
 /// Rotates positions about Z by −Φ, Φ the azimuth of the end, so that the end lies in the
-/// xz plane (the co-moving frame, SPEC §7).
+/// xz plane (the co-moving frame).
 fn comoving_positions(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
     let c = centerline(x, p);
     let end = c[c.len() - 1];

@@ -1,5 +1,5 @@
-//! `polytube analyze RUN_DIR [RUN_DIR...]`: every observable of SPEC §7 from one or several
-//! run directories (replicas pooled), with errors, the theory beside it (SPEC §8),
+//! `polytube analyze RUN_DIR [RUN_DIR...]`: every observable from one or several
+//! run directories (replicas pooled), with errors, the theory beside it,
 //! `analysis.json` and the figures. The work is done by [`polytube_runs::analysis`]; this file
 //! only reads the flags and prints.
 

@@ -1,4 +1,4 @@
-//! `polytube theory …`: the paper's phenomenological models (SPEC §8–§9) from the command
+//! `polytube theory …`: the paper's phenomenological models from the command
 //! line. Every number comes from `polytube_analysis::theory`, where it is tested; this file
 //! only parses flags, checks them (naming the flag in the error) and prints either a
 //! readable table or, with `--json`, one JSON object.
@@ -39,7 +39,7 @@ pub enum TheoryCmd {
     Hinge(HingeArgs),
 }
 
-/// The hinge potential A s⁴ + B s³ + C s² (SPEC §5's values by default).
+/// The hinge potential A s⁴ + B s³ + C s² (the model's default values by default).
 #[derive(Args, Debug, Clone)]
 pub struct HingeCoeffs {
     /// Hinge coefficient A (kB·T0).
@@ -183,7 +183,7 @@ pub struct KinkDeflectionArgs {
     pub json: bool,
 }
 
-/// How the lattice's squares are split (SPEC §2).
+/// How the lattice's squares are split into triangles.
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DiagonalsArg {
     /// Both diagonals: each hinge counted twice.

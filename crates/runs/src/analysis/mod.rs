@@ -1,6 +1,6 @@
 //! The analysis pipeline behind `polytube analyze`: from one or several run directories to
-//! every observable of SPEC §7 with its error, the paper's theory curves beside them
-//! (SPEC §8), `analysis.json` and the figures.
+//! every observable of the tube (D_φ, V(φ), κ, deflection, ring states, counted kinks) with
+//! its error, the paper's theory curves beside them, `analysis.json` and the figures.
 //!
 //! Data flow, in the order [`analyze`] does it:
 //! 1. [`discover`] turns the paths given into run directories (a directory with a

@@ -80,7 +80,7 @@ pub struct Inputs {
     pub given: Vec<String>,
     /// Every replica pooled.
     pub replicas: Vec<ReplicaReport>,
-    /// The model (SPEC §5 names).
+    /// The model (the configuration's names).
     pub model: polytube_core::ModelParams,
     /// The dynamics of the first replica (all replicas share them but for seed and steps).
     pub dynamics: polytube_core::DynamicsParams,
@@ -266,7 +266,7 @@ pub struct DeflectionReport {
     pub all: ProfileReport,
     /// Over the transition states.
     pub transition: Option<ProfileReport>,
-    /// The single short kink model for the measured κ and N (SPEC §8).
+    /// The single short kink model for the measured κ and N.
     pub model: Option<ModelProfileReport>,
     /// How the SEs are computed.
     pub se_method: &'static str,
@@ -402,7 +402,7 @@ pub struct KinkReport {
     pub per_ring: Vec<f64>,
 }
 
-/// The rigid rotor for the measured κ (SPEC §8).
+/// The rigid rotor for the measured κ.
 #[derive(Debug, Clone, Serialize)]
 pub struct RotorReport {
     /// κ used, 1/d.
