@@ -29,6 +29,20 @@ steps = 200000
 /// Steps between two observations of the azimuth.
 const EVERY: u64 = 100;
 
+/// Runs `steps` steps of `sim` watched by `observer` (which is dropped after, giving back
+/// what it borrowed).
+fn run(
+    sim: &mut Simulation,
+    steps: u64,
+    mut observer: impl Observer<anyhow::Error>,
+) -> anyhow::Result<()> {
+    sim.run_observed(
+        steps,
+        &mut [&mut observer as &mut dyn Observer<anyhow::Error>],
+    )?;
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
     let config = RunConfig::from_str(CONFIG, "the example's configuration")?;
     let (model, dynamics) = (&config.model, &config.dynamics);
@@ -39,7 +53,7 @@ fn main() -> anyhow::Result<()> {
     // azimuth φ = atan2(Y, X), unwrapped in time.
     let mut unwrap = PhaseUnwrapper::new();
     let mut phi = Vec::new();
-    let mut azimuth = every(EVERY, |frame: &Frame| {
+    let azimuth = every(EVERY, |frame: &Frame| {
         let x = frame.positions();
         let last = &x[x.len() - p..];
         let (sx, sy) = last
@@ -49,9 +63,7 @@ fn main() -> anyhow::Result<()> {
         phi.push(unwrap.push(ey.atan2(ex)));
         Ok::<_, anyhow::Error>(Flow::Continue)
     });
-    let observers: &mut [&mut dyn Observer<anyhow::Error>] = &mut [&mut azimuth];
-    sim.run_observed(dynamics.steps, observers)?;
-    drop(azimuth);
+    run(&mut sim, dynamics.steps, azimuth)?;
 
     // The analysis, in memory: skip the first tenth (the arc settling), then D_φ from the
     // mean square displacement and V(φ) from the histogram of φ modulo 2π/P.
