@@ -22,6 +22,12 @@ const PAPER_P1: f64 = 0.018;
 const PAPER_RATIO: f64 = 3.0;
 const PAPER_BARRIER: f64 = 12.5;
 
+/// The fit range of D_φ (τ) at the standard and full fidelities: beyond the time the free
+/// end takes to cross one period 2π/P without a barrier, (2π/P)²/2D_φ0 ≈ 15 τ at N = 12,
+/// so that the barrier acts on the fitted diffusion (the default range, 1 … 10 % of a block
+/// of 100 τ, sees mostly the motion inside one well), and within a block.
+const FIT_RANGE: (f64, f64) = (20.0, 80.0);
+
 /// The screen's plans, as in the repository's examples (so that a sweep run from them can
 /// be placed in the figure's run folder).
 const PLANS: [(&str, &str); 2] = [
@@ -90,7 +96,11 @@ fn points(ctx: &Ctx) -> Result<Vec<Point>> {
             let set = discover(&[sweep.point_dir(i)])?;
             let m = &set.config.model;
             let (mu_c, mu_s, clamp) = (m.mu_c, m.mu_s, set.config.dynamics.clamp_rings);
-            let report = analyze(&set, &AnalysisOptions::default())
+            let opts = AnalysisOptions {
+                fit_range: ctx.fidelity.pick(None, Some(FIT_RANGE), Some(FIT_RANGE)),
+                ..AnalysisOptions::default()
+            };
+            let report = analyze(&set, &opts)
                 .with_context(|| format!("analysing μc = {mu_c}, μs = {mu_s}, clamp {clamp}"))?
                 .report;
             pts.push((mu_c, mu_s, clamp, report));
