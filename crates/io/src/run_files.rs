@@ -1,8 +1,13 @@
 //! The files of a run directory: their names, the checkpoint format and the header of
 //! the time series.
 //!
-//! A checkpoint file is the magic `PTUBECK1`, a bincode payload of [`RunState`] and the
-//! FNV-1a hash of the payload (little endian), so a cut or altered file is refused.
+//! A checkpoint file is an 8-byte magic that names its format, the payload (a
+//! [`RunState`]) and the FNV-1a hash of the payload (little endian), so a cut or altered
+//! file is refused. Written today: `PTUBECK2`, the payload in postcard 1's documented,
+//! stable wire format (f64 as their eight little-endian bytes, so a resumed run continues
+//! bit for bit). Still read: `PTUBECK1`, the payload in bincode 1 (checkpoints of earlier
+//! versions resume). A golden test pins the bytes of a known state, so a dependency that
+//! changed the encoding would fail it.
 
 use crate::fsio::fnv1a;
 use anyhow::{bail, Context, Result};
@@ -11,8 +16,11 @@ use polytube_core::energy::EnergyTerms;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Magic bytes that open a checkpoint file.
-const MAGIC: &[u8; 8] = b"PTUBECK1";
+/// Magic bytes that open a checkpoint file of the format written today (postcard 1).
+const MAGIC: &[u8; 8] = b"PTUBECK2";
+
+/// Magic bytes of the first format (bincode 1), still read.
+const MAGIC_V1: &[u8; 8] = b"PTUBECK1";
 
 /// What a checkpoint file holds: the simulation state and the output state.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -32,9 +40,9 @@ pub struct RunState {
 }
 
 impl RunState {
-    /// Encodes as magic, bincode payload, FNV-1a hash of the payload.
+    /// Encodes as magic, postcard payload, FNV-1a hash of the payload.
     pub fn encode(&self) -> Result<Vec<u8>> {
-        let payload = bincode::serialize(self).context("cannot encode the checkpoint")?;
+        let payload = postcard::to_stdvec(self).context("cannot encode the checkpoint")?;
         let mut out = Vec::with_capacity(payload.len() + 16);
         out.extend_from_slice(MAGIC);
         out.extend_from_slice(&payload);
@@ -46,7 +54,7 @@ impl RunState {
     /// checkpoint or is corrupt.
     pub fn decode(bytes: &[u8], origin: &Path) -> Result<RunState> {
         let o = origin.display();
-        if bytes.len() < 16 || &bytes[..8] != MAGIC {
+        if bytes.len() < 16 || (&bytes[..8] != MAGIC && &bytes[..8] != MAGIC_V1) {
             bail!("`{o}` is not a polytube checkpoint");
         }
         let (payload, tail) = bytes[8..].split_at(bytes.len() - 16);
@@ -54,7 +62,19 @@ impl RunState {
         if fnv1a(payload) != hash {
             bail!("`{o}` is corrupt (checksum mismatch)");
         }
-        bincode::deserialize(payload).with_context(|| format!("`{o}` cannot be decoded"))
+        if &bytes[..8] == MAGIC_V1 {
+            return bincode::deserialize(payload)
+                .with_context(|| format!("`{o}` cannot be decoded"));
+        }
+        let (state, rest) = postcard::take_from_bytes::<RunState>(payload)
+            .with_context(|| format!("`{o}` cannot be decoded"))?;
+        if !rest.is_empty() {
+            bail!(
+                "`{o}` cannot be decoded: {} bytes after the state",
+                rest.len()
+            );
+        }
+        Ok(state)
     }
 
     /// Reads a checkpoint file.
@@ -90,4 +110,80 @@ pub fn timeseries_header() -> String {
     }
     h.push_str(",T_kin,X,Y,Z,phi,rho\n");
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use polytube_core::{DynamicsParams, ModelParams, Simulation};
+
+    fn state() -> RunState {
+        let model = ModelParams {
+            n: 1,
+            p: 5,
+            ..ModelParams::default()
+        };
+        let dynamics = DynamicsParams {
+            t: 3.0,
+            seed: 7,
+            ..DynamicsParams::default()
+        };
+        let mut sim = Simulation::new(&model, &dynamics, 2, None).unwrap();
+        for _ in 0..10 {
+            sim.step().unwrap();
+        }
+        RunState {
+            sim: sim.checkpoint(),
+            trajectory_len: 1234,
+            timeseries_len: 5678,
+            phi_last: Some(-0.25),
+            phi_first: None,
+            tkin: (29.5, 10),
+        }
+    }
+
+    fn same(a: &RunState, b: &RunState) {
+        assert_eq!(
+            postcard::to_stdvec(a).unwrap(),
+            postcard::to_stdvec(b).unwrap()
+        );
+    }
+
+    #[test]
+    fn checkpoints_round_trip_and_old_ones_still_read() {
+        let s = state();
+        let bytes = s.encode().unwrap();
+        assert_eq!(&bytes[..8], b"PTUBECK2");
+        same(&RunState::decode(&bytes, Path::new("c")).unwrap(), &s);
+        // A checkpoint of the first format (bincode 1) still decodes to the same state.
+        let payload = bincode::serialize(&s).unwrap();
+        let mut old = MAGIC_V1.to_vec();
+        old.extend_from_slice(&payload);
+        old.extend_from_slice(&fnv1a(&payload).to_le_bytes());
+        same(&RunState::decode(&old, Path::new("c")).unwrap(), &s);
+        // Cut, altered or padded files are refused.
+        let e = RunState::decode(&bytes[..bytes.len() - 1], Path::new("c")).unwrap_err();
+        assert!(e.to_string().contains("corrupt"), "{e}");
+        let mut bad = bytes.clone();
+        bad[20] ^= 1;
+        assert!(RunState::decode(&bad, Path::new("c")).is_err());
+        let mut padded = MAGIC.to_vec();
+        let mut payload = postcard::to_stdvec(&s).unwrap();
+        payload.push(0);
+        padded.extend_from_slice(&payload);
+        padded.extend_from_slice(&fnv1a(&payload).to_le_bytes());
+        let e = RunState::decode(&padded, Path::new("c")).unwrap_err();
+        assert!(e.to_string().contains("after the state"), "{e}");
+    }
+
+    /// The bytes of a known state, pinned: a change of the encoding (a dependency's
+    /// upgrade) fails here before it orphans anyone's checkpoints.
+    #[test]
+    fn the_encoding_of_a_known_state_is_pinned() {
+        let bytes = state().encode().unwrap();
+        assert_eq!((bytes.len(), fnv1a(&bytes)), (GOLDEN_LEN, GOLDEN_HASH));
+    }
+
+    const GOLDEN_LEN: usize = 1278;
+    const GOLDEN_HASH: u64 = 12_049_753_721_404_178_915;
 }
