@@ -12,6 +12,15 @@ as the ``polytube`` command-line program, bit for bit.
   ``checkpoint()`` / ``Simulation.restore(data)``.
 - :class:`Ensemble`: replicas in SIMD lanes, replica ``r`` equal to
   ``Simulation(..., replica=r)`` bit for bit.
+- :class:`Config`: a run configuration (``[model]``, ``[dynamics]``, ``[output]``)
+  resolved as ``polytube run`` resolves it, from a file, TOML text, a dict or a preset.
+- :func:`run` / :func:`resume`: run directories, the CLI's files byte for byte, the GIL
+  released and Ctrl-C leaving a resumable directory; :func:`open_run` reads one back
+  (configuration, time series, frames, summary).
+- :func:`analyze`: ``polytube analyze``'s report as a dict, with the figures' data
+  (kymograph, kink tracks, φ(t)) as numpy arrays.
+- :mod:`polytube.theory`: the ``polytube theory`` models; :func:`to_ase`: a frame as
+  ``ase.Atoms``.
 - :class:`PolytubeError` (a ``ValueError``) for bad input, :class:`BlowUpError` (a
   ``RuntimeError``) for a run that blew up.
 
@@ -19,24 +28,38 @@ Positions are ``(n_vertices, 3)`` float64 arrays in SPEC vertex order: vertex ``
 (ring ``k = 0..2N``, column ``j = 0..P-1``) is row ``k*P + j``.
 """
 
+from . import theory
+from ._analysis import Analysis, analyze
+from ._ase import to_ase
 from ._polytube import (
     CHECKPOINT_VERSION,
     ENERGY_KEYS,
     BlowUpError,
+    Config,
     Ensemble,
     Model,
     PolytubeError,
     Simulation,
     __version__,
 )
+from ._runs import Run, open_run, resume, run
 
 __all__ = [
     "CHECKPOINT_VERSION",
     "ENERGY_KEYS",
+    "Analysis",
     "BlowUpError",
+    "Config",
     "Ensemble",
     "Model",
     "PolytubeError",
+    "Run",
     "Simulation",
     "__version__",
+    "analyze",
+    "open_run",
+    "resume",
+    "run",
+    "theory",
+    "to_ase",
 ]

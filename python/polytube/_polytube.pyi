@@ -19,6 +19,8 @@ Diagonals = Literal["crossed", "zigzag", "uniform"]
 Integrator = Literal["bbk", "baoab", "gjf"]
 Initial = Literal["cylinder", "full", "arc", "zigzag", "helix", "random"]
 Simd = Literal["baseline", "avx2", "avx512"]
+ConfigLike = Any
+"""A path to a TOML file, TOML text, a dict of the file's shape, or a ``Config``."""
 
 class PolytubeError(ValueError):
     """Bad input: a parameter out of range, an array of the wrong shape, an unknown name,
@@ -74,6 +76,9 @@ class Model:
     @staticmethod
     def preset_names() -> list[str]:
         """The preset names, the CLI's default first."""
+    @staticmethod
+    def from_config(config: ConfigLike) -> Model:
+        """The ``[model]`` table of a run configuration (path, TOML text, dict, Config)."""
     def to_dict(self) -> dict[str, Any]:
         """The parameters with the keys of the ``[model]`` table."""
     def __eq__(self, other: object) -> bool: ...
@@ -202,6 +207,9 @@ class Simulation:
         """The whole state; ``Simulation.restore`` continues bit for bit."""
     @staticmethod
     def restore(data: bytes) -> Simulation: ...
+    @staticmethod
+    def from_config(config: ConfigLike, replica: int = 0) -> Simulation:
+        """The run of a configuration (its model and dynamics), replica ``replica``."""
     def copy(self) -> Simulation: ...
     def __copy__(self) -> Simulation: ...
     def __deepcopy__(self, memo: Any) -> Simulation: ...
@@ -266,3 +274,95 @@ class Ensemble:
     def checkpoint(self) -> bytes: ...
     @staticmethod
     def restore(data: bytes) -> Ensemble: ...
+
+class Config:
+    """A run configuration resolved as ``polytube run`` resolves it: ``config`` a path,
+    TOML text, a dict of the file's shape, a Config or ``None`` (the default preset);
+    ``preset`` and ``set`` are ``--preset`` and ``--set``."""
+
+    def __init__(
+        self, config: ConfigLike = None, *, preset: str | None = None, set: Sequence[str] = ()
+    ) -> None: ...
+    def replace(self, *set: str) -> Config:
+        """A copy with ``table.key=value`` overrides applied."""
+    def to_dict(self) -> dict[str, Any]:
+        """``version``, ``model``, ``dynamics``, ``output``: every key."""
+    def to_toml(self) -> str:
+        """The ``config.toml`` text ``polytube run`` writes, byte for byte."""
+    @property
+    def model(self) -> Model: ...
+    @property
+    def dynamics(self) -> dict[str, Any]: ...
+    @property
+    def output(self) -> dict[str, Any]: ...
+    @property
+    def name(self) -> str:
+        """The name of a default run directory (``runs/NAME-TIMESTAMP``)."""
+    @staticmethod
+    def preset_names() -> list[str]: ...
+    @staticmethod
+    def presets() -> dict[str, str]:
+        """Preset name → one-line description."""
+    def __getitem__(self, key: str) -> Any: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class _Frames:
+    def __init__(self, path: str, vertices: int | None = None) -> None: ...
+    def __iter__(self) -> _Frames: ...
+    def __next__(self) -> tuple[int | None, float | None, F64, F64 | None]: ...
+
+def _run(
+    config: ConfigLike = None,
+    out: str | None = None,
+    replicas: int = 1,
+    threads: int | None = None,
+    force: bool = False,
+    progress: bool = False,
+    preset: str | None = None,
+    set: Sequence[str] = (),
+) -> tuple[str, list[dict[str, Any]]]: ...
+def _resume(
+    dir: str, threads: int | None = None, progress: bool = False, set: Sequence[str] = ()
+) -> list[dict[str, Any]]: ...
+def _read_timeseries(path: str) -> tuple[list[str], F64]: ...
+def _run_config(dir: str) -> Config: ...
+def _stop_requested() -> int | None: ...
+def _analyze(
+    dirs: Sequence[str],
+    skip: int | None = None,
+    fit_range: tuple[float, float] | None = None,
+    bins: int = 50,
+    kink_threshold: float | None = None,
+    kink_orientation: str = "classified",
+    out: str | None = None,
+) -> tuple[dict[str, Any], dict[str, Any]]: ...
+def _three_circle(
+    mu_s: float | None = None,
+    P: int = 13,
+    A: float = 3350.0,
+    B: float = 2960.0,
+    C: float = 290.0,
+    scan: tuple[float, float, int] | None = None,
+    log: bool = False,
+) -> str: ...
+def _kink(
+    cp: float, w: float, length: float, P: int = 13, profile: bool = False, points: int = 201
+) -> str: ...
+def _kink_density(
+    sections: int, temperature: float, p: float | None = None, barrier: float | None = None
+) -> str: ...
+def _rotor(
+    kappa: float,
+    sections: int,
+    temperature: float,
+    barrier: float = 0.0,
+    P: int = 13,
+    gamma: float = 1.0,
+    mass: float = 1.0,
+    from_arc: bool = False,
+    clamp_rings: int = 0,
+) -> str: ...
+def _kink_deflection(kappa: float, sections: int, P: int = 13, points_per_d: int = 1) -> str: ...
+def _hinge(
+    A: float = 3350.0, B: float = 2960.0, C: float = 290.0, diagonals: str = "crossed"
+) -> str: ...

@@ -1,5 +1,6 @@
 //! polytube-python: the `polytube._polytube` extension module, Python bindings of
-//! [`polytube_core`] built with pyo3 (abi3, CPython ≥ 3.9) and rust-numpy.
+//! [`polytube_core`], `polytube-io`, `polytube-runs` and `polytube-analysis`, built with
+//! pyo3 (abi3, CPython ≥ 3.9) and rust-numpy.
 //!
 //! The Python package `polytube` (`python/polytube/`) re-exports everything defined here:
 //!
@@ -9,6 +10,11 @@
 //!   with the GIL released, interruptible by Ctrl-C, with callbacks and checkpoints;
 //! - [`ensemble::Ensemble`]: replicas advanced together in SIMD lanes (`core::Ensemble`),
 //!   replica r bit-identical to `Simulation(..., replica=r)`;
+//! - [`config::Config`]: a run configuration resolved the CLI's way (`polytube-io`);
+//! - run directories ([`runs`]): new and resumed runs through `polytube-runs`'s launcher,
+//!   in a background thread that a Ctrl-C stops resumably, and the readers of their files;
+//! - [`analysis`]: `polytube analyze`'s pipeline, its report and its figures' data;
+//! - [`theory`]: the `polytube theory` models;
 //! - the exceptions `PolytubeError` (a `ValueError`: bad input, with the core's one-line
 //!   message) and `BlowUpError` (a `RuntimeError`: the run blew up).
 //!
@@ -19,13 +25,16 @@
 
 use pyo3::prelude::*;
 
+pub mod analysis;
 pub mod checkpoint;
+pub mod config;
 pub mod convert;
 pub mod ensemble;
 pub mod model;
-pub mod presets;
+pub mod runs;
 pub mod simulation;
 pub mod stepping;
+pub mod theory;
 
 pyo3::create_exception!(
     _polytube,
@@ -57,5 +66,19 @@ fn _polytube(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::Model>()?;
     m.add_class::<simulation::Simulation>()?;
     m.add_class::<ensemble::Ensemble>()?;
+    m.add_class::<config::Config>()?;
+    m.add_class::<runs::_Frames>()?;
+    m.add_function(wrap_pyfunction!(runs::_run, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::_resume, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::_read_timeseries, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::_run_config, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::_stop_requested, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::_analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(theory::_three_circle, m)?)?;
+    m.add_function(wrap_pyfunction!(theory::_kink, m)?)?;
+    m.add_function(wrap_pyfunction!(theory::_kink_density, m)?)?;
+    m.add_function(wrap_pyfunction!(theory::_rotor, m)?)?;
+    m.add_function(wrap_pyfunction!(theory::_kink_deflection, m)?)?;
+    m.add_function(wrap_pyfunction!(theory::_hinge, m)?)?;
     Ok(())
 }

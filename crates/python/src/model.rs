@@ -179,17 +179,26 @@ impl Model {
         Model::from_params(&o.apply(self.params())?)
     }
 
-    /// The model of a named preset of the CLI (`polytube presets`): only its `[model]`
-    /// table; its dynamics (T, clamped rings, steps) are not part of a `Model`.
+    /// The model of a named preset of the CLI (`polytube presets`): its `[model]` table
+    /// (`Config(preset=name)` has the whole run).
     #[staticmethod]
     fn preset(name: &str) -> PyResult<Model> {
-        Model::from_params(&crate::presets::model(name)?)
+        let cfg = polytube_io::presets::preset(name).map_err(crate::config::config_err)?;
+        Model::from_params(&cfg.model)
     }
 
     /// The names of the presets `Model.preset` knows, the CLI's default first.
     #[staticmethod]
     fn preset_names() -> Vec<&'static str> {
-        crate::presets::names()
+        polytube_io::presets::names()
+    }
+
+    /// The `[model]` table of a run configuration: a path to a TOML file, TOML text, a
+    /// dict of the file's shape or a `Config` (resolved as `polytube run` resolves it).
+    #[staticmethod]
+    fn from_config(config: Bound<'_, PyAny>) -> PyResult<Model> {
+        let (cfg, _) = crate::config::resolve(Some(&config), None, &[])?;
+        Model::from_params(&cfg.model)
     }
 
     /// The parameters as a dict with the keys of the `[model]` table.

@@ -197,6 +197,20 @@ impl Simulation {
         })
     }
 
+    /// The run of a configuration (a path to a TOML file, TOML text, a dict of the file's
+    /// shape or a `Config`, resolved as `polytube run` resolves it): its model and
+    /// dynamics, replica `replica` (the noise stream of `replica-NNN` of a run with
+    /// `--replicas`). Its final positions are those of the CLI's `final.xyz`.
+    #[staticmethod]
+    #[pyo3(signature = (config, replica=0))]
+    fn from_config(py: Python<'_>, config: Bound<'_, PyAny>, replica: u64) -> PyResult<Simulation> {
+        let (cfg, _) = crate::config::resolve(Some(&config), None, &[])?;
+        let sim = py
+            .detach(|| CoreSimulation::new(&cfg.model, &cfg.dynamics, replica, None))
+            .map_err(start_err)?;
+        Simulation::wrap(py, sim)
+    }
+
     /// Advances `n` steps (default 1), with the GIL released; Ctrl-C raises
     /// `KeyboardInterrupt` within a fraction of a second, leaving the simulation at the
     /// step it reached. A blow-up raises `BlowUpError`.
