@@ -65,3 +65,50 @@ def cli_run(polytube_bin: str, tmp_path_factory: pytest.TempPathFactory) -> Path
     out = tmp_path_factory.mktemp("cli") / "run"
     run_cli(polytube_bin, "run", "--set", "dynamics.steps=200", "--out", str(out))
     return out
+
+
+# A short run that still has a few frames, rows and transitions for the analysis: P = 13,
+# N = 4, 6000 steps (about 0.2 s), from the default preset.
+SMALL_CONFIG = """\
+preset = "wobble"
+
+[model]
+N = 4
+
+[dynamics]
+steps = 6000
+seed = 7
+
+[output]
+trajectory_every = 100
+timeseries_every = 10
+"""
+
+# The files of a run directory that are the same bytes however it was made (not
+# summary.json, which has wall-clock times).
+RUN_FILES = ["config.toml", "trajectory.xyz", "timeseries.csv", "final.xyz", "checkpoint.bin"]
+
+
+@pytest.fixture(scope="session")
+def small_config(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    p = tmp_path_factory.mktemp("config") / "small.toml"
+    p.write_text(SMALL_CONFIG)
+    return p
+
+
+@pytest.fixture(scope="session")
+def cli_small(polytube_bin: str, small_config: Path, tmp_path_factory) -> Path:
+    """The CLI's run of SMALL_CONFIG."""
+    out = tmp_path_factory.mktemp("cli-small") / "run"
+    run_cli(polytube_bin, "run", str(small_config), "--out", str(out))
+    return out
+
+
+@pytest.fixture(scope="session")
+def py_small(small_config: Path, tmp_path_factory) -> Path:
+    """polytube.run's run of SMALL_CONFIG."""
+    import polytube
+
+    out = tmp_path_factory.mktemp("py-small") / "run"
+    polytube.run(small_config, out=out)
+    return out

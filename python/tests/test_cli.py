@@ -79,11 +79,14 @@ def test_replicas_equal_the_cli_replicas(polytube_bin, tmp_path):
 
 @needs_tomllib
 def test_presets_equal_the_cli_presets(polytube_bin):
+    """Both read polytube-io's table; this checks the whole run each preset makes."""
     listed = [ln.split()[0] for ln in run_cli(polytube_bin, "presets").splitlines() if ln.strip()]
-    assert listed == polytube.Model.preset_names()
+    assert listed == polytube.Model.preset_names() == polytube.Config.preset_names()
+    assert list(polytube.Config.presets()) == listed
     for name in listed:
         cfg = tomllib.loads(run_cli(polytube_bin, "presets", "--show", name))
         assert polytube.Model.preset(name).to_dict() == cfg["model"], name
+        assert polytube.Config(preset=name).to_dict() == cfg, name
 
 
 def test_defaults_equal_the_cli_default_config(polytube_bin, tmp_path):
