@@ -110,8 +110,10 @@ def test_replicas_equal_the_cli_replicas(polytube_bin, tmp_path):
         str(tmp_path / "cli"),
     )
     assert len(run.replicas) == 2
+    top = "config.toml"
+    assert (tmp_path / "py" / top).read_bytes() == (tmp_path / "cli" / top).read_bytes()
     for r in range(2):
-        for name in RUN_FILES:
+        for name in [n for n in RUN_FILES if n != top]:
             a = tmp_path / "py" / f"replica-{r:03d}" / name
             b = tmp_path / "cli" / f"replica-{r:03d}" / name
             assert a.read_bytes() == b.read_bytes(), (r, name)
