@@ -161,3 +161,18 @@ def test_force_replaces_a_run(tmp_path):
     polytube.run(cfg, out=tmp_path / "r")
     run = polytube.run(cfg.replace("dynamics.steps=60"), out=tmp_path / "r", force=True)
     assert run.summary["steps"] == 60
+
+
+def test_a_run_that_blows_up_raises_blow_up_error(tmp_path):
+    cfg = polytube.Config(set=["model.N=2", "dynamics.steps=2000", "dynamics.dt=0.05"])
+    with pytest.raises(polytube.BlowUpError, match="blew up"):
+        polytube.run(cfg, out=tmp_path / "r")
+    assert (tmp_path / "r" / "checkpoint.bin").exists()
+
+
+def test_threads_are_checked_and_progress_goes_to_stderr(tmp_path, capfd):
+    cfg = polytube.Config(set=["model.N=2", "dynamics.steps=20"])
+    with pytest.raises(polytube.PolytubeError, match="threads"):
+        polytube.run(cfg, out=tmp_path / "a", threads=0)
+    polytube.run(cfg, out=tmp_path / "b", replicas=2, threads=1, progress=True)
+    assert "replica" in capfd.readouterr().err
