@@ -22,6 +22,7 @@
 //! pending noise) continues it bit for bit. At T = 0 no noise is drawn: the run is
 //! deterministic.
 
+use crate::bias::{BiasError, Umbrella};
 use crate::energy::{EnergyTerms, ForceField, Scratch};
 use crate::integrate::{self, StepConsts};
 use crate::noise::fill_normal;
@@ -54,6 +55,14 @@ pub enum DynamicsError {
         step: u64,
         /// What was seen.
         reason: String,
+    },
+    /// The bias on φ cannot be evaluated (the end point on the axis).
+    #[error("step {step}: {source}")]
+    Bias {
+        /// The step at which it happened.
+        step: u64,
+        /// Why.
+        source: BiasError,
     },
     /// A checkpoint of another format version.
     #[error("checkpoint format {found}: this build reads format {expected}")]
@@ -116,6 +125,10 @@ pub struct Simulation {
     consts: StepConsts,
     /// This step's noise (baoab and gjf), free vertices only.
     noise: Vec<V3>,
+    /// The bias on φ, if any ([`crate::bias`]); its forces are in `f`.
+    bias: Option<Umbrella>,
+    /// The bias energy at the current positions (0 without a bias), kB·T0.
+    bias_energy: f64,
 }
 
 impl Simulation {
@@ -160,6 +173,8 @@ impl Simulation {
             scratch: Scratch::default(),
             consts: StepConsts::new(dynamics),
             noise: Vec::new(),
+            bias: None,
+            bias_energy: 0.0,
             dynamics: dynamics.clone(),
             replica,
             step: 0,
@@ -174,6 +189,62 @@ impl Simulation {
         }
         sim.check(false)?;
         Ok(sim)
+    }
+
+    /// A new run with the bias `bias` on φ (or none, then exactly [`Simulation::new`] from
+    /// the configured initial shape). With a bias, the initial shape is first bent
+    /// towards φ₀ ([`crate::bias::bend_towards`]) so that the end point is off the axis.
+    pub fn new_biased(
+        model: &ModelParams,
+        dynamics: &DynamicsParams,
+        replica: u64,
+        bias: Option<Umbrella>,
+    ) -> Result<Simulation, DynamicsError> {
+        let Some(b) = bias else {
+            return Simulation::new(model, dynamics, replica, None);
+        };
+        let ff = ForceField::new(model)?;
+        dynamics.validate(model)?;
+        let mut x = crate::ground_state::initial_shape(&ff, dynamics.initial, dynamics.seed);
+        let c = dynamics.clamp_rings * model.p;
+        x[..c].copy_from_slice(&ff.lattice().reference[..c]);
+        crate::bias::bend_towards(&mut x, model.p, model.n, dynamics.clamp_rings, b.phi0);
+        Simulation::new(model, dynamics, replica, Some(x))?.with_bias(Some(b))
+    }
+
+    /// The same run with the bias `bias` on φ (or none): the forces at the current
+    /// positions are recomputed with it. Without a bias the run is bit for bit the
+    /// unbiased one. A checkpoint does not hold the bias: give it again on resuming.
+    pub fn with_bias(mut self, bias: Option<Umbrella>) -> Result<Simulation, DynamicsError> {
+        self.bias = bias;
+        self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
+        self.apply_bias()?;
+        Ok(self)
+    }
+
+    /// Adds the bias forces at the current positions to `f` and records its energy.
+    #[inline]
+    fn apply_bias(&mut self) -> Result<(), DynamicsError> {
+        if let Some(b) = &self.bias {
+            self.bias_energy =
+                b.apply(&self.x, &mut self.f)
+                    .map_err(|source| DynamicsError::Bias {
+                        step: self.step,
+                        source,
+                    })?;
+        }
+        Ok(())
+    }
+
+    /// The bias on φ, if any.
+    pub fn bias(&self) -> Option<&Umbrella> {
+        self.bias.as_ref()
+    }
+
+    /// The bias energy ½ k (wrap(φ − φ₀))² at the current positions (kB·T0), `None`
+    /// without a bias. Not part of [`Simulation::energy`], whose `total` is the lattice's.
+    pub fn bias_energy(&self) -> Option<f64> {
+        self.bias.map(|_| self.bias_energy)
     }
 
     /// Continues a run from its checkpoint.
@@ -236,6 +307,7 @@ impl Simulation {
                 let (x, v) = (&mut self.x[fs..], &mut self.v[fs..]);
                 integrate::bbk_first(&k, x, v, &self.f[fs..], &self.pending[fs..]);
                 self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
+                self.apply_bias()?;
                 self.draw_pending(k.sigma);
                 let v = &mut self.v[fs..];
                 integrate::bbk_second(&k, v, &self.f[fs..], &self.pending[fs..]);
@@ -250,6 +322,7 @@ impl Simulation {
                     integrate::gjf_first(&k, x, v, f, &self.noise);
                 }
                 self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
+                self.apply_bias()?;
                 integrate::kick(&k, &mut self.v[fs..], &self.f[fs..]);
             }
         }

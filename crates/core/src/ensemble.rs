@@ -24,6 +24,7 @@
 //! and AVX-512, and [`Simd::detect`] picks the widest this CPU runs when the ensemble is
 //! built, so that one binary runs everywhere and uses what it finds.
 
+use crate::bias::{BiasError, Umbrella};
 use crate::dynamics::{kinetic_temperature, overstretched, Checkpoint, DynamicsError};
 use crate::energy::{mean_over_meshes, EnergyTerms, ForceField};
 use crate::integrate::{self, StepConsts};
@@ -68,6 +69,42 @@ struct Group {
     energy: [EnergyTerms; LANES],
     work: Work<P>,
     hinge_s: Vec<P>,
+    /// Each lane's bias on φ, if any (applied in scalar code after the kernel).
+    bias: [Option<Umbrella>; LANES],
+    /// Each lane's bias energy (0 without a bias), kB·T0.
+    bias_e: [f64; LANES],
+    /// A lane whose bias could not be evaluated at the last step.
+    bias_err: [Option<BiasError>; LANES],
+}
+
+/// Adds each biased lane's bias forces to the group's forces at its positions, exactly
+/// as [`Simulation`] does for one replica (the same operations on the lane's values).
+#[inline(always)]
+fn apply_lane_biases(g: &mut Group) {
+    for l in 0..LANES {
+        let Some(b) = g.bias[l] else { continue };
+        let r = b.vertices();
+        // The end point as `bias::end_point` sums it, on this lane's values.
+        let mut c = [0.0; 3];
+        for q in &g.x[r.clone()] {
+            for i in 0..3 {
+                c[i] += q[i].0[l];
+            }
+        }
+        let end = c.map(|s| s / r.len() as f64);
+        match b.eval_end(end) {
+            Ok(e) => {
+                for f in &mut g.f[r.clone()] {
+                    for c in 0..3 {
+                        f[c].0[l] += e.force[c];
+                    }
+                }
+                g.bias_e[l] = e.energy;
+                g.bias_err[l] = None;
+            }
+            Err(err) => g.bias_err[l] = Some(err),
+        }
+    }
 }
 
 /// Several replicas of one run, advanced together in SIMD lanes.
@@ -137,6 +174,22 @@ impl Ensemble {
         let sims = runs
             .iter()
             .map(|(d, r)| Simulation::new(model, d, *r, initial.clone()))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ensemble::from_simulations(model, &sims)
+    }
+
+    /// Runs as [`Ensemble::from_runs`], each with its own bias on φ (or none): replica `r`
+    /// is [`Simulation::new_biased`]`(model, &runs[r].0, runs[r].1, runs[r].2)`, bit for
+    /// bit. Lanes of one group may hold
+    /// different restraints (umbrella windows share SIMD lanes); the bias is applied to
+    /// each lane in scalar code, on its P end vertices, after the kernel.
+    pub fn from_biased_runs(
+        model: &ModelParams,
+        runs: &[(DynamicsParams, u64, Option<Umbrella>)],
+    ) -> Result<Ensemble, DynamicsError> {
+        let sims = runs
+            .iter()
+            .map(|(d, r, b)| Simulation::new_biased(model, d, *r, *b))
             .collect::<Result<Vec<_>, _>>()?;
         Ensemble::from_simulations(model, &sims)
     }
@@ -213,9 +266,15 @@ impl Ensemble {
                     energy: [EnergyTerms::default(); LANES],
                     work: Work::default(),
                     hinge_s: Vec::new(),
+                    bias: std::array::from_fn(|l| {
+                        chunk.get(l).unwrap_or(&chunk[0]).bias().copied()
+                    }),
+                    bias_e: [0.0; LANES],
+                    bias_err: [None; LANES],
                 };
                 g.energy =
                     lane_energies(ff.compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s));
+                apply_lane_biases(&mut g);
                 g
             })
             .collect();
@@ -291,6 +350,13 @@ impl Ensemble {
     fn check(&self, edges: bool) -> Result<(), DynamicsError> {
         for r in 0..self.len() {
             let total = self.energy(r).total;
+            let (g, l) = self.at(r);
+            if let Some(source) = g.bias_err[l] {
+                return Err(DynamicsError::Bias {
+                    step: self.step,
+                    source,
+                });
+            }
             let reason = if !total.is_finite() {
                 Some(format!("the energy is {total}"))
             } else if edges {
@@ -383,6 +449,19 @@ impl Ensemble {
         g.energy[l]
     }
 
+    /// The bias energy of replica `r` at its current positions (kB·T0), `None` when it has
+    /// no bias (as [`Simulation::bias_energy`]).
+    pub fn bias_energy(&self, r: usize) -> Option<f64> {
+        let (g, l) = self.at(r);
+        g.bias[l].map(|_| g.bias_e[l])
+    }
+
+    /// The bias on φ of replica `r`, if any.
+    pub fn bias(&self, r: usize) -> Option<&Umbrella> {
+        let (g, l) = self.at(r);
+        g.bias[l].as_ref()
+    }
+
     /// Hinge sines of replica `r`, mesh after mesh (as [`Simulation::hinge_sines_per_mesh`]).
     pub fn hinge_sines_per_mesh(&self, r: usize) -> Vec<f64> {
         let (g, l) = self.at(r);
@@ -445,6 +524,7 @@ fn advance(cx: &StepCx, g: &mut Group) {
             let e = cx
                 .ff
                 .compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s);
+            apply_lane_biases(g);
             draw(&mut g.rng, cx.layers, &g.sigma, &mut g.pending[fs..]);
             integrate::bbk_second(k, &mut g.v[fs..], &g.f[fs..], &g.pending[fs..]);
             e
@@ -461,6 +541,7 @@ fn advance(cx: &StepCx, g: &mut Group) {
             let e = cx
                 .ff
                 .compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s);
+            apply_lane_biases(g);
             integrate::kick(k, &mut g.v[fs..], &g.f[fs..]);
             e
         }

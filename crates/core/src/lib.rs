@@ -11,9 +11,11 @@
 //! [`Simulation`], on the widest instruction set the CPU has), [`minimize`] and
 //! [`ground_state`] (zero temperature), [`thermo`] (temperature estimators), [`observe`]
 //! (the run loop, and the hook through which anything watches a run), [`seeding`]
-//! (SplitMix64, from which every seed is derived). Nothing here
+//! (SplitMix64, from which every seed is derived), [`bias`] (the umbrella restraint on
+//! the free end's azimuth φ, applied by [`Simulation`] and by each [`Ensemble`] lane). Nothing here
 //! reads files or prints.
 
+pub mod bias;
 pub mod dynamics;
 pub mod energy;
 pub mod ensemble;
@@ -31,6 +33,7 @@ pub mod seeding;
 pub mod thermo;
 pub mod vec3;
 
+pub use bias::{BiasParams, Umbrella};
 pub use dynamics::{Checkpoint, DynamicsError, Simulation};
 pub use energy::{EnergyTerms, ForceField, Term};
 pub use ensemble::{Ensemble, Simd};
