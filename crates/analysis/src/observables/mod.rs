@@ -13,6 +13,7 @@
 //!   orientation correlation (paper Sec. III A);
 //! - [`kinks`]: confostack-kinks counted on the lattice, their density P₁ and positions
 //!   (paper Sec. IV A 4, IV B 2);
+//! - [`wham`]: V(φ) from umbrella windows joined by WHAM, with a block bootstrap;
 //! - [`stats`]: the statistics every estimator shares (means, blocks, jackknife,
 //!   least squares).
 //!
@@ -78,6 +79,7 @@ pub mod diffusion;
 pub mod geometry;
 pub mod kinks;
 pub mod stats;
+pub mod wham;
 
 #[cfg(test)]
 mod test_support;

@@ -1,0 +1,722 @@
+//! Umbrella sampling along φ joined by WHAM: the free-energy profile V(φ) from windows
+//! restrained by ½ k_i (wrap(φ − φ0_i))² (`polytube_core::bias`), where a plain histogram
+//! of φ starves at the barrier.
+//!
+//! Method, stated once:
+//! - **Bins.** The circle [0, 2π) is cut into P·B periodic bins of width h = (2π/P)/B,
+//!   aligned with the protofilament directions (bin edges at multiples of h; B =
+//!   `bins_per_period`, default 50). A sample φ (any branch) falls into bin
+//!   ⌊(φ mod 2π)/h⌋. Window i's bias factor in bin j is the bin's mean of
+//!   exp(−βU_i(φ)), U_i = ½ k_i wrap(φ − φ0_i)², by the midpoint rule on 16 points (a
+//!   bin-centre value alone errs by O((βU′h)²), which a stiff window makes visible).
+//! - **WHAM** (Kumar et al. 1992): with n_j the samples of all windows in bin j and N_i
+//!   those of window i, the unbiased (unnormalised) probabilities and the windows' free
+//!   energies solve
+//!
+//!       p_j = n_j / Σ_i N_i exp(f_i) c_ij,   exp(−f_i) = Σ_j p_j c_ij,
+//!
+//!   with c_ij = ⟨exp(−βU_i)⟩ over bin j,
+//!
+//!   iterated from f = 0 (in log-sum-exp form, f_0 pinned at 0) until max_i |Δf_i| <
+//!   `tolerance` (in units of kB·T), at most `max_iterations` times; not converging is an
+//!   error. β = 1/kT, one temperature for every window. Empty bins have p_j = 0.
+//! - **The profile on one period.** `Circle` (windows around the whole circle): p is
+//!   folded, p(b) = Σ_m p(b + mB), since V has period 2π/P. `Period { start }` (windows
+//!   over one period): the B bins from the bin of `start` on, which must all be visited
+//!   (the windows then cover a period and a bit). V_b = −kT ln p_b + const, min V = 0,
+//!   in kB·T0 (not divided by kT); ΔE = max V − min V, the extremes refined as in
+//!   [`super::barrier`] (a parabola fitted to the 2w + 1 bins around the extreme bin,
+//!   weights = samples in the bin, circularly: V is periodic).
+//! - **Errors** by a block bootstrap: each window's series is cut into blocks of
+//!   `block_len` consecutive samples (default: 5 integrated autocorrelation times of
+//!   that window's φ, at most a tenth of the window), so that blocks are nearly
+//!   independent; each replicate redraws every window's blocks with replacement (seeded,
+//!   reproducible), solves WHAM again (warm start) and recomputes V, ΔE and the extremes;
+//!   SE = sd of the replicates. Replicates with an empty bin on the period are dropped and
+//!   counted.
+
+use serde::Serialize;
+
+use super::stats::{below, wrap_period, RunningStats, SplitMix64};
+use super::{ObservablesError, Result};
+use polytube_core::bias::wrap_pi;
+use polytube_core::seeding::SeedableRng;
+use std::f64::consts::TAU;
+
+/// Which part of the circle the windows cover.
+#[derive(Serialize, Debug, Clone, Copy, PartialEq)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum WhamRange {
+    /// The whole circle: the profile is folded onto one period.
+    Circle,
+    /// One period 2π/P from `start` (rad): the profile is read on [start, start + 2π/P).
+    Period {
+        /// Where the period read starts, rad.
+        start: f64,
+    },
+}
+
+/// One umbrella window: its restraint and its samples of φ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UmbrellaWindow {
+    /// Centre φ0 of the restraint, rad.
+    pub phi0: f64,
+    /// Stiffness k of the restraint, kB·T0/rad².
+    pub k: f64,
+    /// The series of φ (rad, any branch, e.g. unwrapped), in time order; replicas may be
+    /// separate windows with the same restraint.
+    pub samples: Vec<f64>,
+}
+
+/// Options of [`wham`].
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct WhamOptions {
+    /// Protofilaments P; the period of V is 2π/P.
+    pub p: usize,
+    /// Thermal energy kB·T of every window (kB·T0).
+    pub kt: f64,
+    /// Bins per period B (default 50).
+    pub bins_per_period: usize,
+    /// What the windows cover.
+    pub range: WhamRange,
+    /// Convergence of the self-consistent free energies, max |Δf_i| in kB·T (default 1e-10).
+    pub tolerance: f64,
+    /// Most WHAM iterations (default 100 000).
+    pub max_iterations: usize,
+    /// Samples per bootstrap block; `None` (default) picks 5 τ_int per window.
+    pub block_len: Option<usize>,
+    /// Bootstrap replicates (default 200).
+    pub bootstrap: usize,
+    /// Seed of the bootstrap.
+    pub seed: u64,
+    /// Half-width w, in bins, of the parabola fitted around each extreme (default 3).
+    pub fit_half_width: usize,
+}
+
+impl WhamOptions {
+    /// The defaults for P protofilaments at thermal energy `kt`, windows over `range`.
+    pub fn new(p: usize, kt: f64, range: WhamRange) -> WhamOptions {
+        WhamOptions {
+            p,
+            kt,
+            bins_per_period: 50,
+            range,
+            tolerance: 1e-10,
+            max_iterations: 100_000,
+            block_len: None,
+            bootstrap: 200,
+            seed: 0x3a3,
+            fit_half_width: 3,
+        }
+    }
+}
+
+/// V(φ) on one period from umbrella windows, with its errors.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct WhamEstimate {
+    /// The period 2π/P, rad.
+    pub period: f64,
+    /// Bin centres, rad: absolute φ for `Period`, the phase in [0, 2π/P) for `Circle`.
+    pub bin_centres: Vec<f64>,
+    /// V per bin, kB·T0, min 0.
+    pub v: Vec<f64>,
+    /// Bootstrap SE of each bin's V (relative to the minimum), kB·T0.
+    pub v_se: Vec<f64>,
+    /// Samples per bin (all windows).
+    pub counts: Vec<u64>,
+    /// ΔE = max V − min V from the refined extremes, kB·T0.
+    pub delta_e: f64,
+    /// Bootstrap SE of ΔE, kB·T0.
+    pub delta_e_se: f64,
+    /// Phase of the minimum of V relative to the nearest protofilament direction θ_j,
+    /// in [−π/P, π/P), rad.
+    pub phase_min: f64,
+    /// Its bootstrap SE, rad.
+    pub phase_min_se: f64,
+    /// Phase of the maximum of V, as `phase_min`, rad.
+    pub phase_max: f64,
+    /// Its bootstrap SE, rad.
+    pub phase_max_se: f64,
+    /// The windows' free energies f_i (kB·T0, f_0 = 0).
+    pub window_f: Vec<f64>,
+    /// Their bootstrap SEs, kB·T0.
+    pub window_f_se: Vec<f64>,
+    /// Each window's bootstrap block length, samples.
+    pub block_len: Vec<usize>,
+    /// Each window's integrated autocorrelation time of φ, samples.
+    pub tau_int: Vec<f64>,
+    /// WHAM iterations of the estimate.
+    pub iterations: usize,
+    /// Samples of all windows.
+    pub samples: u64,
+    /// Bootstrap replicates used (those without an empty bin on the period).
+    pub bootstrap_used: usize,
+}
+
+/// Integrated autocorrelation time τ = 1 + 2 Σ_{t ≥ 1} ρ(t) of a series, in samples, with
+/// Sokal's self-consistent window (the sum stops at the first t ≥ 5 τ(t)); 1 for a series
+/// of fewer than 4 values or no variance.
+pub fn integrated_autocorrelation_time(x: &[f64]) -> f64 {
+    let n = x.len();
+    if n < 4 {
+        return 1.0;
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let d: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let c0 = d.iter().map(|v| v * v).sum::<f64>() / n as f64;
+    if !(c0 > 0.0) {
+        return 1.0;
+    }
+    let mut tau = 1.0;
+    for t in 1..n / 2 {
+        let c = d[..n - t]
+            .iter()
+            .zip(&d[t..])
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            / n as f64;
+        tau += 2.0 * c / c0;
+        if t as f64 >= 5.0 * tau {
+            break;
+        }
+    }
+    tau.max(1.0)
+}
+
+/// Sparse per-block histograms of one window, over the P·B bins of the circle.
+struct WindowBlocks {
+    blocks: Vec<Vec<(usize, u64)>>,
+}
+
+/// The WHAM problem on the occupied bins: which bins, and the bias factors of each window.
+struct Problem {
+    /// Occupied bins (indices into the circle's bins).
+    bins: Vec<usize>,
+    /// −βU_ij for window i, occupied bin j (row-major by window).
+    neg_beta_u: Vec<f64>,
+    windows: usize,
+}
+
+/// Sub-points per bin of the bins' mean bias factors.
+const SUB: usize = 16;
+
+fn logsumexp(it: impl Iterator<Item = f64> + Clone) -> f64 {
+    let m = it.clone().fold(f64::NEG_INFINITY, f64::max);
+    if m == f64::NEG_INFINITY {
+        return m;
+    }
+    m + it.map(|v| (v - m).exp()).sum::<f64>().ln()
+}
+
+impl Problem {
+    /// Solves WHAM for counts `n` (per occupied bin) and `big_n` (per window), from `f`
+    /// (updated in place, in units of kT). Returns ln p per occupied bin (−∞ when empty)
+    /// and the iterations used.
+    fn solve(
+        &self,
+        n: &[f64],
+        big_n: &[f64],
+        f: &mut [f64],
+        tol: f64,
+        max_it: usize,
+    ) -> Result<(Vec<f64>, usize)> {
+        let (w, m) = (self.windows, self.bins.len());
+        let ln_n: Vec<f64> = big_n.iter().map(|&x| x.ln()).collect();
+        let mut ln_p = vec![f64::NEG_INFINITY; m];
+        let mut denom = vec![0.0; w];
+        for it in 1..=max_it {
+            for j in 0..m {
+                ln_p[j] = if n[j] > 0.0 {
+                    n[j].ln()
+                        - logsumexp(
+                            (0..w)
+                                .filter(|&i| big_n[i] > 0.0)
+                                .map(|i| ln_n[i] + f[i] + self.neg_beta_u[i * m + j]),
+                        )
+                } else {
+                    f64::NEG_INFINITY
+                };
+            }
+            for i in 0..w {
+                denom[i] = -logsumexp((0..m).map(|j| ln_p[j] + self.neg_beta_u[i * m + j]));
+            }
+            let shift = denom[0];
+            let mut change = 0.0f64;
+            for i in 0..w {
+                let new = denom[i] - shift;
+                change = change.max((new - f[i]).abs());
+                f[i] = new;
+            }
+            if !change.is_finite() {
+                return Err(ObservablesError::Undefined(
+                    "WHAM free energies (a window shares no bin with the others)".into(),
+                ));
+            }
+            if change < tol {
+                return Ok((ln_p, it));
+            }
+        }
+        Err(ObservablesError::Undefined(format!(
+            "WHAM did not converge to {tol:e} kT in {max_it} iterations (windows overlap too little)"
+        )))
+    }
+}
+
+/// The profile on the period from ln p on the occupied bins: ln p per period bin.
+fn period_profile(
+    ln_p: &[f64],
+    bins: &[usize],
+    total_bins: usize,
+    b: usize,
+    range: WhamRange,
+    h: f64,
+) -> Vec<f64> {
+    let mut full = vec![f64::NEG_INFINITY; total_bins];
+    for (&j, &l) in bins.iter().zip(ln_p) {
+        full[j] = l;
+    }
+    match range {
+        WhamRange::Circle => (0..b)
+            .map(|k| logsumexp((0..total_bins / b).map(|m| full[k + m * b])))
+            .collect(),
+        WhamRange::Period { start } => {
+            let j0 = start_bin(start, h, total_bins);
+            (0..b).map(|k| full[(j0 + k) % total_bins]).collect()
+        }
+    }
+}
+
+fn start_bin(start: f64, h: f64, total: usize) -> usize {
+    ((start.rem_euclid(TAU) / h) as usize).min(total - 1)
+}
+
+struct Extremes {
+    v_min: f64,
+    u_min: f64,
+    v_max: f64,
+    u_max: f64,
+}
+
+/// V (kB·T0, min 0) from ln p per period bin, and the refined extremes (positions in
+/// bin units from the first bin's left edge, times h).
+fn extremes(ln_p: &[f64], weights: &[f64], kt: f64, h: f64, w: usize) -> (Vec<f64>, Extremes) {
+    let raw: Vec<f64> = ln_p.iter().map(|&l| -kt * l).collect();
+    let lo = raw.iter().copied().fold(f64::INFINITY, f64::min);
+    let v: Vec<f64> = raw.iter().map(|x| x - lo).collect();
+    let mut imin = 0;
+    let mut imax = 0;
+    for i in 1..v.len() {
+        if v[i] < v[imin] {
+            imin = i;
+        }
+        if v[i] > v[imax] {
+            imax = i;
+        }
+    }
+    let (u_min, v_min) = refine(&v, weights, imin, h, w, false);
+    let (u_max, v_max) = refine(&v, weights, imax, h, w, true);
+    (
+        v,
+        Extremes {
+            v_min,
+            u_min,
+            v_max,
+            u_max,
+        },
+    )
+}
+
+/// Weighted parabola through the 2w + 1 bins around bin `i` (circularly); the vertex, or
+/// the bin itself when the vertex is not an extreme of the right kind inside the window.
+fn refine(v: &[f64], wt: &[f64], i: usize, h: f64, w: usize, is_max: bool) -> (f64, f64) {
+    let n = v.len() as isize;
+    let centre = (i as f64 + 0.5) * h;
+    let fallback = (centre, v[i]);
+    if w == 0 {
+        return fallback;
+    }
+    let mut m = [[0.0; 3]; 3];
+    let mut r = [0.0; 3];
+    for d in -(w as isize)..=(w as isize) {
+        let k = (i as isize + d).rem_euclid(n) as usize;
+        let (x, y, c) = (d as f64, v[k], wt[k]);
+        let basis = [1.0, x, x * x];
+        for a in 0..3 {
+            for b in 0..3 {
+                m[a][b] += c * basis[a] * basis[b];
+            }
+            r[a] += c * basis[a] * y;
+        }
+    }
+    let Some([a, b, q]) = solve3(m, r) else {
+        return fallback;
+    };
+    if (is_max && q >= 0.0) || (!is_max && q <= 0.0) {
+        return fallback;
+    }
+    let xv = -b / (2.0 * q);
+    if !xv.is_finite() || xv.abs() > w as f64 {
+        return fallback;
+    }
+    (centre + xv * h, a + b * xv + q * xv * xv)
+}
+
+fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
+    for c in 0..3 {
+        let p = (c..3).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
+        if m[p][c].abs() < 1e-300 {
+            return None;
+        }
+        m.swap(c, p);
+        r.swap(c, p);
+        for row in c + 1..3 {
+            let f = m[row][c] / m[c][c];
+            for col in c..3 {
+                m[row][col] -= f * m[c][col];
+            }
+            r[row] -= f * r[c];
+        }
+    }
+    let mut x = [0.0; 3];
+    for c in (0..3).rev() {
+        let s: f64 = (c + 1..3).map(|k| m[c][k] * x[k]).sum();
+        x[c] = (r[c] - s) / m[c][c];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+fn invalid(name: &'static str, reason: &str) -> ObservablesError {
+    ObservablesError::InvalidParameter {
+        name,
+        reason: reason.into(),
+    }
+}
+
+/// V(φ), ΔE and its extremes on one period from umbrella `windows`, by WHAM with a block
+/// bootstrap (see the module's description).
+pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstimate> {
+    if opts.p < 5 {
+        return Err(invalid("p", "need P >= 5"));
+    }
+    if !(opts.kt > 0.0 && opts.kt.is_finite()) {
+        return Err(invalid("kt", "must be positive and finite"));
+    }
+    let b = opts.bins_per_period;
+    if b < 2 * opts.fit_half_width + 1 || b < 3 {
+        return Err(invalid(
+            "bins_per_period",
+            "need at least 2·fit_half_width + 1 (and 3) bins",
+        ));
+    }
+    if !(opts.tolerance > 0.0) || opts.max_iterations == 0 {
+        return Err(invalid(
+            "tolerance",
+            "need a positive tolerance and at least one iteration",
+        ));
+    }
+    if opts.bootstrap < 2 {
+        return Err(invalid("bootstrap", "need at least 2 replicates"));
+    }
+    if opts.block_len == Some(0) {
+        return Err(invalid("block_len", "must be at least 1"));
+    }
+    if windows.len() < 2 {
+        return Err(ObservablesError::TooFew {
+            what: "umbrella windows",
+            needed: 2,
+            got: windows.len(),
+        });
+    }
+    if let WhamRange::Period { start } = opts.range {
+        if !start.is_finite() {
+            return Err(invalid("range.start", "must be finite"));
+        }
+    }
+    let period = TAU / opts.p as f64;
+    let h = period / b as f64;
+    let total = opts.p * b;
+    let beta = 1.0 / opts.kt;
+
+    // Blocks of every window.
+    let mut wins = Vec::with_capacity(windows.len());
+    let mut taus = Vec::with_capacity(windows.len());
+    let mut lens = Vec::with_capacity(windows.len());
+    for w in windows {
+        if !(w.k.is_finite() && w.k >= 0.0 && w.phi0.is_finite()) {
+            return Err(invalid("windows", "k must be finite and ≥ 0, φ0 finite"));
+        }
+        if w.samples.iter().any(|s| !s.is_finite()) {
+            return Err(ObservablesError::NonFinite { what: "φ" });
+        }
+        if w.samples.len() < 2 {
+            return Err(ObservablesError::TooFew {
+                what: "samples in a window",
+                needed: 2,
+                got: w.samples.len(),
+            });
+        }
+        let tau = integrated_autocorrelation_time(&w.samples);
+        let len = opts.block_len.unwrap_or_else(|| {
+            ((5.0 * tau).ceil() as usize).clamp(1, (w.samples.len() / 10).max(1))
+        });
+        let blocks = w
+            .samples
+            .chunks(len)
+            .map(|c| {
+                let mut h_ = std::collections::BTreeMap::new();
+                for &s in c {
+                    let j = ((s.rem_euclid(TAU) / h) as usize).min(total - 1);
+                    *h_.entry(j).or_insert(0u64) += 1;
+                }
+                h_.into_iter().collect::<Vec<_>>()
+            })
+            .collect::<Vec<_>>();
+        if blocks.len() < 2 {
+            return Err(ObservablesError::TooFew {
+                what: "bootstrap blocks in a window",
+                needed: 2,
+                got: blocks.len(),
+            });
+        }
+        taus.push(tau);
+        lens.push(len);
+        wins.push(WindowBlocks { blocks });
+    }
+
+    // The occupied bins and the bias factors.
+    let mut occupied = vec![false; total];
+    for w in &wins {
+        for blk in &w.blocks {
+            for &(j, _) in blk {
+                occupied[j] = true;
+            }
+        }
+    }
+    let bins: Vec<usize> = (0..total).filter(|&j| occupied[j]).collect();
+    let index: Vec<Option<usize>> = {
+        let mut ix = vec![None; total];
+        for (q, &j) in bins.iter().enumerate() {
+            ix[j] = Some(q);
+        }
+        ix
+    };
+    let m = bins.len();
+    let mut neg_beta_u = Vec::with_capacity(windows.len() * m);
+    for w in windows {
+        for &j in &bins {
+            // ln of the bin's mean exp(−βU), by the midpoint rule on SUB points.
+            let at = |q: usize| {
+                let phi = (j as f64 + (q as f64 + 0.5) / SUB as f64) * h;
+                let d = wrap_pi(phi - w.phi0);
+                -beta * 0.5 * w.k * d * d
+            };
+            neg_beta_u.push(logsumexp((0..SUB).map(at)) - (SUB as f64).ln());
+        }
+    }
+    let prob = Problem {
+        bins: bins.clone(),
+        neg_beta_u,
+        windows: windows.len(),
+    };
+
+    let counts_of = |picks: &[Vec<usize>]| -> (Vec<f64>, Vec<f64>) {
+        let mut n = vec![0.0; m];
+        let mut big_n = vec![0.0; windows.len()];
+        for (i, w) in wins.iter().enumerate() {
+            for &bk in &picks[i] {
+                for &(j, c) in &w.blocks[bk] {
+                    if let Some(q) = index[j] {
+                        n[q] += c as f64;
+                    }
+                    big_n[i] += c as f64;
+                }
+            }
+        }
+        (n, big_n)
+    };
+    let all: Vec<Vec<usize>> = wins.iter().map(|w| (0..w.blocks.len()).collect()).collect();
+    let (n, big_n) = counts_of(&all);
+    let mut f = vec![0.0; windows.len()];
+    let (ln_p, iterations) = prob.solve(&n, &big_n, &mut f, opts.tolerance, opts.max_iterations)?;
+    let ln_pp = period_profile(&ln_p, &bins, total, b, opts.range, h);
+    let counts_full: Vec<f64> = {
+        let mut c = vec![0.0; total];
+        for (q, &j) in bins.iter().enumerate() {
+            c[j] = n[q];
+        }
+        c
+    };
+    let weights = period_profile_counts(&counts_full, b, opts.range, h);
+    if let Some(bin) = ln_pp.iter().position(|l| !l.is_finite()) {
+        return Err(ObservablesError::EmptyBin { bin, bins: b });
+    }
+    let (v, ext) = extremes(&ln_pp, &weights, opts.kt, h, opts.fit_half_width);
+    let offset = match opts.range {
+        WhamRange::Circle => 0.0,
+        WhamRange::Period { start } => start_bin(start, h, total) as f64 * h,
+    };
+
+    // The bootstrap.
+    let mut rng = SplitMix64::seed_from_u64(opts.seed);
+    let (mut de, mut pmin, mut pmax) = (
+        RunningStats::new(),
+        RunningStats::new(),
+        RunningStats::new(),
+    );
+    let mut v_stats = vec![RunningStats::new(); b];
+    let mut f_stats = vec![RunningStats::new(); windows.len()];
+    for _ in 0..opts.bootstrap {
+        let picks: Vec<Vec<usize>> = wins
+            .iter()
+            .map(|w| {
+                (0..w.blocks.len())
+                    .map(|_| below(&mut rng, w.blocks.len()))
+                    .collect()
+            })
+            .collect();
+        let (n_r, big_n_r) = counts_of(&picks);
+        let mut f_r = f.clone();
+        let Ok((ln_p_r, _)) = prob.solve(
+            &n_r,
+            &big_n_r,
+            &mut f_r,
+            opts.tolerance,
+            opts.max_iterations,
+        ) else {
+            continue;
+        };
+        let ln_pp_r = period_profile(&ln_p_r, &bins, total, b, opts.range, h);
+        if ln_pp_r.iter().any(|l| !l.is_finite()) {
+            continue;
+        }
+        let mut cf = vec![0.0; total];
+        for (q, &j) in bins.iter().enumerate() {
+            cf[j] = n_r[q];
+        }
+        let wts = period_profile_counts(&cf, b, opts.range, h);
+        let (v_r, e) = extremes(&ln_pp_r, &wts, opts.kt, h, opts.fit_half_width);
+        de.push(e.v_max - e.v_min);
+        pmin.push(wrap_period(e.u_min - ext.u_min, period));
+        pmax.push(wrap_period(e.u_max - ext.u_max, period));
+        for (s, x) in v_stats.iter_mut().zip(&v_r) {
+            s.push(*x);
+        }
+        for (s, x) in f_stats.iter_mut().zip(&f_r) {
+            s.push(*x * opts.kt);
+        }
+    }
+    if de.count() < 2 {
+        return Err(ObservablesError::TooFew {
+            what: "bootstrap replicates without an empty bin",
+            needed: 2,
+            got: de.count(),
+        });
+    }
+    Ok(WhamEstimate {
+        period,
+        bin_centres: (0..b).map(|k| offset + (k as f64 + 0.5) * h).collect(),
+        v,
+        v_se: v_stats.iter().map(|s| s.variance().sqrt()).collect(),
+        counts: weights.iter().map(|&c| c as u64).collect(),
+        delta_e: ext.v_max - ext.v_min,
+        delta_e_se: de.variance().sqrt(),
+        phase_min: wrap_period(offset + ext.u_min, period),
+        phase_min_se: pmin.variance().sqrt(),
+        phase_max: wrap_period(offset + ext.u_max, period),
+        phase_max_se: pmax.variance().sqrt(),
+        window_f: f.iter().map(|x| x * opts.kt).collect(),
+        window_f_se: f_stats.iter().map(|s| s.variance().sqrt()).collect(),
+        block_len: lens,
+        tau_int: taus,
+        iterations,
+        samples: big_n.iter().sum::<f64>() as u64,
+        bootstrap_used: de.count(),
+    })
+}
+
+/// Samples per period bin (folded for `Circle`, the period's bins for `Period`).
+fn period_profile_counts(full: &[f64], b: usize, range: WhamRange, h: f64) -> Vec<f64> {
+    let total = full.len();
+    match range {
+        WhamRange::Circle => (0..b)
+            .map(|k| (0..total / b).map(|m| full[k + m * b]).sum())
+            .collect(),
+        WhamRange::Period { start } => {
+            let j0 = start_bin(start, h, total);
+            (0..b).map(|k| full[(j0 + k) % total]).collect()
+        }
+    }
+}
+
+/// The centres φ0_i of `windows` umbrella windows over `range`: `Circle`, φ0_i = 2π i/W;
+/// `Period { start }`, φ0_i = start + (i + ½)(2π/P)/W (rad).
+pub fn window_centres(windows: usize, p: usize, range: WhamRange) -> Vec<f64> {
+    match range {
+        WhamRange::Circle => (0..windows)
+            .map(|i| TAU * i as f64 / windows as f64)
+            .collect(),
+        WhamRange::Period { start } => {
+            let period = TAU / p as f64;
+            (0..windows)
+                .map(|i| start + (i as f64 + 0.5) * period / windows as f64)
+                .collect()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn autocorrelation_time_of_white_noise_is_one_and_of_ar1_is_its_formula() {
+        let mut rng = SplitMix64::seed_from_u64(3);
+        use polytube_core::seeding::RngCore;
+        let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        let white: Vec<f64> = (0..20000).map(|_| u()).collect();
+        let t = integrated_autocorrelation_time(&white);
+        assert!((t - 1.0).abs() < 0.15, "{t}");
+        // AR(1) with a = 0.8: τ = (1 + a)/(1 − a) = 9.
+        let mut x = 0.0;
+        let ar: Vec<f64> = (0..200_000)
+            .map(|_| {
+                x = 0.8 * x + u();
+                x
+            })
+            .collect();
+        let t = integrated_autocorrelation_time(&ar);
+        assert!((t - 9.0).abs() < 0.9, "{t}");
+    }
+
+    #[test]
+    fn bad_input_is_an_error_not_a_panic() {
+        let o = WhamOptions::new(13, 1.0, WhamRange::Circle);
+        let w = UmbrellaWindow {
+            phi0: 0.0,
+            k: 1.0,
+            samples: vec![0.1; 100],
+        };
+        assert!(wham(&[w.clone()], &o).is_err());
+        let bad = UmbrellaWindow {
+            samples: vec![f64::NAN; 100],
+            ..w.clone()
+        };
+        assert!(wham(&[w.clone(), bad], &o).is_err());
+        // Two windows that never leave one bin cannot fill a period.
+        assert!(matches!(
+            wham(&[w.clone(), w], &o),
+            Err(ObservablesError::EmptyBin { .. })
+        ));
+    }
+
+    #[test]
+    fn window_centres_cover_the_range() {
+        let c = window_centres(4, 13, WhamRange::Circle);
+        assert_eq!(c.len(), 4);
+        assert!((c[1] - TAU / 4.0).abs() < 1e-15);
+        let c = window_centres(2, 13, WhamRange::Period { start: 1.0 });
+        let t = TAU / 13.0;
+        assert!((c[0] - (1.0 + t / 4.0)).abs() < 1e-15);
+        assert!((c[1] - (1.0 + 3.0 * t / 4.0)).abs() < 1e-15);
+    }
+}
