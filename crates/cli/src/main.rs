@@ -47,6 +47,9 @@ enum Command {
     ExportVtk(commands::visual::ExportVtkArgs),
     /// Analyse run directories (replicas pooled): D_phi, V(phi), kinks, conformation, plots.
     Analyze(commands::analyze::AnalyzeArgs),
+    /// Umbrella sampling along the end's azimuth phi: run the windows of a plan, join them
+    /// by WHAM into V(phi) and its barrier.
+    Umbrella(commands::umbrella::UmbrellaArgs),
 }
 
 fn main() -> ExitCode {
@@ -65,6 +68,7 @@ fn main() -> ExitCode {
         Command::ExportVtk(a) => commands::visual::export_vtk(a),
         Command::Analyze(a) => commands::analyze::analyze(a),
         Command::Theory(a) => commands::theory::run(a),
+        Command::Umbrella(a) => commands::umbrella::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,8 +5,8 @@
 //! recovers D and κ within their own error bars.
 
 mod common;
-use polytube_core::seeding::{RngCore, SeedableRng, SplitMix64};
 use common::{assert_input_error, polytube, stderr};
+use polytube_core::seeding::{RngCore, SeedableRng, SplitMix64};
 
 use polytube_io::config::RunConfig;
 use polytube_io::xyz::{format_frame, FrameOut, Precision, Species};

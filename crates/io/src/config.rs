@@ -27,6 +27,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use polytube_core::bias::BiasParams;
 use polytube_core::params::{DynamicsParams, ModelParams, ParamError};
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
@@ -74,7 +75,10 @@ pub const OUTPUT_KEYS: [&str; 5] = [
     "progress",
 ];
 
-/// The tables of a configuration file.
+/// The keys of the optional `[bias]` table (`polytube_core::bias::BiasParams`).
+pub const BIAS_KEYS: [&str; 3] = ["kind", "k", "phi0"];
+
+/// The tables of a configuration file (besides the optional `[bias]`).
 pub const TABLES: [&str; 3] = ["model", "dynamics", "output"];
 
 /// TOML integers are signed 64-bit: an unsigned value above this cannot be written back.
@@ -128,6 +132,10 @@ pub struct RunConfig {
     pub dynamics: DynamicsParams,
     /// Output intervals (`[output]`).
     pub output: OutputParams,
+    /// The bias on the end's azimuth φ (`[bias]`, umbrella sampling); `None` (no table,
+    /// or `kind = "none"`) = off, and then the table is not written.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias: Option<BiasParams>,
 }
 
 impl Default for RunConfig {
@@ -138,6 +146,7 @@ impl Default for RunConfig {
             model: ModelParams::default(),
             dynamics: DynamicsParams::default(),
             output: OutputParams::default(),
+            bias: None,
         }
     }
 }
@@ -227,6 +236,7 @@ enum Table {
     Model,
     Dynamics,
     Output,
+    Bias,
 }
 
 impl Table {
@@ -235,6 +245,7 @@ impl Table {
             "model" => Some(Table::Model),
             "dynamics" => Some(Table::Dynamics),
             "output" => Some(Table::Output),
+            "bias" => Some(Table::Bias),
             _ => None,
         }
     }
@@ -244,6 +255,7 @@ impl Table {
             Table::Model => "model",
             Table::Dynamics => "dynamics",
             Table::Output => "output",
+            Table::Bias => "bias",
         }
     }
 
@@ -252,6 +264,7 @@ impl Table {
             Table::Model => &MODEL_KEYS,
             Table::Dynamics => &DYNAMICS_KEYS,
             Table::Output => &OUTPUT_KEYS,
+            Table::Bias => &BIAS_KEYS,
         }
     }
 
@@ -265,6 +278,7 @@ impl Table {
             Table::Model => v.try_into::<ModelParams>().is_ok(),
             Table::Dynamics => v.try_into::<DynamicsParams>().is_ok(),
             Table::Output => v.try_into::<OutputParams>().is_ok(),
+            Table::Bias => v.try_into::<BiasParams>().is_ok(),
         }
     }
 }
@@ -274,6 +288,7 @@ pub fn choices(table: &str, key: &str) -> Option<&'static [&'static str]> {
     match (table, key) {
         ("model", "diagonals") => Some(&["crossed", "zigzag", "uniform"]),
         ("dynamics", "integrator") => Some(&["bbk", "baoab", "gjf"]),
+        ("bias", "kind") => Some(&["umbrella", "none"]),
         ("dynamics", "initial") => Some(&["cylinder", "full", "arc", "zigzag", "helix", "random"]),
         _ => None,
     }
@@ -284,7 +299,11 @@ fn expected_type(table: Table, key: &str) -> String {
     if let Some(names) = choices(table.name(), key) {
         return format!("one of {}", quoted_list(names));
     }
-    let defaults = toml::Value::try_from(RunConfig::default()).ok();
+    let defaults = toml::Value::try_from(RunConfig {
+        bias: Some(BiasParams::default()),
+        ..RunConfig::default()
+    })
+    .ok();
     let default = defaults
         .as_ref()
         .and_then(|d| d.get(table.name()))
@@ -368,6 +387,7 @@ struct RawDoc {
     model: Option<BTreeMap<String, Spanned<toml::Value>>>,
     dynamics: Option<BTreeMap<String, Spanned<toml::Value>>>,
     output: Option<BTreeMap<String, Spanned<toml::Value>>>,
+    bias: Option<BTreeMap<String, Spanned<toml::Value>>>,
 }
 
 /// One checked key of a file or of `--set`, ready to lay over a configuration.
@@ -425,6 +445,7 @@ fn parse_file(text: &str, origin: &str) -> Result<ParsedFile, ConfigError> {
         (Table::Model, raw.model),
         (Table::Dynamics, raw.dynamics),
         (Table::Output, raw.output),
+        (Table::Bias, raw.bias),
     ] {
         for (key, value) in map.into_iter().flatten() {
             let start = key_offset(text, value.span().start, &key);
@@ -459,7 +480,7 @@ fn raw_error(e: &toml::de::Error, plain: &toml::Table, origin: &str, text: &str)
             origin: at,
             what: if is_table { "table" } else { "top-level key" }.to_string(),
             name: name.to_string(),
-            expected: "version, preset, [model], [dynamics], [output]".to_string(),
+            expected: "version, preset, [model], [dynamics], [output], [bias]".to_string(),
         };
     }
     // A table given as a plain value (`model = 3`), or a dotted key under a table key
@@ -565,7 +586,7 @@ fn parse_assignment(assignment: &str) -> Result<Entry, ConfigError> {
         origin: origin.clone(),
         what: "table".to_string(),
         name: table_name.to_string(),
-        expected: TABLES.join(", "),
+        expected: format!("{}, bias", TABLES.join(", ")),
     })?;
     let text = text.trim();
     if text.is_empty() {
@@ -707,6 +728,7 @@ impl RunConfig {
             prov.keys
                 .insert(format!("{}.{}", e.table.name(), e.key), e.origin);
         }
+        config.bias_off_is_none();
         config.validate_with(&prov)?;
         Ok(config)
     }
@@ -718,7 +740,15 @@ impl RunConfig {
     pub fn apply_set(&mut self, assignment: &str) -> Result<(), ConfigError> {
         let e = parse_assignment(assignment)?;
         *self = overlay(self, std::slice::from_ref(&e))?;
+        self.bias_off_is_none();
         Ok(())
+    }
+
+    /// `[bias] kind = "none"` is the same as no `[bias]` table: drop it.
+    fn bias_off_is_none(&mut self) {
+        if self.bias.as_ref().is_some_and(|b| !b.is_on()) {
+            self.bias = None;
+        }
     }
 
     /// Checks every range: the model and dynamics (`polytube_core::params`), the version,
@@ -745,6 +775,9 @@ impl RunConfig {
         self.dynamics
             .validate(&self.model)
             .map_err(|e| param_error(e, prov))?;
+        if let Some(b) = &self.bias {
+            b.validate().map_err(|e| param_error(e, prov))?;
+        }
         let d = &self.dynamics;
         let o = &self.output;
         for (key, value) in [

@@ -9,6 +9,7 @@
 //! stopped. To add a figure: write its function in one of the `figs_*` modules and list it
 //! in [`figures`].
 
+pub mod figs_barrier_scan;
 mod figs_conformation;
 mod figs_cooperativity;
 mod figs_diffusion;
@@ -165,6 +166,12 @@ pub fn figures() -> Vec<FigureDef> {
             paper: "beyond",
             what: "the search for the paper's confotronic regime: a box of μc × μs × clamping (N = 12, T = 3) mapped by ΔE of V(φ), of the deflection and of the counted P₁, the kinks at the transition and the mobility over the rotor's, against the paper's 12.5, 0.018 and 3×",
             run: figs_regime::regime,
+        },
+        FigureDef {
+            id: "barrier-scan",
+            paper: "beyond",
+            what: "the barrier ΔE of V(φ) at the wobble preset by umbrella sampling along φ joined by WHAM, against T (1, 2, 3, 6) and N (8 … 30), with the cost of each point; V(φ) beside the plain histogram of a run of the same steps",
+            run: figs_barrier_scan::barrier_scan,
         },
     ]
 }

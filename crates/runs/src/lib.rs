@@ -1,6 +1,6 @@
 //! Runs of polytube: a run directory filled by the run loop ([`rundir`]), starting,
 //! resuming and completing runs ([`launch`]) through the one scheduler of replicas
-//! ([`schedule`]), parameter sweeps ([`sweep`]), the analysis of run directories
+//! ([`schedule`]), parameter sweeps ([`sweep`]), umbrella sampling along φ ([`umbrella`]), the analysis of run directories
 //! ([`analysis`]) and how all of them report progress ([`progress`]).
 //!
 //! The physics is in `polytube-core` and `polytube-analysis`; the file formats in
@@ -12,3 +12,4 @@ pub mod progress;
 pub mod rundir;
 pub mod schedule;
 pub mod sweep;
+pub mod umbrella;

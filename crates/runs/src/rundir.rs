@@ -77,6 +77,10 @@ pub trait ReplicaView {
     fn kinetic_temperature(&self) -> f64;
     /// The state as a checkpoint.
     fn checkpoint(&self) -> Checkpoint;
+    /// The bias energy on φ (kB·T0), `None` without a bias.
+    fn bias_energy(&self) -> Option<f64> {
+        None
+    }
 }
 
 impl ReplicaView for Simulation {
@@ -106,6 +110,9 @@ impl ReplicaView for Simulation {
     }
     fn checkpoint(&self) -> Checkpoint {
         Simulation::checkpoint(self)
+    }
+    fn bias_energy(&self) -> Option<f64> {
+        Simulation::bias_energy(self)
     }
 }
 
@@ -145,6 +152,9 @@ impl ReplicaView for Lane<'_> {
     fn checkpoint(&self) -> Checkpoint {
         self.ens.checkpoint(self.r)
     }
+    fn bias_energy(&self) -> Option<f64> {
+        self.ens.bias_energy(self.r)
+    }
 }
 
 /// The files of a run being written.
@@ -183,7 +193,10 @@ impl Outputs {
             tkin: (0.0, 0),
             phi_first: None,
         };
-        let header = timeseries_header();
+        let mut header = timeseries_header();
+        if config.bias.is_some() {
+            crate::umbrella::add_bias_column(&mut header);
+        }
         out.timeseries.write_all(header.as_bytes())?;
         out.timeseries_len += header.len() as u64;
         Ok(out)
@@ -246,11 +259,15 @@ impl Outputs {
             let _ = write!(row, ",{v:?}");
         }
         let rho = (e[0] * e[0] + e[1] * e[1]).sqrt();
-        let _ = writeln!(
+        let _ = write!(
             row,
             ",{tk:?},{:?},{:?},{:?},{phi:?},{rho:?}",
             e[0], e[1], e[2]
         );
+        if let Some(b) = sim.bias_energy() {
+            let _ = write!(row, ",{b:?}");
+        }
+        row.push('\n');
         row
     }
 
@@ -497,11 +514,11 @@ pub fn run_ensemble(
         ))
         .into());
     }
-    let runs: Vec<(polytube_core::DynamicsParams, u64)> = jobs
+    let runs = jobs
         .iter()
-        .map(|(_, r, c)| (c.dynamics.clone(), *r))
-        .collect();
-    let mut ens = Ensemble::from_runs(&config.model, &runs, None)
+        .map(|(_, r, c)| Ok((c.dynamics.clone(), *r, crate::umbrella::bias_of(c)?)))
+        .collect::<Result<Vec<_>>>()?;
+    let mut ens = Ensemble::from_biased_runs(&config.model, &runs)
         .map_err(|e| InputError::new(e.to_string()))?;
     let mut outs = jobs
         .iter()
@@ -573,12 +590,15 @@ pub fn run_replica(
             .into());
         }
         cp.dynamics.steps = config.dynamics.steps;
+        let bias = crate::umbrella::bias_of(config)?;
         let sim = Simulation::from_checkpoint(cp)
+            .and_then(|s| s.with_bias(bias))
             .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))?;
         let outputs = Outputs::resume(dir, config, &st)?;
         (sim, outputs)
     } else {
-        let sim = Simulation::new(&config.model, &config.dynamics, replica, None)
+        let bias = crate::umbrella::bias_of(config)?;
+        let sim = Simulation::new_biased(&config.model, &config.dynamics, replica, bias)
             .map_err(|e| InputError::new(e.to_string()))?;
         (sim, Outputs::create(dir, config)?)
     };

@@ -317,6 +317,7 @@ fn check_key(key: &str) -> Result<(), String> {
         "model" => &MODEL_KEYS,
         "dynamics" => &DYNAMICS_KEYS,
         "output" => &OUTPUT_KEYS,
+        "bias" => &polytube_io::config::BIAS_KEYS,
         _ => {
             return Err(format!(
                 "key `{key}`: unknown table `{table}`; expected one of {}",

@@ -7,4 +7,5 @@ pub mod run;
 pub mod sweep;
 pub mod theory;
 pub mod tools;
+pub mod umbrella;
 pub mod visual;

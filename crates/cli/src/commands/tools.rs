@@ -151,8 +151,20 @@ pub fn energy(args: &EnergyArgs) -> Result<()> {
     let cfg = args.source.resolve_for_frame(&args.xyz)?;
     let x = read_positions(&args.xyz, args.frame, &cfg.model)?;
     let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
-    let (e, f) = ff.energy_forces(&x);
-    let out = energy_json(&e, args.forces.then_some(&f[..]));
+    let (e, mut f) = ff.energy_forces(&x);
+    // With a [bias] in --config: its energy as a term of its own (not in `total`, the
+    // lattice's energy), its forces added to the printed ones.
+    let bias = match polytube_runs::umbrella::bias_of(&cfg)? {
+        Some(b) => Some(
+            b.apply(&x, &mut f)
+                .map_err(|e| InputError::new(format!("`{}`: {e}", args.xyz.display())))?,
+        ),
+        None => None,
+    };
+    let mut out = energy_json(&e, args.forces.then_some(&f[..]));
+    if let (Some(b), Value::Object(m)) = (bias, &mut out) {
+        m.insert("bias".into(), json!(b));
+    }
     println!("{}", serde_json::to_string(&out)?);
     Ok(())
 }

@@ -1,0 +1,123 @@
+//! `polytube umbrella PLAN.toml`: umbrella sampling along the end's azimuth φ. The plan's
+//! windows run as a sweep over `bias.phi0` (locally on all cores; `--setup-only` writes
+//! the folder for a cluster, whose `plan.toml` `polytube sweep --emit-slurm` runs), then
+//! WHAM joins them into V(φ), ΔE and its extremes: `umbrella.json`, `umbrella.png` and
+//! `.svg` (beside the plain histogram's V(φ) of `--plain` runs), `umbrella.csv`. The plan
+//! format is described in [`polytube_runs::umbrella`].
+
+use crate::progress::Terminal;
+use anyhow::Result;
+use clap::Args;
+use polytube_io::error::InputError;
+use polytube_runs::umbrella::{self, UmbrellaPlan};
+use std::path::PathBuf;
+
+/// Arguments of `polytube umbrella`.
+#[derive(Debug, Args)]
+pub struct UmbrellaArgs {
+    /// The umbrella plan (TOML; see examples/umbrella-N8.toml).
+    pub plan: PathBuf,
+    /// Output folder (default: sweeps/NAME, NAME from the plan).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Unbiased run directories whose plain histogram V(φ) goes beside the windows'.
+    #[arg(long)]
+    pub plain: Vec<PathBuf>,
+    /// Only write the folder (plan.toml, umbrella.toml): run the windows elsewhere with
+    /// `polytube sweep DIR/plan.toml --out DIR --task I` (or `--emit-slurm`).
+    #[arg(long, conflicts_with = "analyze_only")]
+    pub setup_only: bool,
+    /// Do not run: join the windows already in the folder.
+    #[arg(long)]
+    pub analyze_only: bool,
+}
+
+/// Runs `polytube umbrella`.
+pub fn run(args: &UmbrellaArgs) -> Result<()> {
+    if args.threads == Some(0) {
+        return Err(InputError::new("--threads must be at least 1").into());
+    }
+    let plan = UmbrellaPlan::from_file(&args.plan)?;
+    let sweep = umbrella::setup(&plan, args.out.as_deref())?;
+    let out = sweep.out.clone();
+    if args.setup_only {
+        println!(
+            "{} windows set up in {}: run them with `polytube sweep {} --out {}`",
+            sweep.points.len(),
+            out.display(),
+            out.join("plan.toml").display(),
+            out.display()
+        );
+        return Ok(());
+    }
+    if !args.analyze_only {
+        eprintln!(
+            "polytube umbrella `{}`: {} windows × {} replica{} → {}",
+            plan.name,
+            sweep.points.len(),
+            plan.replicas,
+            if plan.replicas == 1 { "" } else { "s" },
+            out.display()
+        );
+        let report = umbrella::run_windows(&sweep, args.threads, &Terminal::default())?;
+        if !report.failed.is_empty() {
+            let list: Vec<String> = report
+                .failed
+                .iter()
+                .map(|(i, m)| format!("window {i}: {m}"))
+                .collect();
+            anyhow::bail!(
+                "{} of {} windows failed ({}); their last checkpoints are kept: run again to continue",
+                report.failed.len(),
+                sweep.points.len(),
+                list.join("; ")
+            );
+        }
+    }
+    let report = umbrella::analyze(&out, &args.plain)?;
+    let json = umbrella::write_report(&out, &report)?;
+    polytube_reproduce::figs_barrier_scan::plot_profile(
+        &report,
+        &out,
+        "umbrella",
+        &format!(
+            "V(phi) from {} umbrella windows, N = {}, T = {}",
+            report.windows.len(),
+            report.n,
+            report.t
+        ),
+    )?;
+    let w = &report.wham;
+    println!(
+        "ΔE = {:.4} ± {:.4} kB·T0 (minimum at {:.4} ± {:.4} rad, maximum at {:.4} ± {:.4} rad from a protofilament), {} windows, {} steps → {}",
+        report.delta_e,
+        report.delta_e_se,
+        w.phase_min,
+        w.phase_min_se,
+        w.phase_max,
+        w.phase_max_se,
+        report.windows.len(),
+        report.steps_total,
+        json.display()
+    );
+    if let Some(p) = &report.plain {
+        match (&p.estimate, &p.unavailable) {
+            (Some(e), _) => println!(
+                "plain histogram: ΔE = {:.4} ± {:.4} kB·T0 from {} steps (variance ratio plain/umbrella {:.2})",
+                e.delta_e,
+                e.delta_e_se,
+                p.steps,
+                (e.delta_e_se / report.delta_e_se.max(1e-300)).powi(2)
+            ),
+            (None, why) => println!(
+                "plain histogram: no estimate from {} steps ({})",
+                p.steps,
+                why.as_deref().unwrap_or("unavailable")
+            ),
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,314 @@
+//! `barrier-scan`: the barrier ΔE of V(φ) at the `wobble` preset by umbrella sampling
+//! along φ joined by WHAM ([`polytube_runs::umbrella`]), against T (1, 2, 3, 6) and
+//! against N (8 … 30), with the cost (steps, wall seconds) of every point; and, at the
+//! smallest point, V(φ) from the windows beside the plain histogram of an unbiased run of
+//! the same total steps. Also the figure of one umbrella folder ([`plot_profile`]), which
+//! `polytube umbrella` draws.
+
+use crate::{num, write_csv, Ctx, Fidelity};
+use anyhow::Result;
+use polytube_io::config::RunConfig;
+use polytube_runs::launch::ensure_run;
+use polytube_runs::umbrella::{self, UmbrellaPlan, UmbrellaReport};
+use polytube_viz::plot::{Figure, Series};
+use serde_json::{json, Value};
+use std::path::Path;
+use std::time::Instant;
+
+/// Draws V(φ) of an umbrella report (with its bootstrap errors), beside the plain
+/// histogram's V(φ) when the report has one, into `dir/stem.png` and `.svg`, and writes
+/// the numbers to `dir/stem.csv` (φ, V, SE, and the plain V and SE where available).
+pub fn plot_profile(report: &UmbrellaReport, dir: &Path, stem: &str, title: &str) -> Result<()> {
+    let w = &report.wham;
+    let xs = w.bin_centres.clone();
+    let mut fig = Figure::new(title, "phi (rad)", "V (kB T0)").with(
+        Series::line(
+            &format!(
+                "windows (WHAM): dE = {:.3} +- {:.3}",
+                report.delta_e, report.delta_e_se
+            ),
+            xs.clone(),
+            w.v.clone(),
+        )
+        .with_errors(w.v_se.clone()),
+    );
+    // The plain histogram, on the same phases (its bins start at a protofilament
+    // direction; shift them onto the windows' period).
+    let plain = report
+        .plain
+        .as_ref()
+        .and_then(|p| p.estimate.as_ref())
+        .map(|e| {
+            let start = xs.first().copied().unwrap_or(0.0) - 0.5 * (w.period / xs.len() as f64);
+            let px: Vec<f64> = e
+                .bin_centres
+                .iter()
+                .map(|c| start + (c - start).rem_euclid(e.period))
+                .collect();
+            let mut pts: Vec<(f64, f64)> = px
+                .iter()
+                .zip(&e.v_kt)
+                .map(|(x, v)| (*x, v * report.t))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (pts, e.delta_e, e.delta_e_se)
+        });
+    if let Some((pts, de, se)) = &plain {
+        let (px, py): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+        fig = fig.with(Series::dashed(
+            &format!("plain histogram: dE = {de:.3} +- {se:.3}"),
+            px,
+            py,
+        ));
+    }
+    fig.save(dir, stem)?;
+    let mut rows = Vec::new();
+    for i in 0..xs.len() {
+        rows.push(vec![num(xs[i]), num(w.v[i]), num(w.v_se[i])]);
+    }
+    write_csv(
+        &dir.join(format!("{stem}.csv")),
+        &["phi", "v", "v_se"],
+        &rows,
+    )?;
+    if let Some((pts, _, _)) = &plain {
+        let rows: Vec<Vec<String>> = pts.iter().map(|(x, v)| vec![num(*x), num(*v)]).collect();
+        write_csv(&dir.join(format!("{stem}_plain.csv")), &["phi", "v"], &rows)?;
+    }
+    Ok(())
+}
+
+/// The settings of one fidelity.
+struct Settings {
+    /// (N, T) of the T scan.
+    t_scan: Vec<(usize, f64)>,
+    /// N of the N scan at T = 3.
+    n_scan: Vec<usize>,
+    windows: usize,
+    steps: u64,
+    bins: usize,
+    every: u64,
+}
+
+fn settings(f: Fidelity) -> Settings {
+    match f {
+        Fidelity::Quick => Settings {
+            t_scan: [1.0, 2.0, 3.0, 6.0].iter().map(|&t| (4, t)).collect(),
+            n_scan: vec![4, 5],
+            windows: 6,
+            steps: 800,
+            bins: 8,
+            every: 10,
+        },
+        Fidelity::Standard => Settings {
+            t_scan: [1.0, 2.0, 3.0, 6.0].iter().map(|&t| (20, t)).collect(),
+            n_scan: vec![8, 12, 16, 20, 25, 30],
+            windows: 16,
+            steps: 400_000,
+            bins: 50,
+            every: 20,
+        },
+        Fidelity::Full => Settings {
+            t_scan: [1.0, 2.0, 3.0, 6.0].iter().map(|&t| (20, t)).collect(),
+            n_scan: vec![8, 10, 12, 14, 16, 18, 20, 25, 30],
+            windows: 24,
+            steps: 2_000_000,
+            bins: 50,
+            every: 20,
+        },
+    }
+}
+
+/// The stiffness of the windows: σ = √(kT/k) of a window equal to the spacing of the
+/// centres, so that neighbours overlap.
+fn stiffness(t: f64, windows: usize) -> f64 {
+    let spacing = std::f64::consts::TAU / 13.0 / windows as f64;
+    t / (spacing * spacing)
+}
+
+fn plan_text(n: usize, t: f64, s: &Settings, name: &str) -> String {
+    format!(
+        "version = 1\nname = \"{name}\"\nbase = \"wobble\"\nwindows = {}\nrange = \"period\"\nk = {:?}\nsteps = {}\nbins = {}\n[set]\n\"model.N\" = {n}\n\"dynamics.T\" = {t:?}\n\"output.trajectory_every\" = 0\n\"output.timeseries_every\" = {}\n\"output.checkpoint_seconds\" = 0\n",
+        s.windows,
+        stiffness(t, s.windows),
+        s.steps,
+        s.bins,
+        s.every
+    )
+}
+
+/// One point: its windows run (or found done) and joined.
+fn point(
+    ctx: &Ctx,
+    n: usize,
+    t: f64,
+    s: &Settings,
+    plain: Option<&Path>,
+) -> Result<(Value, Option<UmbrellaReport>)> {
+    let name = format!("umbrella-N{n}-T{t}");
+    let folder = ctx.runs.join("barrier-scan");
+    std::fs::create_dir_all(&folder)?;
+    let plan = UmbrellaPlan::from_text(&plan_text(n, t, s, &name), &name, &folder, &name)?;
+    let out = folder.join(&name);
+    let start = Instant::now();
+    let sweep = umbrella::setup(&plan, Some(&out))?;
+    let rep = umbrella::run_windows(&sweep, ctx.threads, ctx.progress)?;
+    let wall = start.elapsed().as_secs_f64();
+    if let Some((i, m)) = rep.failed.first() {
+        anyhow::bail!("window {i} of {name} failed: {m}");
+    }
+    let plain_dirs: Vec<std::path::PathBuf> = plain.iter().map(|p| p.to_path_buf()).collect();
+    let result = umbrella::analyze(&out, &plain_dirs).and_then(|r| {
+        umbrella::write_report(&out, &r)?;
+        Ok(r)
+    });
+    let mut v = json!({
+        "N": n,
+        "T": t,
+        "windows": s.windows,
+        "k": stiffness(t, s.windows),
+        "wall_seconds": wall,
+    });
+    match result {
+        Ok(r) => {
+            v["delta_e"] = json!(r.delta_e);
+            v["delta_e_se"] = json!(r.delta_e_se);
+            v["phase_min"] = json!(r.wham.phase_min);
+            v["phase_max"] = json!(r.wham.phase_max);
+            v["steps_total"] = json!(r.steps_total);
+            Ok((v, Some(r)))
+        }
+        Err(e) => {
+            v["unavailable"] = json!(format!("{e:#}"));
+            Ok((v, None))
+        }
+    }
+}
+
+/// The figure: ΔE against T and against N, the cost of each point, and V(φ) at the
+/// smallest point beside the plain histogram.
+pub fn barrier_scan(ctx: &Ctx) -> Result<Value> {
+    let s = settings(ctx.fidelity);
+    // The plain comparison at the first point of the N scan, T = 3: one unbiased run of
+    // the windows' total steps.
+    let n0 = s.n_scan[0];
+    let mut plain_cfg = RunConfig::resolve_text(
+        None,
+        Some("wobble"),
+        &[
+            format!("model.N={n0}"),
+            "dynamics.T=3.0".to_string(),
+            format!("dynamics.steps={}", s.steps * s.windows as u64),
+            "output.trajectory_every=0".to_string(),
+            format!("output.timeseries_every={}", s.every),
+            "output.checkpoint_seconds=0".to_string(),
+        ],
+    )?;
+    plain_cfg.output.progress = false;
+    let plain_dir = ctx
+        .runs
+        .join("barrier-scan")
+        .join(format!("plain-N{n0}-T3"));
+    let t0 = Instant::now();
+    ensure_run(&plain_dir, &plain_cfg, 1, ctx.threads, ctx.progress)?;
+    let plain_wall = t0.elapsed().as_secs_f64();
+
+    let mut t_rows = Vec::new();
+    let mut t_points = Vec::new();
+    for &(n, t) in &s.t_scan {
+        let (v, _) = point(ctx, n, t, &s, None)?;
+        t_points.push(v);
+    }
+    let mut n_points = Vec::new();
+    let mut compare = None;
+    for (i, &n) in s.n_scan.iter().enumerate() {
+        let plain = (i == 0).then_some(plain_dir.as_path());
+        let (v, r) = point(ctx, n, 3.0, &s, plain)?;
+        if i == 0 {
+            compare = r;
+        }
+        n_points.push(v);
+    }
+    let get = |v: &Value, k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+    for v in &t_points {
+        t_rows.push(vec![
+            num(get(v, "T")),
+            num(get(v, "N")),
+            num(get(v, "delta_e")),
+            num(get(v, "delta_e_se")),
+            num(get(v, "steps_total")),
+            num(get(v, "wall_seconds")),
+        ]);
+    }
+    let header = ["T", "N", "delta_e", "delta_e_se", "steps", "wall_seconds"];
+    write_csv(&ctx.dir.join("barrier_vs_T.csv"), &header, &t_rows)?;
+    let n_rows: Vec<Vec<String>> = n_points
+        .iter()
+        .map(|v| {
+            vec![
+                num(get(v, "T")),
+                num(get(v, "N")),
+                num(get(v, "delta_e")),
+                num(get(v, "delta_e_se")),
+                num(get(v, "steps_total")),
+                num(get(v, "wall_seconds")),
+            ]
+        })
+        .collect();
+    write_csv(&ctx.dir.join("barrier_vs_N.csv"), &header, &n_rows)?;
+    for (pts, key, stem, title) in [
+        (
+            &t_points,
+            "T",
+            "barrier_vs_T",
+            "Barrier of V(phi) by umbrella sampling against T",
+        ),
+        (
+            &n_points,
+            "N",
+            "barrier_vs_N",
+            "Barrier of V(phi) by umbrella sampling against N, T = 3",
+        ),
+    ] {
+        let ok: Vec<&Value> = pts.iter().filter(|v| v["delta_e"].is_number()).collect();
+        let xs: Vec<f64> = ok.iter().map(|v| get(v, key)).collect();
+        let ys: Vec<f64> = ok.iter().map(|v| get(v, "delta_e")).collect();
+        let es: Vec<f64> = ok.iter().map(|v| get(v, "delta_e_se")).collect();
+        let x_label = if key == "T" { "T (T0)" } else { "N" };
+        Figure::new(title, x_label, "dE (kB T0)")
+            .with(Series::points("umbrella + WHAM", xs, ys).with_errors(es))
+            .save(&ctx.dir, stem)?;
+    }
+    let mut comparison = Value::Null;
+    if let Some(r) = &compare {
+        plot_profile(
+            r,
+            &ctx.dir,
+            "profile",
+            &format!("V(phi) at N = {n0}, T = 3: umbrella windows and plain histogram"),
+        )?;
+        let p = r.plain.as_ref();
+        let pe = p.and_then(|p| p.estimate.as_ref());
+        comparison = json!({
+            "N": n0,
+            "T": 3.0,
+            "umbrella_steps": r.steps_total,
+            "umbrella_delta_e": r.delta_e,
+            "umbrella_delta_e_se": r.delta_e_se,
+            "plain_steps": p.map(|p| p.steps),
+            "plain_wall_seconds": plain_wall,
+            "plain_delta_e": pe.map(|e| e.delta_e),
+            "plain_delta_e_se": pe.map(|e| e.delta_e_se),
+            "plain_unavailable": p.and_then(|p| p.unavailable.clone()),
+            "variance_ratio": pe.map(|e| (e.delta_e_se / r.delta_e_se.max(1e-300)).powi(2)),
+        });
+    }
+    Ok(json!({
+        "windows": s.windows,
+        "steps_per_window": s.steps,
+        "bins_per_period": s.bins,
+        "against_T": t_points,
+        "against_N": n_points,
+        "comparison": comparison,
+    }))
+}
