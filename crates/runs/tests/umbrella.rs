@@ -1,0 +1,145 @@
+//! Umbrella sampling on the lattice at a small, cheap point (N = 4, T = 3): the windows'
+//! restraint acts on the φ the time series records, and WHAM's V(φ) agrees with the plain
+//! histogram of an unbiased run within their bootstrap errors. Fixed seeds.
+
+use polytube_analysis::observables::wham::{wham, UmbrellaWindow, WhamOptions, WhamRange};
+use polytube_io::config::RunConfig;
+use polytube_runs::launch::ensure_run;
+use polytube_runs::progress::Silent;
+use polytube_runs::umbrella::{self, UmbrellaPlan};
+
+const PLAN: &str = r#"
+name = "u4"
+base = "wobble"
+windows = 8
+k = 800.0
+steps = 8000
+bins = 10
+seed = 3
+[set]
+"model.N" = 4
+"dynamics.T" = 3.0
+"output.trajectory_every" = 0
+"output.timeseries_every" = 10
+"output.checkpoint_seconds" = 0
+"#;
+
+#[test]
+fn umbrella_windows_and_the_plain_histogram_agree_on_a_small_tube() {
+    let tmp = tempfile::tempdir().unwrap();
+    let plan = UmbrellaPlan::from_text(PLAN, "u4.toml", tmp.path(), "u4").unwrap();
+    let out = tmp.path().join("u4");
+    let sweep = umbrella::setup(&plan, Some(&out)).unwrap();
+    let report = umbrella::run_windows(&sweep, None, &Silent).unwrap();
+    assert!(report.failed.is_empty(), "{:?}", report.failed);
+
+    // The plain run: as many steps as all windows together.
+    let mut cfg = RunConfig::resolve_text(
+        None,
+        Some("wobble"),
+        &[
+            "model.N=4",
+            "dynamics.T=3.0",
+            "dynamics.steps=64000",
+            "dynamics.seed=9",
+            "output.trajectory_every=0",
+            "output.timeseries_every=10",
+            "output.checkpoint_seconds=0",
+        ],
+    )
+    .unwrap();
+    cfg.output.progress = false;
+    let plain = tmp.path().join("plain");
+    ensure_run(&plain, &cfg, 1, None, &Silent).unwrap();
+
+    let r = umbrella::analyze(&out, std::slice::from_ref(&plain)).unwrap();
+    assert_eq!(r.windows.len(), 8);
+    assert_eq!(r.steps_total, 64_000);
+    // The restraint holds each window's recorded φ near its φ0: within the window's
+    // spacing (σ = √(T/k) = 0.06 rad is about the spacing 0.06 rad).
+    let spacing = std::f64::consts::TAU / 13.0 / 8.0;
+    for w in &r.windows {
+        let (phi, _) = umbrella::read_phi(&w.dir.join("timeseries.csv")).unwrap();
+        let mean = phi[phi.len() / 10..]
+            .iter()
+            .map(|p| polytube_core::bias::wrap_pi(p - w.phi0))
+            .sum::<f64>()
+            / (phi.len() - phi.len() / 10) as f64;
+        assert!(
+            mean.abs() < spacing,
+            "window at {}: ⟨φ − φ0⟩ = {mean}",
+            w.phi0
+        );
+    }
+    let p = r.plain.as_ref().unwrap();
+    let e = p
+        .estimate
+        .as_ref()
+        .expect("the plain histogram fills every bin here");
+    // ΔE agrees within three combined SEs.
+    let se = (r.delta_e_se.powi(2) + e.delta_e_se.powi(2)).sqrt();
+    assert!(se > 0.0 && se < 1.0, "SE {se}");
+    assert!(
+        (r.delta_e - e.delta_e).abs() < 3.0 * se,
+        "umbrella ΔE = {} ± {}, plain {} ± {}",
+        r.delta_e,
+        r.delta_e_se,
+        e.delta_e,
+        e.delta_e_se
+    );
+    // And so does the profile, bin by bin (χ² per degree of freedom after the best
+    // offset; the plain V's SE per bin is ≈ kT/√count).
+    let kt = r.t;
+    let total: u64 = e.counts.iter().sum();
+    let plain_v: Vec<f64> = e.v_kt.iter().map(|v| v * kt).collect();
+    let plain_se: Vec<f64> = e
+        .counts
+        .iter()
+        .map(|&c| kt * (1.0 / c as f64 - 1.0 / total as f64).max(0.0).sqrt())
+        .collect();
+    // Block correlation inflates the plain variance by the block length over the
+    // integrated correlation time; use the block bootstrap's ratio for ΔE as that factor.
+    let naive_de = kt * (2.0 / e.counts.iter().copied().min().unwrap() as f64).sqrt();
+    let inflation = (e.delta_e_se / naive_de).max(1.0);
+    let chi2_per_dof = |v: &[f64], v_se: &[f64]| {
+        let w: Vec<f64> = v_se
+            .iter()
+            .zip(&plain_se)
+            .map(|(a, b)| 1.0 / (a * a + (inflation * b).powi(2)))
+            .collect();
+        let diff: Vec<f64> = v.iter().zip(&plain_v).map(|(a, b)| a - b).collect();
+        let c = diff.iter().zip(&w).map(|(d, w)| d * w).sum::<f64>() / w.iter().sum::<f64>();
+        let chi2: f64 = diff.iter().zip(&w).map(|(d, w)| w * (d - c).powi(2)).sum();
+        chi2 / (diff.len() - 1) as f64
+    };
+    let chi = chi2_per_dof(&r.wham.v, &r.wham.v_se);
+    // The check can fail: the same windows pooled without WHAM's reweighting (as if
+    // k = 0) give a profile the plain histogram rejects. (The barrier here is small,
+    // ΔE ≈ 0.1–0.4 kB·T0 ≪ kT, so subtler errors are left to the ring-model tests of
+    // polytube-analysis and to the bias's force test.)
+    let wrong: Vec<UmbrellaWindow> = r
+        .windows
+        .iter()
+        .map(|w| {
+            let (phi, _) = umbrella::read_phi(&w.dir.join("timeseries.csv")).unwrap();
+            UmbrellaWindow {
+                phi0: w.phi0,
+                k: 0.0,
+                samples: phi[phi.len() / 10..].to_vec(),
+            }
+        })
+        .collect();
+    let mut opts = WhamOptions::new(13, kt, WhamRange::Period { start: 0.0 });
+    opts.bins_per_period = 10;
+    let bad = wham(&wrong, &opts).unwrap();
+    let chi_bad = chi2_per_dof(&bad.v, &bad.v_se);
+    eprintln!(
+        "umbrella ΔE = {:.3} ± {:.3}, plain {:.3} ± {:.3}; χ²/dof = {chi:.2} (pooled without reweighting: {chi_bad:.2})",
+        r.delta_e, r.delta_e_se, e.delta_e, e.delta_e_se
+    );
+    assert!(chi < 3.0, "χ²/dof = {chi}");
+    assert!(
+        chi_bad > 3.0,
+        "χ²/dof pooled without reweighting = {chi_bad}"
+    );
+}
