@@ -1,0 +1,141 @@
+//! `polytube umbrella` end to end on a tiny plan; a bad plan is one line of bad input;
+//! a `[bias]` run writes a `bias` column and `polytube energy --config` reports the bias
+//! as its own term (and an unbiased one does neither).
+
+mod common;
+use common::{assert_input_error, ok, polytube};
+
+const PLAN: &str = r#"
+name = "tiny"
+base = "wobble"
+windows = 4
+k = 500.0
+steps = 400
+bins = 8
+[set]
+"model.N" = 3
+"output.trajectory_every" = 0
+"output.timeseries_every" = 10
+"output.progress" = false
+"#;
+
+#[test]
+fn a_tiny_plan_runs_and_is_joined() {
+    let d = tempfile::tempdir().unwrap();
+    let plan = d.path().join("tiny.toml");
+    std::fs::write(&plan, PLAN).unwrap();
+    let out = d.path().join("u");
+    let (p, o) = (plan.to_str().unwrap(), out.to_str().unwrap());
+    let text = ok(&polytube(&["umbrella", p, "--out", o]));
+    assert!(text.contains("ΔE = "), "{text}");
+    for f in [
+        "umbrella.json",
+        "umbrella.png",
+        "umbrella.svg",
+        "umbrella.csv",
+        "plan.toml",
+        "umbrella.toml",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("umbrella.json")).unwrap()).unwrap();
+    assert_eq!(j["windows"].as_array().unwrap().len(), 4);
+    assert_eq!(j["steps_total"], 1600);
+    assert!(j["delta_e"].as_f64().unwrap().is_finite());
+    // The windows are ordinary run directories with a [bias] and a bias column.
+    let w0 = std::fs::read_dir(out.join("points"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let cfg = std::fs::read_to_string(w0.join("config.toml")).unwrap();
+    assert!(
+        cfg.contains("[bias]") && cfg.contains("kind = \"umbrella\""),
+        "{cfg}"
+    );
+    let ts = std::fs::read_to_string(w0.join("timeseries.csv")).unwrap();
+    assert!(ts.lines().next().unwrap().ends_with(",phi,rho,bias"));
+    // Joining again without running gives the same numbers.
+    let again = ok(&polytube(&["umbrella", p, "--out", o, "--analyze-only"]));
+    assert_eq!(again, text);
+}
+
+#[test]
+fn bad_plans_are_one_line_input_errors() {
+    let d = tempfile::tempdir().unwrap();
+    for (body, needle) in [
+        ("windows = 1\nk = 5.0\n", "windows = 1"),
+        ("windows = 4\nk = -5.0\n", "k = -5"),
+        ("windows = 4\nk = 5.0\nrange = \"half\"\n", "range"),
+        ("windows = 4\nk = 5.0\nwidth = 3\n", "unknown plan key"),
+        (
+            "windows = 4\nk = 5.0\n[set]\n\"bias.k\" = 3.0\n",
+            "[set] bias.k",
+        ),
+        ("windows = 4\nk = 5.0\n[set]\n\"model.N\" = 0\n", "model.N"),
+    ] {
+        let plan = d.path().join("bad.toml");
+        std::fs::write(&plan, body).unwrap();
+        assert_input_error(&polytube(&["umbrella", plan.to_str().unwrap()]), needle);
+    }
+}
+
+#[test]
+fn energy_reports_the_bias_of_its_config_as_a_term_of_its_own() {
+    let d = tempfile::tempdir().unwrap();
+    let run = d.path().join("r");
+    let r = run.to_str().unwrap();
+    ok(&polytube(&[
+        "run",
+        "--set",
+        "model.N=3",
+        "--set",
+        "dynamics.steps=200",
+        "--set",
+        "output.progress=false",
+        "--set",
+        "bias.k=40",
+        "--set",
+        "bias.phi0=0.5",
+        "--out",
+        r,
+    ]));
+    let cfg = run.join("config.toml");
+    let fin = run.join("final.xyz");
+    let (c, f) = (cfg.to_str().unwrap(), fin.to_str().unwrap());
+    let with: serde_json::Value =
+        serde_json::from_str(&ok(&polytube(&["energy", "--xyz", f, "--config", c]))).unwrap();
+    let b = with["bias"].as_f64().unwrap();
+    assert!(b >= 0.0 && b.is_finite());
+    // The last time-series row holds the same bias energy, and `total` excludes it.
+    let ts = std::fs::read_to_string(run.join("timeseries.csv")).unwrap();
+    let last: Vec<f64> = ts
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        (last[last.len() - 1] - b).abs() <= 1e-9 * b.max(1.0),
+        "{} vs {b}",
+        last[last.len() - 1]
+    );
+    assert!((last[11] - with["total"].as_f64().unwrap()).abs() < 1e-6 * last[11].abs());
+    // Without a [bias] there is no bias key (a frame outside the run directory, whose
+    // config.toml `energy` would read).
+    let lone = d.path().join("lone.xyz");
+    std::fs::copy(&fin, &lone).unwrap();
+    let plain: serde_json::Value = serde_json::from_str(&ok(&polytube(&[
+        "energy",
+        "--xyz",
+        lone.to_str().unwrap(),
+        "--set",
+        "model.N=3",
+    ])))
+    .unwrap();
+    assert!(plain.get("bias").is_none(), "{plain}");
+    assert_eq!(plain["total"], with["total"]);
+}
