@@ -254,7 +254,7 @@ impl Umbrella {
         let (x, y) = (end[0], end[1]);
         let rho2 = x * x + y * y;
         let rho = rho2.sqrt();
-        if !(rho >= RHO_MIN) {
+        if rho.is_nan() || rho < RHO_MIN {
             return Err(BiasError::OnAxis { rho });
         }
         let phi = y.atan2(x);

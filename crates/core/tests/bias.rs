@@ -76,7 +76,7 @@ fn bias_forces_match_central_differences() {
         for (phi, phi0, k) in [
             (0.4, 0.1, 50.0),
             (-2.9, 3.0, 200.0),
-            (1.0, 1.0 + 2.0 * 6.283185307179586, 7.0),
+            (1.0, 1.0 + 2.0 * std::f64::consts::TAU, 7.0),
         ] {
             let x = bent(&ff, phi, 5);
             let u = Umbrella::new(&BiasParams::umbrella(k, phi0), ff.lattice())

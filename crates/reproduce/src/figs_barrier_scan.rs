@@ -215,14 +215,23 @@ pub fn barrier_scan(ctx: &Ctx) -> Result<Value> {
 
     let mut t_rows = Vec::new();
     let mut t_points = Vec::new();
+    // A point of both scans (N of the T scan at T = 3) is computed once.
+    let mut done: Vec<((usize, u64), Value)> = Vec::new();
     for &(n, t) in &s.t_scan {
         let (v, _) = point(ctx, n, t, &s, None)?;
+        done.push(((n, t.to_bits()), v.clone()));
         t_points.push(v);
     }
     let mut n_points = Vec::new();
     let mut compare = None;
     for (i, &n) in s.n_scan.iter().enumerate() {
         let plain = (i == 0).then_some(plain_dir.as_path());
+        if plain.is_none() {
+            if let Some((_, v)) = done.iter().find(|(key, _)| *key == (n, 3.0f64.to_bits())) {
+                n_points.push(v.clone());
+                continue;
+            }
+        }
         let (v, r) = point(ctx, n, 3.0, &s, plain)?;
         if i == 0 {
             compare = r;

@@ -164,7 +164,7 @@ pub fn integrated_autocorrelation_time(x: &[f64]) -> f64 {
     let mean = x.iter().sum::<f64>() / n as f64;
     let d: Vec<f64> = x.iter().map(|v| v - mean).collect();
     let c0 = d.iter().map(|v| v * v).sum::<f64>() / n as f64;
-    if !(c0 > 0.0) {
+    if c0.is_nan() || c0 <= 0.0 {
         return 1.0;
     }
     let mut tau = 1.0;
@@ -408,7 +408,7 @@ pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstima
             "need at least 2·fit_half_width + 1 (and 3) bins",
         ));
     }
-    if !(opts.tolerance > 0.0) || opts.max_iterations == 0 {
+    if opts.tolerance.is_nan() || opts.tolerance <= 0.0 || opts.max_iterations == 0 {
         return Err(invalid(
             "tolerance",
             "need a positive tolerance and at least one iteration",
@@ -696,7 +696,7 @@ mod tests {
             k: 1.0,
             samples: vec![0.1; 100],
         };
-        assert!(wham(&[w.clone()], &o).is_err());
+        assert!(wham(std::slice::from_ref(&w), &o).is_err());
         let bad = UmbrellaWindow {
             samples: vec![f64::NAN; 100],
             ..w.clone()
