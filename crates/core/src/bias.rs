@@ -2,7 +2,9 @@
 //!
 //! The collective variable is the azimuth of the end point of the centerline,
 //!
-//!     (X, Y, Z) = c_2N = (1/P) Σ_j r(2N, j),   φ = atan2(Y, X),   ρ = √(X² + Y²),
+//! ```text
+//! (X, Y, Z) = c_2N = (1/P) Σ_j r(2N, j),   φ = atan2(Y, X),   ρ = √(X² + Y²),
+//! ```
 //!
 //! the mean of the P vertices of the last vertex ring, in the lab frame (origin at c_0 of
 //! the reference, Z along the reference axis), computed with the same operations as the
@@ -11,12 +13,16 @@
 //!
 //! The umbrella restraint is the harmonic
 //!
-//!     E_bias = ½ k (Δ)²,   Δ = wrap(φ − φ₀) ∈ (−π, π],
+//! ```text
+//! E_bias = ½ k (Δ)²,   Δ = wrap(φ − φ₀) ∈ (−π, π],
+//! ```
 //!
 //! with k in kB·T0/rad² and φ₀ in rad; it is periodic in 2π. Its forces act on the P end
 //! vertices only: with dφ/dX = −Y/ρ², dφ/dY = X/ρ² and ∂X/∂r(2N, j) = (1/P, 0, 0),
 //!
-//!     F_j = −k Δ ∂φ/∂r_j = (k Δ Y, −k Δ X, 0) / (P ρ²).
+//! ```text
+//! F_j = −k Δ ∂φ/∂r_j = (k Δ Y, −k Δ X, 0) / (P ρ²).
+//! ```
 //!
 //! φ is undefined on the axis: when ρ < [`RHO_MIN`] the bias is an error
 //! ([`BiasError::OnAxis`]), never a NaN. The energy is continuous everywhere; the force

@@ -13,7 +13,9 @@
 //!   those of window i, the unbiased (unnormalised) probabilities and the windows' free
 //!   energies solve
 //!
-//!       p_j = n_j / Σ_i N_i exp(f_i) c_ij,   exp(−f_i) = Σ_j p_j c_ij,
+//!   ```text
+//!   p_j = n_j / Σ_i N_i exp(f_i) c_ij,   exp(−f_i) = Σ_j p_j c_ij,
+//!   ```
 //!
 //!   with c_ij = ⟨exp(−βU_i)⟩ over bin j,
 //!
