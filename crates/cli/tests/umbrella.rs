@@ -139,3 +139,50 @@ fn energy_reports_the_bias_of_its_config_as_a_term_of_its_own() {
     assert!(plain.get("bias").is_none(), "{plain}");
     assert_eq!(plain["total"], with["total"]);
 }
+
+#[test]
+fn a_plan_on_a_base_config_file_is_joined_from_its_folder_alone() {
+    let d = tempfile::tempdir().unwrap();
+    let plans = d.path().join("plans");
+    std::fs::create_dir(&plans).unwrap();
+    std::fs::write(
+        plans.join("base.toml"),
+        "preset = \"wobble\"\n[model]\nN = 3\n[output]\ntrajectory_every = 0\ntimeseries_every = 10\nprogress = false\n",
+    )
+    .unwrap();
+    let plan = plans.join("p.toml");
+    std::fs::write(
+        &plan,
+        "base_config = \"base.toml\"\nwindows = 3\nk = 400.0\nsteps = 300\nbins = 7\n",
+    )
+    .unwrap();
+    let out = d.path().join("elsewhere");
+    let (p, o) = (plan.to_str().unwrap(), out.to_str().unwrap());
+    ok(&polytube(&["umbrella", p, "--out", o, "--setup-only"]));
+    // The windows run from the folder's own sweep plan, as a cluster task would.
+    let sweep_plan = out.join("plan.toml");
+    ok(&polytube(&[
+        "sweep",
+        sweep_plan.to_str().unwrap(),
+        "--out",
+        o,
+    ]));
+    let text = ok(&polytube(&["umbrella", p, "--out", o, "--analyze-only"]));
+    assert!(text.contains("3 windows, 900 steps"), "{text}");
+}
+
+#[test]
+fn the_example_umbrella_plan_is_valid() {
+    let plan =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/umbrella/N8.toml");
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("u");
+    let text = ok(&polytube(&[
+        "umbrella",
+        plan.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--setup-only",
+    ]));
+    assert!(text.starts_with("8 windows set up"), "{text}");
+}

@@ -199,6 +199,20 @@ impl UmbrellaPlan {
         folder: &Path,
         stem: &str,
     ) -> Result<UmbrellaPlan, InputError> {
+        let plan = UmbrellaPlan::parse(text, origin, folder, stem)?;
+        // Every point is checked here: a bad key or value is refused before anything runs.
+        plan.sweep_plan()?;
+        Ok(plan)
+    }
+
+    /// The plan's own keys, checked; the windows' configurations are not resolved (the
+    /// join reads them from the windows' `config.toml`).
+    fn parse(
+        text: &str,
+        origin: &str,
+        folder: &Path,
+        stem: &str,
+    ) -> Result<UmbrellaPlan, InputError> {
         let raw: RawPlan = toml::from_str(text).map_err(|e| {
             let line = e.span().map(|s| {
                 text.as_bytes()[..s.start.min(text.len())]
@@ -309,8 +323,6 @@ impl UmbrellaPlan {
             bins: bins as usize,
             set,
         };
-        // Every point is checked here: a bad key or value is refused before anything runs.
-        plan.sweep_plan()?;
         Ok(plan)
     }
 
@@ -590,12 +602,17 @@ pub fn plain_estimate(dirs: &[PathBuf], discard: f64, bins: usize) -> Result<Pla
 /// `umbrella.toml`), with the plain histogram of the unbiased runs `plain`, if any.
 pub fn analyze(dir: &Path, plain: &[PathBuf]) -> Result<UmbrellaReport> {
     let plan_path = dir.join(files::PLAN);
-    let plan = UmbrellaPlan::from_file(&plan_path).map_err(|e| {
-        InputError::new(format!(
-            "`{}` is not an umbrella folder ({e})",
-            dir.display()
-        ))
-    })?;
+    let plan = std::fs::read_to_string(&plan_path)
+        .map_err(|e| InputError::new(format!("cannot read `{}`: {e}", plan_path.display())))
+        .and_then(|text| {
+            UmbrellaPlan::parse(&text, &plan_path.display().to_string(), dir, "umbrella")
+        })
+        .map_err(|e| {
+            InputError::new(format!(
+                "`{}` is not an umbrella folder ({e})",
+                dir.display()
+            ))
+        })?;
     let points = dir.join(crate::sweep::files::POINTS);
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(&points)
         .with_context(|| format!("cannot read `{}`", points.display()))?

@@ -15,7 +15,7 @@ use std::path::PathBuf;
 /// Arguments of `polytube umbrella`.
 #[derive(Debug, Args)]
 pub struct UmbrellaArgs {
-    /// The umbrella plan (TOML; see examples/umbrella-N8.toml).
+    /// The umbrella plan (TOML; see examples/umbrella/N8.toml).
     pub plan: PathBuf,
     /// Output folder (default: sweeps/NAME, NAME from the plan).
     #[arg(long)]
