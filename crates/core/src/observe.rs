@@ -208,6 +208,14 @@ impl<'a> Frame<'a> {
     }
 
     /// The replica's state as a checkpoint, which [`Simulation::from_checkpoint`]
+    /// The energy of the bias on φ at this step (kB·T0), `None` for a run without one.
+    pub fn bias_energy(&self) -> Option<f64> {
+        match self.source {
+            Source::Single(s) => s.bias_energy(),
+            Source::Lane(e, r) => e.bias_energy(r),
+        }
+    }
+
     /// continues bit for bit.
     pub fn checkpoint(&self) -> Checkpoint {
         match self.source {

@@ -151,7 +151,10 @@ impl Outputs {
             phi_first: None,
             fresh: true,
         };
-        let header = timeseries_header();
+        let mut header = timeseries_header();
+        if config.bias.is_some() {
+            crate::umbrella::add_bias_column(&mut header);
+        }
         out.timeseries.write_all(header.as_bytes())?;
         out.timeseries_len += header.len() as u64;
         Ok(out)
@@ -215,11 +218,15 @@ impl Outputs {
             let _ = write!(row, ",{v:?}");
         }
         let rho = (e[0] * e[0] + e[1] * e[1]).sqrt();
-        let _ = writeln!(
+        let _ = write!(
             row,
             ",{tk:?},{:?},{:?},{:?},{phi:?},{rho:?}",
             e[0], e[1], e[2]
         );
+        if let Some(b) = sim.bias_energy() {
+            let _ = write!(row, ",{b:?}");
+        }
+        row.push('\n');
         row
     }
 
@@ -544,10 +551,10 @@ pub fn run_ensemble(
         ))
         .into());
     }
-    let runs: Vec<(polytube_core::DynamicsParams, u64)> = jobs
+    let runs = jobs
         .iter()
-        .map(|(_, r, c)| (c.dynamics.clone(), *r))
-        .collect();
+        .map(|(_, r, c)| Ok((c.dynamics.clone(), *r, crate::umbrella::bias_of(c)?)))
+        .collect::<Result<Vec<_>>>()?;
     let dirs = || {
         jobs.iter()
             .map(|j| format!("`{}`", j.0.display()))
@@ -561,7 +568,7 @@ pub fn run_ensemble(
         .iter()
         .map(|j| polytube_io::fsio::DirLock::acquire(&j.0))
         .collect::<Result<Vec<_>>>()?;
-    let mut ens = Ensemble::from_runs(&config.model, &runs, None)
+    let mut ens = Ensemble::from_biased_runs(&config.model, &runs)
         .map_err(|e| InputError::new(e.to_string()))?;
     let mut outs = jobs
         .iter()
@@ -622,12 +629,15 @@ pub fn run_replica(
         let mut cp = st.sim.clone();
         check_checkpoint(config, &cp, replica, &path)?;
         cp.dynamics.steps = config.dynamics.steps;
+        let bias = crate::umbrella::bias_of(config)?;
         let sim = Simulation::from_checkpoint(cp)
+            .and_then(|s| s.with_bias(bias))
             .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))?;
         let outputs = Outputs::resume(dir, config, &st)?;
         (sim, outputs)
     } else {
-        let sim = Simulation::new(&config.model, &config.dynamics, replica, None)
+        let bias = crate::umbrella::bias_of(config)?;
+        let sim = Simulation::new_biased(&config.model, &config.dynamics, replica, bias)
             .map_err(|e| InputError::new(e.to_string()))?;
         (sim, Outputs::create(dir, config)?)
     };

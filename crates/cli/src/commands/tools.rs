@@ -151,7 +151,7 @@ pub fn energy(args: &EnergyArgs) -> Result<()> {
     let cfg = args.source.resolve_for_frame(&args.xyz)?;
     let x = read_positions(&args.xyz, args.frame, &cfg.model)?;
     let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
-    let (e, f) = ff.energy_forces(&x);
+    let (e, mut f) = ff.energy_forces(&x);
     // A frame the model cannot evaluate (a coordinate near the largest float, vertices on
     // top of each other) is bad input, not a result.
     let bad_term = polytube_core::EnergyTerms::KEYS
@@ -171,7 +171,19 @@ pub fn energy(args: &EnergyArgs) -> Result<()> {
         ))
         .into());
     }
-    let out = energy_json(&e, args.forces.then_some(&f[..]));
+    // With a [bias] in --config: its energy as a term of its own (not in `total`, the
+    // lattice's energy), its forces added to the printed ones.
+    let bias = match polytube_runs::umbrella::bias_of(&cfg)? {
+        Some(b) => Some(
+            b.apply(&x, &mut f)
+                .map_err(|e| InputError::new(format!("`{}`: {e}", args.xyz.display())))?,
+        ),
+        None => None,
+    };
+    let mut out = energy_json(&e, args.forces.then_some(&f[..]));
+    if let (Some(b), Value::Object(m)) = (bias, &mut out) {
+        m.insert("bias".into(), json!(b));
+    }
     println!("{}", serde_json::to_string(&out)?);
     Ok(())
 }
