@@ -72,6 +72,30 @@ fn cylinders_mixed_states_and_short_runs_are_flagged() {
     assert!(!w
         .iter()
         .any(|w| w.contains("different conformational states")));
+    // The default skip leaves out step 0, the cylinder at rest with its end on the axis;
+    // --skip 0 takes it in, where φ is undefined, and says so.
+    assert!(!w.iter().any(|w| w.contains("on the axis")), "{w:?}");
+    let out = tmp.path().join("a-cyl-0");
+    let o = polytube(&[
+        "analyze",
+        cyl.to_str().unwrap(),
+        "--skip",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("analysis.json")).unwrap()).unwrap();
+    let w = warnings(&v);
+    assert!(
+        w.iter().any(
+            |w| w.contains("1 of 601 rows used have the end on the axis")
+                && w.contains("--skip 10 leaves them out")
+        ),
+        "{w:?}"
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("have the end on the axis"));
 
     // A full confoplex start pooled with a cylinder: different states (the second's
     // configuration is made the first's so that they pool, as replicas would).

@@ -25,7 +25,10 @@ pub struct RunState {
     pub timeseries_len: u64,
     /// The last unwrapped azimuth written, to continue the unwrapping.
     pub phi_last: Option<f64>,
-    /// The first unwrapped azimuth of the run.
+    /// The first defined unwrapped azimuth of the run: φ of the first time-series row
+    /// whose ρ is at least [`PHI_MIN_RHO`] (`None` while the end has not left the axis).
+    /// Checkpoints written before this rule hold the φ of the first row instead, whatever
+    /// its ρ; they resume all the same.
     pub phi_first: Option<f64>,
     /// Sum and count of the kinetic temperatures of the rows written, for the summary.
     pub tkin: (f64, u64),
@@ -80,6 +83,14 @@ pub mod names {
     /// Summary of the run.
     pub const SUMMARY: &str = "summary.json";
 }
+
+/// The distance ρ of the end point from the axis, in d, below which its azimuth φ is
+/// undefined. From the straight cylinder the end sits on the axis to rounding (ρ ≈ 1e-16 d),
+/// and φ = atan2(Y, X) of that rounding noise means nothing: the summary's Δφ
+/// (`phi_change`) starts from the first time-series row with ρ ≥ this, and `analyze` warns
+/// about rows below it. The `phi` column of `timeseries.csv` is written for every row
+/// (unwrapped through them all), so it is meaningless while ρ is below this.
+pub const PHI_MIN_RHO: f64 = 1e-6;
 
 /// The header of `timeseries.csv`.
 pub fn timeseries_header() -> String {

@@ -22,7 +22,7 @@ use polytube_core::observe::{Flow, Frame, Observer, OnReplica};
 use polytube_io::config::RunConfig;
 use polytube_io::error::{InputError, Interrupted};
 use polytube_io::fsio::{open_truncated, write_atomic};
-use polytube_io::run_files::{names, timeseries_header, RunState};
+use polytube_io::run_files::{names, timeseries_header, RunState, PHI_MIN_RHO};
 use polytube_io::xyz::{format_frame, FrameOut, Precision, Species};
 use serde::Serialize;
 use std::fs::File;
@@ -123,7 +123,8 @@ pub struct Outputs {
     last_checkpoint: Instant,
     /// Sum and count of the kinetic temperature rows, for the summary.
     tkin: (f64, u64),
-    /// The first azimuth of the run.
+    /// The first defined azimuth of the run: the unwrapped φ of the first row whose ρ is
+    /// at least [`PHI_MIN_RHO`].
     phi_first: Option<f64>,
     /// Whether the files were created by [`Outputs::create`] (a new run, whose step 0 is
     /// still to be recorded), not reopened by [`Outputs::resume`].
@@ -204,7 +205,8 @@ impl Outputs {
             .expect("a tube has rings");
         let phi = unwrap_next(self.phi_last, e[1].atan2(e[0]));
         self.phi_last = Some(phi);
-        if self.phi_first.is_none() {
+        let rho = (e[0] * e[0] + e[1] * e[1]).sqrt();
+        if self.phi_first.is_none() && rho >= PHI_MIN_RHO {
             self.phi_first = Some(phi);
         }
         let tk = sim.kinetic_temperature();
@@ -214,7 +216,6 @@ impl Outputs {
         for v in sim.energy().values() {
             let _ = write!(row, ",{v:?}");
         }
-        let rho = (e[0] * e[0] + e[1] * e[1]).sqrt();
         let _ = writeln!(
             row,
             ",{tk:?},{:?},{:?},{:?},{phi:?},{rho:?}",
@@ -265,7 +266,8 @@ impl Outputs {
         (self.tkin.1 > 0).then(|| self.tkin.0 / self.tkin.1 as f64)
     }
 
-    /// Net change of the unwrapped azimuth over the whole run.
+    /// Net change of the unwrapped azimuth from the first row where it is defined (ρ ≥
+    /// [`PHI_MIN_RHO`]) to the last row; `None` when the end never left the axis.
     pub fn phi_change(&self) -> Option<f64> {
         Some(self.phi_last? - self.phi_first?)
     }
@@ -305,7 +307,9 @@ pub struct Summary {
     pub energy: EnergyTerms,
     /// Mean kinetic temperature of the time-series rows of the whole run.
     pub mean_kinetic_temperature: Option<f64>,
-    /// Net rotation of the end's azimuth over the whole run, rad.
+    /// Net rotation of the end's azimuth, rad, from the first time-series row where it is
+    /// defined (ρ ≥ [`PHI_MIN_RHO`]) to the last row; `None` when the end never left the
+    /// axis (or the run wrote no rows).
     pub phi_change: Option<f64>,
     /// How many rings are cylinder, partial and full confoplex at the end.
     pub rings: RingCounts,
@@ -349,7 +353,7 @@ impl Summary {
         };
         let e = &self.energy;
         format!(
-            "{head}{} steps (t = {:.3} τ) in {:.2} s, {:.0} steps/s → {}\n{head}E = {:.4} (stretch {:.3}, bend {:.3}, hinge {:.3}, coop {:.3}); ⟨T_kin⟩ = {}; Δφ = {}; rings: {} cylinder, {} partial, {} full",
+            "{head}{} steps (t = {:.3} τ) in {:.2} s, {:.0} steps/s → {}\n{head}E = {:.4} (stretch {:.3}, bend {:.3}, hinge {:.3}, coop {:.3}); ⟨T_kin⟩ = {}; Δφ{}; rings: {} cylinder, {} partial, {} full",
             self.steps,
             self.time,
             self.wall_seconds,
@@ -363,9 +367,14 @@ impl Summary {
             self.mean_kinetic_temperature
                 .map(|t| format!("{t:.4}"))
                 .unwrap_or_else(|| "–".into()),
-            self.phi_change
-                .map(|t| format!("{t:.4} rad"))
-                .unwrap_or_else(|| "–".into()),
+            match (self.phi_change, self.mean_kinetic_temperature) {
+                (Some(t), _) => format!(" = {t:.4} rad"),
+                // No ⟨T_kin⟩: the run wrote no time-series row at all.
+                (None, None) => " = –".into(),
+                (None, Some(_)) => format!(
+                    " undefined: the end never left the axis (ρ < {PHI_MIN_RHO:e} d)"
+                ),
+            },
             self.rings.cylinder,
             self.rings.partial,
             self.rings.full
@@ -716,4 +725,65 @@ pub fn check_checkpoint(
     full.dynamics.steps = config.dynamics.steps;
     full.validate()
         .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small run of the straight cylinder at temperature `t` in a new directory.
+    fn cylinder_run(dir: &Path, t: f64) -> Summary {
+        let text = format!(
+            "[model]\nN = 2\n[dynamics]\nT = {t:?}\nclamp_rings = 2\nsteps = 300\nseed = 3\n\
+             initial = \"cylinder\"\n[output]\ntrajectory_every = 100\ntimeseries_every = 10\n\
+             checkpoint_every = 0\nprogress = false\n"
+        );
+        let config = RunConfig::from_str(&text, "test.toml").unwrap();
+        run_replica(&config, dir, 0, false, &|_| {}).unwrap()
+    }
+
+    /// The (φ, ρ) columns of a run's time series.
+    fn phi_rho(dir: &Path) -> Vec<(f64, f64)> {
+        let text = std::fs::read_to_string(dir.join(names::TIMESERIES)).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+                (f[f.len() - 2], f[f.len() - 1])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn phi_change_is_undefined_while_the_end_stays_on_the_axis() {
+        let d = tempfile::tempdir().unwrap();
+        let s = cylinder_run(d.path(), 0.0);
+        let rows = phi_rho(d.path());
+        // At T = 0 the end stays on the axis to rounding, and the φ column is the
+        // unwrapped atan2 of that noise.
+        assert!(rows.iter().all(|&(_, rho)| rho < PHI_MIN_RHO), "{rows:?}");
+        assert_eq!(s.phi_change, None);
+        let text = s.text(0, d.path(), false);
+        assert!(
+            text.contains("Δφ undefined: the end never left the axis (ρ < 1e-6 d)"),
+            "{text}"
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.path().join(names::SUMMARY)).unwrap())
+                .unwrap();
+        assert!(json["phi_change"].is_null(), "{json}");
+    }
+
+    #[test]
+    fn phi_change_starts_at_the_first_row_off_the_axis() {
+        let d = tempfile::tempdir().unwrap();
+        let s = cylinder_run(d.path(), 3.0);
+        let rows = phi_rho(d.path());
+        // Step 0 is the cylinder at rest: on the axis.
+        assert!(rows[0].1 < PHI_MIN_RHO, "{rows:?}");
+        let first = rows.iter().find(|r| r.1 >= PHI_MIN_RHO).unwrap();
+        let last = rows.last().unwrap();
+        assert_eq!(s.phi_change, Some(last.0 - first.0));
+        assert!(s.text(0, d.path(), false).contains(" Δφ = "));
+    }
 }

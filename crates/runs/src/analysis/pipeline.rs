@@ -25,7 +25,7 @@ use polytube_analysis::observables::{
 use polytube_analysis::theory::kink_deflection;
 use polytube_core::ForceField;
 use polytube_io::error::InputError;
-use polytube_io::run_files::names;
+use polytube_io::run_files::{names, PHI_MIN_RHO};
 use polytube_io::xyz::{ExpectedCount, FrameReader};
 
 const DIFFUSION_SE: &str = "blocks: every replica cut into 10 consecutive blocks, D fitted \
@@ -269,6 +269,46 @@ fn setup<'a>(set: &'a RunSet, opts: &AnalysisOptions, notes: &mut Notes) -> Resu
     })
 }
 
+/// The rows where φ is undefined (ρ < [`PHI_MIN_RHO`]): each replica's `phi_change` is
+/// missing when it has no other, and a replica with some is warned about (unless the
+/// whole pool stays on the axis, `pooled_on_axis`, which has its own warning). They stay
+/// in D_φ and V(φ), which need evenly spaced rows.
+fn on_axis_rows(
+    replicas: &[ReplicaReport],
+    series: &[Timeseries],
+    pooled_on_axis: bool,
+    notes: &mut Notes,
+) {
+    for (r, ts) in replicas.iter().zip(series) {
+        let (count, last) = ts.on_axis;
+        if ts.first_defined.is_none() && !ts.phi.is_empty() {
+            notes.miss(
+                "inputs.replicas.phi_change",
+                format!(
+                    "`{}`: the end never left the axis (rho < {PHI_MIN_RHO:e} d) in the rows \
+                     used, so phi is undefined",
+                    r.dir
+                ),
+            );
+        }
+        if count == 0 || pooled_on_axis {
+            continue;
+        }
+        let remedy = match (ts.first_defined, last) {
+            (Some((_, first)), Some(last)) if last < first => {
+                format!("; --skip {first} leaves them out")
+            }
+            _ => String::new(),
+        };
+        notes.warnings.push(format!(
+            "`{}`: {count} of {} rows used have the end on the axis (rho < {PHI_MIN_RHO:e} d), \
+             where phi is rounding noise; D_phi and V(phi) include them{remedy}",
+            r.dir,
+            ts.phi.len()
+        ));
+    }
+}
+
 /// Step 2: the time series. The last steps first (from the files' tails), for the default
 /// skip and the block length of the row averages, then one pass over each file; the end
 /// point's report.
@@ -315,10 +355,7 @@ fn read_rows(
             first_step: ts.first_step,
             last_step: ts.last_step,
             frames_used: 0,
-            phi_change: match (ts.phi.first(), ts.phi.last()) {
-                (Some(a), Some(b)) => Some(b - a),
-                _ => None,
-            },
+            phi_change: ts.phi_change(),
         });
         series.push(ts);
     }
@@ -347,13 +384,15 @@ fn read_rows(
         .min()
         .unwrap_or(0);
     let row_se = "fewer than two complete blocks of rows";
-    if rho.plain_mean() < 1e-6 {
+    let on_axis = rho.plain_mean() < PHI_MIN_RHO;
+    if on_axis {
         notes.warnings.push(format!(
             "the end point stays on the axis (<rho> = {:.3e} d): its azimuth phi is rounding \
              noise, and so are D_phi and V(phi)",
             rho.plain_mean()
         ));
     }
+    on_axis_rows(&replicas, &series, on_axis, notes);
     let end_point = Some(EndPointReport {
         rho: notes.measured(
             "end_point.rho",

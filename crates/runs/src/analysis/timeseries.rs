@@ -1,10 +1,13 @@
 //! The pass over a replica's `timeseries.csv`: the unwrapped φ of every row after the
-//! skip, the end point's ρ and Z into block accumulators, thinned copies for the plots.
+//! skip, the end point's ρ and Z into block accumulators, thinned copies for the plots,
+//! and which rows have the end on the axis (ρ below [`PHI_MIN_RHO`], where φ is
+//! undefined).
 
 use super::report::Notes;
 use super::{input_err, PLOT_POINTS};
 use anyhow::{Context, Result};
 use polytube_analysis::observables::stats::BlockedStats;
+use polytube_io::run_files::PHI_MIN_RHO;
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
@@ -49,6 +52,21 @@ pub(super) struct Timeseries {
     pub(super) energy: Vec<f64>,
     pub(super) plot_phi: Thinner<(f64, f64)>,
     pub(super) plot_xy: Thinner<(f64, f64)>,
+    /// The rows used whose ρ is below [`PHI_MIN_RHO`] (φ undefined there): how many, and
+    /// the step of the last of them.
+    pub(super) on_axis: (usize, Option<u64>),
+    /// The index in `phi` of the first row used whose ρ is at least [`PHI_MIN_RHO`], and
+    /// its step.
+    pub(super) first_defined: Option<(usize, u64)>,
+}
+
+impl Timeseries {
+    /// Net change of the unwrapped φ from the first row used where it is defined to the
+    /// last row used.
+    pub(super) fn phi_change(&self) -> Option<f64> {
+        let (i, _) = self.first_defined?;
+        Some(self.phi.last()? - self.phi[i])
+    }
 }
 
 /// The step of the last complete row of a time series (read from the file's tail).
@@ -134,6 +152,8 @@ pub(super) fn read_timeseries(
         energy: Vec::new(),
         plot_phi: Thinner::new(PLOT_POINTS),
         plot_xy: Thinner::new(PLOT_POINTS),
+        on_axis: (0, None),
+        first_defined: None,
     };
     let mut prev: Option<u64> = None;
     let mut lineno = 1usize;
@@ -198,7 +218,13 @@ pub(super) fn read_timeseries(
                 .and_then(|i| fields.get(i)?.trim().parse::<f64>().ok())
                 .unwrap_or(f64::NAN),
         );
-        rho.push(x.hypot(y));
+        let r = x.hypot(y);
+        if r < PHI_MIN_RHO {
+            ts.on_axis = (ts.on_axis.0 + 1, Some(step));
+        } else if ts.first_defined.is_none() {
+            ts.first_defined = Some((ts.phi.len() - 1, step));
+        }
+        rho.push(r);
         z.push(zz);
         let t = step as f64 * dt;
         ts.plot_phi.push((t, phi));
@@ -234,5 +260,34 @@ mod tests {
         assert_eq!(last_recorded_step(&p).unwrap(), Some(10));
         std::fs::write(&p, "step,phi\n").unwrap();
         assert_eq!(last_recorded_step(&p).unwrap(), None);
+    }
+
+    #[test]
+    fn rows_with_the_end_on_the_axis_are_counted_and_phi_change_skips_them() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("ts.csv");
+        // Steps 0 and 10 on the axis (φ of rounding noise), then off it, then on it again.
+        std::fs::write(
+            &p,
+            "step,X,Y,Z,phi,rho\n0,-2e-16,0,40,3.14159,2e-16\n10,1e-16,1e-16,40,6.9,1.4e-16\n\
+             20,0.1,0,40,6.28,0.1\n30,0,0.2,40,7.85,0.2\n40,0,1e-17,40,7.85,1e-17\n",
+        )
+        .unwrap();
+        let new = || BlockedStats::new(1).unwrap();
+        let (mut rho, mut z, mut notes) = (new(), new(), Notes::default());
+        let ts = read_timeseries(&p, 10, 0.001, 0, &mut rho, &mut z, &mut notes).unwrap();
+        assert_eq!(ts.on_axis, (3, Some(40)));
+        assert_eq!(ts.first_defined, Some((2, 20)));
+        assert_eq!(ts.phi_change(), Some(7.85 - 6.28));
+        // After a skip past the first defined row the next one starts.
+        let ts = read_timeseries(&p, 10, 0.001, 30, &mut rho, &mut z, &mut notes).unwrap();
+        assert_eq!(
+            (ts.on_axis, ts.first_defined),
+            ((1, Some(40)), Some((0, 30)))
+        );
+        assert_eq!(ts.phi_change(), Some(0.0));
+        // Never off the axis: no φ change.
+        let ts = read_timeseries(&p, 10, 0.001, 40, &mut rho, &mut z, &mut notes).unwrap();
+        assert_eq!((ts.first_defined, ts.phi_change()), (None, None));
     }
 }
