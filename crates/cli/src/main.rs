@@ -51,6 +51,10 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = polytube::signals::catch_file_size_limit() {
+        eprintln!("polytube: error: {}", error::one_line(&e));
+        return ExitCode::FAILURE;
+    }
     let result = match &cli.command {
         Command::Run(a) => commands::run::run(a),
         Command::Energy(a) => commands::tools::energy(a),

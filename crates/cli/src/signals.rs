@@ -4,9 +4,13 @@
 //! exits with 128 + the signal (130, 143, 129). A second signal of the same kind while
 //! the first is handled ends the program at once (its runs resume from their last
 //! checkpoint).
+//!
+//! SIGXFSZ (a write past the file size limit, `ulimit -f`) is caught and ignored, so that
+//! the write fails instead of killing the program: the error then names the file, and a
+//! run keeps its last checkpoint.
 
 use anyhow::{Context, Result};
-use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGXFSZ};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -27,6 +31,15 @@ pub fn install() -> Result<()> {
             .context("cannot install a signal handler")?;
     }
     let _ = DONE.set(());
+    Ok(())
+}
+
+/// Catches SIGXFSZ, whose default action ends the program without a word: a write past
+/// the file size limit then fails with EFBIG ("File too large"), which the writer reports
+/// naming its file.
+pub fn catch_file_size_limit() -> Result<()> {
+    signal_hook::flag::register(SIGXFSZ, Arc::new(AtomicBool::new(false)))
+        .context("cannot install a signal handler")?;
     Ok(())
 }
 

@@ -462,7 +462,7 @@ fn raw_error(e: &toml::de::Error, plain: &toml::Table, origin: &str, text: &str)
         return ConfigError::UnknownTable {
             origin: at,
             what: if is_table { "table" } else { "top-level key" }.to_string(),
-            name: name.to_string(),
+            name: crate::util::clip(name, crate::util::NAME_CHARS),
             expected: "version, preset, [model], [dynamics], [output]".to_string(),
         };
     }
@@ -521,7 +521,7 @@ fn unknown_key(table: Table, key: &str, origin: String) -> ConfigError {
     ConfigError::UnknownKey {
         origin,
         table: table.name().to_string(),
-        key: key.to_string(),
+        key: crate::util::clip(key, crate::util::NAME_CHARS),
         expected: table.keys().join(", "),
     }
 }
@@ -554,11 +554,12 @@ fn check_entry(
 
 /// Parses `table.key=value`; the value is TOML, or a bare word taken as a string.
 fn parse_assignment(assignment: &str) -> Result<Entry, ConfigError> {
+    let shown = crate::util::clip(assignment, 60);
     let bad = |reason: &str| ConfigError::BadAssignment {
-        assignment: assignment.to_string(),
+        assignment: shown.clone(),
         reason: reason.to_string(),
     };
-    let origin = format!("--set {assignment}");
+    let origin = format!("--set {shown}");
     let (path, text) = assignment.split_once('=').ok_or_else(|| bad("no `=`"))?;
     let (table_name, key) = path
         .trim()
@@ -568,7 +569,7 @@ fn parse_assignment(assignment: &str) -> Result<Entry, ConfigError> {
     let table = Table::from_name(table_name).ok_or_else(|| ConfigError::UnknownTable {
         origin: origin.clone(),
         what: "table".to_string(),
-        name: table_name.to_string(),
+        name: crate::util::clip(table_name, crate::util::NAME_CHARS),
         expected: TABLES.join(", "),
     })?;
     let text = text.trim();

@@ -13,15 +13,15 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock, Weak};
 
 /// Writes `bytes` to `path` atomically (temporary file, fsync, rename, fsync of the folder).
+/// An error names `path` (the temporary, which is removed, only when renaming it failed).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = tmp_path(path);
     let written = (|| -> Result<()> {
         let mut f =
-            File::create(&tmp).with_context(|| format!("cannot create `{}`", tmp.display()))?;
+            File::create(&tmp).with_context(|| format!("cannot create `{}`", path.display()))?;
         f.write_all(bytes)
-            .with_context(|| format!("cannot write `{}`", tmp.display()))?;
-        f.sync_all()
-            .with_context(|| format!("cannot sync `{}`", tmp.display()))?;
+            .and_then(|()| f.sync_all())
+            .with_context(|| format!("cannot write `{}`", path.display()))?;
         fs::rename(&tmp, path)
             .with_context(|| format!("cannot rename `{}` to `{}`", tmp.display(), path.display()))
     })();
@@ -211,17 +211,21 @@ pub fn open_truncated(path: &Path, len: u64) -> Result<File> {
         .write(true)
         .open(path)
         .with_context(|| format!("cannot open `{}`", path.display()))?;
-    let have = f.metadata()?.len();
+    let have = f
+        .metadata()
+        .with_context(|| format!("cannot read `{}`", path.display()))?
+        .len();
     if have < len {
         anyhow::bail!(
             "`{}` has {have} bytes but the checkpoint recorded {len}: the run directory was changed",
             path.display()
         );
     }
-    f.set_len(len)?;
     let mut f = f;
     use std::io::Seek;
-    f.seek(std::io::SeekFrom::End(0))?;
+    f.set_len(len)
+        .and_then(|()| f.seek(std::io::SeekFrom::End(0)).map(drop))
+        .with_context(|| format!("cannot truncate `{}` to {len} bytes", path.display()))?;
     Ok(f)
 }
 

@@ -107,7 +107,8 @@ pub fn preset(name: &str) -> Result<RunConfig, ConfigError> {
     lookup(name, "preset")
 }
 
-/// [`preset`], with `origin` (where the name was given) in the error.
+/// [`preset`], with `origin` (where the name was given) in the error, which repeats at
+/// most the first [`NAME_CHARS`](crate::util::NAME_CHARS) characters of an unknown name.
 pub fn lookup(name: &str, origin: &str) -> Result<RunConfig, ConfigError> {
     all()
         .into_iter()
@@ -115,7 +116,7 @@ pub fn lookup(name: &str, origin: &str) -> Result<RunConfig, ConfigError> {
         .map(|p| p.config)
         .ok_or_else(|| ConfigError::UnknownPreset {
             origin: origin.to_string(),
-            name: name.to_string(),
+            name: crate::util::clip(name, crate::util::NAME_CHARS),
             known: names().join(", "),
         })
 }
@@ -384,6 +385,37 @@ mod tests {
             "preset: unknown preset `wibble`; known presets: wobble, ring, zigzag-repulsive, \
              coop-helix-300, coop-helix-200, coop-arc-0"
         );
+    }
+
+    #[test]
+    fn an_unknown_long_preset_name_is_cut_in_the_error() {
+        let long = "x".repeat(100_000);
+        let e = lookup(&long, "--preset").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!(
+                "--preset: unknown preset `{}…`; known presets: wobble, ring, \
+                 zigzag-repulsive, coop-helix-300, coop-helix-200, coop-arc-0",
+                "x".repeat(40)
+            )
+        );
+        // A file's `preset` key, and a long --set, are cut alike.
+        let text = format!("preset = \"{long}\"\n");
+        let e = RunConfig::from_str(&text, "c.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.len() < 200 && e.contains("known presets: wobble"), "{e}");
+        let mut c = preset("wobble").unwrap();
+        let e = c
+            .apply_set(&format!("model.{long}=1"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.len() < 300 && e.contains("unknown key `xxx"), "{e}");
+        let e = c
+            .apply_set(&format!("dynamics.initial={long}"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.len() < 300 && e.contains("expected one of"), "{e}");
     }
     #[test]
     fn annotated_toml_comments_every_key_and_parses_back_to_the_same_config() {

@@ -21,8 +21,31 @@ pub fn utc_stamp(secs: u64) -> String {
     )
 }
 
+/// How many characters of a name given by the user an error message repeats.
+pub const NAME_CHARS: usize = 40;
+
+/// `s` cut to its first `max` characters and "…" when it is longer, so that an error
+/// about a name that is not one (a 100 kB `--preset`) stays one readable line.
+pub fn clip(s: &str, max: usize) -> String {
+    match s.char_indices().nth(max) {
+        Some((at, _)) => format!("{}…", &s[..at]),
+        None => s.to_string(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn clip_keeps_short_names_and_cuts_long_ones_on_a_character() {
+        assert_eq!(super::clip("wobble", 40), "wobble");
+        assert_eq!(super::clip(&"a".repeat(40), 40), "a".repeat(40));
+        assert_eq!(
+            super::clip(&"a".repeat(41), 40),
+            format!("{}…", "a".repeat(40))
+        );
+        assert_eq!(super::clip("ééé", 2), "éé…");
+    }
+
     #[test]
     fn stamps_known_dates() {
         assert_eq!(super::utc_stamp(0), "19700101-000000");

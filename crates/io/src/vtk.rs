@@ -32,7 +32,7 @@ pub enum VtkError {
     #[error("invalid VTK data: {0}")]
     Invalid(String),
     /// Writing or renaming a file failed.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write `{path}`: {source}")]
     Io {
         /// The file being written.
         path: PathBuf,
@@ -489,20 +489,21 @@ impl Series {
     }
 }
 
-/// Writes `bytes` to `path` through `path.tmp` and a rename.
+/// Writes `bytes` to `path` through `path.tmp` and a rename. An error names `path`, and
+/// leaves neither the temporary nor a partial `path` behind.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), VtkError> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = PathBuf::from(tmp);
-    let io_err = |p: &Path, source| VtkError::Io {
-        path: p.to_path_buf(),
-        source,
-    };
-    fs::write(&tmp, bytes).map_err(|e| io_err(&tmp, e))?;
-    fs::rename(&tmp, path).map_err(|e| {
-        let _ = fs::remove_file(&tmp);
-        io_err(path, e)
-    })
+    fs::write(&tmp, bytes)
+        .and_then(|()| fs::rename(&tmp, path))
+        .map_err(|source| {
+            let _ = fs::remove_file(&tmp);
+            VtkError::Io {
+                path: path.to_path_buf(),
+                source,
+            }
+        })
 }
 
 #[cfg(test)]

@@ -774,6 +774,29 @@ pub fn write_single(path: impl AsRef<Path>, frame: &FrameOut) -> Result<(), XyzE
     })
 }
 
+/// Whether `e`, an error reading a frame of the file at `path` (of frames of `vertices`
+/// vertices), is in its last frame, one the file ends before completing (a frame that a
+/// run killed while writing it left cut short), rather than in the middle of the file.
+pub fn is_cut_tail(e: &XyzError, path: &Path, vertices: usize) -> bool {
+    let XyzError::Parse { line, .. } = e else {
+        return false;
+    };
+    let Ok(f) = File::open(path) else {
+        return false;
+    };
+    let mut lines = 0usize;
+    let mut r = BufReader::new(f);
+    let mut buf = Vec::new();
+    while let Ok(n) = r.read_until(b'\n', &mut buf) {
+        if n == 0 {
+            break;
+        }
+        lines += 1;
+        buf.clear();
+    }
+    line + vertices + 2 > lines
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -34,7 +34,8 @@ fn points(ctx: &Ctx) -> Result<Vec<(f64, Report)>> {
         fid = ctx.fidelity.name(),
     );
     let folder = ctx.runs.join("mu-c-sweep");
-    std::fs::create_dir_all(&ctx.runs)?;
+    std::fs::create_dir_all(&ctx.runs)
+        .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
     let plan_path = ctx.runs.join(format!("mu-c-{}.toml", ctx.fidelity.name()));
     polytube_io::fsio::write_atomic(&plan_path, plan_text.as_bytes())?;
     let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&folder))?;

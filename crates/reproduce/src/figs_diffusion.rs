@@ -55,7 +55,8 @@ fn sweep_points(ctx: &Ctx) -> Result<Vec<Point>> {
         t = list(ts.iter().map(|t| format!("{t:?}")).collect()),
     );
     let folder = ctx.runs.join("diffusion-sweep");
-    std::fs::create_dir_all(&ctx.runs)?;
+    std::fs::create_dir_all(&ctx.runs)
+        .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
     let plan_path = ctx
         .runs
         .join(format!("diffusion-{}.toml", ctx.fidelity.name()));

@@ -71,7 +71,8 @@ type Point = (f64, f64, usize, Report);
 /// Runs (or resumes) the screen's sweeps and analyses every point.
 fn points(ctx: &Ctx) -> Result<Vec<Point>> {
     let mut pts = Vec::new();
-    std::fs::create_dir_all(&ctx.runs)?;
+    std::fs::create_dir_all(&ctx.runs)
+        .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
     for (name, text) in PLANS {
         let text = match ctx.fidelity {
             super::Fidelity::Quick => quick(text),

@@ -261,7 +261,8 @@ pub fn reproduce(
                 continue;
             }
         }
-        std::fs::create_dir_all(&dir)?;
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create `{}`", dir.display()))?;
         eprintln!(
             "[{}/{}] {} ({}): {}",
             k + 1,

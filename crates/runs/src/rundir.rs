@@ -153,7 +153,9 @@ impl Outputs {
             fresh: true,
         };
         let header = timeseries_header();
-        out.timeseries.write_all(header.as_bytes())?;
+        out.timeseries
+            .write_all(header.as_bytes())
+            .with_context(|| out.cannot_write(names::TIMESERIES))?;
         out.timeseries_len += header.len() as u64;
         Ok(out)
     }
@@ -186,12 +188,16 @@ impl Outputs {
         );
         if ts_every > 0 && step.is_multiple_of(ts_every) {
             let row = self.timeseries_row(sim);
-            self.timeseries.write_all(row.as_bytes())?;
+            self.timeseries
+                .write_all(row.as_bytes())
+                .with_context(|| self.cannot_write(names::TIMESERIES))?;
             self.timeseries_len += row.len() as u64;
         }
         if traj_every > 0 && step.is_multiple_of(traj_every) {
             let text = frame_text(sim, Precision::Decimals(6))?;
-            self.trajectory.write_all(text.as_bytes())?;
+            self.trajectory
+                .write_all(text.as_bytes())
+                .with_context(|| self.cannot_write(names::TRAJECTORY))?;
             self.trajectory_len += text.len() as u64;
         }
         Ok(())
@@ -224,6 +230,11 @@ impl Outputs {
         row
     }
 
+    /// "cannot write `DIR/NAME`", the context of a failed write of one of the run's files.
+    fn cannot_write(&self, name: &str) -> String {
+        format!("cannot write `{}`", self.dir.join(name).display())
+    }
+
     /// Whether a checkpoint is due at this step (interval in steps, or wall time).
     pub fn checkpoint_due(&self, step: u64) -> bool {
         let o = &self.config.output;
@@ -234,10 +245,14 @@ impl Outputs {
 
     /// Syncs the appended files and writes the checkpoint atomically.
     pub fn checkpoint(&mut self, sim: &Frame) -> Result<()> {
-        self.trajectory.flush()?;
-        self.timeseries.flush()?;
-        self.trajectory.get_ref().sync_data()?;
-        self.timeseries.get_ref().sync_data()?;
+        self.trajectory
+            .flush()
+            .and_then(|()| self.trajectory.get_ref().sync_data())
+            .with_context(|| self.cannot_write(names::TRAJECTORY))?;
+        self.timeseries
+            .flush()
+            .and_then(|()| self.timeseries.get_ref().sync_data())
+            .with_context(|| self.cannot_write(names::TIMESERIES))?;
         let state = RunState {
             sim: sim.checkpoint(),
             trajectory_len: self.trajectory_len,

@@ -80,7 +80,7 @@ pub enum PlotError {
     #[error("drawing failed: {0}")]
     Draw(String),
     /// Writing or renaming an output file failed.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write `{path}`: {source}")]
     Io {
         /// The file being written.
         path: PathBuf,
@@ -1658,18 +1658,19 @@ pub fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
-/// Writes `bytes` to `path` atomically: to [`temporary_path`] first, then renamed.
+/// Writes `bytes` to `path` atomically: to [`temporary_path`] first, then renamed. An
+/// error names `path` (not the temporary, which is removed).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
     let tmp = temporary_path(path);
-    let io_err = |p: &Path| {
-        let p = p.to_path_buf();
-        move |source| PlotError::Io { path: p, source }
-    };
-    fs::write(&tmp, bytes).map_err(io_err(&tmp))?;
-    fs::rename(&tmp, path).map_err(|e| {
-        let _ = fs::remove_file(&tmp);
-        io_err(path)(e)
-    })
+    fs::write(&tmp, bytes)
+        .and_then(|()| fs::rename(&tmp, path))
+        .map_err(|source| {
+            let _ = fs::remove_file(&tmp);
+            PlotError::Io {
+                path: path.to_path_buf(),
+                source,
+            }
+        })
 }
 
 /// Encodes an RGB buffer (`width × height × 3` bytes, rows top to bottom) as a PNG file,
@@ -1687,31 +1688,26 @@ pub fn write_png_atomic(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Res
             ),
         });
     }
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let mut backend = BitMapBackend::new(&tmp, (width, height));
-        backend
-            .blit_bitmap((0, 0), (width, height), rgb)
-            .map_err(draw_err)?;
-        backend.present().map_err(draw_err)
-    })();
-    finish_tmp(result, &tmp, path)
-}
-
-fn finish_tmp(result: Result<(), PlotError>, tmp: &Path, path: &Path) -> Result<(), PlotError> {
-    match result {
-        Ok(()) => fs::rename(tmp, path).map_err(|source| {
-            let _ = fs::remove_file(tmp);
-            PlotError::Io {
-                path: path.to_path_buf(),
-                source,
-            }
-        }),
-        Err(e) => {
-            let _ = fs::remove_file(tmp);
-            Err(e)
-        }
+    if !path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        return Err(PlotError::Invalid {
+            figure: path.display().to_string(),
+            reason: "a PNG file's name must end in .png".into(),
+        });
     }
+    // Encoded in memory (as plotters' bitmap backend would), so that a failed write is an
+    // I/O error naming the file.
+    use image::ImageEncoder as _;
+    let mut bytes = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut bytes)
+        .write_image(rgb, width, height, image::ColorType::Rgb8)
+        .map_err(|e| PlotError::Invalid {
+            figure: path.display().to_string(),
+            reason: format!("cannot encode the PNG: {e}"),
+        })?;
+    write_atomic(path, &bytes)
 }
 
 /// Draws one description on both backends and writes `STEM.png` and `STEM.svg`.
@@ -1732,12 +1728,12 @@ fn save_both(
     }
     write_atomic(&svg, text.as_bytes())?;
 
-    let tmp = temporary_path(&png);
-    let result = {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        plot.draw(&root)
-    };
-    finish_tmp(result, &tmp, &png)?;
+    let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        plot.draw(&root)?;
+    }
+    write_png_atomic(&png, size.0, size.1, &rgb)?;
     Ok(vec![png, svg])
 }
 

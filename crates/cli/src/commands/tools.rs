@@ -1,6 +1,6 @@
 //! `polytube energy`, `minimize`, `ground-state` and `presets`: zero-temperature tools.
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 use polytube_core::energy::ForceField;
 use polytube_core::ground_state::{search, SearchOptions};
@@ -455,7 +455,8 @@ pub fn ground_state(args: &GroundStateArgs) -> Result<()> {
         );
     }
     if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir)?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create `{}`", dir.display()))?;
         let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
         write_positions(
             &dir.join("best.xyz"),

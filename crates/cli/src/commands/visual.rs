@@ -40,7 +40,7 @@ use polytube_io::config::RunConfig;
 use polytube_io::error::InputError;
 use polytube_io::run_files::names;
 use polytube_io::vtk::{DataArray, Encoding, Frame, Series, VtkError};
-use polytube_io::xyz::{read_frame, ExpectedCount, FrameReader, Which};
+use polytube_io::xyz::{is_cut_tail, read_frame, ExpectedCount, FrameReader, Which};
 use polytube_runs::rundir::centerline;
 use polytube_viz::render::{self, Framing, LatticeDrawing, RenderError, RenderOptions, View};
 use std::path::{Path, PathBuf};
@@ -113,7 +113,8 @@ pub struct MovieArgs {
     /// Take every K-th frame from the first.
     #[arg(long, default_value_t = 1, value_name = "K")]
     pub every: usize,
-    /// Largest number of pictures.
+    /// Largest number of pictures (the printout says how many selected frames were left
+    /// out). The `frame-*.png` of an earlier movie in the folder are removed first.
     #[arg(long, default_value_t = 300, value_name = "N")]
     pub count: usize,
     /// Camera, size and colours (one camera and framing for the whole movie: the view of
@@ -237,8 +238,24 @@ fn check_finite(x: &[[f64; 3]], file: &Path, frame: usize) -> Result<()> {
     Ok(())
 }
 
+/// Refuses an output file whose name does not end in `.png` (any case).
+fn check_png_name(out: &Path) -> Result<()> {
+    if out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        return Ok(());
+    }
+    Err(InputError::new(format!(
+        "--out `{}`: the picture is written as PNG, so its name must end in .png",
+        out.display()
+    ))
+    .into())
+}
+
 /// Runs `polytube render`.
 pub fn render(args: &RenderArgs) -> Result<()> {
+    check_png_name(&args.out)?;
     let config = args.source.resolve_for_frame(&args.frame)?;
     let model = &config.model;
     let which = args.frame_index.map_or(Which::Last, Which::Index);
@@ -287,16 +304,28 @@ pub fn movie(args: &MovieArgs) -> Result<()> {
         Some(ExpectedCount::for_model(&config.model)),
     )
     .map_err(InputError::from)?;
+    let vertices = ExpectedCount::for_model(&config.model).vertices;
     let mut frames = Vec::new();
+    // Frames selected by --first and --every, drawn or not (past --count).
+    let mut selected = 0usize;
+    let mut cut = None;
     for (k, frame) in reader.enumerate() {
-        let frame = frame.map_err(InputError::from)?;
-        if k < args.first || !(k - args.first).is_multiple_of(args.every) {
+        let selects = k >= args.first && (k - args.first).is_multiple_of(args.every);
+        let frame = match frame {
+            Ok(f) => f,
+            Err(e) if k > 0 && is_cut_tail(&e, &args.trajectory, vertices) => {
+                cut = Some((k, e));
+                break;
+            }
+            Err(e) => return Err(InputError::from(e).into()),
+        };
+        if !selects {
             continue;
         }
-        check_finite(&frame.positions, &args.trajectory, k)?;
-        frames.push((k, frame));
-        if frames.len() == args.count {
-            break;
+        selected += 1;
+        if frames.len() < args.count {
+            check_finite(&frame.positions, &args.trajectory, k)?;
+            frames.push((k, frame));
         }
     }
     let Some((k0, f0)) = frames.first() else {
@@ -330,6 +359,7 @@ pub fn movie(args: &MovieArgs) -> Result<()> {
     );
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create `{}`", args.out.display()))?;
+    let stale = remove_movie_frames(&args.out)?;
     use rayon::prelude::*;
     frames
         .par_iter()
@@ -357,7 +387,47 @@ pub fn movie(args: &MovieArgs) -> Result<()> {
         args.out.display(),
         args.out.display()
     );
+    if stale > 0 {
+        println!(
+            "removed the {stale} frame-*.png of an earlier movie from {} first",
+            args.out.display()
+        );
+    }
+    if frames.len() < selected {
+        println!(
+            "drew {} of {selected} frames; --count to draw more",
+            frames.len()
+        );
+    }
+    if let Some((k, e)) = cut {
+        eprintln!(
+            "polytube: warning: {e}: frame {k}, the last, is cut short (a run stopped while \
+             writing it); it was left out"
+        );
+    }
     Ok(())
+}
+
+/// Whether `name` is one of the pictures `movie` writes, `frame-` and digits and `.png`.
+fn is_movie_frame(name: &str) -> bool {
+    name.strip_prefix("frame-")
+        .and_then(|r| r.strip_suffix(".png"))
+        .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Removes the pictures of an earlier movie from `dir` (only `frame-NNNNN.png`: nothing
+/// else there is touched); returns how many.
+fn remove_movie_frames(dir: &Path) -> Result<usize> {
+    let mut removed = 0;
+    for e in std::fs::read_dir(dir).with_context(|| format!("cannot read `{}`", dir.display()))? {
+        let e = e.with_context(|| format!("cannot read `{}`", dir.display()))?;
+        if is_movie_frame(&e.file_name().to_string_lossy()) && e.path().is_file() {
+            std::fs::remove_file(e.path())
+                .with_context(|| format!("cannot remove `{}`", e.path().display()))?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
 }
 
 /// The hinge index `n·P + j` of each display triangle (see the module docs).
@@ -378,20 +448,100 @@ fn vtk_error(e: VtkError) -> anyhow::Error {
     }
 }
 
-/// Exports one run directory's trajectory into `out`; returns the frames written.
+/// The folder inside the output folder that an export is written into, whole, before its
+/// files are moved out of it: a failed export leaves neither it nor partial files.
+const VTK_STAGING: &str = ".export-vtk.tmp";
+
+/// Whether `name` is a file of an export: `trajectory.pvd` or `trajectory_NNNNNN.vtp`.
+fn is_vtk_output(name: &str) -> bool {
+    name == "trajectory.pvd"
+        || name
+            .strip_prefix("trajectory_")
+            .and_then(|r| r.strip_suffix(".vtp"))
+            .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// What [`export_one`] did: the frames written, and the reading error of a last frame
+/// that the trajectory ends before completing (left out).
+struct Exported {
+    frames: usize,
+    cut: Option<(usize, String)>,
+}
+
+/// Exports one run directory's trajectory into `out`: every frame is written into a
+/// staging folder first, and only when all are written are the files of an earlier
+/// export removed from `out` and the new ones moved in. Any error leaves `out` as it was.
+/// A last frame that the trajectory ends before completing (a run stopped while writing
+/// it) is left out.
 fn export_one(
     traj: &Path,
     config: &RunConfig,
     out: &Path,
     every: usize,
     encoding: Encoding,
-) -> Result<usize> {
+) -> Result<Exported> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create `{}`", out.display()))?;
+    let stage = out.join(VTK_STAGING);
+    // The staging folder of an export that was killed.
+    if stage.exists() {
+        std::fs::remove_dir_all(&stage)
+            .with_context(|| format!("cannot remove `{}`", stage.display()))?;
+    }
+    std::fs::create_dir(&stage).with_context(|| format!("cannot create `{}`", stage.display()))?;
+    let written = write_vtk_frames(traj, config, &stage, every, encoding)
+        .and_then(|done| publish_vtk(&stage, out).map(|()| done));
+    let _ = std::fs::remove_dir_all(&stage);
+    written
+}
+
+/// Moves the files of a finished export from `stage` into `out`, after removing the
+/// files of an earlier export there (which a shorter export would leave behind); the
+/// collection last.
+fn publish_vtk(stage: &Path, out: &Path) -> Result<()> {
+    let names = |dir: &Path| -> Result<Vec<String>> {
+        let mut v = Vec::new();
+        for e in
+            std::fs::read_dir(dir).with_context(|| format!("cannot read `{}`", dir.display()))?
+        {
+            let e = e.with_context(|| format!("cannot read `{}`", dir.display()))?;
+            let name = e.file_name().to_string_lossy().into_owned();
+            if is_vtk_output(&name) {
+                v.push(name);
+            }
+        }
+        v.sort();
+        Ok(v)
+    };
+    for name in names(out)? {
+        let p = out.join(name);
+        std::fs::remove_file(&p).with_context(|| format!("cannot remove `{}`", p.display()))?;
+    }
+    let mut new = names(stage)?;
+    // The collection last, once every frame it lists is in place.
+    new.sort_by_key(|n| n.ends_with(".pvd"));
+    for name in new {
+        let (from, to) = (stage.join(&name), out.join(&name));
+        std::fs::rename(&from, &to)
+            .with_context(|| format!("cannot move `{}` to `{}`", from.display(), to.display()))?;
+    }
+    Ok(())
+}
+
+/// Writes the VTK frames of the trajectory `traj` and their collection into `dir`.
+fn write_vtk_frames(
+    traj: &Path,
+    config: &RunConfig,
+    dir: &Path,
+    every: usize,
+    encoding: Encoding,
+) -> Result<Exported> {
     let model = &config.model;
     let ff = ForceField::new(model).map_err(|e| InputError::new(e.to_string()))?;
     let lattice = ff.lattice();
     let p = lattice.p;
     let triangles = lattice.display_triangles();
-    // Each display triangle lies in square t/2 = k·P + j (SPEC §2's order).
+    // Each display triangle lies in square t/2 = k·P + j (the vertex order of
+    // docs/model.md).
     debug_assert_eq!(triangles.len(), 4 * lattice.n * p);
     let hinge_of = triangle_hinges(p, triangles.len());
     let prm = ff.params();
@@ -399,21 +549,21 @@ fn export_one(
     let clamped: Vec<i32> = (0..lattice.vertex_count())
         .map(|i| i32::from(i < config.dynamics.clamp_rings * p))
         .collect();
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create `{}`", out.display()))?;
-    // Remove the frames of an earlier export, which a shorter one would leave behind.
-    for e in std::fs::read_dir(out).with_context(|| format!("cannot read `{}`", out.display()))? {
-        let e = e?;
-        let name = e.file_name().to_string_lossy().into_owned();
-        if name.starts_with("trajectory_") && name.ends_with(".vtp") {
-            std::fs::remove_file(e.path())?;
-        }
-    }
-    let mut series = Series::new(out, "trajectory", encoding).map_err(vtk_error)?;
-    let reader =
-        FrameReader::open(traj, Some(ExpectedCount::for_model(model))).map_err(InputError::from)?;
+    let mut series = Series::new(dir, "trajectory", encoding).map_err(vtk_error)?;
+    let expected = ExpectedCount::for_model(model);
+    let vertices = expected.vertices;
+    let reader = FrameReader::open(traj, Some(expected)).map_err(InputError::from)?;
     let mut written = 0;
+    let mut cut = None;
     for (i, frame) in reader.enumerate() {
-        let frame = frame.map_err(InputError::from)?;
+        let frame = match frame {
+            Ok(f) => f,
+            Err(e) if i > 0 && is_cut_tail(&e, traj, vertices) => {
+                cut = Some((i, e.to_string()));
+                break;
+            }
+            Err(e) => return Err(InputError::from(e).into()),
+        };
         if i % every != 0 {
             continue;
         }
@@ -445,16 +595,15 @@ fn export_one(
             io => anyhow::Error::new(io),
         })?;
         written += 1;
-        // Keep the collection current, so that an interrupted export is still readable.
-        if written % 100 == 0 {
-            series.finish().map_err(vtk_error)?;
-        }
     }
     if written == 0 {
         return Err(InputError::new(format!("`{}` has no frame", traj.display())).into());
     }
     series.finish().map_err(vtk_error)?;
-    Ok(written)
+    Ok(Exported {
+        frames: written,
+        cut,
+    })
 }
 
 /// Runs `polytube export-vtk`.
@@ -514,12 +663,19 @@ pub fn export_vtk(args: &ExportVtkArgs) -> Result<()> {
         .into());
     }
     for (traj, out) in jobs {
-        let n = export_one(&traj, &config, &out, args.every, encoding)?;
+        let done = export_one(&traj, &config, &out, args.every, encoding)?;
+        let n = done.frames;
         println!(
             "{n} frame{} → {}",
             if n == 1 { "" } else { "s" },
             out.join("trajectory.pvd").display()
         );
+        if let Some((k, e)) = done.cut {
+            eprintln!(
+                "polytube: warning: {e}: frame {k}, the last, is cut short (a run stopped \
+                 while writing it); it was left out"
+            );
+        }
     }
     Ok(())
 }

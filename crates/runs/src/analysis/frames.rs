@@ -12,8 +12,6 @@ use polytube_analysis::observables::{
     KinkAccumulator, KinkOrientation, LatticeShape, TRANSITION_HALF_WIDTH,
 };
 use polytube_core::ForceField;
-use std::io::{BufRead, BufReader};
-use std::path::Path;
 
 /// The kymograph accumulator: columns of `per_col` frames, merged pairwise whenever
 /// there are more than [`KYMOGRAPH_COLUMNS`].
@@ -227,28 +225,6 @@ impl FramePass {
         self.frames += 1;
         Ok(())
     }
-}
-
-// ---------------------------------------------------------------------------------------
-/// that a crash cut short), rather than in the middle of the trajectory.
-pub(super) fn is_cut_tail(e: &polytube_io::xyz::XyzError, path: &Path, vertices: usize) -> bool {
-    let polytube_io::xyz::XyzError::Parse { line, .. } = e else {
-        return false;
-    };
-    let Ok(f) = std::fs::File::open(path) else {
-        return false;
-    };
-    let mut lines = 0usize;
-    let mut r = BufReader::new(f);
-    let mut buf = Vec::new();
-    while let Ok(n) = r.read_until(b'\n', &mut buf) {
-        if n == 0 {
-            break;
-        }
-        lines += 1;
-        buf.clear();
-    }
-    line + vertices + 2 > lines
 }
 
 #[cfg(test)]

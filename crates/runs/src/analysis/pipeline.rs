@@ -4,7 +4,7 @@
 
 use super::checks;
 use super::discover::RunSet;
-use super::frames::{is_cut_tail, FramePass, KymoAcc};
+use super::frames::{FramePass, KymoAcc};
 use super::report::*;
 use super::subreports::{
     conformation_report, counted_kinks_report, kink_density_report, rotor_report, scaled_report,
@@ -26,7 +26,7 @@ use polytube_analysis::theory::kink_deflection;
 use polytube_core::ForceField;
 use polytube_io::error::InputError;
 use polytube_io::run_files::{names, PHI_MIN_RHO};
-use polytube_io::xyz::{ExpectedCount, FrameReader};
+use polytube_io::xyz::{is_cut_tail, ExpectedCount, FrameReader};
 
 const DIFFUSION_SE: &str = "blocks: every replica cut into 10 consecutive blocks, D fitted \
                             in each on the same lags, SE = sd/sqrt(blocks)";
