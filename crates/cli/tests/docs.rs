@@ -15,3 +15,76 @@ fn the_readme_config_example_parses_and_validates() {
     assert_eq!(cfg.dynamics.clamp_rings, 2);
     assert_eq!(cfg.dynamics.initial, polytube_core::InitialShape::Arc);
 }
+
+/// Files that others are editing at the time of writing, whose mentions of the old
+/// specification are theirs to replace; remove an entry once its file has none.
+const SPEC_PENDING: [&str; 2] = ["crates/core/src/energy.rs", "crates/core/src/dynamics.rs"];
+
+/// Whether `text` mentions `SPEC` as a word (the specification that is not in the
+/// repository: "SPEC §5", "SPEC vertex order").
+fn mentions_spec(text: &str) -> Vec<usize> {
+    let b = text.as_bytes();
+    text.match_indices("SPEC")
+        .filter(|&(i, _)| {
+            let word = |c: Option<&u8>| c.is_some_and(|c| c.is_ascii_alphanumeric() || *c == b'_');
+            !word(i.checked_sub(1).and_then(|j| b.get(j))) && !word(b.get(i + 4))
+        })
+        .map(|(i, _)| text[..i].matches('\n').count() + 1)
+        .collect()
+}
+
+fn text_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out_dir_or_skip(&p, out);
+        } else if p
+            .extension()
+            .is_some_and(|x| ["rs", "toml", "md", "py"].contains(&x.to_str().unwrap_or("")))
+        {
+            out.push(p);
+        }
+    }
+}
+
+fn out_dir_or_skip(p: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    let name = p.file_name().unwrap().to_string_lossy();
+    // Build output, and the Python bindings and package (written by others meanwhile).
+    if !(name == "target" || name.starts_with('.') || p.ends_with("crates/python")) {
+        text_files(p, out);
+    }
+}
+
+#[test]
+fn the_sources_and_docs_refer_to_no_specification_outside_the_repository() {
+    let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let mut files = Vec::new();
+    for d in ["crates", "docs", "examples"] {
+        text_files(&root.join(d), &mut files);
+    }
+    for f in ["README.md", "ARCHITECTURE.md", "REPRODUCTION.md"] {
+        files.push(root.join(f));
+    }
+    let mut found = Vec::new();
+    for f in &files {
+        let rel = f.strip_prefix(root).unwrap().to_string_lossy().into_owned();
+        if rel == "crates/cli/tests/docs.rs" {
+            continue; // this test names what it looks for
+        }
+        let lines = mentions_spec(&std::fs::read_to_string(f).unwrap_or_default());
+        let pending = SPEC_PENDING.contains(&rel.as_str());
+        if pending {
+            assert!(
+                !lines.is_empty(),
+                "{rel} no longer mentions SPEC: drop it from SPEC_PENDING"
+            );
+        } else {
+            found.extend(lines.into_iter().map(|l| format!("{rel}:{l}")));
+        }
+    }
+    assert!(files.len() > 50, "only {} files scanned", files.len());
+    assert!(
+        found.is_empty(),
+        "mentions of SPEC, which is not in the repository: {found:?}"
+    );
+}

@@ -1,4 +1,4 @@
-//! Zero-temperature ground states (SPEC §6, paper Sec. III A 1) and the classification of
+//! Zero-temperature ground states (docs/model.md; paper Sec. III A 1) and the classification of
 //! rings into cylinder, partial and full confoplex.
 //!
 //! The straight cylinder is itself a local minimum, so a single descent from it never

@@ -15,7 +15,7 @@
 //!    (cooperativity couples consecutive hinges of a protofilament), then dE/ds of the
 //!    double well plus the cooperativity and the scatter.
 //!
-//! The gradient of s (SPEC §3): with θ the dihedral angle, s = sin θ, c = cos θ = n̂a·n̂b,
+//! The gradient of s (docs/model.md): with θ the dihedral angle, s = sin θ, c = cos θ = n̂a·n̂b,
 //! ∂θ/∂wa = −ℓ N̂a/|Na| for the wing vertex wa (and likewise wb); the edge ends take the
 //! rest in the proportions t = (w − u)·e/ℓ² so that the gradient is free of net force
 //! and torque. The force on wa is then dE/ds · c ℓ/|Na| · n̂a, stored as the factor

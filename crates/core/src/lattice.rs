@@ -1,4 +1,4 @@
-//! The tubular lattice (SPEC §2): vertices, the four edge types, the triangulated
+//! The tubular lattice (docs/model.md): vertices, the four edge types, the triangulated
 //! meshes and their interior (bending) edges, built once.
 //!
 //! Vertex (k, j), ring k = 0…2N, column j = 0…P−1, has index `k·P + j`. Even rings are
@@ -7,7 +7,7 @@
 //! the `diagonals` parameter says which, or both (`crossed`: two meshes).
 //!
 //! A [`Mesh`] is one triangulation of the whole tube. Its interior edges are stored as
-//! [`BendEdge`]s with their two wing vertices, oriented as SPEC §3 requires (u → v in
+//! [`BendEdge`]s with their two wing vertices, oriented as docs/model.md requires (u → v in
 //! the cyclic order of triangle a), grouped by type. Hinges (B2) are indexed `n·P + j`,
 //! so that the cooperativity term finds a hinge's neighbour along its protofilament at
 //! `(n+1)·P + j`. To add a new split: build its triangle list in [`Lattice::new`]; the
@@ -16,7 +16,7 @@
 use crate::params::Diagonals;
 use std::collections::HashMap;
 
-/// The four edge types of SPEC §2.
+/// The four edge types (docs/model.md, *Edges*).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum EdgeKind {
     /// Horizontal edge on an even ring (dimer boundary). Rest length d.

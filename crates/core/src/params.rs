@@ -1,6 +1,6 @@
-//! Model and dynamics parameters (SPEC §5), with their defaults and validation.
+//! Model and dynamics parameters (docs/configuration.md), with their defaults and validation.
 //!
-//! Every field is in the units of SPEC §1: lengths in d, energies in kB·T0, masses in m,
+//! Every field is in the units of docs/model.md: lengths in d, energies in kB·T0, masses in m,
 //! time in τ. The structs derive serde with `deny_unknown_fields`, so any format the
 //! caller chooses (the CLI reads TOML) rejects misspelt keys; every field has a default,
 //! so an empty table is valid. To add a parameter: add the field with its doc, its default
@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// How each square of the lattice is split into triangles (SPEC §2).
+/// How each square of the lattice is split into triangles (docs/model.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
 #[serde(rename_all = "lowercase")]
 pub enum Diagonals {
@@ -42,7 +42,8 @@ impl Diagonals {
     }
 }
 
-/// The lattice and its energy: SPEC §5's `[model]` table, with exactly its names.
+/// The lattice and its energy: the `[model]` table of docs/configuration.md, with exactly
+/// its names.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModelParams {
@@ -126,7 +127,7 @@ fn finite_nonneg(x: f64, key: &str) -> Result<(), ParamError> {
 }
 
 impl ModelParams {
-    /// Checks every range of SPEC §2 and §5: P ≥ 5, N ≥ 1, rigidities finite and ≥ 0,
+    /// Checks every range of docs/configuration.md: P ≥ 5, N ≥ 1, rigidities finite and ≥ 0,
     /// hinge coefficients finite, A ≥ 0 (s is a sine, so the energy is bounded whatever A).
     pub fn validate(&self) -> Result<(), ParamError> {
         check(
@@ -161,7 +162,7 @@ impl ModelParams {
     }
 }
 
-/// The Langevin integrator (SPEC §6).
+/// The Langevin integrator (docs/model.md, *Dynamics*).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, Hash)]
 #[serde(rename_all = "lowercase")]
 pub enum IntegratorKind {
@@ -220,7 +221,7 @@ impl InitialShape {
     }
 }
 
-/// The dynamics: SPEC §5–6's `[dynamics]` table.
+/// The dynamics: the `[dynamics]` table of docs/configuration.md.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DynamicsParams {
@@ -262,7 +263,7 @@ impl Default for DynamicsParams {
 }
 
 impl DynamicsParams {
-    /// Checks the ranges of SPEC §5–6 against the model (clamp_rings ≤ 2N+1).
+    /// Checks the ranges of docs/configuration.md against the model (clamp_rings ≤ 2N+1).
     pub fn validate(&self, model: &ModelParams) -> Result<(), ParamError> {
         finite_nonneg(self.t, "dynamics.T")?;
         finite_nonneg(self.gamma, "dynamics.gamma")?;

@@ -1,8 +1,8 @@
 //! The straightforward implementation of the energy and its forces, kept as the check of
 //! the fast kernel (`kernel.rs`, behind [`ForceField::compute`]): the terms of
-//! SPEC §4 evaluated one list at a time as the formulas read, with the unnormalised
-//! triangle normals and the dihedral-angle gradient of each bending edge. Tests compare
-//! the fast kernel against it (energies to 1e-12 relative, forces to rounding); it is
+//! docs/model.md's energy evaluated one list at a time as the formulas read, with the
+//! unnormalised triangle normals and the dihedral-angle gradient of each bending edge. Tests
+//! compare the fast kernel against it (energies to 1e-12 relative, forces to rounding); it is
 //! also what [`ForceField::sines`] uses. Slow and allocating: not for production runs.
 
 use crate::energy::{laws, EnergyTerms, ForceField, Term};

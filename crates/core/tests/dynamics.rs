@@ -122,7 +122,7 @@ fn free_beads() -> ModelParams {
 #[test]
 fn free_beads_have_equipartition_and_diffusion() {
     // Force-free beads at Δt = 0.05 (γΔt = 0.05, so that the schemes' biases are visible):
-    // ⟨m v²⟩ = kT/(1 + γΔt/2) per component for bbk (SPEC §6), kT for baoab and gjf
+    // ⟨m v²⟩ = kT/(1 + γΔt/2) per component for bbk (docs/model.md), kT for baoab and gjf
     // (whose O step and velocity update are exact for a free particle). The long-time
     // diffusion is exact for bbk and gjf (the half-step velocity is an AR(1) process whose
     // sum gives 2kT/(mγ) per unit time) and (γΔt/2)coth(γΔt/2) = 1 + 2·10⁻⁴ times it for
@@ -217,7 +217,7 @@ fn hessian_traces(ff: &ForceField, x: &[[f64; 3]], free: usize, probes: usize) -
 
 #[test]
 fn clamped_tube_has_the_temperature_it_is_run_at() {
-    // Besides bbk's exact 1/(1 + γΔt/2) on velocities (SPEC §6), every scheme here has a
+    // Besides bbk's exact 1/(1 + γΔt/2) on velocities (docs/model.md), every scheme here has a
     // harmonic discretisation bias: a mode of frequency ω has its ⟨q²⟩ or ⟨v²⟩ off by a
     // relative O(r), r = ω²Δt²/4 (bbk positions 1/(1 − r); gjf on-site velocities 1 − r;
     // baoab velocities O(r)), while baoab and gjf positions are exact for harmonic modes.

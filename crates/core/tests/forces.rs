@@ -1,5 +1,5 @@
 //! Forces are the exact negative gradient of the energy, term by term and together, and
-//! the energy has the symmetries and reference values that SPEC §2–4 require.
+//! the energy has the symmetries and reference values that docs/model.md gives.
 
 mod common;
 
@@ -170,7 +170,7 @@ fn rotate_about(w: [f64; 3], a: [f64; 3], axis: [f64; 3], angle: f64) -> [f64; 3
 #[test]
 fn a_single_folded_hinge_has_the_double_well_energy_of_its_sine() {
     // Fold hinge (0, 0) by moving its two wing vertices outward about the hinge axis, by
-    // α/2 each; the dihedral is then α and s = −sin α (SPEC §3: a dimer whose ends move
+    // α/2 each; the dihedral is then α and s = −sin α (docs/model.md: a dimer whose ends move
     // outward is curved, s < 0). With the zigzag split its wings are (0,0) and (2,0); with
     // the uniform split (0,0) and (2,1). No other hinge has these as wings.
     for (d, wings) in [

@@ -7,7 +7,7 @@ use polytube_core::ModelParams;
 
 #[test]
 fn the_curved_minimum_is_the_lower_root_of_the_well() {
-    // SPEC §9: s* = −0.5892 for A, B, C = 3350, 2960, 290.
+    // docs/model.md, *The hinge*: s* = −0.5892 for A, B, C = 3350, 2960, 290.
     let s = curved_minimum(3350.0, 2960.0, 290.0).unwrap();
     assert!((s + 0.5892).abs() < 1e-4, "{s}");
     let d = 4.0 * 3350.0 * s * s * s + 3.0 * 2960.0 * s * s + 2.0 * 290.0 * s;

@@ -1,6 +1,7 @@
 //! The run configuration: a versioned TOML file, resolved into one [`RunConfig`].
 //!
-//! A file has up to three tables, every key optional (SPEC §5 gives the defaults):
+//! A file has up to three tables, every key optional (docs/configuration.md gives the
+//! defaults):
 //!
 //! ```toml
 //! version = 1          # optional, default 1; any other value is refused
@@ -11,7 +12,7 @@
 //!                      # checkpoint_seconds, progress
 //! ```
 //!
-//! Resolution, each layer overriding the one before: SPEC §5's defaults → the preset
+//! Resolution, each layer overriding the one before: the built-in defaults → the preset
 //! (`--preset NAME` on the command line, else the file's `preset` key; with neither a file
 //! nor a preset, the default preset [`presets::DEFAULT_PRESET`]) → the keys the file
 //! sets → each `--set table.key=value`, in order. Only then is the whole validated, so
@@ -36,7 +37,7 @@ use crate::presets;
 /// The only configuration format version this program reads and writes.
 pub const CONFIG_VERSION: u32 = 1;
 
-/// The keys of `[model]`, in SPEC §5's order.
+/// The keys of `[model]`, in the order of docs/configuration.md.
 pub const MODEL_KEYS: [&str; 12] = [
     "P",
     "N",
@@ -122,16 +123,16 @@ impl Default for OutputParams {
 pub struct RunConfig {
     /// The configuration format version; always [`CONFIG_VERSION`] once loaded.
     pub version: u32,
-    /// The lattice and its energy (`[model]`, SPEC §2–5).
+    /// The lattice and its energy (`[model]`; docs/model.md).
     pub model: ModelParams,
-    /// The Langevin dynamics (`[dynamics]`, SPEC §5–6).
+    /// The Langevin dynamics (`[dynamics]`; docs/model.md, *Dynamics*).
     pub dynamics: DynamicsParams,
     /// Output intervals (`[output]`).
     pub output: OutputParams,
 }
 
 impl Default for RunConfig {
-    /// SPEC §5's defaults, with no preset applied.
+    /// The built-in defaults (docs/configuration.md), with no preset applied.
     fn default() -> Self {
         RunConfig {
             version: CONFIG_VERSION,

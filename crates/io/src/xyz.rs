@@ -64,7 +64,7 @@ pub struct ExpectedCount {
 }
 
 impl ExpectedCount {
-    /// The count of a lattice: (2N+1)·P vertices (SPEC §2).
+    /// The count of a lattice: (2N+1)·P vertices (docs/model.md, *Vertices*).
     pub fn for_model(model: &ModelParams) -> ExpectedCount {
         ExpectedCount {
             vertices: model.vertex_count(),

@@ -85,7 +85,7 @@ fn stopped(reason: usize, step: u64, target: u64, dirs: &str) -> anyhow::Error {
     })
 }
 
-/// The centerline: the ring means c_k, k = 0 … 2N (SPEC §7).
+/// The centerline: the ring means c_k, k = 0 … 2N (docs/model.md, *Observables*).
 pub fn centerline(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
     x.chunks(p)
         .map(|ring| {

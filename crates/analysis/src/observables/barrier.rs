@@ -1,4 +1,4 @@
-//! The periodic barrier of the wobbling mode (SPEC §7, paper Sec. IV A 2, Fig. 7): the
+//! The periodic barrier of the wobbling mode (docs/model.md; paper Sec. IV A 2, Fig. 7): the
 //! histogram of φ mod 2π/P gives V(φ)/k_BT = −ln p(φ) + const, and ΔE = max V − min V.
 //!
 //! Method, stated once:
@@ -17,7 +17,7 @@
 //! - an empty bin makes V infinite: the estimate is then an error asking for fewer bins;
 //!   bootstrap replicates with an empty bin are dropped and counted.
 //!
-//! Transition states (SPEC §7): frames with φ within ±0.05 rad (mod 2π/P) of the maximum.
+//! Transition states: frames with φ within ±0.05 rad (mod 2π/P) of the maximum.
 //! To add another barrier estimator (e.g. from a Fourier fit of V), compute it from the
 //! same per-block histograms so that the bootstrap carries over.
 
@@ -27,7 +27,7 @@ use super::stats::{below, wrap_period, RunningStats, SplitMix64};
 use super::{ObservablesError, Result};
 use polytube_core::seeding::SeedableRng;
 
-/// Half-width (rad) of the transition-state window around the maximum of V (SPEC §7).
+/// Half-width (rad) of the transition-state window around the maximum of V (docs/model.md).
 pub const TRANSITION_HALF_WIDTH: f64 = 0.05;
 
 /// Options of the barrier estimate.
@@ -35,7 +35,7 @@ pub const TRANSITION_HALF_WIDTH: f64 = 0.05;
 pub struct BarrierOptions {
     /// Number of protofilaments P; the period is 2π/P.
     pub p: usize,
-    /// Thermal energy k_B T (= T in SPEC units), to convert ΔE/k_BT into energy.
+    /// Thermal energy k_B T (= T in the program's units), to convert ΔE/k_BT into energy.
     pub kt: f64,
     /// Histogram bins per period (default 50).
     pub bins: usize,
@@ -101,7 +101,7 @@ pub struct BarrierEstimate {
 }
 
 impl BarrierEstimate {
-    /// Whether φ lies within `half_width` (rad, mod 2π/P) of the maximum of V; SPEC §7 uses
+    /// Whether φ lies within `half_width` (rad, mod 2π/P) of the maximum of V; the analysis uses
     /// [`TRANSITION_HALF_WIDTH`].
     pub fn is_transition(&self, phi: f64, half_width: f64) -> bool {
         wrap_period(phi - self.phase_max, self.period).abs() <= half_width

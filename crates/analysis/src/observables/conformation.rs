@@ -1,9 +1,10 @@
-//! Conformational state of the lattice (SPEC §7, paper Sec. III A): hinge states,
+//! Conformational state of the lattice (docs/model.md; paper Sec. III A): hinge states,
 //! confoplexes per ring, and the confostack's order along the tube.
 //!
 //! Definitions used here:
 //! - a hinge (n, j) is **curved** when its sine s2 is nearer the curved minimum `s_curved`
-//!   (≈ −0.589, SPEC §9) than 0, i.e. |s2 − s_curved| < |s2|; otherwise straight;
+//!   (≈ −0.589 with the default coefficients) than 0, i.e. |s2 − s_curved| < |s2|;
+//!   otherwise straight;
 //! - ring n holds a confoplex of kind **none** (no curved hinge), **full** (all P curved) or
 //!   **partial** (some); its **orientation** ψ_n is the circular mean of θ_j = 2πj/P over its
 //!   curved columns, undefined (`None`) for none or full, or when the curved columns have

@@ -1,4 +1,4 @@
-//! Angular diffusion of the tube's end (SPEC §7, paper Sec. IV A 3): the mean-square
+//! Angular diffusion of the tube's end (docs/model.md; paper Sec. IV A 3): the mean-square
 //! displacement MSD(t) = ⟨(φ(t0 + t) − φ(t0))²⟩ over all time origins t0 and over replicas,
 //! and D_φ from MSD = 2 D_φ t.
 //!
@@ -90,7 +90,7 @@ pub struct DiffusionEstimate {
 }
 
 impl DiffusionEstimate {
-    /// Mobility D̃_φ = D_φ / (k_B T) and its SE (SPEC §7); `kt` is k_B T = T.
+    /// Mobility D̃_φ = D_φ / (k_B T) and its SE; `kt` is k_B T = T.
     pub fn mobility(&self, kt: f64) -> Result<(f64, f64)> {
         if !(kt > 0.0 && kt.is_finite()) {
             return Err(ObservablesError::InvalidParameter {

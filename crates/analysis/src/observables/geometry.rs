@@ -1,10 +1,10 @@
-//! Geometry of one frame (SPEC §2, §7; paper Sec. IV A): the centerline, the end point and
+//! Geometry of one frame (docs/model.md; paper Sec. IV A): the centerline, the end point and
 //! its azimuth, the unwrapping of the azimuth in time, the co-moving frame, the arc
 //! curvature κ and the out-of-plane deflection √⟨y²(s)⟩.
 //!
 //! Lab frame: origin at c_0 of the reference cylinder, Z along its axis (the reference is
 //! centred on the Z axis, so lab coordinates are the positions as given). Arc length is
-//! s_k = k·d with d = 1 (SPEC §7), not the measured length of the deformed centerline.
+//! s_k = k·d with d = 1, not the measured length of the deformed centerline.
 //!
 //! Per-frame quantities are functions; averages over a trajectory are accumulators with
 //! `push`, so frames can be fed one by one. To add a shape observable: write it as a
@@ -16,7 +16,7 @@ use serde::Serialize;
 use super::stats::{fit_through_origin, wrap_angle, BlockedStats};
 use super::{ObservablesError, Result};
 
-/// Dimensions of the lattice: P protofilaments, N sections (SPEC §2).
+/// Dimensions of the lattice: P protofilaments, N sections (docs/model.md, *The lattice*).
 #[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LatticeShape {
     p: usize,
@@ -25,7 +25,7 @@ pub struct LatticeShape {
 
 impl LatticeShape {
     /// A lattice of `p` protofilaments and `n_sections` dimer rings; P ≥ 5 and N ≥ 1
-    /// (SPEC §2 refuses P ≤ 4).
+    /// (the model refuses P ≤ 4).
     pub fn new(p: usize, n_sections: usize) -> Result<Self> {
         if p < 5 || n_sections < 1 {
             return Err(ObservablesError::InvalidLattice { p, n_sections });
@@ -91,7 +91,7 @@ impl LatticeShape {
     }
 }
 
-/// Centerline c_k = (1/P) Σ_j r(k, j), k = 0 … 2N, at arc length s_k = k (SPEC §7).
+/// Centerline c_k = (1/P) Σ_j r(k, j), k = 0 … 2N, at arc length s_k = k.
 pub fn centerline(frame: &[[f64; 3]], shape: &LatticeShape) -> Result<Vec<[f64; 3]>> {
     shape.check_frame(frame)?;
     let p = shape.p();
@@ -124,7 +124,7 @@ pub struct EndPoint {
     pub rho: f64,
 }
 
-/// End point c_2N of a centerline (its last point), with φ and ρ (SPEC §7).
+/// End point c_2N of a centerline (its last point), with φ and ρ.
 pub fn end_point(centerline: &[[f64; 3]]) -> Result<EndPoint> {
     let &[x, y, z] = centerline.last().ok_or(ObservablesError::TooFew {
         what: "centerline points",
@@ -171,7 +171,7 @@ pub fn unwrap_phase(raw: &[f64]) -> Vec<f64> {
     raw.iter().map(|&a| u.push(a)).collect()
 }
 
-/// The centerline in the co-moving frame (SPEC §7, paper Sec. IV A 4): (X, Y) rotated about
+/// The centerline in the co-moving frame (paper Sec. IV A 4): (X, Y) rotated about
 /// Z by −Φ, Φ = atan2(Y(L), X(L)), so that the end lies in the xz plane at x ≥ 0; y(s) is
 /// the out-of-plane deflection. If the end is on the axis, Φ = atan2(0, 0) = 0.
 pub fn comoving(centerline: &[[f64; 3]]) -> Result<Vec<[f64; 3]>> {
@@ -210,7 +210,7 @@ fn arc_functions(v: f64) -> (f64, f64) {
     }
 }
 
-/// Arc curvature κ of a lab-frame centerline (SPEC §7: x(s) ≈ ½κs² in the co-moving
+/// Arc curvature κ of a lab-frame centerline (x(s) ≈ ½κs² in the co-moving
 /// frame, s_k = k).
 ///
 /// `kappa_quadratic` is the paper's linear fit; `kappa` refines it by Gauss–Newton on the
@@ -360,7 +360,7 @@ impl CurvatureAccumulator {
     }
 }
 
-/// √⟨y²(s)⟩ of the co-moving out-of-plane deflection (SPEC §7, paper Fig. 10b), fed one
+/// √⟨y²(s)⟩ of the co-moving out-of-plane deflection (paper Fig. 10b), fed one
 /// frame at a time. Use one accumulator for all frames and another for the transition
 /// states (see [`crate::observables::barrier::BarrierEstimate::is_transition`]).
 #[derive(Serialize, Debug, Clone, PartialEq)]

@@ -1,8 +1,8 @@
-//! Observables of polymorphic tube frames and time series (SPEC §7).
+//! Observables of polymorphic tube frames and time series (docs/model.md, *Observables*).
 //!
 //! Everything here is a pure function of positions, hinge sines or scalar time series,
 //! or a small accumulator that is fed one frame (or one sample) at a time, so that a
-//! trajectory never has to be held in memory. The submodules follow the order of SPEC §7:
+//! trajectory never has to be held in memory. The submodules follow docs/model.md's list:
 //!
 //! - [`geometry`]: centerline, end point, azimuth and its unwrapping, co-moving frame,
 //!   arc curvature, √⟨y²(s)⟩ of the out-of-plane deflection;
@@ -16,7 +16,7 @@
 //! - [`stats`]: the statistics every estimator shares (means, blocks, jackknife,
 //!   least squares).
 //!
-//! Conventions (SPEC §2): a frame is a slice of (2N+1)·P positions, vertex (k, j) at index
+//! Conventions (docs/model.md): a frame is a slice of (2N+1)·P positions, vertex (k, j) at index
 //! `k·P + j`; hinge sines come as `s2[n·P + j]`. Angles are in radians, lengths in d.
 //!
 //! # Example: one pass over a trajectory, then the time-series estimates
@@ -67,7 +67,7 @@
 //! # }
 //! ```
 //!
-//! To add an observable: put it in the submodule of its SPEC §7 item (or a new one listed
+//! To add an observable: put it in the submodule of its kind (or a new one listed
 //! here), reuse [`stats`] for its error bar, return a `Serialize` result struct, report bad
 //! input through [`ObservablesError`] (never panic on data), and test it on synthetic data
 //! whose answer is known, with a tolerance taken from the estimator's own error.
@@ -107,7 +107,7 @@ pub use kinks::{
 /// No function of this module panics on data; every such case lands here.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ObservablesError {
-    /// The lattice dimensions are out of range (SPEC §2: P ≥ 5, N ≥ 1).
+    /// The lattice dimensions are out of range (P ≥ 5, N ≥ 1).
     #[error("invalid lattice: P = {p}, N = {n_sections} (need P >= 5 and N >= 1)")]
     InvalidLattice {
         /// Number of protofilaments given.

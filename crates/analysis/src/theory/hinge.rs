@@ -1,4 +1,5 @@
-//! Derived figures of the hinge double well (paper eq. (anharmonic), Appendix A; SPEC §9).
+//! Derived figures of the hinge double well (paper eq. (anharmonic), Appendix A;
+//! docs/model.md, *The hinge*).
 //!
 //! A hinge (a B₂ edge) of sine s costs E₂(s) = A s⁴ + B s³ + C s² (kB·T0; no factor ½),
 //! the core's one law of the hinge ([`Hinge`]), which the force kernel evaluates too.
@@ -14,7 +15,7 @@
 //! default "crossed" split sums two meshes, so every hinge has multiplicity 2 (zigzag and
 //! uniform: 1), and ΔG, δG, E₂″ and μb2 scale with it; s* and s_b do not.
 //!
-//! SPEC §9 expects, per hinge with A, B, C = 3350, 2960, 290: s* = −0.5892, ΔG = 101.04,
+//! Per hinge, with the default A, B, C = 3350, 2960, 290: s* = −0.5892, ΔG = 101.04,
 //! δG = 0.489 at s = −0.0735, E₂″ = 4072 (twice: ΔG ≈ 202, δG ≈ 0.98, the paper's
 //! "200" and "1"; the paper's μb2 ≈ 2000 is E₂″/2).
 
@@ -22,7 +23,7 @@ use super::{require_at_least, require_finite, require_positive, Result, TheoryEr
 use polytube_core::energy::laws::{Hinge, Stationary};
 use serde::Serialize;
 
-/// How the lattice's squares are split (SPEC §2), which sets how often each hinge's
+/// How the lattice's squares are split (docs/model.md), which sets how often each hinge's
 /// potential is counted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]

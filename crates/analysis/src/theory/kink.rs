@@ -1,5 +1,5 @@
 //! The confostack kink: the barrier-crossing state of a confostack of length L
-//! (paper Sec. IV B 1, eq. (barrier), Appendix C; SPEC §8).
+//! (paper Sec. IV B 1, eq. (barrier), Appendix C; docs/theory.md).
 //!
 //! The polymorphic phase φ(s), s ∈ [−L/2, L/2] (s and L in d), has the energy (kB·T0)
 //!

@@ -1,5 +1,5 @@
 //! The single short kink model of the tube's deflection at the barrier (paper Sec. IV B 2,
-//! eqs. (Comv); SPEC §8).
+//! eqs. (Comv); docs/theory.md).
 //!
 //! A clamped tube (length L = 2N d, along Z at s = 0) carries a confostack of curvature κ
 //! (1/d) whose polymorphic phase jumps once, by 2π/P, at a kink of zero width at s_k:

@@ -1,4 +1,4 @@
-//! Kink density from the barrier, and back (paper Sec. IV B 2; SPEC §8).
+//! Kink density from the barrier, and back (paper Sec. IV B 2; docs/theory.md).
 //!
 //! One segment (n = 1 … N) holds a kink with the two-state probability
 //!

@@ -1,7 +1,7 @@
 //! The paper's phenomenological theory (Kahraman, Mohrbach, Müller, Kulić, "Confotronic
-//! Dynamics of Tubular Lattices"; SPEC §8–§9), as plain functions of the model's numbers.
+//! Dynamics of Tubular Lattices"; docs/theory.md), as plain functions of the model's numbers.
 //!
-//! Units are those of SPEC §1: lengths in d (= 1), energies in kB·T0 (kB = 1), masses in m,
+//! Units are those of docs/model.md: lengths in d (= 1), energies in kB·T0 (kB = 1), masses in m,
 //! time in τ; a temperature T is in units of T0, so kB·T = T.
 //!
 //! - [`three_circle`]: the three-circle model of one section (Sec. III B 1, Fig. 4):
@@ -14,7 +14,7 @@
 //!   barrier correction D_φ = D_φ0/I0(ΔE/2kT)² (Appendix B, eq. (diffusion)), beside the
 //!   exact friction of the bead model.
 //! - [`kink_deflection`]: the single short kink model √⟨y²(s)⟩ (Sec. IV B 2, eqs. (Comv)).
-//! - [`hinge`]: the derived figures of the hinge double well A s⁴ + B s³ + C s² (SPEC §9).
+//! - [`hinge`]: the derived figures of the hinge double well A s⁴ + B s³ + C s².
 //! - [`special`]: complete elliptic integrals K, E (AGM), Jacobi sn, cn, dn (descending
 //!   Landen) and the modified Bessel function I0, written here since no one crate has all
 //!   of them; [`poly`]: real roots of small polynomials.

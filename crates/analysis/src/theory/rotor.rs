@@ -1,5 +1,5 @@
 //! The clamped tube as a rigid rotor (paper Appendix B, eqs. (diffusion) and
-//! (eq:diffusion); SPEC §8).
+//! (eq:diffusion); docs/theory.md).
 //!
 //! A rigid circular arc of curvature κ (1/d) and length L = 2N d, clamped at s = 0 along
 //! Z, turning about Z at angular velocity ω, dissipates (ξ⊥/2) ∫ ρ(s)² ω² ds with the
@@ -336,7 +336,7 @@ mod tests {
                 assert!((d[0] * t[0] + d[2] * t[2]).abs() < 1e-12);
             }
         }
-        // Straight tube: the reference cylinder of SPEC §2.
+        // Straight tube: the reference cylinder.
         let straight = arc_bead_positions(0.0, 13, 1, 1.0).unwrap();
         let th = 2.0 * PI * 3.0 / 13.0;
         let b = straight[2 * 13 + 3];

@@ -1,4 +1,5 @@
-//! The three-circle model of one section of the tube (paper Sec. III B 1, Fig. 4; SPEC §8).
+//! The three-circle model of one section of the tube (paper Sec. III B 1, Fig. 4;
+//! docs/theory.md).
 //!
 //! A section is three parallel circles; the middle one, C₂ (the hinge bonds B₂), may shrink
 //! its radius by ΔR and shift its centre by ΔX (both in d). Its energy, in kB·T0, is
@@ -7,7 +8,7 @@
 //!   sin α = −2 (ΔR − ΔX cos ϕ),
 //!
 //! with μs in kB·T0/d² and A, B, C in kB·T0. (The paper writes μs/26 for P = 13 and no
-//! prefactor on the integral; P/2π makes it the sum over the P hinges, SPEC §9.)
+//! prefactor on the integral; P/2π makes it the sum over the P hinges.)
 //! The integrand is a polynomial of degree 4 in cos ϕ, so the uniform rule with
 //! [`QUADRATURE_POINTS`] ≥ 5 nodes is exact ([`energy`]); averaging the powers of cos ϕ
 //! gives the closed form ([`energy_analytic`]), with a = ΔR, b = ΔX:
@@ -55,7 +56,7 @@ pub struct ThreeCircleParams {
 }
 
 impl Default for ThreeCircleParams {
-    /// SPEC §5 hinge coefficients and P = 13, with μs = 4·10⁴.
+    /// The default hinge coefficients and P = 13, with μs = 4·10⁴.
     fn default() -> Self {
         Self {
             mu_s: 4e4,

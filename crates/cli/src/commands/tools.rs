@@ -122,8 +122,8 @@ pub struct EnergyArgs {
     /// The model.
     #[command(flatten)]
     pub source: ModelSource,
-    /// The frame: plain or extended XYZ in SPEC vertex order (the last frame of a
-    /// multi-frame file unless --frame K).
+    /// The frame: plain or extended XYZ with the vertices in the program's order, ring by
+    /// ring (docs/model.md); the last frame of a multi-frame file unless --frame K.
     #[arg(long)]
     pub xyz: PathBuf,
     /// Frame number K (from 0) of a multi-frame file.

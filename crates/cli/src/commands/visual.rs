@@ -24,8 +24,8 @@
 //! # What a VTK frame holds
 //! Points: the vertices, with point data `s2` (the per-vertex hinge sine) and `clamped`
 //! (1 for a clamped vertex). Cells: the triangles of one mesh (as in a picture), with
-//! cell data `s2` and `curved` (0 straight, 1 curved: nearer the curved minimum than 0,
-//! SPEC §7) of the hinge the triangle's square belongs to. Square (k, j), between rings
+//! cell data `s2` and `curved` (0 straight, 1 curved: nearer the curved minimum than 0, as in
+//! docs/model.md) of the hinge the triangle's square belongs to. Square (k, j), between rings
 //! k and k+1 and columns j and j+1, belongs to dimer k/2 and touches exactly one hinge:
 //! the hinge (k/2, j) of the same column, its top edge for even k and its bottom edge for
 //! odd k. Both triangles of the square take that hinge's values. Frames are read and
@@ -49,7 +49,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Args)]
 pub struct RenderArgs {
     /// The frame: an XYZ file (a run's trajectory.xyz or final.xyz, or any plain or
-    /// extended XYZ in SPEC vertex order); the last frame unless --frame K.
+    /// extended XYZ with the vertices in the program's order, docs/model.md); the last
+    /// frame unless --frame K.
     pub frame: PathBuf,
     /// The PNG to write.
     #[arg(long)]
@@ -98,7 +99,7 @@ pub struct ViewArgs {
 #[derive(Debug, Args)]
 pub struct MovieArgs {
     /// The trajectory: a multi-frame XYZ file (a run's trajectory.xyz, or any plain or
-    /// extended XYZ in SPEC vertex order).
+    /// extended XYZ with the vertices in the program's order, docs/model.md).
     pub trajectory: PathBuf,
     /// The folder to write `frame-00000.png`, `frame-00001.png`, … into.
     #[arg(long)]
