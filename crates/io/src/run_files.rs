@@ -28,7 +28,8 @@ pub struct RunState {
     /// The first defined unwrapped azimuth of the run: φ of the first time-series row
     /// whose ρ is at least [`PHI_MIN_RHO`] (`None` while the end has not left the axis).
     /// Checkpoints written before this rule hold the φ of the first row instead, whatever
-    /// its ρ; they resume all the same.
+    /// its ρ; they resume all the same, and a resumed run reads the value from the rows of
+    /// `timeseries.csv` when it can.
     pub phi_first: Option<f64>,
     /// Sum and count of the kinetic temperatures of the rows written, for the summary.
     pub tkin: (f64, u64),

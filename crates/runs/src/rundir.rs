@@ -111,6 +111,28 @@ pub fn unwrap_next(prev: Option<f64>, raw: f64) -> f64 {
     }
 }
 
+/// The φ of the first row of the time series at `path` (its first `len` bytes) whose ρ is
+/// at least [`PHI_MIN_RHO`]: `Some(None)` when no row is, `None` when the file cannot be
+/// read or is not a polytube time series. Reads only up to that row.
+fn first_defined_phi(path: &Path, len: u64) -> Option<Option<f64>> {
+    use std::io::{BufRead, BufReader, Read};
+    let reader = BufReader::new(File::open(path).ok()?.take(len));
+    let mut lines = reader.lines();
+    let header = lines.next()?.ok()?;
+    let names: Vec<&str> = header.split(',').collect();
+    let phi = names.iter().position(|&n| n == "phi")?;
+    let rho = names.iter().position(|&n| n == "rho")?;
+    for line in lines {
+        let line = line.ok()?;
+        let fields: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| fields.get(i)?.parse::<f64>().ok();
+        if num(rho)? >= PHI_MIN_RHO {
+            return Some(Some(num(phi)?));
+        }
+    }
+    Some(None)
+}
+
 /// The files of a run being written.
 pub struct Outputs {
     dir: PathBuf,
@@ -174,7 +196,10 @@ impl Outputs {
             phi_last: state.phi_last,
             last_checkpoint: Instant::now(),
             tkin: state.tkin,
-            phi_first: state.phi_first,
+            // A checkpoint written before φ's first defined row was kept holds the first
+            // row's φ instead: take it from the rows themselves.
+            phi_first: first_defined_phi(&dir.join(names::TIMESERIES), state.timeseries_len)
+                .unwrap_or(state.phi_first),
             fresh: false,
         })
     }
@@ -748,6 +773,7 @@ mod tests {
 
     /// A small run of the straight cylinder at temperature `t` in a new directory.
     fn cylinder_run(dir: &Path, t: f64) -> Summary {
+        std::fs::create_dir_all(dir).unwrap();
         let text = format!(
             "[model]\nN = 2\n[dynamics]\nT = {t:?}\nclamp_rings = 2\nsteps = 300\nseed = 3\n\
              initial = \"cylinder\"\n[output]\ntrajectory_every = 100\ntimeseries_every = 10\n\
@@ -787,6 +813,34 @@ mod tests {
             serde_json::from_str(&std::fs::read_to_string(d.path().join(names::SUMMARY)).unwrap())
                 .unwrap();
         assert!(json["phi_change"].is_null(), "{json}");
+    }
+
+    #[test]
+    fn a_checkpoint_with_the_old_first_phi_resumes_to_the_new_phi_change() {
+        let d = tempfile::tempdir().unwrap();
+        let whole = cylinder_run(&d.path().join("whole"), 3.0);
+        let part = d.path().join("part");
+        let text = |steps: u64| {
+            format!(
+                "[model]\nN = 2\n[dynamics]\nT = 3.0\nclamp_rings = 2\nsteps = {steps}\n\
+                 seed = 3\ninitial = \"cylinder\"\n[output]\ntrajectory_every = 100\n\
+                 timeseries_every = 10\ncheckpoint_every = 0\nprogress = false\n"
+            )
+        };
+        let config = |steps| RunConfig::from_str(&text(steps), "test.toml").unwrap();
+        std::fs::create_dir(&part).unwrap();
+        run_replica(&config(150), &part, 0, false, &|_| {}).unwrap();
+        // As written before the first defined φ was kept: the first row's φ, on the axis.
+        let path = part.join(names::CHECKPOINT);
+        let mut st = RunState::read(&path).unwrap();
+        let step0 = phi_rho(&part)[0];
+        assert!(step0.1 < PHI_MIN_RHO);
+        assert_ne!(st.phi_first, Some(step0.0));
+        st.phi_first = Some(step0.0);
+        std::fs::write(&path, st.encode().unwrap()).unwrap();
+        let resumed = run_replica(&config(300), &part, 0, true, &|_| {}).unwrap();
+        assert_eq!(resumed.phi_change, whole.phi_change);
+        assert!(whole.phi_change.is_some());
     }
 
     #[test]
