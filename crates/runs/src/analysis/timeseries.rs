@@ -270,7 +270,7 @@ mod tests {
         std::fs::write(
             &p,
             "step,X,Y,Z,phi,rho\n0,-2e-16,0,40,3.14159,2e-16\n10,1e-16,1e-16,40,6.9,1.4e-16\n\
-             20,0.1,0,40,6.28,0.1\n30,0,0.2,40,7.85,0.2\n40,0,1e-17,40,7.85,1e-17\n",
+             20,0.1,0,40,6.25,0.1\n30,0,0.2,40,7.85,0.2\n40,0,1e-17,40,7.85,1e-17\n",
         )
         .unwrap();
         let new = || BlockedStats::new(1).unwrap();
@@ -278,7 +278,7 @@ mod tests {
         let ts = read_timeseries(&p, 10, 0.001, 0, &mut rho, &mut z, &mut notes).unwrap();
         assert_eq!(ts.on_axis, (3, Some(40)));
         assert_eq!(ts.first_defined, Some((2, 20)));
-        assert_eq!(ts.phi_change(), Some(7.85 - 6.28));
+        assert_eq!(ts.phi_change(), Some(7.85 - 6.25));
         // After a skip past the first defined row the next one starts.
         let ts = read_timeseries(&p, 10, 0.001, 30, &mut rho, &mut z, &mut notes).unwrap();
         assert_eq!(
