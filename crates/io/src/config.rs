@@ -1,6 +1,7 @@
 //! The run configuration: a versioned TOML file, resolved into one [`RunConfig`].
 //!
-//! A file has up to three tables, every key optional (SPEC §5 gives the defaults):
+//! A file has up to three tables, every key optional (docs/configuration.md gives the
+//! defaults):
 //!
 //! ```toml
 //! version = 1          # optional, default 1; any other value is refused
@@ -11,7 +12,7 @@
 //!                      # checkpoint_seconds, progress
 //! ```
 //!
-//! Resolution, each layer overriding the one before: SPEC §5's defaults → the preset
+//! Resolution, each layer overriding the one before: the built-in defaults → the preset
 //! (`--preset NAME` on the command line, else the file's `preset` key; with neither a file
 //! nor a preset, the default preset [`presets::DEFAULT_PRESET`]) → the keys the file
 //! sets → each `--set table.key=value`, in order. Only then is the whole validated, so
@@ -37,7 +38,7 @@ use crate::presets;
 /// The only configuration format version this program reads and writes.
 pub const CONFIG_VERSION: u32 = 1;
 
-/// The keys of `[model]`, in SPEC §5's order.
+/// The keys of `[model]`, in the order of docs/configuration.md.
 pub const MODEL_KEYS: [&str; 12] = [
     "P",
     "N",
@@ -126,9 +127,9 @@ impl Default for OutputParams {
 pub struct RunConfig {
     /// The configuration format version; always [`CONFIG_VERSION`] once loaded.
     pub version: u32,
-    /// The lattice and its energy (`[model]`, SPEC §2–5).
+    /// The lattice and its energy (`[model]`; docs/model.md).
     pub model: ModelParams,
-    /// The Langevin dynamics (`[dynamics]`, SPEC §5–6).
+    /// The Langevin dynamics (`[dynamics]`; docs/model.md, *Dynamics*).
     pub dynamics: DynamicsParams,
     /// Output intervals (`[output]`).
     pub output: OutputParams,
@@ -139,7 +140,7 @@ pub struct RunConfig {
 }
 
 impl Default for RunConfig {
-    /// SPEC §5's defaults, with no preset applied.
+    /// The built-in defaults (docs/configuration.md), with no preset applied.
     fn default() -> Self {
         RunConfig {
             version: CONFIG_VERSION,
@@ -483,7 +484,7 @@ fn raw_error(e: &toml::de::Error, plain: &toml::Table, origin: &str, text: &str)
         return ConfigError::UnknownTable {
             origin: at,
             what: if is_table { "table" } else { "top-level key" }.to_string(),
-            name: name.to_string(),
+            name: crate::util::clip(name, crate::util::NAME_CHARS),
             expected: "version, preset, [model], [dynamics], [output], [bias]".to_string(),
         };
     }
@@ -542,7 +543,7 @@ fn unknown_key(table: Table, key: &str, origin: String) -> ConfigError {
     ConfigError::UnknownKey {
         origin,
         table: table.name().to_string(),
-        key: key.to_string(),
+        key: crate::util::clip(key, crate::util::NAME_CHARS),
         expected: table.keys().join(", "),
     }
 }
@@ -575,11 +576,12 @@ fn check_entry(
 
 /// Parses `table.key=value`; the value is TOML, or a bare word taken as a string.
 fn parse_assignment(assignment: &str) -> Result<Entry, ConfigError> {
+    let shown = crate::util::clip(assignment, 60);
     let bad = |reason: &str| ConfigError::BadAssignment {
-        assignment: assignment.to_string(),
+        assignment: shown.clone(),
         reason: reason.to_string(),
     };
-    let origin = format!("--set {assignment}");
+    let origin = format!("--set {shown}");
     let (path, text) = assignment.split_once('=').ok_or_else(|| bad("no `=`"))?;
     let (table_name, key) = path
         .trim()
@@ -589,7 +591,7 @@ fn parse_assignment(assignment: &str) -> Result<Entry, ConfigError> {
     let table = Table::from_name(table_name).ok_or_else(|| ConfigError::UnknownTable {
         origin: origin.clone(),
         what: "table".to_string(),
-        name: table_name.to_string(),
+        name: crate::util::clip(table_name, crate::util::NAME_CHARS),
         expected: format!("{}, bias", TABLES.join(", ")),
     })?;
     let text = text.trim();

@@ -22,7 +22,7 @@ use polytube_core::observe::{Flow, Frame, Observer, OnReplica};
 use polytube_io::config::RunConfig;
 use polytube_io::error::{InputError, Interrupted};
 use polytube_io::fsio::{open_truncated, write_atomic};
-use polytube_io::run_files::{names, timeseries_header, RunState};
+use polytube_io::run_files::{names, timeseries_header, RunState, PHI_MIN_RHO};
 use polytube_io::xyz::{format_frame, FrameOut, Precision, Species};
 use serde::Serialize;
 use std::fs::File;
@@ -85,7 +85,7 @@ fn stopped(reason: usize, step: u64, target: u64, dirs: &str) -> anyhow::Error {
     })
 }
 
-/// The centerline: the ring means c_k, k = 0 … 2N (SPEC §7).
+/// The centerline: the ring means c_k, k = 0 … 2N (docs/model.md, *Observables*).
 pub fn centerline(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
     x.chunks(p)
         .map(|ring| {
@@ -111,6 +111,28 @@ pub fn unwrap_next(prev: Option<f64>, raw: f64) -> f64 {
     }
 }
 
+/// The φ of the first row of the time series at `path` (its first `len` bytes) whose ρ is
+/// at least [`PHI_MIN_RHO`]: `Some(None)` when no row is, `None` when the file cannot be
+/// read or is not a polytube time series. Reads only up to that row.
+fn first_defined_phi(path: &Path, len: u64) -> Option<Option<f64>> {
+    use std::io::{BufRead, BufReader, Read};
+    let reader = BufReader::new(File::open(path).ok()?.take(len));
+    let mut lines = reader.lines();
+    let header = lines.next()?.ok()?;
+    let names: Vec<&str> = header.split(',').collect();
+    let phi = names.iter().position(|&n| n == "phi")?;
+    let rho = names.iter().position(|&n| n == "rho")?;
+    for line in lines {
+        let line = line.ok()?;
+        let fields: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| fields.get(i)?.parse::<f64>().ok();
+        if num(rho)? >= PHI_MIN_RHO {
+            return Some(Some(num(phi)?));
+        }
+    }
+    Some(None)
+}
+
 /// The files of a run being written.
 pub struct Outputs {
     dir: PathBuf,
@@ -123,7 +145,8 @@ pub struct Outputs {
     last_checkpoint: Instant,
     /// Sum and count of the kinetic temperature rows, for the summary.
     tkin: (f64, u64),
-    /// The first azimuth of the run.
+    /// The first defined azimuth of the run: the unwrapped φ of the first row whose ρ is
+    /// at least [`PHI_MIN_RHO`].
     phi_first: Option<f64>,
     /// Whether the files were created by [`Outputs::create`] (a new run, whose step 0 is
     /// still to be recorded), not reopened by [`Outputs::resume`].
@@ -155,7 +178,9 @@ impl Outputs {
         if config.bias.is_some() {
             crate::umbrella::add_bias_column(&mut header);
         }
-        out.timeseries.write_all(header.as_bytes())?;
+        out.timeseries
+            .write_all(header.as_bytes())
+            .with_context(|| out.cannot_write(names::TIMESERIES))?;
         out.timeseries_len += header.len() as u64;
         Ok(out)
     }
@@ -174,7 +199,10 @@ impl Outputs {
             phi_last: state.phi_last,
             last_checkpoint: Instant::now(),
             tkin: state.tkin,
-            phi_first: state.phi_first,
+            // A checkpoint written before φ's first defined row was kept holds the first
+            // row's φ instead: take it from the rows themselves.
+            phi_first: first_defined_phi(&dir.join(names::TIMESERIES), state.timeseries_len)
+                .unwrap_or(state.phi_first),
             fresh: false,
         })
     }
@@ -188,12 +216,16 @@ impl Outputs {
         );
         if ts_every > 0 && step.is_multiple_of(ts_every) {
             let row = self.timeseries_row(sim);
-            self.timeseries.write_all(row.as_bytes())?;
+            self.timeseries
+                .write_all(row.as_bytes())
+                .with_context(|| self.cannot_write(names::TIMESERIES))?;
             self.timeseries_len += row.len() as u64;
         }
         if traj_every > 0 && step.is_multiple_of(traj_every) {
             let text = frame_text(sim, Precision::Decimals(6))?;
-            self.trajectory.write_all(text.as_bytes())?;
+            self.trajectory
+                .write_all(text.as_bytes())
+                .with_context(|| self.cannot_write(names::TRAJECTORY))?;
             self.trajectory_len += text.len() as u64;
         }
         Ok(())
@@ -207,7 +239,8 @@ impl Outputs {
             .expect("a tube has rings");
         let phi = unwrap_next(self.phi_last, e[1].atan2(e[0]));
         self.phi_last = Some(phi);
-        if self.phi_first.is_none() {
+        let rho = (e[0] * e[0] + e[1] * e[1]).sqrt();
+        if self.phi_first.is_none() && rho >= PHI_MIN_RHO {
             self.phi_first = Some(phi);
         }
         let tk = sim.kinetic_temperature();
@@ -217,7 +250,6 @@ impl Outputs {
         for v in sim.energy().values() {
             let _ = write!(row, ",{v:?}");
         }
-        let rho = (e[0] * e[0] + e[1] * e[1]).sqrt();
         let _ = write!(
             row,
             ",{tk:?},{:?},{:?},{:?},{phi:?},{rho:?}",
@@ -230,6 +262,11 @@ impl Outputs {
         row
     }
 
+    /// "cannot write `DIR/NAME`", the context of a failed write of one of the run's files.
+    fn cannot_write(&self, name: &str) -> String {
+        format!("cannot write `{}`", self.dir.join(name).display())
+    }
+
     /// Whether a checkpoint is due at this step (interval in steps, or wall time).
     pub fn checkpoint_due(&self, step: u64) -> bool {
         let o = &self.config.output;
@@ -240,10 +277,14 @@ impl Outputs {
 
     /// Syncs the appended files and writes the checkpoint atomically.
     pub fn checkpoint(&mut self, sim: &Frame) -> Result<()> {
-        self.trajectory.flush()?;
-        self.timeseries.flush()?;
-        self.trajectory.get_ref().sync_data()?;
-        self.timeseries.get_ref().sync_data()?;
+        self.trajectory
+            .flush()
+            .and_then(|()| self.trajectory.get_ref().sync_data())
+            .with_context(|| self.cannot_write(names::TRAJECTORY))?;
+        self.timeseries
+            .flush()
+            .and_then(|()| self.timeseries.get_ref().sync_data())
+            .with_context(|| self.cannot_write(names::TIMESERIES))?;
         let state = RunState {
             sim: sim.checkpoint(),
             trajectory_len: self.trajectory_len,
@@ -272,7 +313,8 @@ impl Outputs {
         (self.tkin.1 > 0).then(|| self.tkin.0 / self.tkin.1 as f64)
     }
 
-    /// Net change of the unwrapped azimuth over the whole run.
+    /// Net change of the unwrapped azimuth from the first row where it is defined (ρ ≥
+    /// [`PHI_MIN_RHO`]) to the last row; `None` when the end never left the axis.
     pub fn phi_change(&self) -> Option<f64> {
         Some(self.phi_last? - self.phi_first?)
     }
@@ -312,7 +354,9 @@ pub struct Summary {
     pub energy: EnergyTerms,
     /// Mean kinetic temperature of the time-series rows of the whole run.
     pub mean_kinetic_temperature: Option<f64>,
-    /// Net rotation of the end's azimuth over the whole run, rad.
+    /// Net rotation of the end's azimuth, rad, from the first time-series row where it is
+    /// defined (ρ ≥ [`PHI_MIN_RHO`]) to the last row; `None` when the end never left the
+    /// axis (or the run wrote no rows).
     pub phi_change: Option<f64>,
     /// How many rings are cylinder, partial and full confoplex at the end.
     pub rings: RingCounts,
@@ -356,7 +400,7 @@ impl Summary {
         };
         let e = &self.energy;
         format!(
-            "{head}{} steps (t = {:.3} τ) in {:.2} s, {:.0} steps/s → {}\n{head}E = {:.4} (stretch {:.3}, bend {:.3}, hinge {:.3}, coop {:.3}); ⟨T_kin⟩ = {}; Δφ = {}; rings: {} cylinder, {} partial, {} full",
+            "{head}{} steps (t = {:.3} τ) in {:.2} s, {:.0} steps/s → {}\n{head}E = {:.4} (stretch {:.3}, bend {:.3}, hinge {:.3}, coop {:.3}); ⟨T_kin⟩ = {}; Δφ{}; rings: {} cylinder, {} partial, {} full",
             self.steps,
             self.time,
             self.wall_seconds,
@@ -370,9 +414,14 @@ impl Summary {
             self.mean_kinetic_temperature
                 .map(|t| format!("{t:.4}"))
                 .unwrap_or_else(|| "–".into()),
-            self.phi_change
-                .map(|t| format!("{t:.4} rad"))
-                .unwrap_or_else(|| "–".into()),
+            match (self.phi_change, self.mean_kinetic_temperature) {
+                (Some(t), _) => format!(" = {t:.4} rad"),
+                // No ⟨T_kin⟩: the run wrote no time-series row at all.
+                (None, None) => " = –".into(),
+                (None, Some(_)) => format!(
+                    " undefined: the end never left the axis (ρ < {PHI_MIN_RHO:e} d)"
+                ),
+            },
             self.rings.cylinder,
             self.rings.partial,
             self.rings.full
@@ -726,4 +775,94 @@ pub fn check_checkpoint(
     full.dynamics.steps = config.dynamics.steps;
     full.validate()
         .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small run of the straight cylinder at temperature `t` in a new directory.
+    fn cylinder_run(dir: &Path, t: f64) -> Summary {
+        std::fs::create_dir_all(dir).unwrap();
+        let text = format!(
+            "[model]\nN = 2\n[dynamics]\nT = {t:?}\nclamp_rings = 2\nsteps = 300\nseed = 3\n\
+             initial = \"cylinder\"\n[output]\ntrajectory_every = 100\ntimeseries_every = 10\n\
+             checkpoint_every = 0\nprogress = false\n"
+        );
+        let config = RunConfig::from_str(&text, "test.toml").unwrap();
+        run_replica(&config, dir, 0, false, &|_| {}).unwrap()
+    }
+
+    /// The (φ, ρ) columns of a run's time series.
+    fn phi_rho(dir: &Path) -> Vec<(f64, f64)> {
+        let text = std::fs::read_to_string(dir.join(names::TIMESERIES)).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+                (f[f.len() - 2], f[f.len() - 1])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn phi_change_is_undefined_while_the_end_stays_on_the_axis() {
+        let d = tempfile::tempdir().unwrap();
+        let s = cylinder_run(d.path(), 0.0);
+        let rows = phi_rho(d.path());
+        // At T = 0 the end stays on the axis to rounding, and the φ column is the
+        // unwrapped atan2 of that noise.
+        assert!(rows.iter().all(|&(_, rho)| rho < PHI_MIN_RHO), "{rows:?}");
+        assert_eq!(s.phi_change, None);
+        let text = s.text(0, d.path(), false);
+        assert!(
+            text.contains("Δφ undefined: the end never left the axis (ρ < 1e-6 d)"),
+            "{text}"
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.path().join(names::SUMMARY)).unwrap())
+                .unwrap();
+        assert!(json["phi_change"].is_null(), "{json}");
+    }
+
+    #[test]
+    fn a_checkpoint_with_the_old_first_phi_resumes_to_the_new_phi_change() {
+        let d = tempfile::tempdir().unwrap();
+        let whole = cylinder_run(&d.path().join("whole"), 3.0);
+        let part = d.path().join("part");
+        let text = |steps: u64| {
+            format!(
+                "[model]\nN = 2\n[dynamics]\nT = 3.0\nclamp_rings = 2\nsteps = {steps}\n\
+                 seed = 3\ninitial = \"cylinder\"\n[output]\ntrajectory_every = 100\n\
+                 timeseries_every = 10\ncheckpoint_every = 0\nprogress = false\n"
+            )
+        };
+        let config = |steps| RunConfig::from_str(&text(steps), "test.toml").unwrap();
+        std::fs::create_dir(&part).unwrap();
+        run_replica(&config(150), &part, 0, false, &|_| {}).unwrap();
+        // As written before the first defined φ was kept: the first row's φ, on the axis.
+        let path = part.join(names::CHECKPOINT);
+        let mut st = RunState::read(&path).unwrap();
+        let step0 = phi_rho(&part)[0];
+        assert!(step0.1 < PHI_MIN_RHO);
+        assert_ne!(st.phi_first, Some(step0.0));
+        st.phi_first = Some(step0.0);
+        std::fs::write(&path, st.encode().unwrap()).unwrap();
+        let resumed = run_replica(&config(300), &part, 0, true, &|_| {}).unwrap();
+        assert_eq!(resumed.phi_change, whole.phi_change);
+        assert!(whole.phi_change.is_some());
+    }
+
+    #[test]
+    fn phi_change_starts_at_the_first_row_off_the_axis() {
+        let d = tempfile::tempdir().unwrap();
+        let s = cylinder_run(d.path(), 3.0);
+        let rows = phi_rho(d.path());
+        // Step 0 is the cylinder at rest: on the axis.
+        assert!(rows[0].1 < PHI_MIN_RHO, "{rows:?}");
+        let first = rows.iter().find(|r| r.1 >= PHI_MIN_RHO).unwrap();
+        let last = rows.last().unwrap();
+        assert_eq!(s.phi_change, Some(last.0 - first.0));
+        assert!(s.text(0, d.path(), false).contains(" Δφ = "));
+    }
 }
