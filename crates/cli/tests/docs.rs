@@ -18,8 +18,6 @@ fn the_readme_config_example_parses_and_validates() {
 
 /// Files that others are editing at the time of writing, whose mentions of the old
 /// specification are theirs to replace; remove an entry once its file has none.
-const SPEC_PENDING: [&str; 2] = ["crates/core/src/energy.rs", "crates/core/src/dynamics.rs"];
-
 /// Whether `text` mentions `SPEC` as a word (the specification that is not in the
 /// repository: "SPEC §5", "SPEC vertex order").
 fn mentions_spec(text: &str) -> Vec<usize> {
@@ -49,8 +47,8 @@ fn text_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
 
 fn out_dir_or_skip(p: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
     let name = p.file_name().unwrap().to_string_lossy();
-    // Build output, and the Python bindings and package (written by others meanwhile).
-    if !(name == "target" || name.starts_with('.') || p.ends_with("crates/python")) {
+    // Build output and hidden folders.
+    if !(name == "target" || name.starts_with('.')) {
         text_files(p, out);
     }
 }
@@ -59,10 +57,15 @@ fn out_dir_or_skip(p: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
 fn the_sources_and_docs_refer_to_no_specification_outside_the_repository() {
     let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
     let mut files = Vec::new();
-    for d in ["crates", "docs", "examples"] {
+    for d in ["crates", "docs", "examples", "python"] {
         text_files(&root.join(d), &mut files);
     }
-    for f in ["README.md", "ARCHITECTURE.md", "REPRODUCTION.md"] {
+    for f in [
+        "README.md",
+        "ARCHITECTURE.md",
+        "REPRODUCTION.md",
+        "pyproject.toml",
+    ] {
         files.push(root.join(f));
     }
     let mut found = Vec::new();
@@ -72,15 +75,7 @@ fn the_sources_and_docs_refer_to_no_specification_outside_the_repository() {
             continue; // this test names what it looks for
         }
         let lines = mentions_spec(&std::fs::read_to_string(f).unwrap_or_default());
-        let pending = SPEC_PENDING.contains(&rel.as_str());
-        if pending {
-            assert!(
-                !lines.is_empty(),
-                "{rel} no longer mentions SPEC: drop it from SPEC_PENDING"
-            );
-        } else {
-            found.extend(lines.into_iter().map(|l| format!("{rel}:{l}")));
-        }
+        found.extend(lines.into_iter().map(|l| format!("{rel}:{l}")));
     }
     assert!(files.len() > 50, "only {} files scanned", files.len());
     assert!(

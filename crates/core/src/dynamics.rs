@@ -1,4 +1,4 @@
-//! Langevin dynamics of the beads (SPEC §6, paper Appendix A): m r̈ = f − mγṙ + Γ.
+//! Langevin dynamics of the beads (docs/model.md, paper Appendix A): m r̈ = f − mγṙ + Γ.
 //!
 //! A [`Simulation`] owns the state (positions, velocities, forces, the pending noise and
 //! the noise stream) and advances it with one of three integrators, each a fixed sequence

@@ -1,4 +1,4 @@
-//! The energy of the polymorphic tube and its exact forces (SPEC §3–4, paper Sec. II).
+//! The energy of the polymorphic tube and its exact forces (docs/model.md, paper Sec. II).
 //!
 //! E = Σ stretching + Σ harmonic bending + Σ hinge + Σ cooperativity:
 //! - stretching of every edge of type i: ½ μsi (|d| − di0)² (paper eq. 1), with
@@ -10,7 +10,7 @@
 //!   (paper eq. 4, every pair once).
 //!
 //! Each bending term, hinge and cooperativity term is applied once per mesh (twice with
-//! the `crossed` split). s is the bending sine of SPEC §3, s = (na × nb)·(v − u)/|v − u|.
+//! the `crossed` split). s is the bending sine (docs/model.md), s = (na × nb)·(v − u)/|v − u|.
 //!
 //! [`ForceField::compute`] runs the fast kernel (`kernel.rs`, generic over the lane type so
 //! that the same source serves one replica and SIMD ensembles): edge lengths once for
@@ -422,7 +422,7 @@ impl ForceField {
         out
     }
 
-    /// One sine per hinge, `n·P + j`: the mean over the meshes (SPEC §2).
+    /// One sine per hinge, `n·P + j`: the mean over the meshes (docs/model.md).
     pub fn hinge_sines(&self, x: &[V3]) -> Vec<f64> {
         let np = self.lattice.n * self.lattice.p;
         let all = &self.sines(x)[1];

@@ -2,11 +2,11 @@
 //!
 //! A `Model` is immutable: the core's [`ForceField`] (parameters, lattice topology and
 //! reference geometry, the kernel's index tables), built once. Keyword arguments are the
-//! keys of SPEC §5's `[model]` table, defaults [`ModelParams::default`]; so `Model(**d)`
+//! keys of the configuration's `[model]` table (docs/configuration.md), defaults [`ModelParams::default`]; so `Model(**d)`
 //! accepts the `[model]` table of a run's `config.toml`, and `model.to_dict()` gives it
 //! back.
 //!
-//! Index maps (SPEC §2): vertex (k, j), ring k = 0…2N, column j = 0…P−1, has index
+//! Index maps (docs/model.md): vertex (k, j), ring k = 0…2N, column j = 0…P−1, has index
 //! `k·P + j`; hinge (n, j), section n = 0…N−1, is the B2 edge from vertex (2n+1, j) to
 //! (2n+1, j+1 mod P), with hinge index `n·P + j`; `hinge_sines(x)[n, j]` is its sine.
 
@@ -21,7 +21,7 @@ use pyo3::types::{PyDict, PyTuple};
 
 /// The polymorphic tube model: parameters, lattice and energy (immutable).
 ///
-/// Keyword arguments are the keys of the `[model]` table (SPEC §5), with its defaults;
+/// Keyword arguments are the keys of the `[model]` table (docs/configuration.md), with its defaults;
 /// bad values raise `PolytubeError` (a `ValueError`) with the core's one-line message.
 #[pyclass(frozen, module = "polytube._polytube")]
 pub struct Model {

@@ -1,6 +1,6 @@
 //! `polytube.Simulation`: one replica's Langevin run, the core's [`Simulation`].
 //!
-//! Keyword arguments are the keys of SPEC §5's `[dynamics]` table, with
+//! Keyword arguments are the keys of the configuration's `[dynamics]` table (docs/configuration.md), with
 //! [`DynamicsParams::default`]'s values except `clamp_rings`, which defaults to 2 like the
 //! CLI's default preset (`wobble`): so `Simulation(Model())` is the run `polytube run`
 //! makes, and `Simulation(Model(**cfg["model"]), **cfg["dynamics"])` the run of a
