@@ -24,8 +24,8 @@ as the ``polytube`` command-line program, bit for bit.
 - :class:`PolytubeError` (a ``ValueError``) for bad input, :class:`BlowUpError` (a
   ``RuntimeError``) for a run that blew up.
 
-Positions are ``(n_vertices, 3)`` float64 arrays in the vertex order of docs/model.md: vertex ``(k, j)``
-(ring ``k = 0..2N``, column ``j = 0..P-1``) is row ``k*P + j``.
+Positions are ``(n_vertices, 3)`` float64 arrays in the vertex order of docs/model.md:
+vertex ``(k, j)`` (ring ``k = 0..2N``, column ``j = 0..P-1``) is row ``k*P + j``.
 """
 
 from . import theory
