@@ -409,29 +409,49 @@ fn slug_value(v: &toml::Value) -> String {
         .collect()
 }
 
+/// A plan file as read: its text, its name in errors, the folder its relative paths start
+/// from and its stem (the plan's default name). Sweep and umbrella plans read the same way.
+pub(crate) struct PlanFile {
+    pub(crate) text: String,
+    pub(crate) origin: String,
+    pub(crate) folder: PathBuf,
+    pub(crate) stem: String,
+}
+
+impl PlanFile {
+    /// Reads `path`; `default_stem` names a plan whose path has no stem. The error is the
+    /// reason alone (without the OS error number).
+    pub(crate) fn read(path: &Path, default_stem: &str) -> Result<PlanFile, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            e.to_string()
+                .split(" (os error")
+                .next()
+                .unwrap_or("unreadable")
+                .to_string()
+        })?;
+        Ok(PlanFile {
+            text,
+            origin: path.display().to_string(),
+            folder: path
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_else(|| PathBuf::from(".")),
+            stem: path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| default_stem.to_string()),
+        })
+    }
+}
+
 impl Plan {
     /// Reads and parses a plan file, and checks every key and value (not the points'
     /// configurations: see [`Plan::check_points`]).
     pub fn from_file(path: &Path) -> Result<Plan, InputError> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            InputError::new(format!(
-                "cannot read plan `{origin}`: {}",
-                e.to_string()
-                    .split(" (os error")
-                    .next()
-                    .unwrap_or("unreadable")
-            ))
+        let f = PlanFile::read(path, "sweep").map_err(|why| {
+            InputError::new(format!("cannot read plan `{}`: {why}", path.display()))
         })?;
-        let folder = path
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
-        let stem = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "sweep".to_string());
-        Plan::from_text(&text, &origin, &folder, &stem)
+        Plan::from_text(&f.text, &f.origin, &f.folder, &f.stem)
     }
 
     /// Parses plan text; `origin` names it in errors, `folder` is where `base_config` is

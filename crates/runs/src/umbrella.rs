@@ -167,28 +167,9 @@ fn flatten(prefix: &str, t: &toml::Table, out: &mut Vec<(String, toml::Value)>) 
 impl UmbrellaPlan {
     /// Reads and checks a plan file.
     pub fn from_file(path: &Path) -> Result<UmbrellaPlan, InputError> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            plan_err(
-                &origin,
-                format!(
-                    "cannot read: {}",
-                    e.to_string()
-                        .split(" (os error")
-                        .next()
-                        .unwrap_or("unreadable")
-                ),
-            )
-        })?;
-        let folder = path
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
-        let stem = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "umbrella".into());
-        UmbrellaPlan::from_text(&text, &origin, &folder, &stem)
+        let f = crate::sweep::PlanFile::read(path, "umbrella")
+            .map_err(|why| plan_err(&path.display().to_string(), format!("cannot read: {why}")))?;
+        UmbrellaPlan::from_text(&f.text, &f.origin, &f.folder, &f.stem)
     }
 
     /// Parses and checks plan text; `origin` names it in errors, `folder` is where

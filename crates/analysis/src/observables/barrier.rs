@@ -314,8 +314,9 @@ fn extremes(counts: &[u64], h: f64, w: usize) -> (Vec<f64>, Extremes) {
     };
     let imin = arg(|a, b| a < b);
     let imax = arg(|a, b| a > b);
-    let (u_min, v_min) = refine(&v, counts, imin, h, w, false);
-    let (u_max, v_max) = refine(&v, counts, imax, h, w, true);
+    let wt: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
+    let (u_min, v_min) = refine(&v, &wt, imin, h, w, false);
+    let (u_max, v_max) = refine(&v, &wt, imax, h, w, true);
     (
         v,
         Extremes {
@@ -330,7 +331,18 @@ fn extremes(counts: &[u64], h: f64, w: usize) -> (Vec<f64>, Extremes) {
 /// Weighted parabola through the 2w + 1 bins around bin `i` (circularly); returns the
 /// vertex (phase, value), or the bin itself if the vertex is not an extreme of the right
 /// kind inside the window.
-fn refine(v: &[f64], counts: &[u64], i: usize, h: f64, w: usize, is_max: bool) -> (f64, f64) {
+/// The extreme of V near bin `i` (a maximum when `is_max`), refined by a parabola fitted
+/// over bins i − w … i + w (periodic) with weights `wt`: (position, value); the bin centre
+/// and its value when the fit is not an extreme of that kind inside the window. Shared by
+/// the histogram estimate and WHAM.
+pub(crate) fn refine(
+    v: &[f64],
+    wt: &[f64],
+    i: usize,
+    h: f64,
+    w: usize,
+    is_max: bool,
+) -> (f64, f64) {
     let n = v.len() as isize;
     let centre = (i as f64 + 0.5) * h;
     let fallback = (centre, v[i]);
@@ -342,13 +354,13 @@ fn refine(v: &[f64], counts: &[u64], i: usize, h: f64, w: usize, is_max: bool) -
     let mut r = [0.0; 3];
     for d in -(w as isize)..=(w as isize) {
         let k = (i as isize + d).rem_euclid(n) as usize;
-        let (x, y, wt) = (d as f64, v[k], counts[k] as f64);
+        let (x, y, c) = (d as f64, v[k], wt[k]);
         let basis = [1.0, x, x * x];
         for a in 0..3 {
             for b in 0..3 {
-                m[a][b] += wt * basis[a] * basis[b];
+                m[a][b] += c * basis[a] * basis[b];
             }
-            r[a] += wt * basis[a] * y;
+            r[a] += c * basis[a] * y;
         }
     }
     let Some([a, b, q]) = solve3(m, r) else {

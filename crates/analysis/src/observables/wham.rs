@@ -39,6 +39,7 @@
 
 use serde::Serialize;
 
+use super::barrier::refine;
 use super::stats::{below, wrap_period, RunningStats, SplitMix64};
 use super::{ObservablesError, Result};
 use polytube_core::bias::wrap_pi;
@@ -326,65 +327,6 @@ fn extremes(ln_p: &[f64], weights: &[f64], kt: f64, h: f64, w: usize) -> (Vec<f6
             u_max,
         },
     )
-}
-
-/// Weighted parabola through the 2w + 1 bins around bin `i` (circularly); the vertex, or
-/// the bin itself when the vertex is not an extreme of the right kind inside the window.
-fn refine(v: &[f64], wt: &[f64], i: usize, h: f64, w: usize, is_max: bool) -> (f64, f64) {
-    let n = v.len() as isize;
-    let centre = (i as f64 + 0.5) * h;
-    let fallback = (centre, v[i]);
-    if w == 0 {
-        return fallback;
-    }
-    let mut m = [[0.0; 3]; 3];
-    let mut r = [0.0; 3];
-    for d in -(w as isize)..=(w as isize) {
-        let k = (i as isize + d).rem_euclid(n) as usize;
-        let (x, y, c) = (d as f64, v[k], wt[k]);
-        let basis = [1.0, x, x * x];
-        for a in 0..3 {
-            for b in 0..3 {
-                m[a][b] += c * basis[a] * basis[b];
-            }
-            r[a] += c * basis[a] * y;
-        }
-    }
-    let Some([a, b, q]) = solve3(m, r) else {
-        return fallback;
-    };
-    if (is_max && q >= 0.0) || (!is_max && q <= 0.0) {
-        return fallback;
-    }
-    let xv = -b / (2.0 * q);
-    if !xv.is_finite() || xv.abs() > w as f64 {
-        return fallback;
-    }
-    (centre + xv * h, a + b * xv + q * xv * xv)
-}
-
-fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
-    for c in 0..3 {
-        let p = (c..3).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
-        if m[p][c].abs() < 1e-300 {
-            return None;
-        }
-        m.swap(c, p);
-        r.swap(c, p);
-        for row in c + 1..3 {
-            let f = m[row][c] / m[c][c];
-            for col in c..3 {
-                m[row][col] -= f * m[c][col];
-            }
-            r[row] -= f * r[c];
-        }
-    }
-    let mut x = [0.0; 3];
-    for c in (0..3).rev() {
-        let s: f64 = (c + 1..3).map(|k| m[c][k] * x[k]).sum();
-        x[c] = (r[c] - s) / m[c][c];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 fn invalid(name: &'static str, reason: &str) -> ObservablesError {
