@@ -552,6 +552,166 @@ mod golden {
         [0xd05505ffb7224998, 0x3c0227055a32537f, 0xf7081cd9f7578360, 0xfc4cf2d4564cc686],
     ];
 
+    /// How one draw left the ziggurat, from its first word: accepted in a layer's core,
+    /// sent to a wedge (layers 1 … 255) or to the tail (layer 0).
+    #[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+    struct Paths {
+        fast: u64,
+        wedge: u64,
+        tail: u64,
+        /// Wedge draws rejected at least once (more than two words).
+        wedge_retried: u64,
+        /// Tail draws whose loop ran more than once (more than three words).
+        tail_retried: u64,
+    }
+
+    impl Paths {
+        /// Classifies a draw by its first word and the number of words it took.
+        fn count(&mut self, first: u64, words: u64) {
+            let x_tab = ziggurat_x();
+            let i = (first & 0xff) as usize;
+            let u = f64::from_bits((first >> 12) | EXP_2_4) - 3.0;
+            if (u * x_tab[i]).abs() < x_tab[i + 1] {
+                self.fast += 1;
+            } else if i == 0 {
+                self.tail += 1;
+                self.tail_retried += u64::from(words > 3);
+            } else {
+                self.wedge += 1;
+                self.wedge_retried += u64::from(words > 2);
+            }
+        }
+    }
+
+    /// A stream that notes the first word of a draw and how many it took.
+    struct Counted<'a> {
+        rng: &'a mut NoiseRng,
+        first: Option<u64>,
+        words: u64,
+    }
+
+    impl RngCore for Counted<'_> {
+        fn next_u32(&mut self) -> u32 {
+            (self.next_u64() >> 32) as u32
+        }
+        fn next_u64(&mut self) -> u64 {
+            let w = self.rng.next_u64();
+            self.first.get_or_insert(w);
+            self.words += 1;
+            w
+        }
+        fn fill_bytes(&mut self, dest: &mut [u8]) {
+            impls::fill_bytes_via_next(self, dest)
+        }
+        fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), Error> {
+            self.fill_bytes(dest);
+            Ok(())
+        }
+    }
+
+    /// The scalar streams of the long test: (seed, replica).
+    const LONG_SCALAR: [(u64, u64); 4] = [(12345, 0), (12345, 1), (7, 0), (u64::MAX, 5)];
+    /// Normals drawn from each of [`LONG_SCALAR`].
+    const LONG_SCALAR_DRAWS: usize = 500_000;
+    /// `digest` of every stream's normals, one after the other.
+    const LONG_SCALAR_DIGEST: u64 = 5_466_782_588_055_438_892;
+    /// The paths those draws took, and the words they used.
+    const LONG_SCALAR_PATHS: Paths = Paths {
+        fast: 1_970_482,
+        wedge: 28_980,
+        tail: 538,
+        wedge_retried: 13_336,
+        tail_retried: 26,
+    };
+    const LONG_SCALAR_WORDS: u64 = 2_043_728;
+    /// The first word of every stream after its draws.
+    #[rustfmt::skip]
+    const LONG_SCALAR_NEXT: [u64; 4] = [
+        0x5e43_ead5_5935_da11, 0x9d9b_633e_aefa_a1cd, 0x6e28_d68a_79eb_b7cb, 0xe5f0_809b_e92f_2df1,
+    ];
+
+    /// 2·10⁶ normals of four replica streams, every bit pinned, with the slow path (a
+    /// wedge's test against the density, and its rejections) and the tail (and its
+    /// loop) taken hundreds to tens of thousands of times: an upgrade or a rewrite of the
+    /// ziggurat that changed one of them fails here.
+    #[test]
+    fn two_million_scalar_normals_are_pinned() {
+        let (mut paths, mut words, mut next) = (Paths::default(), 0, [0; 4]);
+        let mut bits = Vec::with_capacity(LONG_SCALAR.len() * LONG_SCALAR_DRAWS);
+        for (k, &(seed, replica)) in LONG_SCALAR.iter().enumerate() {
+            let mut rng = noise_stream(seed, replica);
+            for _ in 0..LONG_SCALAR_DRAWS {
+                let mut c = Counted {
+                    rng: &mut rng,
+                    first: None,
+                    words: 0,
+                };
+                bits.push(normal(&mut c));
+                paths.count(c.first.unwrap(), c.words);
+                words += c.words;
+            }
+            next[k] = rng.next_u64();
+        }
+        let d = digest(bits.into_iter());
+        assert!(paths.tail > 300 && paths.tail_retried > 10, "{paths:?}");
+        assert!(
+            paths.wedge > 10_000 && paths.wedge_retried > 1_000,
+            "{paths:?}"
+        );
+        assert_eq!(d, LONG_SCALAR_DIGEST);
+        assert_eq!(paths, LONG_SCALAR_PATHS);
+        assert_eq!(words, LONG_SCALAR_WORDS);
+        assert_eq!(next, LONG_SCALAR_NEXT);
+    }
+
+    /// Draws of every lane in the long lane test.
+    const LONG_LANE_DRAWS: usize = 1_000_000;
+    /// `digest` of the lanes' normals, draw by draw, lane by lane.
+    const LONG_LANE_DIGEST: u64 = 17_733_697_541_810_324_848;
+    /// The paths the lanes' draws took (by their first words; retries are not seen).
+    const LONG_LANE_PATHS: Paths = Paths {
+        fast: 7_880_402,
+        wedge: 117_534,
+        tail: 2_064,
+        wedge_retried: 0,
+        tail_retried: 0,
+    };
+    /// The state of every lane after its draws.
+    #[rustfmt::skip]
+    const LONG_LANE_STATE: [[u64; 4]; 8] = [
+        [0x85588df17207ba53, 0x30e17e7a22845f58, 0x36f7dc3ded2b3c1a, 0x66a3d1ffbe6b2e52],
+        [0xbfc4fc7669ea24c4, 0xa2a276cb2155206b, 0xbdf7a84c95d1722b, 0x56421f723bf727a7],
+        [0x84e540ce7fa6caad, 0xd08bb02193300b60, 0xee8803b85da7fa5c, 0x5cd2c1b32d31603f],
+        [0xb664bd7713f9fe45, 0x8333337d3de18114, 0x0d68a3425cad6f1b, 0x09bdd09bd8822049],
+        [0xb612729b1076c440, 0xc96291dfc947e04b, 0x660c858e79aee901, 0xd360107b9182e3c5],
+        [0xeb5191a7aa5016bb, 0x16fe5f3d61695256, 0x9ccc9e9897bc52ba, 0x170823f58c144a11],
+        [0xb42136d0ff0014c1, 0x7ec0b34c1db8d397, 0x6372aed8e96c6c64, 0x1c5e10c0fa35dadf],
+        [0x9f0f625e51dc7fdc, 0x4186dedb3a615e52, 0xc3f0bae6f114a02a, 0xed84bb42c63e7b7b],
+    ];
+
+    /// 8·10⁶ normals of eight lanes (replicas 0 … 7 of seed 99), every bit and the final
+    /// states pinned, the slow path and the tail taken thousands of times.
+    #[test]
+    fn eight_million_lane_normals_are_pinned() {
+        let streams: Vec<NoiseRng> = (0..8).map(|r| noise_stream(99, r)).collect();
+        let mut lanes = LaneStreams::<8>::new(&streams.iter().collect::<Vec<_>>());
+        let mut paths = Paths::default();
+        let mut bits = Vec::with_capacity(8 * LONG_LANE_DRAWS);
+        for _ in 0..LONG_LANE_DRAWS {
+            let first: [u64; 8] = std::array::from_fn(|l| lanes.stream(l).next_u64());
+            bits.extend(lanes.normal(layers()));
+            for w in first {
+                paths.count(w, 1);
+            }
+        }
+        let d = digest(bits.into_iter());
+        let state: [[u64; 4]; 8] = std::array::from_fn(|l| lanes.stream(l).s);
+        assert!(paths.tail > 1_000 && paths.wedge > 50_000, "{paths:?}");
+        assert_eq!(d, LONG_LANE_DIGEST);
+        assert_eq!(paths, LONG_LANE_PATHS);
+        assert_eq!(state, LONG_LANE_STATE);
+    }
+
     #[test]
     fn a_replicas_stream_and_normals_are_pinned() {
         let mut rng = noise_stream(12345, 3);
