@@ -1,34 +1,43 @@
-//! The noise: one xoshiro256++ stream per replica and rand_distr's ziggurat normal, for
-//! one replica ([`NoiseRng`]) and for SIMD lanes of replicas (`LaneStreams`, used by
+//! The noise: one xoshiro256++ stream per replica and the ziggurat normal, for one
+//! replica ([`NoiseRng`]) and for SIMD lanes of replicas (`LaneStreams`, used by
 //! [`crate::Ensemble`]).
 //!
 //! [`NoiseRng`] is xoshiro256++ (Blackman and Vigna) with its state open: it produces the
 //! numbers of `rand_xoshiro::Xoshiro256PlusPlus` bit for bit, seeds the same way, and
 //! serialises to the same bytes (one field `s: [u64; 4]`), so checkpoints written with
-//! either read with the other. Normal numbers are rand_distr's [`StandardNormal`]
-//! (ZIGNOR ziggurat, 256 layers).
+//! either read with the other. Normal numbers are rand_distr 0.4's `StandardNormal`
+//! (ZIGNOR ziggurat, 256 layers), owned here (the module `ziggurat`): its tables, fast
+//! path, wedges and tail are written out, and no dependency is called to draw.
 //!
 //! `LaneStreams` holds `L` such streams structure-of-arrays and draws one normal number
 //! for every lane at once: the xoshiro step and the ziggurat's fast path (one 64-bit word,
 //! its low eight bits choosing the layer i, the top 52 a uniform u ∈ [−1, 1); accept
 //! x = u·X(i) if |x| < X(i+1)) run on all lanes together, which the compiler turns into
 //! packed integer and floating-point instructions. A lane whose word falls outside the
-//! layer's core (1.5 % of draws) is redrawn by rand_distr itself from the state
-//! before that word, which repeats the same rejected word and continues exactly as
-//! rand_distr does. So lane `l` yields the same numbers, in the same order, leaving its
-//! stream in the same state, as [`StandardNormal`] sampled from the stream alone.
+//! layer's core (1.5 % of draws) finishes its draw alone from that word, by the scalar
+//! draw's slow path, and goes on from where its stream is left. So lane `l` yields the
+//! same numbers, in the same order, leaving its stream in the same state, as the scalar
+//! draw from the stream alone.
 //!
-//! The layer table X is rand_distr's own, written out in the source ([`ZIGGURAT_X`]; a
-//! test reads it out of rand_distr and compares); the equivalence tests compare millions
-//! of draws, slow paths and the tail included, and golden values (here and in tests/golden.rs)
-//! pin the streams, the normal numbers and a short trajectory to their bits, so that an
-//! upgrade of rand_distr or rand_xoshiro that changed a number fails a test.
+//! # The ziggurat
+//!
+//! The tables X and F are rand_distr's own, written out in the source ([`ZIGGURAT_X`],
+//! [`ZIGGURAT_F`]; a test reads X out of rand_distr and compares, F is its literals
+//! copied); rand_distr is only a dev-dependency, against which the tests compare
+//! millions of draws, slow paths and the tail included. Golden values (here and in
+//! tests/golden.rs) pin the streams, 10⁷ normal numbers (with the number of times they
+//! took each path) and a short trajectory to their bits, so that a change of the
+//! ziggurat, the seeding or rand_xoshiro that changed a number fails a test.
 
 use crate::seeding::SplitMix64;
-use rand::Rng;
 use rand_core::{impls, le, Error, RngCore, SeedableRng};
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
+
+mod ziggurat;
+
+use ziggurat::{beyond_core, EXP_2_4};
+pub(crate) use ziggurat::{layers, normal, Layers};
+pub use ziggurat::{ziggurat_x, ZIGGURAT_F, ZIGGURAT_R, ZIGGURAT_X};
 
 /// xoshiro256++, the numbers of `rand_xoshiro::Xoshiro256PlusPlus` with an open state.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -90,16 +99,10 @@ impl SeedableRng for NoiseRng {
     }
 }
 
-/// One standard normal number (rand_distr's ziggurat).
-#[inline]
-pub(crate) fn normal<G: Rng>(rng: &mut G) -> f64 {
-    rng.sample(StandardNormal)
-}
-
 /// Writes `sigma`·ξ into every component of `out` in order, ξ standard normal from
 /// `rng`; zeros (and no draws) if `sigma` is 0.
 #[inline]
-pub(crate) fn fill_normal<G: Rng>(rng: &mut G, sigma: f64, out: &mut [[f64; 3]]) {
+pub(crate) fn fill_normal<G: RngCore + ?Sized>(rng: &mut G, sigma: f64, out: &mut [[f64; 3]]) {
     if sigma == 0.0 {
         out.fill([0.0; 3]);
         return;
@@ -109,133 +112,6 @@ pub(crate) fn fill_normal<G: Rng>(rng: &mut G, sigma: f64, out: &mut [[f64; 3]])
             *c = sigma * normal(rng);
         }
     }
-}
-
-/// The exponent bits that turn 52 random mantissa bits into a float in [2, 4).
-const EXP_2_4: u64 = 0x4000_0000_0000_0000;
-
-/// The ziggurat's layer edges X(0) … X(256) as rand_distr 0.4 uses them: X(0) the base
-/// strip's equivalent width, X(1) = R ≈ 3.654, decreasing to X(256) = 0.
-///
-/// Owned here, so that no upgrade of a dependency can change the fast path's numbers
-/// unnoticed: generated once from rand_distr (read out of it as the test
-/// `the_table_is_rand_distrs` still does, and compares bit for bit).
-#[rustfmt::skip]
-pub const ZIGGURAT_X: [f64; 257] = [
-    3.91075795953709, 3.654152885361009, 3.4492782985609645,
-    3.320244733839166, 3.224575052047029, 3.14788928951715,
-    3.083526132001233, 3.0278377917686354, 2.978603279880845,
-    2.9343668672078542, 2.894121053612348, 2.8571387308721325,
-    2.822877396825325, 2.7909211740007858, 2.7609440052788226,
-    2.732685359042827, 2.705933656121858, 2.680514643284522,
-    2.6562830375755024, 2.6331163936303246, 2.6109105184875485,
-    2.589575986706995, 2.5690354526805366, 2.5492215503234608,
-    2.530075232158517, 2.5115444416253423, 2.4935830412696807,
-    2.4761499396691433, 2.4592083743333113, 2.4427253181989568,
-    2.426670984935726, 2.4110184138996855, 2.3957431197804806,
-    2.380822795170626, 2.3662370567158186, 2.35196722737766,
-    2.3379961487950314, 2.324308018869623, 2.31088825059985,
-    2.2977233489013296, 2.284800802722946, 2.272108990226824,
-    2.259637095172218, 2.2473750329458078, 2.235313384928328,
-    2.2234433400909057, 2.2117566428825444, 2.200245546609648,
-    2.1889027716247207, 2.1777214677386416, 2.166695180352646,
-    2.1558178198750633, 2.1450836340462036, 2.13448718284432,
-    2.1240233156878157, 2.113687150684934, 2.103474055713147,
-    2.0933796311370503, 2.083399693996552, 2.0735302635169788,
-    2.0637675478099564, 2.054107931648865, 2.044547965215733,
-    2.0350843537278087, 2.025713947862033, 2.0164337349043717,
-    2.007240830558685, 1.9981324713565642, 1.9891060076155713,
-    1.9801588968985984, 1.9712886979317696, 1.962493064942462,
-    1.953769742382734, 1.945116560006754, 1.936531428273759,
-    1.9280123340507183, 1.9195573365912288, 1.9111645637692822,
-    1.9028322085484464, 1.89455852566871, 1.8863418285347764,
-    1.8781804862909777, 1.8700729210692368, 1.8620176053976323,
-    1.8540130597581481, 1.8460578502831198, 1.8381505865807286,
-    1.8302899196806666, 1.8224745400917832, 1.8147031759641676,
-    1.8069745913486934, 1.7992875845475802, 1.79164098655001,
-    1.7840336595472763, 1.776464495522345, 1.768932414909078,
-    1.7614363653167067, 1.753975320315455, 1.746548278279493,
-    1.739154261283669, 1.7317923140507072, 1.7244615029457757,
-    1.7171609150155407, 1.709889657069006, 1.702646854797614,
-    1.6954316519322385, 1.6882432094348587, 1.6810807047228233,
-    1.6739433309237604, 1.6668302961592867, 1.6597408228557895,
-    1.6526741470806485, 1.6456295179023603, 1.6386061967731111,
-    1.631603456932422, 1.6246205828305684, 1.6176568695705342,
-    1.6107116223673337, 1.603784156023583, 1.5968737944202613,
-    1.5899798700216485, 1.5831017233934714, 1.5762387027333329,
-    1.5693901634125345, 1.5625554675284397, 1.555733983466555,
-    1.5489250854715355, 1.5421281532263476, 1.5353425714388431,
-    1.5285677294350246, 1.521803020758293, 1.5150478427739924,
-    1.508301596278572, 1.5015636851127065, 1.4948335157777184,
-    1.4881104970546544, 1.4813940396253757, 1.4746835556950255,
-    1.467978458615231, 1.4612781625074078, 1.4545820818855233,
-    1.4478896312776697, 1.441200224845798, 1.4345132760029464,
-    1.4278281970272904, 1.4211443986723231, 1.4144612897724647,
-    1.4077782768433715, 1.4010947636762026, 1.3944101509250713,
-    1.3877238356868846, 1.381035211072742, 1.3743436657700305,
-    1.367648583594318, 1.3609493430301018, 1.3542453167594306,
-    1.3475358711773593, 1.3408203658931521, 1.3340981532160836,
-    1.3273685776246247, 1.32063097521773, 1.313884673146869,
-    1.3071289890273539, 1.3003632303274337, 1.2935866937335176,
-    1.2867986644897864, 1.2799984157103332, 1.2731852076618437,
-    1.2663582870146883, 1.2595168860601442, 1.2526602218912979,
-    1.245787495544998, 1.2388978911020274, 1.231990574742445,
-    1.225064693752808, 1.2181193754817266, 1.2111537262399112,
-    1.2041668301405601, 1.197157747875586, 1.1901255154228016,
-    1.1830691426787607, 1.1759876120114898, 1.1688798767268338,
-    1.1617448594415742, 1.1545814503558518, 1.1473885054167339,
-    1.1401648443639958, 1.132909248648337, 1.1256204592112944,
-    1.118297174115063, 1.1109380460092495, 1.1035416794202682,
-    1.0961066278476035, 1.0886313906495142, 1.0811144096988894,
-    1.0735540657878717, 1.0659486747575067, 1.0582964833260065,
-    1.0505956645862071, 1.0428443131393705, 1.0350404398286053,
-    1.0271819660307513, 1.0192667174605292, 1.0112924174349784,
-    1.0032566795395914, 0.9951569996299431, 0.9869907470938463,
-    0.9787551552889378, 0.9704473110588646, 0.9620641432176052,
-    0.9536024098755727, 0.9450586844625711, 0.9364293402808969,
-    0.9277105333962348, 0.918898183643735, 0.909987953490769,
-    0.9009752244551745, 0.8918550707267924, 0.8826222295789101,
-    0.8732710680824946, 0.8637955455468269, 0.8541891710015606,
-    0.8444449549024237, 0.8345553540795188, 0.8245122087452886,
-    0.8143066701280643, 0.8039291169826649, 0.7933690588331528,
-    0.7826150232995888, 0.7716544242167394, 0.7604734064220832,
-    0.7490566620095817, 0.7373872114258386, 0.7254461409013035,
-    0.7132122851820227, 0.7006618410975844, 0.6877678927862577,
-    0.6744998228274365, 0.660822574234206, 0.6466957148843889,
-    0.6320722363750246, 0.6168969899962355, 0.6011046177439404,
-    0.5846167660937223, 0.567338257040473, 0.5491517023130268,
-    0.5299097206464951, 0.5094233295859334, 0.48744396612175434,
-    0.46363433677176324, 0.43751840218666266, 0.40838913458800075,
-    0.3751213328504657, 0.33573751918045946, 0.2861745917472605,
-    0.2152418959132738, 0.0,
-];
-
-/// The layer table, [`ZIGGURAT_X`].
-pub fn ziggurat_x() -> &'static [f64; 257] {
-    &ZIGGURAT_X
-}
-
-/// The fast path's view of [`ziggurat_x`]: each layer's edge and the next one's, side by
-/// side, so that both are read with the same index (one gather each on wide targets).
-#[derive(Debug)]
-pub(crate) struct Layers {
-    x: [f64; 256],
-    next: [f64; 256],
-}
-
-/// The layers, from [`ZIGGURAT_X`].
-pub(crate) fn layers() -> &'static Layers {
-    static L: Layers = {
-        let (mut x, mut next) = ([0.0; 256], [0.0; 256]);
-        let mut i = 0;
-        while i < 256 {
-            x[i] = ZIGGURAT_X[i];
-            next[i] = ZIGGURAT_X[i + 1];
-            i += 1;
-        }
-        Layers { x, next }
-    };
-    &L
 }
 
 #[inline(always)]
@@ -301,7 +177,6 @@ impl<const L: usize> LaneStreams<L> {
     /// One standard normal number from every lane's stream.
     #[inline(always)]
     pub(crate) fn normal(&mut self, layers: &Layers) -> [f64; L] {
-        let before = self.s;
         let words = self.next();
         let (mut x, mut edge) = ([0.0; L], [0.0; L]);
         for l in 0..L {
@@ -310,7 +185,7 @@ impl<const L: usize> LaneStreams<L> {
             x[l] = u * layers.x[i];
             edge[l] = layers.next[i];
         }
-        // Whether any lane's word falls outside its layer's core (rand_distr accepts
+        // Whether any lane's word falls outside its layer's core (the core is
         // |x| < X[i+1]; x is never NaN): one vector compare and one test, no branch per
         // lane.
         let mut outside = false;
@@ -322,10 +197,8 @@ impl<const L: usize> LaneStreams<L> {
         }
         for l in 0..L {
             if x[l].abs() >= edge[l] {
-                let mut rng = NoiseRng {
-                    s: std::array::from_fn(|k| before[k][l]),
-                };
-                x[l] = normal(&mut rng);
+                let mut rng = self.stream(l);
+                x[l] = beyond_core(&mut rng, words[l]);
                 self.set_stream(l, &rng);
             }
         }
@@ -336,7 +209,46 @@ impl<const L: usize> LaneStreams<L> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::Rng;
+    use rand_distr::StandardNormal;
     use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// Our scalar draw against rand_distr's, stream by stream: the same numbers and the
+    /// same state after, 4·10⁶ draws with thousands of wedges and hundreds of tails.
+    #[test]
+    fn the_normal_is_rand_distrs() {
+        let x_tab = ziggurat_x();
+        let (mut wedge, mut tail) = (0usize, 0usize);
+        for seed in [3u64, 41, 1 << 40, u64::MAX - 2] {
+            let mut ours = NoiseRng::seed_from_u64(seed);
+            let mut theirs = Xoshiro256PlusPlus::seed_from_u64(seed);
+            for _ in 0..1_000_000 {
+                let w = ours.clone().next_u64();
+                let a = normal(&mut ours);
+                let b: f64 = theirs.sample(StandardNormal);
+                assert_eq!(a.to_bits(), b.to_bits(), "seed {seed}: {a} vs {b}");
+                let i = (w & 0xff) as usize;
+                let u = f64::from_bits((w >> 12) | EXP_2_4) - 3.0;
+                if (u * x_tab[i]).abs() >= x_tab[i + 1] {
+                    wedge += usize::from(i != 0);
+                    tail += usize::from(i == 0);
+                }
+            }
+            assert_eq!(ours.next_u64(), theirs.next_u64(), "state, seed {seed}");
+        }
+        assert!(wedge > 40_000 && tail > 700, "{wedge} wedges, {tail} tails");
+    }
+
+    #[test]
+    fn the_density_table_is_the_density_at_the_edges() {
+        let (x, f) = (ziggurat_x(), &ZIGGURAT_F);
+        assert_eq!(f[256], 1.0);
+        for i in 0..257 {
+            let want = (-x[i] * x[i] / 2.0).exp();
+            assert!((f[i] - want).abs() <= 4.0 * f64::EPSILON * want, "F({i})");
+        }
+        assert!(f.windows(2).all(|w| w[0] < w[1]));
+    }
 
     #[test]
     fn the_stream_is_rand_xoshiros() {
