@@ -1,9 +1,9 @@
 //! The binary's signal handlers: SIGINT (Ctrl-C), SIGTERM (a batch scheduler's time
-//! limit) and SIGHUP set the library's stop flag ([`polytube_runs::rundir::stop_flag`])
-//! to the signal's number; every run then checkpoints the step it reached and the program
-//! exits with 128 + the signal (130, 143, 129). A second signal of the same kind while
-//! the first is handled ends the program at once (its runs resume from their last
-//! checkpoint).
+//! limit) and SIGHUP set the process's stop flag ([`polytube_runs::rundir::stop_flag`], a
+//! [`polytube_core::observe::StopFlag`]) to the signal's number; every run then
+//! checkpoints the step it reached and the program exits with 128 + the signal (130, 143,
+//! 129). A second signal of the same kind while the first is handled ends the program at
+//! once (its runs resume from their last checkpoint).
 //!
 //! SIGXFSZ (a write past the file size limit, `ulimit -f`) is caught and ignored, so that
 //! the write fails instead of killing the program: the error then names the file, and a

@@ -54,7 +54,7 @@ use crate::ensemble::Ensemble;
 use crate::params::DynamicsParams;
 use crate::vec3::V3;
 use std::borrow::Cow;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 /// Whether a run goes on after an observation.
@@ -339,10 +339,14 @@ impl<E, O: Observer<E>> Observer<E> for OnReplica<O> {
     }
 }
 
-/// Stops a run at the first step at which the flag is raised (checked every step): the
-/// hook for Ctrl-C, from a signal handler or another thread.
+/// A request to stop, shared between clones: 0 while the runs should go on, else the
+/// reason (≥ 1; the number of the signal that asked, or 1). As an [`Observer`] it stops a
+/// run at the first step at which the flag is raised (checked every step): the hook for
+/// Ctrl-C, from a signal handler or another thread. The run directories of
+/// `polytube-runs` read one such flag per process (`polytube_runs::rundir::stop_flag`),
+/// which the `polytube` binary's signal handlers set through [`StopFlag::handle`].
 #[derive(Debug, Clone, Default)]
-pub struct StopFlag(pub Arc<AtomicBool>);
+pub struct StopFlag(Arc<AtomicUsize>);
 
 impl StopFlag {
     /// A lowered flag.
@@ -350,14 +354,38 @@ impl StopFlag {
         StopFlag::default()
     }
 
-    /// Raises the flag: the run stops after the step it is taking.
+    /// Raises the flag (reason 1): the run stops after the step it is taking.
     pub fn raise(&self) {
-        self.0.store(true, Ordering::Relaxed);
+        self.request(1);
+    }
+
+    /// Raises the flag with a reason ≥ 1 (a signal number; 0 counts as 1).
+    pub fn request(&self, reason: usize) {
+        self.0.store(reason.max(1), Ordering::SeqCst);
     }
 
     /// Whether the flag is raised.
     pub fn is_raised(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
+        self.requested().is_some()
+    }
+
+    /// The reason of a pending stop request, if any.
+    pub fn requested(&self) -> Option<usize> {
+        match self.0.load(Ordering::Relaxed) {
+            0 => None,
+            r => Some(r),
+        }
+    }
+
+    /// Lowers the flag: withdraws a stop request.
+    pub fn clear(&self) {
+        self.0.store(0, Ordering::SeqCst);
+    }
+
+    /// The shared counter itself, for a signal handler that stores the signal number in it
+    /// (`signal_hook::flag::register_usize`).
+    pub fn handle(&self) -> Arc<AtomicUsize> {
+        Arc::clone(&self.0)
     }
 }
 

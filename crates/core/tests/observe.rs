@@ -280,3 +280,18 @@ fn stopping_an_ensemble_stops_every_lane() {
     assert_eq!(ens.steps_done(), 60);
     assert_eq!(only.inner.steps("finish"), [60]);
 }
+
+#[test]
+fn a_stop_flag_keeps_its_reason_until_cleared() {
+    let flag = StopFlag::new();
+    assert_eq!(flag.requested(), None);
+    let other = flag.clone();
+    other.request(15);
+    assert_eq!((flag.requested(), flag.is_raised()), (Some(15), true));
+    flag.clear();
+    assert!(!other.is_raised());
+    flag.request(0);
+    assert_eq!(other.requested(), Some(1));
+    flag.handle().store(2, std::sync::atomic::Ordering::SeqCst);
+    assert_eq!(other.requested(), Some(2));
+}

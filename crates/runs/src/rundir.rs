@@ -18,6 +18,8 @@ use anyhow::{Context, Result};
 use polytube_core::dynamics::{Checkpoint, Simulation};
 use polytube_core::energy::EnergyTerms;
 use polytube_core::ensemble::Ensemble;
+/// The stop request a run reads (the core's, one type for every layer).
+pub use polytube_core::observe::StopFlag;
 use polytube_core::observe::{Flow, Frame, Observer, OnReplica};
 use polytube_io::config::RunConfig;
 use polytube_io::error::{InputError, Interrupted};
@@ -28,47 +30,16 @@ use serde::Serialize;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, OnceLock};
+use std::sync::OnceLock;
 use std::time::Instant;
 
-/// A request to stop the runs of this process: 0 while they should go on, else the reason
-/// (the number of the signal that asked). Every run loop reads the process's flag
-/// ([`stop_flag`]) after each step; when it is set, the run writes a checkpoint at the step
+/// The stop flag of this process (the core's [`StopFlag`]), read by [`run_loop`] and
+/// [`run_ensemble`] after each step: 0 while the runs should go on, else the reason (the
+/// number of the signal that asked). When it is set, a run writes a checkpoint at the step
 /// it reached and returns an [`Interrupted`] error, so the directory resumes to the bytes
 /// of an uninterrupted run. The library installs no signal handler: a program does (the
 /// `polytube` binary sets it on SIGINT, SIGTERM and SIGHUP through [`StopFlag::handle`]),
 /// and any caller may [`StopFlag::request`] a stop.
-#[derive(Debug, Clone, Default)]
-pub struct StopFlag(Arc<AtomicUsize>);
-
-impl StopFlag {
-    /// Asks the runs to stop, with a reason ≥ 1 (a signal number).
-    pub fn request(&self, reason: usize) {
-        self.0.store(reason.max(1), Ordering::SeqCst);
-    }
-
-    /// The reason of a pending stop request, if any.
-    pub fn requested(&self) -> Option<usize> {
-        match self.0.load(Ordering::Relaxed) {
-            0 => None,
-            r => Some(r),
-        }
-    }
-
-    /// Withdraws a stop request.
-    pub fn clear(&self) {
-        self.0.store(0, Ordering::SeqCst);
-    }
-
-    /// The shared counter itself, for a signal handler that stores the signal number in it
-    /// (`signal_hook::flag::register_usize`).
-    pub fn handle(&self) -> Arc<AtomicUsize> {
-        Arc::clone(&self.0)
-    }
-}
-
-/// The stop flag of this process, read by [`run_loop`] and [`run_ensemble`].
 pub fn stop_flag() -> &'static StopFlag {
     static FLAG: OnceLock<StopFlag> = OnceLock::new();
     FLAG.get_or_init(StopFlag::default)
