@@ -206,6 +206,27 @@ impl<const L: usize> LaneStreams<L> {
     }
 }
 
+/// A generator of the words a closure returns, for tests that feed or watch a draw.
+#[cfg(test)]
+struct WordsFrom<F: FnMut() -> u64>(F);
+
+#[cfg(test)]
+impl<F: FnMut() -> u64> RngCore for WordsFrom<F> {
+    fn next_u32(&mut self) -> u32 {
+        (self.next_u64() >> 32) as u32
+    }
+    fn next_u64(&mut self) -> u64 {
+        (self.0)()
+    }
+    fn fill_bytes(&mut self, dest: &mut [u8]) {
+        impls::fill_bytes_via_next(self, dest)
+    }
+    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), Error> {
+        self.fill_bytes(dest);
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -292,29 +313,12 @@ mod tests {
     /// the layer's core holds it, by the slow path, fed a uniform just below 1,
     /// elsewhere), and X(i) = x/u exactly; X(256) is the apex, 0, which no draw returns.
     fn read_from_rand_distr() -> [f64; 257] {
-        struct Words([u64; 2], usize);
-        impl RngCore for Words {
-            fn next_u32(&mut self) -> u32 {
-                (self.next_u64() >> 32) as u32
-            }
-            fn next_u64(&mut self) -> u64 {
-                let w = self.0[self.1.min(1)];
-                self.1 += 1;
-                w
-            }
-            fn fill_bytes(&mut self, dest: &mut [u8]) {
-                impls::fill_bytes_via_next(self, dest)
-            }
-            fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), Error> {
-                self.fill_bytes(dest);
-                Ok(())
-            }
-        }
         let u = 0.125;
         let mantissa = (3.0f64 + u).to_bits() & ((1 << 52) - 1);
         let mut x = [0.0; 257];
         for (i, xi) in x.iter_mut().enumerate().take(256) {
-            let mut w = Words([(mantissa << 12) | i as u64, u64::MAX], 0);
+            let mut words = [(mantissa << 12) | i as u64, u64::MAX].into_iter();
+            let mut w = WordsFrom(|| words.next().unwrap_or(u64::MAX));
             let v: f64 = w.sample(StandardNormal);
             *xi = v / u;
         }
@@ -495,32 +499,6 @@ mod golden {
         }
     }
 
-    /// A stream that notes the first word of a draw and how many it took.
-    struct Counted<'a> {
-        rng: &'a mut NoiseRng,
-        first: Option<u64>,
-        words: u64,
-    }
-
-    impl RngCore for Counted<'_> {
-        fn next_u32(&mut self) -> u32 {
-            (self.next_u64() >> 32) as u32
-        }
-        fn next_u64(&mut self) -> u64 {
-            let w = self.rng.next_u64();
-            self.first.get_or_insert(w);
-            self.words += 1;
-            w
-        }
-        fn fill_bytes(&mut self, dest: &mut [u8]) {
-            impls::fill_bytes_via_next(self, dest)
-        }
-        fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), Error> {
-            self.fill_bytes(dest);
-            Ok(())
-        }
-    }
-
     /// The scalar streams of the long test: (seed, replica).
     const LONG_SCALAR: [(u64, u64); 4] = [(12345, 0), (12345, 1), (7, 0), (u64::MAX, 5)];
     /// Normals drawn from each of [`LONG_SCALAR`].
@@ -553,14 +531,15 @@ mod golden {
         for (k, &(seed, replica)) in LONG_SCALAR.iter().enumerate() {
             let mut rng = noise_stream(seed, replica);
             for _ in 0..LONG_SCALAR_DRAWS {
-                let mut c = Counted {
-                    rng: &mut rng,
-                    first: None,
-                    words: 0,
-                };
-                bits.push(normal(&mut c));
-                paths.count(c.first.unwrap(), c.words);
-                words += c.words;
+                let (mut first, mut used) = (None, 0);
+                bits.push(normal(&mut WordsFrom(|| {
+                    let w = rng.next_u64();
+                    first.get_or_insert(w);
+                    used += 1;
+                    w
+                })));
+                paths.count(first.unwrap(), used);
+                words += used;
             }
             next[k] = rng.next_u64();
         }
