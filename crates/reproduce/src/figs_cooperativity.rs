@@ -4,10 +4,9 @@
 //! by the deflection. A sweep over μc ([`polytube_runs::sweep`]), each point analysed with
 //! [`polytube_runs::analysis`].
 
-use super::figs_diffusion::val;
+use super::measured::ClampedPoint;
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
-use polytube_analysis::theory::special::bessel_i0;
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
 use polytube_runs::sweep::{Plan, Sweep};
 use polytube_viz::plot::{Figure, LegendPosition, Series};
@@ -64,18 +63,13 @@ pub fn cooperativity(ctx: &Ctx) -> Result<Value> {
     let (mut dv, mut dve, mut dd, mut dde) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut out = Vec::new();
     for (mu_c, r) in &pts {
-        let kt = r.inputs.dynamics.t;
-        let k = r.kinks.as_ref();
-        let (p1, p1se) = val(&k.and_then(|k| k.all.p1));
-        let (mk, mkse) = val(&k.and_then(|k| k.all.mean_kinks));
-        let (tr, trse) = val(&k.and_then(|k| k.transition_to_all));
-        let (de_v, de_v_se) = val(&r.barrier.as_ref().and_then(|b| b.delta_e));
-        let (de_d, de_d_se) = val(&r.kink_density.as_ref().and_then(|k| k.delta_e));
-        let (mob, mob_se) = val(&r.diffusion.as_ref().and_then(|d| d.mobility));
-        let (rot, _) = val(&r.rotor.as_ref().and_then(|x| x.d_tilde0));
-        let (mob_ratio, mob_ratio_se) = (mob / rot, mob_se / rot);
+        let c = ClampedPoint::of(r);
+        let ((p1, p1se), (mk, mkse)) = (c.p1, c.mean_kinks);
+        let (tr, trse) = c.transition_over_all;
+        let ((de_v, de_v_se), (de_d, de_d_se)) = (c.delta_e_v, c.delta_e_deflection);
+        let (mob_ratio, mob_ratio_se) = c.mobility_over_rotor;
         // The mobility over the rotor's that each barrier predicts: I0(ΔE/2kT)⁻².
-        let expect = |de: f64| bessel_i0(de / (2.0 * kt)).powi(-2);
+        let expect = |de: f64| c.expected_slowdown(de);
         rows.push(vec![
             num(*mu_c),
             r.samples.frames.to_string(),

@@ -2,11 +2,11 @@
 //! N × T run with [`polytube_runs::sweep`] (so that it scales out to a cluster with
 //! `polytube sweep PLAN --task I`), each point analysed with [`polytube_runs::analysis`].
 
+use super::measured::{scaled_mobility, val};
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
 use polytube_analysis::theory::rotor::{rotor_diffusion, RotorParams};
-use polytube_analysis::theory::special::bessel_i0;
-use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Measured, Report};
+use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
 use polytube_runs::sweep::{Plan, Sweep};
 use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
 use rayon::prelude::*;
@@ -88,14 +88,6 @@ fn sweep_points(ctx: &Ctx) -> Result<Vec<Point>> {
             })
             .collect::<Result<Vec<Point>>>()
     })
-}
-
-/// A measured number as (value, SE), NaN for what is missing.
-pub(super) fn val(m: &Option<Measured>) -> (f64, f64) {
-    match m {
-        Some(m) => (m.value, m.se.unwrap_or(f64::NAN)),
-        None => (f64::NAN, f64::NAN),
-    }
 }
 
 /// Weighted least-squares fit of ln y = a + b ln N; returns (b, se_b, a) or None.
@@ -249,9 +241,8 @@ pub fn fig10(ctx: &Ctx) -> Result<Value> {
         let mut ys = Vec::new();
         let mut es = Vec::new();
         for p in &sel {
-            let (d, e) = val(&p.report.diffusion.as_ref().and_then(|d| d.mobility));
-            let i0 = bessel_i0(de / (2.0 * t));
-            let (y, ye) = (d * i0 * i0, e * i0 * i0);
+            let (d, e) = val(&p.report.diffusion.as_ref().and_then(|d| d.d_phi));
+            let (y, ye) = (scaled_mobility(d, de, t), scaled_mobility(e, de, t));
             rows.push(vec![p.n.to_string(), num(t), num(y), num(ye)]);
             ns.push(p.n as f64);
             ys.push(y);
@@ -325,10 +316,10 @@ pub fn fig10(ctx: &Ctx) -> Result<Value> {
     let ratio: Vec<Value> = sel
         .iter()
         .filter_map(|p| {
-            let (d, e) = val(&p.report.diffusion.as_ref().and_then(|d| d.mobility));
-            let i0 = bessel_i0(de / (2.0 * p.t));
+            let (d, e) = val(&p.report.diffusion.as_ref().and_then(|d| d.d_phi));
+            let (y, ye) = (scaled_mobility(d, de, p.t), scaled_mobility(e, de, p.t));
             let r = rotor.iter().find(|r| r.0 == p.n as f64)?;
-            Some(json!({"N": p.n, "scaled_over_rotor": d * i0 * i0 / r.1, "se": e * i0 * i0 / r.1}))
+            Some(json!({"N": p.n, "scaled_over_rotor": y / r.1, "se": ye / r.1}))
         })
         .collect();
     Ok(json!({

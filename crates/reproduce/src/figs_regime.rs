@@ -8,10 +8,9 @@
 //! drawn in. The points are run as sweeps ([`polytube_runs::sweep`]) and analysed with
 //! [`polytube_runs::analysis`]; `regime.csv` holds every number with its error.
 
-use super::figs_diffusion::val;
+use super::measured::{val, ClampedPoint};
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
-use polytube_analysis::theory::special::bessel_i0;
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
 use polytube_runs::sweep::{Plan, Sweep};
 use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
@@ -169,22 +168,17 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             if ms != mu_s || cl != clamp {
                 continue;
             }
-            let kt = r.inputs.dynamics.t;
-            let k = r.kinks.as_ref();
-            let (p1, p1se) = val(&k.and_then(|k| k.all.p1));
-            let (tr, trse) = val(&k.and_then(|k| k.transition_to_all));
-            let (de_k, de_k_se) = val(&k.and_then(|k| k.delta_e));
-            let (de_v, de_v_se) = val(&r.barrier.as_ref().and_then(|b| b.delta_e));
-            let (de_d, de_d_se) = val(&r.kink_density.as_ref().and_then(|k| k.delta_e));
-            let (mob, mob_se) = val(&r.diffusion.as_ref().and_then(|d| d.mobility));
-            let (rot, _) = val(&r.rotor.as_ref().and_then(|x| x.d_tilde0));
-            let (mob_ratio, mob_ratio_se) = (mob / rot, mob_se / rot);
+            let c = ClampedPoint::of(r);
+            let ((p1, p1se), (tr, trse)) = (c.p1, c.transition_over_all);
+            let (de_k, de_k_se) = val(&r.kinks.as_ref().and_then(|k| k.delta_e));
+            let ((de_v, de_v_se), (de_d, de_d_se)) = (c.delta_e_v, c.delta_e_deflection);
+            let (mob_ratio, mob_ratio_se) = c.mobility_over_rotor;
             let (kappa, kappa_se) = val(&r.curvature.as_ref().and_then(|c| c.kappa));
             let conf = r.conformation.as_ref();
             let (partial, _) = val(&conf.and_then(|c| c.fractions.partial));
             let (full, _) = val(&conf.and_then(|c| c.fractions.full));
             let (lc, lcse) = val(&conf.and_then(|c| c.coherence_length));
-            let expect = |de: f64| bessel_i0(de / (2.0 * kt)).powi(-2);
+            let expect = |de: f64| c.expected_slowdown(de);
             rows.push(vec![
                 r.inputs.model.n.to_string(),
                 num(*mu_c),

@@ -16,6 +16,7 @@ mod figs_diffusion;
 mod figs_regime;
 mod figs_static;
 mod figs_wobble;
+mod measured;
 
 use anyhow::{Context, Result};
 use polytube_io::error::InputError;
