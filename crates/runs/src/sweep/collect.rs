@@ -1,0 +1,155 @@
+//! Collecting a finished sweep into `collected.json`.
+
+use super::plan::{toml_to_json, Plan};
+use super::status::{replica_dirs, replica_state, PointStatus, ReplicaState};
+use super::{files, COLLECTED_FORMAT};
+use anyhow::Result;
+use polytube_io::config::{one_line, RunConfig};
+use polytube_io::error::InputError;
+use polytube_io::fsio::{write_atomic, DirLock};
+use polytube_io::run_files::names;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// The numbers of one finished replica for `collected.json`.
+fn replica_numbers(dir: &Path, replica: usize) -> Result<Value, InputError> {
+    let path = dir.join(names::SUMMARY);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| InputError::new(format!("cannot read `{}`: {e}", path.display())))?;
+    let s: Value = serde_json::from_str(&text).map_err(|e| {
+        InputError::new(format!(
+            "`{}` is not JSON: {}",
+            path.display(),
+            one_line(&e.to_string())
+        ))
+    })?;
+    let get = |k: &str| s.get(k).cloned().unwrap_or(Value::Null);
+    Ok(json!({
+        "replica": replica,
+        "steps": get("steps"),
+        "time": get("time"),
+        "energy": get("energy"),
+        "rings": get("rings"),
+        "mean_kinetic_temperature": get("mean_kinetic_temperature"),
+        "phi_change": get("phi_change"),
+    }))
+}
+
+/// Checks that every replica of every point in the sweep folder `dir` finished, and
+/// writes `DIR/collected.json` (also refreshing `index.json`); returns its path and the
+/// number of points. Reads only `DIR`: the plan copy and the run directories.
+pub fn collect(dir: &Path) -> Result<(PathBuf, usize)> {
+    let plan_path = dir.join(files::PLAN);
+    if !plan_path.exists() {
+        return Err(InputError::new(format!(
+            "`{}` is not a sweep folder: it has no {}",
+            dir.display(),
+            files::PLAN
+        ))
+        .into());
+    }
+    let plan = Plan::from_file(&plan_path)?;
+    let specs = plan.points();
+    let mut unfinished = Vec::new();
+    let mut points = Vec::new();
+    let mut statuses = Vec::new();
+    for spec in &specs {
+        let pdir = dir.join(files::POINTS).join(&spec.dir_name);
+        let cfg_path = pdir.join(names::CONFIG);
+        let config = if cfg_path.exists() {
+            Some(RunConfig::from_file(&cfg_path).map_err(InputError::from)?)
+        } else {
+            None
+        };
+        let mut replicas = Vec::new();
+        let mut done = 0;
+        let mut started = false;
+        if let Some(c) = &config {
+            for (r, d) in replica_dirs(&pdir, plan.replicas).into_iter().enumerate() {
+                match replica_state(&d, c.dynamics.steps)? {
+                    ReplicaState::Done => {
+                        done += 1;
+                        replicas.push(replica_numbers(&d, r)?);
+                    }
+                    ReplicaState::Resume(_) => started = true,
+                    ReplicaState::Fresh => {}
+                }
+            }
+        }
+        let status = if done == plan.replicas {
+            PointStatus::Done
+        } else if done > 0 || started {
+            PointStatus::Partial
+        } else {
+            PointStatus::Pending
+        };
+        statuses.push(status);
+        if status != PointStatus::Done {
+            unfinished.push(format!("{} ({})", spec.index, status.name()));
+            continue;
+        }
+        points.push(json!({
+            "index": spec.index,
+            "dir": format!("{}/{}", files::POINTS, spec.dir_name),
+            "parameters": spec.params_json(),
+            "seed": spec.seed,
+            "replicas": replicas,
+        }));
+    }
+    // Refresh index.json from the files (under the sweep's lock, see Sweep::write_index).
+    let _lock = DirLock::acquire_wait(dir)?;
+    let index_points: Vec<Value> = specs
+        .iter()
+        .zip(&statuses)
+        .map(|(spec, st)| {
+            json!({
+                "index": spec.index,
+                "dir": format!("{}/{}", files::POINTS, spec.dir_name),
+                "parameters": spec.params_json(),
+                "seed": spec.seed,
+                "status": st.name(),
+            })
+        })
+        .collect();
+    let grid: Vec<String> = plan.grid.iter().map(|a| a.key.clone()).collect();
+    let index = json!({
+        "format": COLLECTED_FORMAT,
+        "name": plan.name,
+        "seed": plan.seed,
+        "replicas": plan.replicas,
+        "grid": grid,
+        "points": index_points,
+    });
+    write_atomic(
+        &dir.join(files::INDEX),
+        (serde_json::to_string_pretty(&index)? + "\n").as_bytes(),
+    )?;
+    if !unfinished.is_empty() {
+        let shown: Vec<&str> = unfinished.iter().take(10).map(String::as_str).collect();
+        return Err(InputError::new(format!(
+            "{}: {} of {} tasks not finished: {}{}; run them with `polytube sweep PLAN --task I --out {}`",
+            dir.display(),
+            unfinished.len(),
+            specs.len(),
+            shown.join(", "),
+            if unfinished.len() > shown.len() { ", …" } else { "" },
+            dir.display()
+        ))
+        .into());
+    }
+    let doc = json!({
+        "format": COLLECTED_FORMAT,
+        "name": plan.name,
+        "seed": plan.seed,
+        "replicas": plan.replicas,
+        "grid": grid,
+        "set": plan.set.iter().map(|(k, v)| (k.clone(), toml_to_json(v))).collect::<serde_json::Map<_, _>>(),
+        "points": points,
+    });
+    let path = dir.join(files::COLLECTED);
+    write_atomic(
+        &path,
+        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+    )?;
+    Ok((path, specs.len()))
+}

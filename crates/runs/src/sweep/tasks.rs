@@ -1,0 +1,207 @@
+//! Running a sweep's tasks: (point, replica) pairs on a thread pool, fresh replicas in
+//! SIMD lanes where that pays off, a line per finished point.
+
+use super::folder::Sweep;
+use super::plan::PointSpec;
+use super::status::{replica_dirs, replica_state, ReplicaState};
+use crate::progress::ProgressFactory;
+use crate::rundir::Summary;
+use crate::schedule::{run_jobs, Job};
+use anyhow::Result;
+use polytube_io::error::InputError;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// What a call of [`Sweep::run_tasks`] did.
+#[derive(Debug, Clone, Default)]
+pub struct RunReport {
+    /// Points that were already finished.
+    pub skipped: usize,
+    /// Points run (or continued) to the end in this call.
+    pub finished: usize,
+    /// Points with a failed replica: (index, message).
+    pub failed: Vec<(usize, String)>,
+}
+
+impl Sweep {
+    /// Runs the given tasks (points, all replicas each) on a pool of `threads` (all cores
+    /// by default), (point, replica) pairs in parallel (fresh replicas of points that
+    /// differ at most in T and seed in SIMD lanes when that pays off), skipping finished
+    /// replicas and resuming started ones. Shows one progress bar and a line per finished point;
+    /// rewrites `index.json` at the end.
+    pub fn run_tasks(
+        &self,
+        tasks: &[usize],
+        threads: Option<usize>,
+        progress: &dyn ProgressFactory,
+    ) -> Result<RunReport> {
+        struct Pending {
+            point: usize,
+            replica: usize,
+            dir: PathBuf,
+            state: ReplicaState,
+        }
+        let mut report = RunReport::default();
+        let mut pending = Vec::new();
+        let mut pending_points = Vec::new();
+        for &i in tasks {
+            if i >= self.points.len() {
+                return Err(InputError::new(format!(
+                    "task {i} does not exist: the plan has {} (0 … {})",
+                    self.points.len(),
+                    self.points.len().saturating_sub(1)
+                ))
+                .into());
+            }
+            self.prepare_point(i)?;
+            let target = self.points[i].1.dynamics.steps;
+            let mut any = false;
+            for (r, d) in replica_dirs(&self.point_dir(i), self.plan.replicas)
+                .into_iter()
+                .enumerate()
+            {
+                let state = replica_state(&d, target)?;
+                if state != ReplicaState::Done {
+                    any = true;
+                    pending.push(Pending {
+                        point: i,
+                        replica: r,
+                        dir: d,
+                        state,
+                    });
+                }
+            }
+            if any {
+                pending_points.push(i);
+            } else {
+                report.skipped += 1;
+            }
+        }
+        let total_steps: u64 = pending
+            .iter()
+            .map(|j| {
+                let target = self.points[j.point].1.dynamics.steps;
+                match j.state {
+                    ReplicaState::Resume(s) => target.saturating_sub(s),
+                    _ => target,
+                }
+            })
+            .sum();
+        let show_bar = self.points.first().is_some_and(|(_, c)| c.output.progress);
+        let progress = progress.start(total_steps, pending_points.len(), show_bar);
+        if report.skipped > 0 {
+            progress.line(&format!(
+                "polytube sweep: {} of {} point{} already done",
+                report.skipped,
+                tasks.len(),
+                if tasks.len() == 1 { "" } else { "s" }
+            ));
+        }
+        let mut remaining: BTreeMap<usize, AtomicUsize> = BTreeMap::new();
+        for j in &pending {
+            remaining
+                .entry(j.point)
+                .or_insert_with(|| AtomicUsize::new(0))
+                .fetch_add(1, Ordering::Relaxed);
+        }
+        let jobs: Vec<Job> = pending
+            .iter()
+            .map(|j| Job {
+                dir: j.dir.clone(),
+                replica: j.replica as u64,
+                config: &self.points[j.point].1,
+                resume: matches!(j.state, ReplicaState::Resume(_)),
+            })
+            .collect();
+        let results: Mutex<BTreeMap<usize, ReplicaResults>> = Mutex::new(BTreeMap::new());
+        let start = Instant::now();
+        let on_done = |i: usize, r: &Result<Summary>| {
+            let job = &pending[i];
+            let r = match r {
+                Ok(s) => Ok(s.clone()),
+                Err(e) => Err(polytube_io::error::one_line(e)),
+            };
+            let mut all = results.lock().unwrap_or_else(|p| p.into_inner());
+            all.entry(job.point).or_default().push((job.replica, r));
+            let left = remaining
+                .get(&job.point)
+                .map_or(0, |c| c.fetch_sub(1, Ordering::AcqRel) - 1);
+            if left == 0 {
+                let list = all.entry(job.point).or_default();
+                list.sort_by_key(|x| x.0);
+                let line = point_line(
+                    &self.points[job.point].0,
+                    list,
+                    start.elapsed().as_secs_f64(),
+                );
+                drop(all);
+                progress.item_done(&line);
+            }
+        };
+        run_jobs(&jobs, threads, progress.as_ref(), &on_done)?;
+        progress.finish();
+        let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
+        let mut failed = BTreeMap::new();
+        for (point, list) in &results {
+            let errs: Vec<String> = list
+                .iter()
+                .filter_map(|(r, res)| res.as_ref().err().map(|e| format!("replica {r}: {e}")))
+                .collect();
+            if errs.is_empty() {
+                report.finished += 1;
+            } else {
+                let msg = errs.join("; ");
+                failed.insert(*point, msg.clone());
+                report.failed.push((*point, msg));
+            }
+        }
+        self.write_index(&failed)?;
+        Ok(report)
+    }
+}
+
+/// The results of a point's replicas: (replica, summary or error message).
+type ReplicaResults = Vec<(usize, Result<Summary, String>)>;
+
+/// The line printed when a point finishes.
+fn point_line(
+    spec: &PointSpec,
+    results: &[(usize, Result<Summary, String>)],
+    elapsed: f64,
+) -> String {
+    let ok: Vec<&Summary> = results
+        .iter()
+        .filter_map(|(_, r)| r.as_ref().ok())
+        .collect();
+    if ok.len() < results.len() {
+        return format!(
+            "point {} ({}): FAILED: {}",
+            spec.dir_name,
+            spec.params_text(),
+            results
+                .iter()
+                .filter_map(|(r, res)| res.as_ref().err().map(|e| format!("replica {r}: {e}")))
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
+    }
+    let n = ok.len().max(1) as f64;
+    let e = ok.iter().map(|s| s.energy.total).sum::<f64>() / n;
+    let (cyl, part, full) = ok.iter().fold((0, 0, 0), |a, s| {
+        (
+            a.0 + s.rings.cylinder,
+            a.1 + s.rings.partial,
+            a.2 + s.rings.full,
+        )
+    });
+    format!(
+        "point {} ({}) done at {elapsed:.1} s: {} replica{}, mean E = {e:.4}, rings {cyl} cylinder / {part} partial / {full} full",
+        spec.dir_name,
+        spec.params_text(),
+        ok.len(),
+        if ok.len() == 1 { "" } else { "s" },
+    )
+}
