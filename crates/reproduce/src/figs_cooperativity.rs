@@ -4,18 +4,13 @@
 //! by the deflection. A sweep over μc ([`polytube_runs::sweep`]), each point analysed with
 //! [`polytube_runs::analysis`].
 
-use super::measured::ClampedPoint;
+use super::clamped::{paper_json, paper_line, ClampedPoint, PAPER_BARRIER, PAPER_P1, PAPER_RATIO};
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
 use polytube_runs::sweep::{Plan, Sweep};
 use polytube_viz::plot::{Figure, LegendPosition, Series};
 use serde_json::{json, Value};
-
-/// The paper's numbers (Secs. IV A 2, IV A 4, IV B 2).
-const PAPER_P1: f64 = 0.018;
-const PAPER_RATIO: f64 = 3.0;
-const PAPER_BARRIER: f64 = 12.5;
 
 /// Runs (or resumes) the μc sweep and analyses every point: (μc, report).
 fn points(ctx: &Ctx) -> Result<Vec<(f64, Report)>> {
@@ -70,24 +65,10 @@ pub fn cooperativity(ctx: &Ctx) -> Result<Value> {
         let (mob_ratio, mob_ratio_se) = c.mobility_over_rotor;
         // The mobility over the rotor's that each barrier predicts: I0(ΔE/2kT)⁻².
         let expect = |de: f64| c.expected_slowdown(de);
-        rows.push(vec![
-            num(*mu_c),
-            r.samples.frames.to_string(),
-            num(mk),
-            num(mkse),
-            num(p1),
-            num(p1se),
-            num(tr),
-            num(trse),
-            num(de_v),
-            num(de_v_se),
-            num(de_d),
-            num(de_d_se),
-            num(mob_ratio),
-            num(mob_ratio_se),
-            num(expect(de_v)),
-            num(expect(de_d)),
-        ]);
+        let mut row = vec![num(*mu_c), r.samples.frames.to_string(), num(mk), num(mkse)];
+        row.extend(c.kink_and_barrier_cells());
+        row.extend([mob_ratio, mob_ratio_se, expect(de_v), expect(de_d)].map(num));
+        rows.push(row);
         out.push(json!({
             "mu_c": mu_c,
             "frames": r.samples.frames,
@@ -110,18 +91,7 @@ pub fn cooperativity(ctx: &Ctx) -> Result<Value> {
         dd.push(de_d);
         dde.push(de_d_se);
     }
-    let span = |y: f64| {
-        let (lo, hi) = mus
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &m| {
-                (a.min(m), b.max(m))
-            });
-        (vec![lo, hi], vec![y; 2])
-    };
-    let paper = |name: &str, y: f64| {
-        let (xs, ys) = span(y);
-        Series::dashed(name, xs, ys).with_color([20, 20, 20])
-    };
+    let paper = |name: &str, y: f64| paper_line(name, &mus, y);
     let mut f = Figure::new(
         "Confostack-kinks against the cooperativity (N = 20, T = 3)",
         "mu_c (kB T0)",
@@ -163,27 +133,20 @@ pub fn cooperativity(ctx: &Ctx) -> Result<Value> {
     write_csv(
         &ctx.dir.join("cooperativity.csv"),
         &[
-            "mu_c",
-            "frames",
-            "mean_kinks",
-            "se",
-            "P1",
-            "se",
-            "transition_over_all",
-            "se",
-            "delta_E_V",
-            "se",
-            "delta_E_deflection",
-            "se",
-            "mobility_over_rotor",
-            "se",
-            "I0_minus2_of_delta_E_V",
-            "I0_minus2_of_delta_E_deflection",
-        ],
+            &["mu_c", "frames", "mean_kinks", "se"][..],
+            &ClampedPoint::COLUMNS,
+            &[
+                "mobility_over_rotor",
+                "se",
+                "I0_minus2_of_delta_E_V",
+                "I0_minus2_of_delta_E_deflection",
+            ],
+        ]
+        .concat(),
         &rows,
     )?;
     Ok(json!({
         "points": out,
-        "paper": {"p1": PAPER_P1, "transition_over_all": PAPER_RATIO, "delta_e": PAPER_BARRIER},
+        "paper": paper_json(),
     }))
 }

@@ -8,18 +8,14 @@
 //! drawn in. The points are run as sweeps ([`polytube_runs::sweep`]) and analysed with
 //! [`polytube_runs::analysis`]; `regime.csv` holds every number with its error.
 
-use super::measured::{val, ClampedPoint};
+use super::clamped::{paper_json, paper_line, ClampedPoint, PAPER_BARRIER, PAPER_P1, PAPER_RATIO};
+use super::measured::val;
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
 use polytube_runs::sweep::{Plan, Sweep};
 use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
 use serde_json::{json, Value};
-
-/// The paper's numbers (Secs. IV A 2, IV A 4, IV B 2).
-const PAPER_P1: f64 = 0.018;
-const PAPER_RATIO: f64 = 3.0;
-const PAPER_BARRIER: f64 = 12.5;
 
 /// The fit range of D_φ (τ) at the standard and full fidelities: beyond the time the free
 /// end takes to cross one period 2π/P without a barrier, (2π/P)²/2D_φ0 ≈ 15 τ at N = 12,
@@ -179,32 +175,17 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             let (full, _) = val(&conf.and_then(|c| c.fractions.full));
             let (lc, lcse) = val(&conf.and_then(|c| c.coherence_length));
             let expect = |de: f64| c.expected_slowdown(de);
-            rows.push(vec![
+            let mut row = vec![
                 r.inputs.model.n.to_string(),
                 num(*mu_c),
                 num(*mu_s),
                 clamp.to_string(),
                 r.samples.frames.to_string(),
-                num(partial),
-                num(full),
-                num(kappa),
-                num(kappa_se),
-                num(lc),
-                num(lcse),
-                num(p1),
-                num(p1se),
-                num(tr),
-                num(trse),
-                num(de_v),
-                num(de_v_se),
-                num(de_d),
-                num(de_d_se),
-                num(de_k),
-                num(de_k_se),
-                num(mob_ratio),
-                num(mob_ratio_se),
-                num(expect(de_v)),
-            ]);
+            ];
+            row.extend([partial, full, kappa, kappa_se, lc, lcse].map(num));
+            row.extend(c.kink_and_barrier_cells());
+            row.extend([de_k, de_k_se, mob_ratio, mob_ratio_se, expect(de_v)].map(num));
+            rows.push(row);
             out.push(json!({
                 "N": r.inputs.model.n,
                 "mu_c": mu_c,
@@ -272,14 +253,7 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
         );
     }
     let mus: Vec<f64> = pts.iter().map(|p| p.0).collect();
-    let (lo, hi) = mus
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &m| {
-            (a.min(m), b.max(m))
-        });
-    let paper = |name: &str, y: f64| {
-        Series::dashed(name, vec![lo, hi], vec![y, y]).with_color([20, 20, 20])
-    };
+    let paper = |name: &str, y: f64| paper_line(name, &mus, y);
     barrier = barrier.with(paper("paper: 12.5", PAPER_BARRIER));
     p1_fig = p1_fig.with(paper("paper: P1 = 0.018", PAPER_P1));
     ratio_fig = ratio_fig.with(paper("paper: about 3", PAPER_RATIO));
@@ -318,35 +292,33 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
     write_csv(
         &ctx.dir.join("regime.csv"),
         &[
-            "N",
-            "mu_c",
-            "mu_s",
-            "clamp_rings",
-            "frames",
-            "partial_fraction",
-            "full_fraction",
-            "kappa",
-            "se",
-            "coherence_length",
-            "se",
-            "P1",
-            "se",
-            "transition_over_all",
-            "se",
-            "delta_E_V",
-            "se",
-            "delta_E_deflection",
-            "se",
-            "delta_E_counted_P1",
-            "se",
-            "mobility_over_rotor",
-            "se",
-            "I0_minus2_of_delta_E_V",
-        ],
+            &[
+                "N",
+                "mu_c",
+                "mu_s",
+                "clamp_rings",
+                "frames",
+                "partial_fraction",
+                "full_fraction",
+                "kappa",
+                "se",
+                "coherence_length",
+                "se",
+            ][..],
+            &ClampedPoint::COLUMNS,
+            &[
+                "delta_E_counted_P1",
+                "se",
+                "mobility_over_rotor",
+                "se",
+                "I0_minus2_of_delta_E_V",
+            ],
+        ]
+        .concat(),
         &rows,
     )?;
     Ok(json!({
         "points": out,
-        "paper": {"p1": PAPER_P1, "transition_over_all": PAPER_RATIO, "delta_e": PAPER_BARRIER},
+        "paper": paper_json(),
     }))
 }

@@ -106,6 +106,33 @@ fn frames_at(dir: &Path, cfg: &RunConfig, steps: &[u64]) -> Result<Vec<(u64, Vec
     Ok(out)
 }
 
+impl WobbleRun {
+    /// Renders positions `x` of this run's lattice, recorded at `step`, to `path`, titled
+    /// `what, t = … tau` and seen from (azimuth, elevation) in degrees.
+    fn snapshot(
+        &self,
+        ff: &ForceField,
+        path: &Path,
+        (step, x): (u64, &[[f64; 3]]),
+        what: &str,
+        (azimuth_deg, elevation_deg): (f64, f64),
+    ) -> Result<()> {
+        let t = step as f64 * self.config.dynamics.dt;
+        snapshot(
+            path,
+            ff,
+            x,
+            self.config.dynamics.clamp_rings,
+            &format!("{what}, t = {t:.0} tau"),
+            View {
+                azimuth_deg,
+                elevation_deg,
+                zoom: 1.0,
+            },
+        )
+    }
+}
+
 /// Fig. 6: the rotating arc, the end point in the ρφ plane at T = 3 and 10, φ(t).
 pub fn fig6(ctx: &Ctx) -> Result<Value> {
     let cold = wobble_run(ctx, 3.0, 20)?;
@@ -163,20 +190,12 @@ pub fn fig6(ctx: &Ctx) -> Result<Value> {
         .into_iter()
         .enumerate()
     {
-        snapshot(
-            &ctx.dir.join(format!("fig6a_snapshot_{k}.png")),
+        cold.snapshot(
             &ff,
-            &x,
-            cold.config.dynamics.clamp_rings,
-            &format!(
-                "T = 3, N = 20, t = {:.0} tau",
-                step as f64 * cold.config.dynamics.dt
-            ),
-            View {
-                azimuth_deg: -60.0,
-                elevation_deg: 20.0,
-                zoom: 1.0,
-            },
+            &ctx.dir.join(format!("fig6a_snapshot_{k}.png")),
+            (step, &x),
+            "T = 3, N = 20",
+            (-60.0, 20.0),
         )?;
     }
     let part = |a: &Analysis| {
@@ -356,20 +375,12 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
         if let Some((s, x)) = frames_at(first, &cold.config, &[step])?.into_iter().next() {
             let ff = ForceField::new(&cold.config.model)?;
             let y = comoving_positions(&x, cold.config.model.p);
-            snapshot(
-                &ctx.dir.join("fig9a_transition_state.png"),
+            cold.snapshot(
                 &ff,
-                &y,
-                cold.config.dynamics.clamp_rings,
-                &format!(
-                    "transition state, co-moving frame (xz plane), t = {:.0} tau",
-                    s as f64 * cold.config.dynamics.dt
-                ),
-                View {
-                    azimuth_deg: -90.0,
-                    elevation_deg: 0.0,
-                    zoom: 1.0,
-                },
+                &ctx.dir.join("fig9a_transition_state.png"),
+                (s, &y),
+                "transition state, co-moving frame (xz plane)",
+                (-90.0, 0.0),
             )?;
             snapshot_step = Some(s);
         }

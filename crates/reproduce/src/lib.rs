@@ -9,6 +9,7 @@
 //! stopped. To add a figure: write its function in one of the `figs_*` modules and list it
 //! in [`figures`].
 
+mod clamped;
 pub mod figs_barrier_scan;
 mod figs_conformation;
 mod figs_cooperativity;

@@ -1,0 +1,86 @@
+//! What the figures of the clamped tube beyond the paper (cooperativity, regime) share:
+//! the paper's numbers they are drawn against, and the numbers they read of each point.
+
+use super::measured::{barrier_slowdown, val};
+use super::num;
+use polytube_runs::analysis::Report;
+use polytube_viz::plot::Series;
+use serde_json::{json, Value};
+
+/// The paper's kink density P1 (Sec. IV A 2).
+pub(crate) const PAPER_P1: f64 = 0.018;
+/// The paper's excess of kinks at the transition over all frames (Sec. IV A 4).
+pub(crate) const PAPER_RATIO: f64 = 3.0;
+/// The paper's barrier ΔE (Sec. IV B 2).
+pub(crate) const PAPER_BARRIER: f64 = 12.5;
+
+/// The paper's numbers, for a figure's `summary.json`.
+pub(crate) fn paper_json() -> Value {
+    json!({"p1": PAPER_P1, "transition_over_all": PAPER_RATIO, "delta_e": PAPER_BARRIER})
+}
+
+/// A paper's value `y` as a dashed line across the range of `xs`.
+pub(crate) fn paper_line(name: &str, xs: &[f64], y: f64) -> Series {
+    let (lo, hi) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &m| {
+            (a.min(m), b.max(m))
+        });
+    Series::dashed(name, vec![lo, hi], vec![y, y]).with_color([20, 20, 20])
+}
+
+/// What the clamped-tube figures (cooperativity, regime) read of one point: the counted
+/// kinks, the barrier by V(φ) and by the deflection, and the mobility over the rigid
+/// rotor's beside the slowing the V(φ) barrier predicts, each (value, SE).
+pub(crate) struct ClampedPoint {
+    pub p1: (f64, f64),
+    pub mean_kinks: (f64, f64),
+    pub transition_over_all: (f64, f64),
+    pub delta_e_v: (f64, f64),
+    pub delta_e_deflection: (f64, f64),
+    pub mobility_over_rotor: (f64, f64),
+    /// kT of the point.
+    pub kt: f64,
+}
+
+impl ClampedPoint {
+    /// The CSV columns of [`ClampedPoint::kink_and_barrier_cells`].
+    pub(crate) const COLUMNS: [&'static str; 8] = [
+        "P1",
+        "se",
+        "transition_over_all",
+        "se",
+        "delta_E_V",
+        "se",
+        "delta_E_deflection",
+        "se",
+    ];
+
+    pub(crate) fn of(r: &Report) -> ClampedPoint {
+        let k = r.kinks.as_ref();
+        let (mob, mob_se) = val(&r.diffusion.as_ref().and_then(|d| d.mobility));
+        let (rot, _) = val(&r.rotor.as_ref().and_then(|x| x.d_tilde0));
+        ClampedPoint {
+            p1: val(&k.and_then(|k| k.all.p1)),
+            mean_kinks: val(&k.and_then(|k| k.all.mean_kinks)),
+            transition_over_all: val(&k.and_then(|k| k.transition_to_all)),
+            delta_e_v: val(&r.barrier.as_ref().and_then(|b| b.delta_e)),
+            delta_e_deflection: val(&r.kink_density.as_ref().and_then(|k| k.delta_e)),
+            mobility_over_rotor: (mob / rot, mob_se / rot),
+            kt: r.inputs.dynamics.t,
+        }
+    }
+
+    /// P1, the transitions' kinks over all frames' and the barriers by V(φ) and by the
+    /// deflection, each value and SE: the cells under [`ClampedPoint::COLUMNS`].
+    pub(crate) fn kink_and_barrier_cells(&self) -> [String; 8] {
+        let (p1, tr) = (self.p1, self.transition_over_all);
+        let (v, d) = (self.delta_e_v, self.delta_e_deflection);
+        [p1.0, p1.1, tr.0, tr.1, v.0, v.1, d.0, d.1].map(num)
+    }
+
+    /// [`barrier_slowdown`] of a barrier at this point's kT.
+    pub(crate) fn expected_slowdown(&self, barrier: f64) -> f64 {
+        barrier_slowdown(barrier, self.kt)
+    }
+}
