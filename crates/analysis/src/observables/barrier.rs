@@ -229,11 +229,7 @@ impl BarrierAccumulator {
         let (v_kt, ext) = extremes(&counts, h, self.opts.fit_half_width);
 
         let mut rng = SplitMix64::seed_from_u64(self.opts.seed);
-        let (mut de, mut pmin, mut pmax) = (
-            RunningStats::new(),
-            RunningStats::new(),
-            RunningStats::new(),
-        );
+        let mut spread = ExtremesSpread::new(&ext, self.period);
         let mut rep = vec![0u64; bins];
         for _ in 0..self.opts.bootstrap {
             rep.iter_mut().for_each(|c| *c = 0);
@@ -246,19 +242,10 @@ impl BarrierAccumulator {
                 continue;
             }
             let (_, e) = extremes(&rep, h, self.opts.fit_half_width);
-            de.push(e.v_max - e.v_min);
-            pmin.push(wrap_period(e.u_min - ext.u_min, self.period));
-            pmax.push(wrap_period(e.u_max - ext.u_max, self.period));
+            spread.push(&e);
         }
-        if de.count() < 2 {
-            return Err(ObservablesError::TooFew {
-                what: "bootstrap replicates without an empty bin",
-                needed: 2,
-                got: de.count(),
-            });
-        }
+        let (delta_e_kt_se, phase_min_se, phase_max_se) = spread.se()?;
         let delta_e_kt = ext.v_max - ext.v_min;
-        let delta_e_kt_se = de.variance().sqrt();
         Ok(BarrierEstimate {
             period: self.period,
             bin_centres: (0..bins).map(|i| (i as f64 + 0.5) * h).collect(),
@@ -269,12 +256,12 @@ impl BarrierAccumulator {
             delta_e: delta_e_kt * self.opts.kt,
             delta_e_se: delta_e_kt_se * self.opts.kt,
             phase_min: wrap_period(ext.u_min, self.period),
-            phase_min_se: pmin.variance().sqrt(),
+            phase_min_se,
             phase_max: wrap_period(ext.u_max, self.period),
-            phase_max_se: pmax.variance().sqrt(),
+            phase_max_se,
             samples: counts.iter().sum(),
             blocks: blocks.len(),
-            bootstrap_used: de.count(),
+            bootstrap_used: spread.used(),
         })
     }
 }
@@ -291,32 +278,39 @@ pub fn barrier_from_series<S: AsRef<[f64]>>(
     acc.estimate()
 }
 
-struct Extremes {
-    v_min: f64,
-    u_min: f64,
-    v_max: f64,
-    u_max: f64,
+/// The refined minimum and maximum of a profile V: their positions u and values.
+pub(crate) struct Extremes {
+    pub(crate) v_min: f64,
+    pub(crate) u_min: f64,
+    pub(crate) v_max: f64,
+    pub(crate) u_max: f64,
 }
 
 /// V/kT per bin (min 0) and the parabola-refined extremes; every count must be positive.
 fn extremes(counts: &[u64], h: f64, w: usize) -> (Vec<f64>, Extremes) {
     let raw: Vec<f64> = counts.iter().map(|&c| -(c as f64).ln()).collect();
-    let vmin_raw = raw.iter().copied().fold(f64::INFINITY, f64::min);
-    let v: Vec<f64> = raw.iter().map(|x| x - vmin_raw).collect();
-    let arg = |better: fn(f64, f64) -> bool| {
-        let mut best = 0;
-        for i in 1..v.len() {
-            if better(v[i], v[best]) {
-                best = i;
-            }
-        }
-        best
-    };
-    let imin = arg(|a, b| a < b);
-    let imax = arg(|a, b| a > b);
     let wt: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
-    let (u_min, v_min) = refine(&v, &wt, imin, h, w, false);
-    let (u_max, v_max) = refine(&v, &wt, imax, h, w, true);
+    shifted_extremes(&raw, &wt, h, w)
+}
+
+/// A profile given with any offset (`raw`, one value per bin of width `h`), shifted so
+/// that its minimum is 0, and its extremes: the lowest and the highest bin (the first of
+/// equals), each refined by [`refine`] with weights `wt` over half-width `w`. Shared by
+/// the histogram estimate and WHAM.
+pub(crate) fn shifted_extremes(raw: &[f64], wt: &[f64], h: f64, w: usize) -> (Vec<f64>, Extremes) {
+    let lo = raw.iter().copied().fold(f64::INFINITY, f64::min);
+    let v: Vec<f64> = raw.iter().map(|x| x - lo).collect();
+    let (mut imin, mut imax) = (0, 0);
+    for i in 1..v.len() {
+        if v[i] < v[imin] {
+            imin = i;
+        }
+        if v[i] > v[imax] {
+            imax = i;
+        }
+    }
+    let (u_min, v_min) = refine(&v, wt, imin, h, w, false);
+    let (u_max, v_max) = refine(&v, wt, imax, h, w, true);
     (
         v,
         Extremes {
@@ -328,9 +322,63 @@ fn extremes(counts: &[u64], h: f64, w: usize) -> (Vec<f64>, Extremes) {
     )
 }
 
-/// Weighted parabola through the 2w + 1 bins around bin `i` (circularly); returns the
-/// vertex (phase, value), or the bin itself if the vertex is not an extreme of the right
-/// kind inside the window.
+/// The bootstrap spread of a profile's extremes: of ΔE = V_max − V_min and of the
+/// positions of the minimum and the maximum, each replicate's relative to the estimate's
+/// (periodic, of period `period`). Shared by the histogram estimate and WHAM.
+pub(crate) struct ExtremesSpread {
+    u_min: f64,
+    u_max: f64,
+    period: f64,
+    delta_e: RunningStats,
+    phase_min: RunningStats,
+    phase_max: RunningStats,
+}
+
+impl ExtremesSpread {
+    /// No replicate yet, around the estimate's extremes `estimate`.
+    pub(crate) fn new(estimate: &Extremes, period: f64) -> ExtremesSpread {
+        ExtremesSpread {
+            u_min: estimate.u_min,
+            u_max: estimate.u_max,
+            period,
+            delta_e: RunningStats::new(),
+            phase_min: RunningStats::new(),
+            phase_max: RunningStats::new(),
+        }
+    }
+
+    /// Adds the extremes of one bootstrap replicate.
+    pub(crate) fn push(&mut self, e: &Extremes) {
+        self.delta_e.push(e.v_max - e.v_min);
+        self.phase_min
+            .push(wrap_period(e.u_min - self.u_min, self.period));
+        self.phase_max
+            .push(wrap_period(e.u_max - self.u_max, self.period));
+    }
+
+    /// The replicates added.
+    pub(crate) fn used(&self) -> usize {
+        self.delta_e.count()
+    }
+
+    /// The SEs of ΔE and of the positions of the minimum and the maximum; an error with
+    /// fewer than two replicates.
+    pub(crate) fn se(&self) -> Result<(f64, f64, f64)> {
+        if self.used() < 2 {
+            return Err(ObservablesError::TooFew {
+                what: "bootstrap replicates without an empty bin",
+                needed: 2,
+                got: self.used(),
+            });
+        }
+        Ok((
+            self.delta_e.variance().sqrt(),
+            self.phase_min.variance().sqrt(),
+            self.phase_max.variance().sqrt(),
+        ))
+    }
+}
+
 /// The extreme of V near bin `i` (a maximum when `is_max`), refined by a parabola fitted
 /// over bins i − w … i + w (periodic) with weights `wt`: (position, value); the bin centre
 /// and its value when the fit is not an extreme of that kind inside the window. Shared by

@@ -39,7 +39,7 @@
 
 use serde::Serialize;
 
-use super::barrier::refine;
+use super::barrier::{shifted_extremes, Extremes, ExtremesSpread};
 use super::stats::{below, wrap_period, RunningStats, SplitMix64};
 use super::{ObservablesError, Result};
 use polytube_core::bias::wrap_pi;
@@ -293,40 +293,11 @@ fn start_bin(start: f64, h: f64, total: usize) -> usize {
     ((start.rem_euclid(TAU) / h) as usize).min(total - 1)
 }
 
-struct Extremes {
-    v_min: f64,
-    u_min: f64,
-    v_max: f64,
-    u_max: f64,
-}
-
 /// V (kB·T0, min 0) from ln p per period bin, and the refined extremes (positions in
 /// bin units from the first bin's left edge, times h).
 fn extremes(ln_p: &[f64], weights: &[f64], kt: f64, h: f64, w: usize) -> (Vec<f64>, Extremes) {
     let raw: Vec<f64> = ln_p.iter().map(|&l| -kt * l).collect();
-    let lo = raw.iter().copied().fold(f64::INFINITY, f64::min);
-    let v: Vec<f64> = raw.iter().map(|x| x - lo).collect();
-    let mut imin = 0;
-    let mut imax = 0;
-    for i in 1..v.len() {
-        if v[i] < v[imin] {
-            imin = i;
-        }
-        if v[i] > v[imax] {
-            imax = i;
-        }
-    }
-    let (u_min, v_min) = refine(&v, weights, imin, h, w, false);
-    let (u_max, v_max) = refine(&v, weights, imax, h, w, true);
-    (
-        v,
-        Extremes {
-            v_min,
-            u_min,
-            v_max,
-            u_max,
-        },
-    )
+    shifted_extremes(&raw, weights, h, w)
 }
 
 fn invalid(name: &'static str, reason: &str) -> ObservablesError {
@@ -502,11 +473,7 @@ pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstima
 
     // The bootstrap.
     let mut rng = SplitMix64::seed_from_u64(opts.seed);
-    let (mut de, mut pmin, mut pmax) = (
-        RunningStats::new(),
-        RunningStats::new(),
-        RunningStats::new(),
-    );
+    let mut spread = ExtremesSpread::new(&ext, period);
     let mut v_stats = vec![RunningStats::new(); b];
     let mut f_stats = vec![RunningStats::new(); windows.len()];
     for _ in 0..opts.bootstrap {
@@ -539,9 +506,7 @@ pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstima
         }
         let wts = period_profile_counts(&cf, b, opts.range, h);
         let (v_r, e) = extremes(&ln_pp_r, &wts, opts.kt, h, opts.fit_half_width);
-        de.push(e.v_max - e.v_min);
-        pmin.push(wrap_period(e.u_min - ext.u_min, period));
-        pmax.push(wrap_period(e.u_max - ext.u_max, period));
+        spread.push(&e);
         for (s, x) in v_stats.iter_mut().zip(&v_r) {
             s.push(*x);
         }
@@ -549,13 +514,7 @@ pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstima
             s.push(*x * opts.kt);
         }
     }
-    if de.count() < 2 {
-        return Err(ObservablesError::TooFew {
-            what: "bootstrap replicates without an empty bin",
-            needed: 2,
-            got: de.count(),
-        });
-    }
+    let (delta_e_se, phase_min_se, phase_max_se) = spread.se()?;
     Ok(WhamEstimate {
         period,
         bin_centres: (0..b).map(|k| offset + (k as f64 + 0.5) * h).collect(),
@@ -563,18 +522,18 @@ pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstima
         v_se: v_stats.iter().map(|s| s.variance().sqrt()).collect(),
         counts: weights.iter().map(|&c| c as u64).collect(),
         delta_e: ext.v_max - ext.v_min,
-        delta_e_se: de.variance().sqrt(),
+        delta_e_se,
         phase_min: wrap_period(offset + ext.u_min, period),
-        phase_min_se: pmin.variance().sqrt(),
+        phase_min_se,
         phase_max: wrap_period(offset + ext.u_max, period),
-        phase_max_se: pmax.variance().sqrt(),
+        phase_max_se,
         window_f: f.iter().map(|x| x * opts.kt).collect(),
         window_f_se: f_stats.iter().map(|s| s.variance().sqrt()).collect(),
         block_len: lens,
         tau_int: taus,
         iterations,
         samples: big_n.iter().sum::<f64>() as u64,
-        bootstrap_used: de.count(),
+        bootstrap_used: spread.used(),
     })
 }
 
