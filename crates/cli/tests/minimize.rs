@@ -25,15 +25,19 @@ fn unconverged_minimisation_writes_nothing_unless_asked_and_says_what_to_try() {
     let out = tmp.path().join("min.xyz");
     let o = out.to_string_lossy().into_owned();
     // A thermal frame, 200 iterations: far from converged.
-    let res = polytube(&[
-        "minimize",
-        "--xyz",
-        &frame,
-        "--max-steps",
-        "200",
-        "--out",
-        &o,
-    ]);
+    let minimize_200 = |extra: &[&str]| {
+        let args = [
+            "minimize",
+            "--xyz",
+            &frame,
+            "--max-steps",
+            "200",
+            "--out",
+            &o,
+        ];
+        polytube(&[&args[..], extra].concat())
+    };
+    let res = minimize_200(&[]);
     assert!(!res.status.success());
     let err = stderr(&res);
     assert!(
@@ -45,16 +49,7 @@ fn unconverged_minimisation_writes_nothing_unless_asked_and_says_what_to_try() {
     assert!(!out.exists());
     assert!(!tmp.path().join("min.unconverged.xyz").exists());
     // Asked: the last frame goes to min.unconverged.xyz, never to min.xyz.
-    let res = polytube(&[
-        "minimize",
-        "--xyz",
-        &frame,
-        "--max-steps",
-        "200",
-        "--out",
-        &o,
-        "--write-unconverged",
-    ]);
+    let res = minimize_200(&["--write-unconverged"]);
     assert!(!res.status.success());
     assert!(stderr(&res).contains("min.unconverged.xyz"));
     assert!(!out.exists());

@@ -5,7 +5,7 @@
 //! `--force` keeps what polytube did not write; oversized inputs are refused at once.
 
 mod common;
-use common::{assert_input_error, ok, polytube, s, stderr};
+use common::{assert_input_error, ok, polytube, s, stderr, wobble_plan};
 
 use polytube_io::run_files::RunState;
 use std::path::{Path, PathBuf};
@@ -52,26 +52,22 @@ fn same_files(a: &Path, b: &Path, what: &str) {
     }
 }
 
-const PLAN: &str = r#"version = 1
-name = "par"
-base = "wobble"
-replicas = 1
-seed = 3
-[set]
-"dynamics.steps" = 200
-output.trajectory_every = 100
-output.timeseries_every = 10
-output.checkpoint_every = 100
-[grid]
-"model.N" = [2, 3]
-"dynamics.T" = [1.0, 2.0]
-"#;
+/// Four points of one replica, 200 steps each.
+fn plan_text() -> String {
+    wobble_plan(
+        "par",
+        1,
+        3,
+        200,
+        &[r#""model.N" = [2, 3]"#, r#""dynamics.T" = [1.0, 2.0]"#],
+    )
+}
 
 #[test]
 fn parallel_sweep_tasks_all_succeed_and_collect_like_a_serial_sweep() {
     let d = tempfile::tempdir().unwrap();
     let plan = d.path().join("plan.toml");
-    std::fs::write(&plan, PLAN).unwrap();
+    std::fs::write(&plan, plan_text()).unwrap();
     let serial = d.path().join("serial");
     ok(&polytube(&["sweep", &s(&plan), "--out", &s(&serial)]));
     let want = std::fs::read(serial.join("collected.json")).unwrap();
@@ -119,7 +115,7 @@ fn parallel_sweep_tasks_all_succeed_and_collect_like_a_serial_sweep() {
 fn a_task_out_of_range_creates_nothing() {
     let d = tempfile::tempdir().unwrap();
     let plan = d.path().join("plan.toml");
-    std::fs::write(&plan, PLAN).unwrap();
+    std::fs::write(&plan, plan_text()).unwrap();
     let out = d.path().join("s");
     let o = polytube(&["sweep", &s(&plan), "--task", "9", "--out", &s(&out)]);
     assert_input_error(&o, "--task 9");

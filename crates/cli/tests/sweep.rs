@@ -4,23 +4,14 @@
 //! one line with exit status 2.
 
 mod common;
-use common::{ok, polytube, s};
+use common::{ok, polytube, s, wobble_plan};
 
 use std::path::Path;
 
-const PLAN: &str = r#"version = 1
-name = "tiny"
-base = "wobble"
-replicas = 2
-seed = 7
-[set]
-"dynamics.steps" = 300
-output.trajectory_every = 100
-output.timeseries_every = 10
-output.checkpoint_every = 100
-[grid]
-"model.N" = [2, 3]
-"#;
+/// Two points of two replicas, 300 steps each.
+fn plan_text() -> String {
+    wobble_plan("tiny", 2, 7, 300, &[r#""model.N" = [2, 3]"#])
+}
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -30,7 +21,7 @@ fn json(path: &Path) -> serde_json::Value {
 fn local_and_task_runs_collect_identically() {
     let d = tempfile::tempdir().unwrap();
     let plan = d.path().join("plan.toml");
-    std::fs::write(&plan, PLAN).unwrap();
+    std::fs::write(&plan, plan_text()).unwrap();
     let (a, b) = (d.path().join("a"), d.path().join("b"));
 
     // (a) everything in one process, two threads.
@@ -89,7 +80,10 @@ fn local_and_task_runs_collect_identically() {
         let cfg = std::fs::read_to_string(a.join(dir).join("config.toml")).unwrap();
         assert!(cfg.contains(&format!("seed = {}", p["seed"])), "{cfg}");
     }
-    assert_eq!(std::fs::read_to_string(a.join("plan.toml")).unwrap(), PLAN);
+    assert_eq!(
+        std::fs::read_to_string(a.join("plan.toml")).unwrap(),
+        plan_text()
+    );
     let index = json(&a.join("index.json"));
     for p in index["points"].as_array().unwrap() {
         assert_eq!(p["status"], "done");
@@ -103,7 +97,7 @@ fn local_and_task_runs_collect_identically() {
 
     // A different plan into the same folder is refused.
     let other = d.path().join("other.toml");
-    std::fs::write(&other, PLAN.replace("seed = 7", "seed = 8")).unwrap();
+    std::fs::write(&other, plan_text().replace("seed = 7", "seed = 8")).unwrap();
     let o = polytube(&["sweep", &s(&other), "--out", &s(&a)]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("different sweep"));
@@ -112,7 +106,9 @@ fn local_and_task_runs_collect_identically() {
     let wider = d.path().join("wider.toml");
     std::fs::write(
         &wider,
-        PLAN.replace("[2, 3]", "[4, 3, 2]").replace("tiny", "wider"),
+        plan_text()
+            .replace("[2, 3]", "[4, 3, 2]")
+            .replace("tiny", "wider"),
     )
     .unwrap();
     let w = d.path().join("w");
@@ -142,7 +138,7 @@ fn local_and_task_runs_collect_identically() {
 fn collect_refuses_unfinished_tasks() {
     let d = tempfile::tempdir().unwrap();
     let plan = d.path().join("plan.toml");
-    std::fs::write(&plan, PLAN).unwrap();
+    std::fs::write(&plan, plan_text()).unwrap();
     let b = d.path().join("b");
     ok(&polytube(&[
         "sweep",
@@ -170,7 +166,7 @@ fn collect_refuses_unfinished_tasks() {
 fn list_tasks_and_emit_slurm() {
     let d = tempfile::tempdir().unwrap();
     let plan = d.path().join("plan.toml");
-    std::fs::write(&plan, PLAN).unwrap();
+    std::fs::write(&plan, plan_text()).unwrap();
     let out_dir = d.path().join("o");
     let list = ok(&polytube(&[
         "sweep",
@@ -304,7 +300,7 @@ fn replicas_in_lanes_write_what_single_runs_write() {
     let plan = d.path().join("plan.toml");
     std::fs::write(
         &plan,
-        PLAN.replace("replicas = 2", "replicas = 4").replace(
+        plan_text().replace("replicas = 2", "replicas = 4").replace(
             "\"model.N\" = [2, 3]",
             "\"model.N\" = [2]\n\"dynamics.T\" = [3.0, 6.0]",
         ),

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{partly_folded, perturbed};
+use common::{partly_folded, perturbed, worst_force_error};
 use polytube_core::bias::{BiasError, BiasParams, Umbrella};
 use polytube_core::dynamics::DynamicsError;
 use polytube_core::{
@@ -42,24 +42,7 @@ fn bias_force_error(u: &Umbrella, x: &[[f64; 3]]) -> (f64, f64) {
     let mut f = vec![[0.0; 3]; x.len()];
     u.apply(x, &mut f).unwrap();
     let fmax = f.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
-    let mut y = x.to_vec();
-    let mut worst = 0.0f64;
-    let d = |y: &mut Vec<[f64; 3]>, i: usize, c: usize, h: f64| {
-        let x0 = y[i][c];
-        y[i][c] = x0 + h;
-        let ep = u.energy(y).unwrap();
-        y[i][c] = x0 - h;
-        let em = u.energy(y).unwrap();
-        y[i][c] = x0;
-        (ep - em) / (2.0 * h)
-    };
-    let h = 1e-4;
-    for i in 0..x.len() {
-        for c in 0..3 {
-            let num = (4.0 * d(&mut y, i, c, h / 2.0) - d(&mut y, i, c, h)) / 3.0;
-            worst = worst.max((-num - f[i][c]).abs());
-        }
-    }
+    let worst = worst_force_error(x, &f, |y| u.energy(y).unwrap());
     (worst, fmax)
 }
 

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{partly_folded, perturbed};
+use common::{partly_folded, perturbed, worst_force_error};
 use polytube_core::energy::{laws, ForceField, Term};
 use polytube_core::{Diagonals, ModelParams};
 
@@ -28,24 +28,7 @@ fn force_error(ff: &ForceField, x: &[[f64; 3]]) -> (f64, f64) {
         .iter()
         .flat_map(|v| v.iter())
         .fold(0.0f64, |m, c| m.max(c.abs()));
-    let mut worst = 0.0f64;
-    let mut y = x.to_vec();
-    let d = |y: &mut Vec<[f64; 3]>, i: usize, c: usize, h: f64| {
-        let x0 = y[i][c];
-        y[i][c] = x0 + h;
-        let ep = ff.energy(y).total;
-        y[i][c] = x0 - h;
-        let em = ff.energy(y).total;
-        y[i][c] = x0;
-        (ep - em) / (2.0 * h)
-    };
-    let h = 1e-4;
-    for i in 0..x.len() {
-        for c in 0..3 {
-            let num = (4.0 * d(&mut y, i, c, h / 2.0) - d(&mut y, i, c, h)) / 3.0;
-            worst = worst.max((-num - f[i][c]).abs());
-        }
-    }
+    let worst = worst_force_error(x, &f, |y| ff.energy(y).total);
     (worst / fmax.max(1e-300), fmax)
 }
 

@@ -44,3 +44,15 @@ pub fn assert_input_error(o: &Output, needle: &str) {
 pub fn s(p: &Path) -> String {
     p.to_string_lossy().into_owned()
 }
+
+/// A sweep plan of the wobble preset: `replicas` per point, the plan's `seed`, `steps`
+/// per run with frames and checkpoints every 100 steps and time-series rows every 10,
+/// and the `[grid]` lines `grid` (`"model.N" = [2, 3]`).
+pub fn wobble_plan(name: &str, replicas: usize, seed: u64, steps: u64, grid: &[&str]) -> String {
+    format!(
+        "version = 1\nname = \"{name}\"\nbase = \"wobble\"\nreplicas = {replicas}\nseed = {seed}\n\
+         [set]\n\"dynamics.steps\" = {steps}\noutput.trajectory_every = 100\n\
+         output.timeseries_every = 10\noutput.checkpoint_every = 100\n[grid]\n{}\n",
+        grid.join("\n")
+    )
+}

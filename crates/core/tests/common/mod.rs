@@ -1,4 +1,5 @@
-//! Shared test helpers: perturbed and folded configurations.
+//! Shared test helpers: perturbed and folded configurations, the numerical check of
+//! forces.
 #![allow(dead_code)]
 
 use polytube_core::lattice::Lattice;
@@ -38,4 +39,33 @@ pub fn partly_folded(lat: &Lattice, depth: f64, sigma: f64, seed: u64) -> Vec<[f
         }
     }
     x
+}
+
+/// max |F_numeric − F_analytic| over every coordinate of `x`, F_numeric = −∂E/∂x by
+/// central differences of `energy` with Richardson extrapolation, (4 D(h/2) − D(h))/3
+/// (error O(h⁴)), h = 10⁻⁴.
+pub fn worst_force_error(
+    x: &[[f64; 3]],
+    f: &[[f64; 3]],
+    energy: impl Fn(&[[f64; 3]]) -> f64,
+) -> f64 {
+    let mut worst = 0.0f64;
+    let mut y = x.to_vec();
+    let d = |y: &mut Vec<[f64; 3]>, i: usize, c: usize, h: f64| {
+        let x0 = y[i][c];
+        y[i][c] = x0 + h;
+        let ep = energy(y);
+        y[i][c] = x0 - h;
+        let em = energy(y);
+        y[i][c] = x0;
+        (ep - em) / (2.0 * h)
+    };
+    let h = 1e-4;
+    for i in 0..x.len() {
+        for c in 0..3 {
+            let num = (4.0 * d(&mut y, i, c, h / 2.0) - d(&mut y, i, c, h)) / 3.0;
+            worst = worst.max((-num - f[i][c]).abs());
+        }
+    }
+    worst
 }
