@@ -1,10 +1,10 @@
 //! Collecting a finished sweep into `collected.json`.
 
 use super::plan::{toml_to_json, Plan};
-use super::status::{replica_dirs, replica_state, PointStatus, ReplicaState};
+use super::status::{read_summary, replica_dirs, replica_state, PointStatus, ReplicaState};
 use super::{files, COLLECTED_FORMAT};
 use anyhow::Result;
-use polytube_io::config::{one_line, RunConfig};
+use polytube_io::config::RunConfig;
 use polytube_io::error::InputError;
 use polytube_io::fsio::{write_atomic, DirLock};
 use polytube_io::run_files::names;
@@ -13,16 +13,7 @@ use std::path::{Path, PathBuf};
 
 /// The numbers of one finished replica for `collected.json`.
 fn replica_numbers(dir: &Path, replica: usize) -> Result<Value, InputError> {
-    let path = dir.join(names::SUMMARY);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| InputError::new(format!("cannot read `{}`: {e}", path.display())))?;
-    let s: Value = serde_json::from_str(&text).map_err(|e| {
-        InputError::new(format!(
-            "`{}` is not JSON: {}",
-            path.display(),
-            one_line(&e.to_string())
-        ))
-    })?;
+    let s = read_summary(&dir.join(names::SUMMARY))?;
     let get = |k: &str| s.get(k).cloned().unwrap_or(Value::Null);
     Ok(json!({
         "replica": replica,

@@ -40,18 +40,23 @@ impl PointStatus {
     }
 }
 
-/// The `steps` of a `summary.json`.
-fn summary_steps(path: &Path) -> Result<u64, InputError> {
+/// A replica's `summary.json` (at `path`) as JSON.
+pub(super) fn read_summary(path: &Path) -> Result<Value, InputError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError::new(format!("cannot read `{}`: {e}", path.display())))?;
-    let v: Value = serde_json::from_str(&text).map_err(|e| {
+    serde_json::from_str(&text).map_err(|e| {
         InputError::new(format!(
             "`{}` is not JSON: {}",
             path.display(),
             one_line(&e.to_string())
         ))
-    })?;
-    v.get("steps")
+    })
+}
+
+/// The `steps` of a `summary.json`.
+fn summary_steps(path: &Path) -> Result<u64, InputError> {
+    read_summary(path)?
+        .get("steps")
         .and_then(Value::as_u64)
         .ok_or_else(|| InputError::new(format!("`{}` has no `steps`", path.display())))
 }
