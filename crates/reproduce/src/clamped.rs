@@ -79,6 +79,22 @@ impl ClampedPoint {
         [p1.0, p1.1, tr.0, tr.1, v.0, v.1, d.0, d.1].map(num)
     }
 
+    /// The same numbers for a figure's `summary.json`: `p1`, `transition_over_all`,
+    /// `delta_e_v` and `delta_e_deflection`, each [value, SE], added to `point`.
+    pub(crate) fn add_kink_and_barrier_json(&self, point: &mut Value) {
+        if let (Value::Object(o), Value::Object(more)) = (
+            point,
+            json!({
+                "p1": self.p1,
+                "transition_over_all": self.transition_over_all,
+                "delta_e_v": self.delta_e_v,
+                "delta_e_deflection": self.delta_e_deflection,
+            }),
+        ) {
+            o.extend(more);
+        }
+    }
+
     /// [`barrier_slowdown`] of a barrier at this point's kT.
     pub(crate) fn expected_slowdown(&self, barrier: f64) -> f64 {
         barrier_slowdown(barrier, self.kt)

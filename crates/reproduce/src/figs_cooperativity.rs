@@ -69,18 +69,16 @@ pub fn cooperativity(ctx: &Ctx) -> Result<Value> {
         row.extend(c.kink_and_barrier_cells());
         row.extend([mob_ratio, mob_ratio_se, expect(de_v), expect(de_d)].map(num));
         rows.push(row);
-        out.push(json!({
+        let mut point = json!({
             "mu_c": mu_c,
             "frames": r.samples.frames,
             "mean_kinks": [mk, mkse],
-            "p1": [p1, p1se],
-            "transition_over_all": [tr, trse],
-            "delta_e_v": [de_v, de_v_se],
-            "delta_e_deflection": [de_d, de_d_se],
             "mobility_over_rotor": [mob_ratio, mob_ratio_se],
             "expected_from_delta_e_v": expect(de_v),
             "expected_from_delta_e_deflection": expect(de_d),
-        }));
+        });
+        c.add_kink_and_barrier_json(&mut point);
+        out.push(point);
         mus.push(*mu_c);
         p1s.push(p1);
         p1e.push(p1se);

@@ -186,7 +186,7 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             row.extend(c.kink_and_barrier_cells());
             row.extend([de_k, de_k_se, mob_ratio, mob_ratio_se, expect(de_v)].map(num));
             rows.push(row);
-            out.push(json!({
+            let mut point = json!({
                 "N": r.inputs.model.n,
                 "mu_c": mu_c,
                 "mu_s": mu_s,
@@ -196,14 +196,12 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
                 "full_fraction": full,
                 "kappa": [kappa, kappa_se],
                 "coherence_length": [lc, lcse],
-                "p1": [p1, p1se],
-                "transition_over_all": [tr, trse],
-                "delta_e_v": [de_v, de_v_se],
-                "delta_e_deflection": [de_d, de_d_se],
                 "delta_e_counted_p1": [de_k, de_k_se],
                 "mobility_over_rotor": [mob_ratio, mob_ratio_se],
                 "expected_from_delta_e_v": expect(de_v),
-            }));
+            });
+            c.add_kink_and_barrier_json(&mut point);
+            out.push(point);
             for (j, (y, e)) in [
                 (de_v, de_v_se),
                 (p1, p1se),
