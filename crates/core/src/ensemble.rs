@@ -211,7 +211,10 @@ impl Ensemble {
         Ensemble::from_simulations(&model, &sims)
     }
 
-    fn from_simulations(
+    /// Replicas already built (new, from checkpoints, biased or not), each continued
+    /// exactly as [`Simulation::step`] would continue it: they must share `model`, the
+    /// step count and the dynamics but for [`lane_compatible`]'s differences.
+    pub fn from_simulations(
         model: &ModelParams,
         sims: &[Simulation],
     ) -> Result<Ensemble, DynamicsError> {
@@ -222,6 +225,12 @@ impl Ensemble {
                 expected: "at least one replica".into(),
             }));
         };
+        if sims.iter().any(|s| s.steps_done() != first.steps_done()) {
+            return Err(mismatch("replicas at different steps"));
+        }
+        if sims.iter().any(|s| s.force_field().params() != model) {
+            return Err(mismatch("replicas of different models"));
+        }
         let dynamics = first.dynamics();
         if let Some(other) = sims
             .iter()

@@ -179,6 +179,9 @@ fn mismatched_or_empty_inputs_are_errors() {
     a.run(3).unwrap();
     let err = Ensemble::from_checkpoints(vec![a.checkpoint(), b.checkpoint()]).unwrap_err();
     assert!(err.to_string().contains("checkpoints"), "{err}");
+    let c = Simulation::new(&m, &dy, 2, None).unwrap();
+    let err = Ensemble::from_simulations(&m, &[a, c]).unwrap_err();
+    assert!(err.to_string().contains("different steps"), "{err}");
     let bad = ModelParams { p: 3, ..m };
     assert!(Ensemble::new(&bad, &dy, &[0], None).is_err());
     if let Some(missing) = Simd::ALL.into_iter().find(|s| !s.available()) {

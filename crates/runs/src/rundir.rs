@@ -579,12 +579,14 @@ pub fn can_share_lanes(a: &RunConfig, b: &RunConfig) -> bool {
         && polytube_core::ensemble::lane_compatible(&a.dynamics, &b.dynamics)
 }
 
-/// Runs new replicas `(dir, replica, config)` together in SIMD lanes (one
-/// [`Ensemble`]), each writing its own run directory: the same files, bit for bit, as
-/// running each replica alone. Every configuration must [`can_share_lanes`] with the
-/// first. `progress` gets replica-steps.
+/// Runs replicas `(dir, replica, config)` together in SIMD lanes (one [`Ensemble`]), each
+/// writing its own run directory: the same files, bit for bit, as running each replica
+/// alone ([`run_replica`]). New replicas when `resume` is false; else each continues from
+/// its directory's checkpoint, and all checkpoints must stand at the same step. Every
+/// configuration must [`can_share_lanes`] with the first. `progress` gets replica-steps.
 pub fn run_ensemble(
     jobs: &[(PathBuf, u64, &RunConfig)],
+    resume: bool,
     progress: Progress,
 ) -> Result<Vec<Summary>> {
     let Some(&(_, _, config)) = jobs.first() else {
@@ -600,10 +602,6 @@ pub fn run_ensemble(
         ))
         .into());
     }
-    let runs = jobs
-        .iter()
-        .map(|(_, r, c)| Ok((c.dynamics.clone(), *r, crate::umbrella::bias_of(c)?)))
-        .collect::<Result<Vec<_>>>()?;
     let dirs = || {
         jobs.iter()
             .map(|j| format!("`{}`", j.0.display()))
@@ -617,12 +615,24 @@ pub fn run_ensemble(
         .iter()
         .map(|j| polytube_io::fsio::DirLock::acquire(&j.0))
         .collect::<Result<Vec<_>>>()?;
-    let mut ens = Ensemble::from_biased_runs(&config.model, &runs)
-        .map_err(|e| InputError::new(e.to_string()))?;
-    let mut outs = jobs
+    let (sims, mut outs): (Vec<Simulation>, Vec<Outputs>) = jobs
         .iter()
-        .map(|(d, _, c)| Outputs::create(d, c))
-        .collect::<Result<Vec<Outputs>>>()?;
+        .map(|(d, r, c)| start(c, d, *r, resume))
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .unzip();
+    if let Some(s) = sims.iter().find(|s| s.steps_done() != sims[0].steps_done()) {
+        return Err(InputError::new(format!(
+            "the checkpoints of {} stand at different steps ({} and {}): they cannot share SIMD lanes",
+            dirs(),
+            sims[0].steps_done(),
+            s.steps_done()
+        ))
+        .into());
+    }
+    let mut ens = Ensemble::from_simulations(&config.model, &sims)
+        .map_err(|e| InputError::new(e.to_string()))?;
+    drop(sims);
     let target = config.dynamics.steps;
     // One writer per lane, each seeing only its own replica's frames.
     let mut writers: Vec<OnReplica<Writer>> = outs
@@ -634,7 +644,8 @@ pub fn run_ensemble(
         .iter_mut()
         .map(|w| w as &mut dyn Observer<anyhow::Error>)
         .collect();
-    ens.run_observed(target, &mut observers).with_context(|| {
+    let left = target.saturating_sub(ens.steps_done());
+    ens.run_observed(left, &mut observers).with_context(|| {
         format!(
             "runs in {} stopped; their last checkpoints are kept",
             dirs()
@@ -652,6 +663,42 @@ pub fn run_ensemble(
                 .ok_or_else(|| anyhow::anyhow!("the runs in {} ended early", dirs()))
         })
         .collect()
+}
+
+/// The simulation and the outputs of replica `replica` of `config` in `dir`: continued
+/// from the directory's checkpoint when `resume` (which must belong to this model and
+/// replica), else new (files created). The caller holds the directory's lock.
+fn start(
+    config: &RunConfig,
+    dir: &Path,
+    replica: u64,
+    resume: bool,
+) -> Result<(Simulation, Outputs)> {
+    let bias = crate::umbrella::bias_of(config)?;
+    if resume {
+        let path = dir.join(names::CHECKPOINT);
+        let st = RunState::read(&path).map_err(|e| InputError::new(format!("{e:#}")))?;
+        let mut cp = st.sim.clone();
+        check_checkpoint(config, &cp, replica, &path)?;
+        cp.dynamics.steps = config.dynamics.steps;
+        let sim = Simulation::from_checkpoint(cp)
+            .and_then(|s| s.with_bias(bias))
+            .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))?;
+        let outputs = Outputs::resume(dir, config, &st)?;
+        Ok((sim, outputs))
+    } else {
+        let sim = Simulation::new_biased(&config.model, &config.dynamics, replica, bias)
+            .map_err(|e| InputError::new(e.to_string()))?;
+        Ok((sim, Outputs::create(dir, config)?))
+    }
+}
+
+/// The step at which the checkpoint in `dir` stands, if it can be read (a run that
+/// [`run_ensemble`] could resume together with others at the same step).
+pub fn checkpoint_step(dir: &Path) -> Option<u64> {
+    RunState::read(&dir.join(names::CHECKPOINT))
+        .ok()
+        .map(|st| st.sim.step)
 }
 
 /// Runs replica `replica` of `config` in `dir` to `dynamics.steps`: from its checkpoint when
@@ -672,24 +719,7 @@ pub fn run_replica(
         ));
     }
     let _lock = polytube_io::fsio::DirLock::acquire(dir)?;
-    let (mut sim, mut outputs) = if resume {
-        let path = dir.join(names::CHECKPOINT);
-        let st = RunState::read(&path).map_err(|e| InputError::new(format!("{e:#}")))?;
-        let mut cp = st.sim.clone();
-        check_checkpoint(config, &cp, replica, &path)?;
-        cp.dynamics.steps = config.dynamics.steps;
-        let bias = crate::umbrella::bias_of(config)?;
-        let sim = Simulation::from_checkpoint(cp)
-            .and_then(|s| s.with_bias(bias))
-            .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))?;
-        let outputs = Outputs::resume(dir, config, &st)?;
-        (sim, outputs)
-    } else {
-        let bias = crate::umbrella::bias_of(config)?;
-        let sim = Simulation::new_biased(&config.model, &config.dynamics, replica, bias)
-            .map_err(|e| InputError::new(e.to_string()))?;
-        (sim, Outputs::create(dir, config)?)
-    };
+    let (mut sim, mut outputs) = start(config, dir, replica, resume)?;
     run_loop(&mut sim, &mut outputs, progress).map_err(|e| {
         if polytube_io::error::interrupted(&e).is_some() {
             return e;

@@ -5,12 +5,16 @@
 //! [`can_share_lanes`] (the same model and steps, dynamics that differ at most in T and
 //! seed) form a family; a family of n is cut into ⌈n / `LANES`⌉ groups of near-equal size,
 //! and a group that [`lanes_pay_off`] runs as one ensemble in SIMD lanes, the others one
-//! by one, as do resumed replicas (which may stand at different steps). Every replica
-//! writes the same files, bit for bit, whichever way it ran: the grouping is a matter of
-//! speed only.
+//! by one. Resumed replicas form families in the same way among themselves, by
+//! configuration and by the step their checkpoints stand at (a study extended with more
+//! steps continues in lanes); a checkpoint that cannot be read runs alone, where its error
+//! is reported. Every replica writes the same files, bit for bit, whichever way it ran:
+//! the grouping is a matter of speed only.
 
 use crate::progress::Progress;
-use crate::rundir::{can_share_lanes, lanes_pay_off, run_ensemble, run_replica, Summary};
+use crate::rundir::{
+    can_share_lanes, checkpoint_step, lanes_pay_off, run_ensemble, run_replica, Summary,
+};
 use anyhow::{Context, Result};
 use polytube_io::config::RunConfig;
 use polytube_io::error::{exit_status, one_line, InputError};
@@ -35,21 +39,32 @@ pub struct Job<'a> {
 /// alone (one).
 pub fn units(jobs: &[Job]) -> Vec<Vec<usize>> {
     let lanes = polytube_core::ensemble::LANES;
-    let mut families: Vec<Vec<usize>> = Vec::new();
+    // Families by (resumed from step, configuration); new jobs start at step 0.
+    let mut families: Vec<(Option<u64>, Vec<usize>)> = Vec::new();
     let mut units: Vec<Vec<usize>> = Vec::new();
     for (i, j) in jobs.iter().enumerate() {
-        if j.resume {
-            units.push(vec![i]);
-        } else if let Some(f) = families
-            .iter_mut()
-            .find(|f| can_share_lanes(jobs[f[0]].config, j.config))
-        {
+        let from = if j.resume {
+            match checkpoint_step(&j.dir) {
+                Some(step) => Some(step),
+                None => {
+                    units.push(vec![i]);
+                    continue;
+                }
+            }
+        } else {
+            None
+        };
+        if let Some((_, f)) = families.iter_mut().find(|(s, f)| {
+            *s == from
+                && jobs[f[0]].resume == j.resume
+                && can_share_lanes(jobs[f[0]].config, j.config)
+        }) {
             f.push(i);
         } else {
-            families.push(vec![i]);
+            families.push((from, vec![i]));
         }
     }
-    for f in families {
+    for (_, f) in families {
         let groups = f.len().div_ceil(lanes);
         let (base, extra) = (f.len() / groups, f.len() % groups);
         let mut rest = &f[..];
@@ -88,7 +103,7 @@ pub fn run_jobs(
                 .iter()
                 .map(|&i| (jobs[i].dir.clone(), jobs[i].replica, jobs[i].config))
                 .collect();
-            match run_ensemble(&list, &inc) {
+            match run_ensemble(&list, jobs[unit[0]].resume, &inc) {
                 Ok(sums) => unit.iter().copied().zip(sums.into_iter().map(Ok)).collect(),
                 Err(e) if polytube_io::error::interrupted(&e).is_some() => {
                     let stop = polytube_io::error::interrupted(&e).cloned();
@@ -142,7 +157,7 @@ mod tests {
     }
 
     #[test]
-    fn families_are_cut_into_even_groups_and_resumed_jobs_run_alone() {
+    fn families_are_cut_into_even_groups_and_unreadable_resumes_run_alone() {
         let a = config(3.0, 6);
         let b = config(6.0, 6);
         let c = config(3.0, 7);
@@ -178,7 +193,7 @@ mod tests {
         let mut all: Vec<usize> = u.iter().flatten().copied().collect();
         all.sort();
         assert_eq!(all, (0..jobs.len()).collect::<Vec<_>>());
-        // The resumed job and the lone N = 7 job run alone.
+        // The resumed job (its checkpoint cannot be read) and the lone N = 7 job run alone.
         assert!(u.contains(&vec![11]));
         assert!(u.contains(&vec![10]));
         // The ten jobs of T = 3 and 6 at N = 6 share one family: two groups of five when
