@@ -1,7 +1,9 @@
 //! Beyond the paper: the search for its confotronic regime. The paper leaves the
-//! stretching rigidity μs, the cooperativity μc and the clamping of its wobbling tubes
-//! unstated; this figure maps a box of them (`examples/regime-screen*.toml`, N = 12,
-//! T = 3, 8 replicas a point) by every observable the paper reports for its wobbling
+//! stretching rigidity μs, the bending rigidity μb1, the cooperativity μc and the clamping
+//! of its wobbling tubes unstated; this figure maps a box of them
+//! (`examples/regime-screen*.toml`, N = 12, T = 3, 8 replicas a point) and the
+//! confirmation of its candidate at the paper's N = 20 and T = 3, 6, 10
+//! (`examples/regime-confirm.toml`) by every observable the paper reports for its wobbling
 //! tube: the barrier ΔE by its three routes (the histogram V(φ), the deflection of the
 //! transition states, the counted kinks' P₁), the kinks at the transition over all frames,
 //! and the mobility over the rigid rotor's against I0(ΔE/2kT)⁻², with the paper's values
@@ -22,22 +24,36 @@ const PAPER_P1: f64 = 0.018;
 const PAPER_RATIO: f64 = 3.0;
 const PAPER_BARRIER: f64 = 12.5;
 
-/// The fit range of D_φ (τ) at the standard and full fidelities: beyond the time the free
-/// end takes to cross one period 2π/P without a barrier, (2π/P)²/2D_φ0 ≈ 15 τ at N = 12,
-/// so that the barrier acts on the fitted diffusion (the default range, 1 … 10 % of a block
-/// of 100 τ, sees mostly the motion inside one well), and within a block.
-const FIT_RANGE: (f64, f64) = (20.0, 80.0);
+/// The fit ranges of D_φ (τ) at the standard and full fidelities: beyond the time the free
+/// end takes to cross one period 2π/P without a barrier, (2π/P)²/2D_φ0 ≈ 15 τ at N = 12
+/// and 170 τ at N = 20, so that the barrier acts on the fitted diffusion (the default
+/// range, 1 … 10 % of a block of 100 τ, sees mostly the motion inside one well), and
+/// within a block.
+const FIT_SCREEN: (f64, f64) = (20.0, 80.0);
+const FIT_CONFIRM: (f64, f64) = (100.0, 300.0);
 
-/// The screen's plans, as in the repository's examples (so that a sweep run from them can
-/// be placed in the figure's run folder).
-const PLANS: [(&str, &str); 2] = [
+/// The plans, as in the repository's examples (so that a sweep run from them can be placed
+/// in the figure's run folder), each with its fit range of D_φ.
+const PLANS: [(&str, &str, (f64, f64)); 4] = [
     (
         "regime-screen",
         include_str!("../../../examples/regime-screen.toml"),
+        FIT_SCREEN,
     ),
     (
         "regime-screen-soft",
         include_str!("../../../examples/regime-screen-soft.toml"),
+        FIT_SCREEN,
+    ),
+    (
+        "regime-screen-b1",
+        include_str!("../../../examples/regime-screen-b1.toml"),
+        FIT_SCREEN,
+    ),
+    (
+        "regime-confirm",
+        include_str!("../../../examples/regime-confirm.toml"),
+        FIT_CONFIRM,
     ),
 ];
 
@@ -71,15 +87,44 @@ fn quick(text: &str) -> String {
     out
 }
 
-/// One analysed point: (μc, μs, clamped rings, report).
-type Point = (f64, f64, usize, Report);
+/// One analysed point: its family and μc, and its report.
+type Point = (Family, f64, Report);
+
+/// The parameters that the figure's series keep fixed: N, T, μs, μb1 and the clamped
+/// rings (μc runs along the x axis).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Family {
+    n: usize,
+    t: f64,
+    mu_s: f64,
+    mu_b1: f64,
+    clamp: usize,
+}
+
+impl Family {
+    fn label(&self) -> String {
+        let mut l = format!(
+            "mu_s = {:.0}, {} ring{}",
+            self.mu_s,
+            self.clamp,
+            if self.clamp == 1 { "" } else { "s" }
+        );
+        if self.mu_b1 != 0.0 {
+            l.push_str(&format!(", mu_b1 = {:.0}", self.mu_b1));
+        }
+        if self.n != 12 || self.t != 3.0 {
+            l.push_str(&format!(", N = {}, T = {}", self.n, self.t));
+        }
+        l
+    }
+}
 
 /// Runs (or resumes) the screen's sweeps and analyses every point.
 fn points(ctx: &Ctx) -> Result<Vec<Point>> {
     let mut pts = Vec::new();
     std::fs::create_dir_all(&ctx.runs)
         .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
-    for (name, text) in PLANS {
+    for (name, text, fit) in PLANS {
         let text = match ctx.fidelity {
             super::Fidelity::Quick => quick(text),
             _ => text.to_string(),
@@ -96,15 +141,21 @@ fn points(ctx: &Ctx) -> Result<Vec<Point>> {
         for i in tasks {
             let set = discover(&[sweep.point_dir(i)])?;
             let m = &set.config.model;
-            let (mu_c, mu_s, clamp) = (m.mu_c, m.mu_s, set.config.dynamics.clamp_rings);
+            let family = Family {
+                n: m.n,
+                t: set.config.dynamics.t,
+                mu_s: m.mu_s,
+                mu_b1: m.mu_b1,
+                clamp: set.config.dynamics.clamp_rings,
+            };
             let opts = AnalysisOptions {
-                fit_range: ctx.fidelity.pick(None, Some(FIT_RANGE), Some(FIT_RANGE)),
+                fit_range: ctx.fidelity.pick(None, Some(fit), Some(fit)),
                 ..AnalysisOptions::default()
             };
             let report = analyze(&set, &opts)
-                .with_context(|| format!("analysing μc = {mu_c}, μs = {mu_s}, clamp {clamp}"))?
+                .with_context(|| format!("analysing μc = {}, {}", m.mu_c, family.label()))?
                 .report;
-            pts.push((mu_c, mu_s, clamp, report));
+            pts.push((family, m.mu_c, report));
         }
     }
     Ok(pts)
@@ -115,35 +166,35 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
     let pts = points(ctx)?;
     let mut rows = Vec::new();
     let mut out = Vec::new();
-    // One series per (μs, clamping), against μc.
-    let mut families: Vec<(f64, usize)> = Vec::new();
-    for (_, mu_s, clamp, _) in &pts {
-        if !families.contains(&(*mu_s, *clamp)) {
-            families.push((*mu_s, *clamp));
+    // One series per family, against μc.
+    let mut families: Vec<Family> = Vec::new();
+    for (f, _, _) in &pts {
+        if !families.contains(f) {
+            families.push(*f);
         }
     }
     let mut barrier = Figure::new(
-        "The barrier of V(phi) in the explored box (T = 3)",
+        "The barrier of V(phi) in the explored box",
         "mu_c (kB T0)",
         "Delta E of V(phi) (kB T0)",
     );
     let mut p1_fig = Figure::new(
-        "Confostack-kinks counted on the lattice (T = 3)",
+        "Confostack-kinks counted on the lattice",
         "mu_c (kB T0)",
         "P1 per step between rings",
     );
     let mut ratio_fig = Figure::new(
-        "Kinks at the transition states over all frames (T = 3)",
+        "Kinks at the transition states over all frames",
         "mu_c (kB T0)",
         "<K> transition / <K> all",
     );
     let mut mob_fig = Figure::new(
-        "Mobility over the rigid rotor's (T = 3)",
+        "Mobility over the rigid rotor's",
         "mu_c (kB T0)",
         "D_phi / D_phi0",
     );
     let mut routes = Figure::new(
-        "Three routes to the barrier (T = 3)",
+        "Three routes to the barrier",
         "Delta E of V(phi) (kB T0)",
         "Delta E by another route (kB T0)",
     );
@@ -158,15 +209,13 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
     // Families side by side around each μc (by a few per cent on the log axis), so that
     // their error bars do not hide each other; the CSV has the exact values.
     let shift = |fi: usize| 1.0 + 0.04 * (fi as f64 - (families.len() as f64 - 1.0) / 2.0);
-    for (fi, (mu_s, clamp)) in families.iter().enumerate() {
+    for (fi, family) in families.iter().enumerate() {
         let color = PALETTE[fi % PALETTE.len()];
-        let label = format!(
-            "mu_s = {mu_s:.0}, {clamp} ring{}",
-            if *clamp == 1 { "" } else { "s" }
-        );
+        let label = family.label();
+        let (mu_s, clamp) = (&family.mu_s, &family.clamp);
         let mut s: [(Vec<f64>, Vec<f64>, Vec<f64>); 4] = Default::default();
-        for (mu_c, ms, cl, r) in &pts {
-            if ms != mu_s || cl != clamp {
+        for (f, mu_c, r) in &pts {
+            if f != family {
                 continue;
             }
             let kt = r.inputs.dynamics.t;
@@ -187,8 +236,10 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             let expect = |de: f64| bessel_i0(de / (2.0 * kt)).powi(-2);
             rows.push(vec![
                 r.inputs.model.n.to_string(),
+                num(kt),
                 num(*mu_c),
                 num(*mu_s),
+                num(family.mu_b1),
                 clamp.to_string(),
                 r.samples.frames.to_string(),
                 num(partial),
@@ -213,8 +264,10 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             ]);
             out.push(json!({
                 "N": r.inputs.model.n,
+                "T": kt,
                 "mu_c": mu_c,
                 "mu_s": mu_s,
+                "mu_b1": family.mu_b1,
                 "clamp_rings": clamp,
                 "frames": r.samples.frames,
                 "partial_fraction": partial,
@@ -277,7 +330,7 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
                 .with_color(color),
         );
     }
-    let mus: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    let mus: Vec<f64> = pts.iter().map(|p| p.1).collect();
     let (lo, hi) = mus
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &m| {
@@ -325,8 +378,10 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
         &ctx.dir.join("regime.csv"),
         &[
             "N",
+            "T",
             "mu_c",
             "mu_s",
+            "mu_b1",
             "clamp_rings",
             "frames",
             "partial_fraction",

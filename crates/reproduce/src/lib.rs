@@ -164,7 +164,7 @@ pub fn figures() -> Vec<FigureDef> {
         FigureDef {
             id: "regime",
             paper: "beyond",
-            what: "the search for the paper's confotronic regime: a box of μc × μs × clamping (N = 12, T = 3) mapped by ΔE of V(φ), of the deflection and of the counted P₁, the kinks at the transition and the mobility over the rotor's, against the paper's 12.5, 0.018 and 3×",
+            what: "the search for the paper's confotronic regime: a box of μc × μs × μb1 × clamping (N = 12, T = 3) and its candidate at N = 20, T = 3, 6, 10, mapped by ΔE of V(φ), of the deflection and of the counted P₁, the kinks at the transition and the mobility over the rotor's, against the paper's 12.5, 0.018 and 3×",
             run: figs_regime::regime,
         },
         FigureDef {

@@ -85,6 +85,15 @@ fn stopped(reason: usize, step: u64, target: u64, dirs: &str) -> anyhow::Error {
     })
 }
 
+/// The error of a run that a stop request reached before it began: nothing in `dirs` was
+/// touched (a checkpoint there still holds the step it held).
+fn not_started(reason: usize, dirs: &str) -> anyhow::Error {
+    anyhow::Error::new(Interrupted {
+        signal: i32::try_from(reason).unwrap_or(1),
+        message: format!("not started in {dirs} (stopped before it began; nothing changed)"),
+    })
+}
+
 /// The centerline: the ring means c_k, k = 0 … 2N (docs/model.md, *Observables*).
 pub fn centerline(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
     x.chunks(p)
@@ -609,7 +618,7 @@ pub fn run_ensemble(
             .join(", ")
     };
     if let Some(reason) = stop.requested() {
-        return Err(stopped(reason, 0, config.dynamics.steps, &dirs()));
+        return Err(not_started(reason, &dirs()));
     }
     let _locks = jobs
         .iter()
@@ -711,12 +720,7 @@ pub fn run_replica(
     progress: Progress,
 ) -> Result<Summary> {
     if let Some(reason) = stop_flag().requested() {
-        return Err(stopped(
-            reason,
-            0,
-            config.dynamics.steps,
-            &format!("`{}`", dir.display()),
-        ));
+        return Err(not_started(reason, &format!("`{}`", dir.display())));
     }
     let _lock = polytube_io::fsio::DirLock::acquire(dir)?;
     let (mut sim, mut outputs) = start(config, dir, replica, resume)?;
