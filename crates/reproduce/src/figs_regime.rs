@@ -129,7 +129,12 @@ fn points(ctx: &Ctx) -> Result<Vec<Point>> {
             super::Fidelity::Quick => quick(text),
             _ => text.to_string(),
         };
-        if ctx.fidelity == super::Fidelity::Quick && name != "regime-screen" {
+        // The quick fidelity: the screen's first points and the temperatures of the
+        // confirmation (its collapse), each tiny.
+        if ctx.fidelity == super::Fidelity::Quick
+            && name != "regime-screen"
+            && name != "regime-confirm"
+        {
             continue;
         }
         let plan_path = ctx.runs.join(format!("{name}.toml"));
@@ -159,6 +164,94 @@ fn points(ctx: &Ctx) -> Result<Vec<Point>> {
         }
     }
     Ok(pts)
+}
+
+/// The paper's collapse (its Fig. 10) at the points measured at several temperatures (the
+/// same N, μs, μb1, clamping and μc): D_φ/D_φ0 against T, beside I0(ΔE/2kT)⁻² with each
+/// temperature's own barrier ΔE_V(T) and with the barrier of the lowest temperature held
+/// fixed, the paper's assumption of one ΔE.
+fn collapse(pts: &[Point]) -> Result<Figure> {
+    let mut fig = Figure::new(
+        "Mobility against T: the barrier factor with one Delta E or with Delta E(T)",
+        "T (kB T0)",
+        "D_phi / D_phi0",
+    );
+    fig.legend = LegendPosition::UpperLeft;
+    let same = |a: &Point, b: &Point| {
+        let (fa, fb) = (&a.0, &b.0);
+        fa.n == fb.n
+            && fa.mu_s == fb.mu_s
+            && fa.mu_b1 == fb.mu_b1
+            && fa.clamp == fb.clamp
+            && a.1 == b.1
+    };
+    let mut done: Vec<usize> = Vec::new();
+    let mut k = 0;
+    for i in 0..pts.len() {
+        if done.contains(&i) {
+            continue;
+        }
+        let mut set: Vec<usize> = (i..pts.len()).filter(|&j| same(&pts[i], &pts[j])).collect();
+        done.extend(&set);
+        set.sort_by(|&a, &b| pts[a].0.t.total_cmp(&pts[b].0.t));
+        if set.len() < 2 {
+            continue;
+        }
+        let color = PALETTE[k % PALETTE.len()];
+        k += 1;
+        let (mut ts, mut mob, mut mob_se, mut own) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut de_low = f64::NAN;
+        for &j in &set {
+            let (f, _, r) = &pts[j];
+            let (m, m_se) = val(&r.diffusion.as_ref().and_then(|d| d.mobility));
+            let (rot, _) = val(&r.rotor.as_ref().and_then(|x| x.d_tilde0));
+            let (de_v, _) = val(&r.barrier.as_ref().and_then(|b| b.delta_e));
+            if de_low.is_nan() {
+                de_low = de_v;
+            }
+            if (m / rot).is_finite() {
+                ts.push(f.t);
+                mob.push(m / rot);
+                mob_se.push(if m_se.is_finite() { m_se / rot } else { 0.0 });
+            }
+            if de_v.is_finite() {
+                own.push((f.t, bessel_i0(de_v / (2.0 * f.t)).powi(-2)));
+            }
+        }
+        let f0 = &pts[set[0]].0;
+        let name = format!(
+            "N = {}, mu_s = {:.0}, mu_c = {:.0}, {} rings",
+            f0.n, f0.mu_s, pts[set[0]].1, f0.clamp
+        );
+        fig = fig.with(
+            Series::points(&format!("{name}: measured"), ts.clone(), mob)
+                .with_errors(mob_se)
+                .with_color(color),
+        );
+        let (ot, ov): (Vec<f64>, Vec<f64>) = own.into_iter().unzip();
+        fig = fig.with(
+            Series::line("I0(Delta E_V(T) / 2kT)^-2, each T its own barrier", ot, ov)
+                .with_color(color),
+        );
+        if de_low.is_finite() {
+            let (t0, t1) = (f0.t, pts[*set.last().expect("two points")].0.t);
+            let grid: Vec<f64> = (0..=40).map(|i| t0 + (t1 - t0) * i as f64 / 40.0).collect();
+            let fixed: Vec<f64> = grid
+                .iter()
+                .map(|t| bessel_i0(de_low / (2.0 * t)).powi(-2))
+                .collect();
+            fig = fig.with(
+                Series::dashed(
+                    &format!("I0({de_low:.1} / 2kT)^-2, one barrier (the paper's collapse)"),
+                    grid,
+                    fixed,
+                )
+                .with_color(color),
+            );
+        }
+    }
+    Ok(fig)
 }
 
 /// The map of the explored box.
@@ -369,6 +462,7 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             Series::points("paper", vec![PAPER_BARRIER], vec![PAPER_BARRIER])
                 .with_color([20, 20, 20]),
         );
+    collapse(&pts)?.save(&ctx.dir, "regime_collapse")?;
     barrier.save(&ctx.dir, "regime_barrier")?;
     p1_fig.save(&ctx.dir, "regime_kinks")?;
     ratio_fig.save(&ctx.dir, "regime_transition")?;
