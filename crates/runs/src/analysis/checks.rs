@@ -6,10 +6,13 @@
 //! - no confostack in the frames: V(φ) and D_φ then describe a cylinder's wobble
 //!   ([`no_confostack`]);
 //! - replicas in different conformational states pooled ([`mixed_states`]);
-//! - the equilibration not over: the total energy still drifts ([`energy_drift`]).
+//! - the equilibration not over: the total energy still drifts ([`energy_drift`]);
+//! - runs under a bias on φ (an umbrella window): every number describes the biased
+//!   ensemble ([`biased`]).
 
 use super::report::{ConformationReport, DiffusionReport, ReplicaReport};
 use polytube_analysis::observables::stats::{block_means, mean_se};
+use polytube_core::bias::{BiasKind, BiasParams};
 
 /// Crossings between minima of V per minimum of the full turn (P minima) below which
 /// V(φ) and ΔE are flagged.
@@ -176,8 +179,21 @@ pub(super) fn energy_drift(dir: &str, energy: &[f64]) -> Option<String> {
     })
 }
 
+/// The warning for runs made under a restraint on φ (an umbrella window, `[bias]`): their
+/// histogram of φ, V(φ), ΔE, D_φ and the transition states are those of the biased
+/// ensemble, not of the tube.
+pub(super) fn biased(bias: Option<&BiasParams>) -> Option<String> {
+    let b = bias.filter(|b| b.kind == BiasKind::Umbrella && b.k > 0.0)?;
+    Some(format!(
+        "the runs carry a bias on phi (umbrella: k = {} kB·T0/rad², phi0 = {} rad): V(phi),          Delta E, D_phi and the transition states describe the restrained tube, not the free          one; join the windows of an umbrella plan with `polytube umbrella` for the unbiased          V(phi)",
+        b.k, b.phi0
+    ))
+}
+
 /// Everything the checks look at.
 pub(super) struct Evidence<'a> {
+    /// The runs' bias on φ, if any.
+    pub bias: Option<&'a BiasParams>,
     /// The replicas (their directories).
     pub replicas: &'a [ReplicaReport],
     /// Per replica, its unwrapped φ series and total energies after the skip.
@@ -201,6 +217,7 @@ pub(super) struct Evidence<'a> {
 /// Every warning the checks raise, in a fixed order.
 pub(super) fn warnings(ev: &Evidence) -> Vec<String> {
     let mut out = Vec::new();
+    out.extend(biased(ev.bias));
     if let Some(phase_min) = ev.phase_min {
         let (mut c, mut d) = (0, 0);
         for (phi, _) in &ev.series {
@@ -370,5 +387,19 @@ mod tests {
         // Too few rows, or energies missing from the file: no verdict.
         assert!(energy_drift("r", &relaxing[..30]).is_none());
         assert!(energy_drift("r", &[f64::NAN; 400]).is_none());
+    }
+
+    #[test]
+    fn a_biased_run_warns_and_a_free_one_does_not() {
+        assert!(biased(None).is_none());
+        let off = BiasParams {
+            kind: BiasKind::None,
+            ..BiasParams::default()
+        };
+        assert!(biased(Some(&off)).is_none());
+        let window = BiasParams::umbrella(120.0, 0.25);
+        let w = biased(Some(&window)).expect("a warning");
+        assert!(w.contains("k = 120") && w.contains("phi0 = 0.25"), "{w}");
+        assert!(w.contains("polytube umbrella"), "{w}");
     }
 }

@@ -148,6 +148,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
     );
 
     notes.warnings.extend(checks::warnings(&checks::Evidence {
+        bias: set.config.bias.as_ref(),
         replicas: &rows.replicas,
         series: rows
             .series
