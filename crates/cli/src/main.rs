@@ -52,8 +52,37 @@ enum Command {
     Umbrella(commands::umbrella::UmbrellaArgs),
 }
 
+/// A command line that clap refuses, as one line: its error and its tip, without the
+/// usage block (`--help` shows that).
+fn usage_error(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let lines: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:"))
+        .filter(|l| !l.is_empty() && !l.starts_with("For more information"))
+        .map(|l| l.strip_prefix("error: ").unwrap_or(l))
+        .collect();
+    format!("{} (see --help)", lines.join("; "))
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                e.exit();
+            }
+            eprintln!("polytube: error: {}", usage_error(&e));
+            return ExitCode::from(2);
+        }
+    };
     if let Err(e) = polytube::signals::catch_file_size_limit() {
         eprintln!("polytube: error: {}", error::one_line(&e));
         return ExitCode::FAILURE;

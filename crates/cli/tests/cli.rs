@@ -359,3 +359,30 @@ fn replicas_in_lanes_write_what_single_runs_write() {
     let b = std::fs::read(Path::new(&lanes).join("replica-000/final.xyz")).unwrap();
     assert!(a == b, "resumed lanes differ");
 }
+
+#[test]
+fn bench_reports_the_counted_flops_and_the_share_of_a_given_peak() {
+    let o = polytube(&[
+        "bench", "--quick", "--steps", "200", "--peak", "80", "--json",
+    ]);
+    let text = common::ok(&o);
+    let points: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let points = points.as_array().expect("a list of points");
+    assert_eq!(points.len(), 2, "{text}");
+    let f = |p: &serde_json::Value, k: &str| p[k].as_f64().unwrap_or(f64::NAN);
+    for p in points {
+        // The count of polytube_core::flops at N = 20: the crossed split costs more.
+        assert!(f(p, "flops_per_step") > 1.5e5, "{p}");
+        let g = f(p, "steps_per_second") * f(p, "flops_per_step") / 1e9;
+        assert!((f(p, "gflops_per_thread") - g).abs() <= 1e-9 * g, "{p}");
+        assert!((f(p, "share_of_peak") - g / 80.0).abs() <= 1e-9 * g, "{p}");
+    }
+    assert!(f(&points[1], "flops_per_step") > f(&points[0], "flops_per_step"));
+    assert_input_error(
+        &polytube(&["bench", "--quick", "--steps", "10", "--peak", "0"]),
+        "--peak",
+    );
+    // A value clap cannot parse is one line too, naming the flag.
+    assert_input_error(&polytube(&["bench", "--quick", "--peak", "fast"]), "--peak");
+    assert_input_error(&polytube(&["bench", "--no-such-flag"]), "--no-such-flag");
+}

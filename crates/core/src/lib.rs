@@ -9,7 +9,8 @@
 //! replica), [`noise`] (the streams and normal numbers, for one replica and for lanes),
 //! [`ensemble`] (several replicas in SIMD lanes, each bit-identical to its
 //! [`Simulation`], on the widest instruction set the CPU has), [`minimize`] and
-//! [`ground_state`] (zero temperature), [`thermo`] (temperature estimators), [`observe`]
+//! [`ground_state`] (zero temperature), [`thermo`] (temperature estimators), [`flops`]
+//! (the step's arithmetic, counted), [`observe`]
 //! (the run loop, and the hook through which anything watches a run), [`seeding`]
 //! (SplitMix64, from which every seed is derived), [`bias`] (the umbrella restraint on
 //! the free end's azimuth φ, applied by [`Simulation`] and by each [`Ensemble`] lane). Nothing here
@@ -19,6 +20,7 @@ pub mod bias;
 pub mod dynamics;
 pub mod energy;
 pub mod ensemble;
+pub mod flops;
 pub mod ground_state;
 mod integrate;
 mod kernel;

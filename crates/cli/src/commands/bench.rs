@@ -1,8 +1,11 @@
-//! `polytube bench`: steps per second of the default preset, the N scan and the replicas.
+//! `polytube bench`: steps per second of the default preset, the N scan and the replicas,
+//! with the GFlop/s they mean (the step's operations counted by `polytube_core::flops`)
+//! and, given the core's peak, their share of it.
 
 use anyhow::Result;
 use clap::Args;
 use polytube_core::dynamics::Simulation;
+use polytube_core::flops::step_flops;
 use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simd};
 use polytube_io::error::InputError;
 use rayon::prelude::*;
@@ -24,6 +27,10 @@ pub struct BenchArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// The peak GFlop/s of one core of this machine (its clock × FMA units × lanes × 2),
+    /// to report each case's share of it.
+    #[arg(long)]
+    pub peak: Option<f64>,
 }
 
 /// One measurement.
@@ -41,6 +48,13 @@ pub struct Point {
     pub steps_per_second: f64,
     /// Microseconds per step of one replica on one thread.
     pub us_per_step: f64,
+    /// Floating-point operations of one replica-step (forces and integrator, counted by
+    /// `polytube_core::flops`).
+    pub flops_per_step: u64,
+    /// GFlop/s per thread: `flops_per_step` × steps/s / threads.
+    pub gflops_per_thread: f64,
+    /// `gflops_per_thread` over `--peak`, when given.
+    pub share_of_peak: Option<f64>,
 }
 
 fn model(n: usize, d: Diagonals) -> ModelParams {
@@ -75,37 +89,52 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     if let Some(n) = args.scan.iter().find(|&&n| n == 0) {
         return Err(InputError::new(format!("--scan {n}: N must be at least 1")).into());
     }
+    if let Some(p) = args.peak.filter(|p| !(p.is_finite() && *p > 0.0)) {
+        return Err(InputError::new(format!("--peak {p}: must be a positive GFlop/s")).into());
+    }
     let mut points = Vec::new();
-    let mut push = |case: &str, n: usize, replicas: usize, threads: usize, sps: f64| {
+    let mut push = |case: &str, m: &ModelParams, replicas: usize, threads: usize, sps: f64| {
+        let flops = step_flops(m, &dynamics())?.total();
+        let gflops = flops as f64 * sps / threads as f64 / 1e9;
         let p = Point {
             case: case.to_string(),
-            n,
+            n: m.n,
             replicas,
             threads,
             steps_per_second: sps,
             us_per_step: 1e6 * threads as f64 / sps,
+            flops_per_step: flops,
+            gflops_per_thread: gflops,
+            share_of_peak: args.peak.map(|peak| gflops / peak),
         };
         if !args.json {
+            let share = p
+                .share_of_peak
+                .map_or(String::new(), |s| format!(" ({:.1} % of peak)", 100.0 * s));
             println!(
-                "{:<42} N = {:>3}  {:>10.0} steps/s  {:>8.2} µs/step  steps/s × N = {:.3e}",
+                "{:<42} N = {:>3}  {:>10.0} steps/s  {:>8.2} µs/step  steps/s × N = {:.3e}  {:>6.2} GFlop/s{share}",
                 p.case,
-                n,
+                m.n,
                 sps,
                 p.us_per_step,
-                sps * n as f64
+                sps * m.n as f64,
+                gflops
             );
         }
         points.push(p);
+        Ok::<(), anyhow::Error>(())
     };
     for d in [Diagonals::Zigzag, Diagonals::Crossed] {
-        let sps = measure(&model(20, d), args.steps, 0)?;
-        push(&format!("default preset, {}", d.name()), 20, 1, 1, sps);
+        let m = model(20, d);
+        let sps = measure(&m, args.steps, 0)?;
+        push(&format!("default preset, {}", d.name()), &m, 1, 1, sps)?;
     }
     if !args.quick {
         for &n in &args.scan {
             let steps = (args.steps * 20 / n as u64).max(100);
-            let sps = measure(&model(n, Diagonals::Zigzag), steps, 0)?;
-            push("N scan, zigzag", n, 1, 1, sps);
+            let m = model(n, Diagonals::Zigzag);
+            let sps = measure(&m, steps, 0)?;
+            push("N scan, zigzag", &m, 1, 1, sps)?;
         }
         let lanes = polytube_core::ensemble::LANES;
         for d in [Diagonals::Zigzag, Diagonals::Crossed] {
@@ -119,11 +148,11 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
                 let sps = (reps.len() as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
                 push(
                     &format!("{lanes} replicas in {} lanes, {}", simd.name(), d.name()),
-                    20,
+                    &model(20, d),
                     reps.len(),
                     1,
                     sps,
-                );
+                )?;
             }
         }
         let threads = rayon::current_num_threads();
@@ -141,11 +170,11 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         let sps = (reps as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
         push(
             &format!("{reps} replicas on {threads} threads"),
-            20,
+            &zigzag,
             reps,
             threads,
             sps,
-        );
+        )?;
         let t = Instant::now();
         let reps = lanes * threads;
         (0..threads)
@@ -163,11 +192,11 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
                 "{reps} replicas in {} lanes on {threads} threads",
                 Simd::detect().name()
             ),
-            20,
+            &zigzag,
             reps,
             threads,
             sps,
-        );
+        )?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&points)?);
