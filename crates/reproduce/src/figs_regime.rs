@@ -32,28 +32,43 @@ const PAPER_BARRIER: f64 = 12.5;
 const FIT_SCREEN: (f64, f64) = (20.0, 80.0);
 const FIT_CONFIRM: (f64, f64) = (100.0, 300.0);
 
+/// How the figure treats a plan's sweep at the standard and full fidelities.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Runs {
+    /// Runs (or resumes) it to its end: the screens, an hour or so on 2 cores.
+    ToTheEnd,
+    /// Analyses its runs as they stand in the figure's run folder, without running them
+    /// (the confirmation: hours, extended across sessions with `polytube sweep`), and
+    /// leaves it out when the folder is not there. `regime.csv` gives the steps reached.
+    AsTheyStand,
+}
+
 /// The plans, as in the repository's examples (so that a sweep run from them can be placed
-/// in the figure's run folder), each with its fit range of D_φ.
-const PLANS: [(&str, &str, (f64, f64)); 4] = [
+/// in the figure's run folder), each with its fit range of D_φ and how it is run.
+const PLANS: [(&str, &str, (f64, f64), Runs); 4] = [
     (
         "regime-screen",
         include_str!("../../../examples/regime-screen.toml"),
         FIT_SCREEN,
+        Runs::ToTheEnd,
     ),
     (
         "regime-screen-soft",
         include_str!("../../../examples/regime-screen-soft.toml"),
         FIT_SCREEN,
+        Runs::ToTheEnd,
     ),
     (
         "regime-screen-b1",
         include_str!("../../../examples/regime-screen-b1.toml"),
         FIT_SCREEN,
+        Runs::ToTheEnd,
     ),
     (
         "regime-confirm",
         include_str!("../../../examples/regime-confirm.toml"),
         FIT_CONFIRM,
+        Runs::AsTheyStand,
     ),
 ];
 
@@ -119,12 +134,13 @@ impl Family {
     }
 }
 
-/// Runs (or resumes) the screen's sweeps and analyses every point.
+/// Runs (or resumes) the screen's sweeps, and analyses every point of them and of the
+/// confirmation as it stands.
 fn points(ctx: &Ctx) -> Result<Vec<Point>> {
     let mut pts = Vec::new();
     std::fs::create_dir_all(&ctx.runs)
         .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
-    for (name, text, fit) in PLANS {
+    for (name, text, fit, runs) in PLANS {
         let text = match ctx.fidelity {
             super::Fidelity::Quick => quick(text),
             _ => text.to_string(),
@@ -137,14 +153,26 @@ fn points(ctx: &Ctx) -> Result<Vec<Point>> {
         {
             continue;
         }
+        let as_they_stand = runs == Runs::AsTheyStand && ctx.fidelity != super::Fidelity::Quick;
+        let folder = ctx.runs.join(name);
+        if as_they_stand && !folder.is_dir() {
+            continue;
+        }
         let plan_path = ctx.runs.join(format!("{name}.toml"));
         polytube_io::fsio::write_atomic(&plan_path, text.as_bytes())?;
-        let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&ctx.runs.join(name)))?;
-        sweep.setup()?;
+        let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&folder))?;
         let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
-        sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
+        if !as_they_stand {
+            sweep.setup()?;
+            sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
+        }
         for i in tasks {
-            let set = discover(&[sweep.point_dir(i)])?;
+            let set = match discover(&[sweep.point_dir(i)]) {
+                Ok(set) => set,
+                // A point of the confirmation not started yet.
+                Err(_) if as_they_stand => continue,
+                Err(e) => return Err(e),
+            };
             let m = &set.config.model;
             let family = Family {
                 n: m.n,
@@ -327,6 +355,14 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             let (full, _) = val(&conf.and_then(|c| c.fractions.full));
             let (lc, lcse) = val(&conf.and_then(|c| c.coherence_length));
             let expect = |de: f64| bessel_i0(de / (2.0 * kt)).powi(-2);
+            // The steps the replicas reached (the same for a finished point).
+            let steps = r
+                .inputs
+                .replicas
+                .iter()
+                .filter_map(|x| x.last_step)
+                .min()
+                .unwrap_or(0);
             rows.push(vec![
                 r.inputs.model.n.to_string(),
                 num(kt),
@@ -334,6 +370,7 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
                 num(*mu_s),
                 num(family.mu_b1),
                 clamp.to_string(),
+                steps.to_string(),
                 r.samples.frames.to_string(),
                 num(partial),
                 num(full),
@@ -362,6 +399,7 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
                 "mu_s": mu_s,
                 "mu_b1": family.mu_b1,
                 "clamp_rings": clamp,
+                "steps_reached": steps,
                 "frames": r.samples.frames,
                 "partial_fraction": partial,
                 "full_fraction": full,
@@ -477,6 +515,7 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             "mu_s",
             "mu_b1",
             "clamp_rings",
+            "steps_reached",
             "frames",
             "partial_fraction",
             "full_fraction",
