@@ -95,34 +95,11 @@ fn not_started(reason: usize, dirs: &str) -> anyhow::Error {
 }
 
 /// The centerline: the ring means c_k, k = 0 … 2N (docs/model.md, *Observables*).
-pub fn centerline(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
-    x.chunks(p)
-        .map(|ring| {
-            let mut c = [0.0; 3];
-            for v in ring {
-                for i in 0..3 {
-                    c[i] += v[i];
-                }
-            }
-            c.map(|s| s / ring.len() as f64)
-        })
-        .collect()
-}
+pub use polytube_analysis::observables::geometry::ring_means as centerline;
 
 /// Unwraps an azimuth against the previous unwrapped value.
-pub fn unwrap_next(prev: Option<f64>, raw: f64) -> f64 {
-    match prev {
-        None => raw,
-        Some(p) => {
-            let tau = std::f64::consts::TAU;
-            raw + tau * ((p - raw) / tau).round()
-        }
-    }
-}
+pub use polytube_analysis::observables::geometry::unwrap_next;
 
-/// The φ of the first row of the time series at `path` (its first `len` bytes) whose ρ is
-/// at least [`PHI_MIN_RHO`]: `Some(None)` when no row is, `None` when the file cannot be
-/// read or is not a polytube time series. Reads only up to that row.
 fn first_defined_phi(path: &Path, len: u64) -> Option<Option<f64>> {
     use std::io::{BufRead, BufReader, Read};
     let reader = BufReader::new(File::open(path).ok()?.take(len));

@@ -13,7 +13,7 @@
 
 use serde::Serialize;
 
-use super::stats::{fit_through_origin, wrap_angle, BlockedStats};
+use super::stats::{fit_through_origin, BlockedStats};
 use super::{ObservablesError, Result};
 
 /// Dimensions of the lattice: P protofilaments, N sections (docs/model.md, *The lattice*).
@@ -94,8 +94,14 @@ impl LatticeShape {
 /// Centerline c_k = (1/P) Σ_j r(k, j), k = 0 … 2N, at arc length s_k = k.
 pub fn centerline(frame: &[[f64; 3]], shape: &LatticeShape) -> Result<Vec<[f64; 3]>> {
     shape.check_frame(frame)?;
-    let p = shape.p();
-    Ok(frame
+    Ok(ring_means(frame, shape.p()))
+}
+
+/// The mean of every `p` consecutive vertices (a ring's), in their order: the centerline
+/// of a frame whose length is a multiple of `p` ([`centerline`] checks it against a
+/// lattice; the run directory's writer calls this directly on a simulation's positions).
+pub fn ring_means(frame: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
+    frame
         .chunks_exact(p)
         .map(|ring| {
             let mut c = [0.0; 3];
@@ -106,7 +112,7 @@ pub fn centerline(frame: &[[f64; 3]], shape: &LatticeShape) -> Result<Vec<[f64; 
             }
             c.map(|x| x / p as f64)
         })
-        .collect())
+        .collect()
 }
 
 /// The end of the centerline, c_2N, with its azimuth and distance from the axis.
@@ -145,7 +151,7 @@ pub fn end_point(centerline: &[[f64; 3]]) -> Result<EndPoint> {
 /// removed). Valid when the true change between samples is below π.
 #[derive(Serialize, Debug, Clone, Copy, Default, PartialEq)]
 pub struct PhaseUnwrapper {
-    last: Option<(f64, f64)>,
+    last: Option<f64>,
 }
 
 impl PhaseUnwrapper {
@@ -154,14 +160,26 @@ impl PhaseUnwrapper {
         Self::default()
     }
 
-    /// Takes a raw angle and returns the continuous (unwrapped) one.
+    /// Takes a raw angle and returns the continuous (unwrapped) one: `raw` moved by the
+    /// multiple of 2π that brings it nearest the previous unwrapped value, so that every
+    /// output is its raw angle plus an exact multiple of 2π and rounding never accumulates.
     pub fn push(&mut self, raw: f64) -> f64 {
-        let out = match self.last {
-            None => raw,
-            Some((last_raw, last_out)) => last_out + wrap_angle(raw - last_raw),
-        };
-        self.last = Some((raw, out));
+        let out = unwrap_next(self.last, raw);
+        self.last = Some(out);
         out
+    }
+}
+
+/// One step of [`PhaseUnwrapper`]: `raw` moved by the multiple of 2π nearest to the
+/// previous unwrapped value `prev` (unchanged when there is none). The time series of a
+/// run directory unwrap φ with it as they are written.
+pub fn unwrap_next(prev: Option<f64>, raw: f64) -> f64 {
+    match prev {
+        None => raw,
+        Some(p) => {
+            let tau = std::f64::consts::TAU;
+            raw + tau * ((p - raw) / tau).round()
+        }
     }
 }
 
@@ -446,6 +464,7 @@ impl DeflectionAccumulator {
 mod tests {
     use super::super::test_support::arc_frame;
     use super::*;
+    use crate::observables::stats::wrap_angle;
     use std::f64::consts::PI;
 
     #[test]
