@@ -18,6 +18,8 @@
 //! - [`special`]: complete elliptic integrals K, E (AGM), Jacobi sn, cn, dn (descending
 //!   Landen) and the modified Bessel function I0, written here since no one crate has all
 //!   of them; [`poly`]: real roots of small polynomials.
+//! - [`report`]: the models as `polytube theory …` and `polytube.theory` give them: the
+//!   checks of the user's arguments, the JSON object and the readable report.
 //!
 //! To add a model: a new file with a `//!` header giving its formulas and the paper's
 //! equation, functions returning `Result<_, TheoryError>` on invalid input, result
@@ -29,6 +31,7 @@ pub mod kink;
 pub mod kink_deflection;
 pub mod kink_density;
 pub mod poly;
+pub mod report;
 pub mod rotor;
 pub mod special;
 pub mod three_circle;
