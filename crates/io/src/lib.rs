@@ -1,13 +1,14 @@
 //! What polytube reads and writes, apart from the physics: the versioned TOML
 //! configuration and the presets of the paper's experiments ([`config`], [`presets`]), the
 //! frame formats ([`xyz`], [`vtk`]), the files of a run directory and the checkpoint
-//! format ([`run_files`]), crash-safe writes ([`fsio`]) and the error classes that tell bad
+//! format ([`run_files`]), the one frame a tool reads with its model ([`frames`]), crash-safe writes ([`fsio`]) and the error classes that tell bad
 //! input from failures ([`error`]).
 //!
 //! Nothing here runs a simulation: `polytube-runs` does, over these formats.
 
 pub mod config;
 pub mod error;
+pub mod frames;
 pub mod fsio;
 pub mod presets;
 pub mod run_files;

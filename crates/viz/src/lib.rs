@@ -5,5 +5,6 @@
 //! builds plotters.
 
 pub mod analysis_plots;
+pub mod pictures;
 pub mod plot;
 pub mod render;

@@ -1,4 +1,6 @@
 //! `polytube energy`, `minimize`, `ground-state` and `presets`: zero-temperature tools.
+//! The frames and their model come from `polytube_io::frames`, the results from
+//! `polytube_runs::statics`; this file parses the arguments and prints.
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -7,12 +9,9 @@ use polytube_core::ground_state::{search, SearchOptions};
 use polytube_core::minimize::MinimizeOptions;
 use polytube_io::config::RunConfig;
 use polytube_io::error::InputError;
+use polytube_io::frames::{frame_config, read_positions, write_positions};
 use polytube_io::fsio::write_atomic;
-use polytube_io::run_files::names;
-use polytube_io::xyz::{
-    format_frame, read_frame, ExpectedCount, FrameOut, Precision, Species, Which,
-};
-use serde_json::{json, Map, Value};
+use polytube_runs::statics::{self, looser_ftol, unconverged_path};
 use std::path::{Path, PathBuf};
 
 /// Where the model comes from: a config file, a preset, overrides.
@@ -52,70 +51,6 @@ impl ModelSource {
     }
 }
 
-/// The run directory's configuration for a file in it: `config.toml` next to the file,
-/// or in the parent of a `replica-*` folder.
-pub fn run_dir_config(file: &Path) -> Option<PathBuf> {
-    let dir = file.parent()?;
-    let dir = if dir.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        dir
-    };
-    let here = dir.join(names::CONFIG);
-    if here.exists() {
-        return Some(here);
-    }
-    let is_replica = dir
-        .file_name()
-        .is_some_and(|n| n.to_string_lossy().starts_with("replica-"));
-    if is_replica {
-        let up = dir.parent()?.join(names::CONFIG);
-        if up.exists() {
-            return Some(up);
-        }
-    }
-    None
-}
-
-/// The model of a frame: `--config`/`--preset` if given, else the run directory's
-/// configuration, else the default preset; `--set` on top.
-fn frame_config(
-    frame: &Path,
-    config: Option<&Path>,
-    preset: Option<&str>,
-    sets: &[String],
-) -> Result<RunConfig, InputError> {
-    let found;
-    let file = match (config, preset) {
-        (Some(c), _) => Some(c),
-        (None, Some(_)) => None,
-        (None, None) => {
-            found = run_dir_config(frame);
-            found.as_deref()
-        }
-    };
-    RunConfig::resolve(file, preset, sets).map_err(InputError::from)
-}
-
-/// Which frame of an XYZ file.
-fn which(frame: Option<usize>) -> Which {
-    match frame {
-        Some(k) => Which::Index(k),
-        None => Which::Last,
-    }
-}
-
-/// Reads the positions of a frame for the model.
-pub fn read_positions(
-    path: &Path,
-    frame: Option<usize>,
-    model: &polytube_core::ModelParams,
-) -> Result<Vec<[f64; 3]>> {
-    let f = read_frame(path, which(frame), Some(ExpectedCount::for_model(model)))
-        .map_err(InputError::from)?;
-    Ok(f.positions)
-}
-
 /// Arguments of `polytube energy`.
 #[derive(Debug, Args)]
 pub struct EnergyArgs {
@@ -134,56 +69,11 @@ pub struct EnergyArgs {
     pub forces: bool,
 }
 
-/// The ten energy keys as a JSON object (and the forces, if given).
-pub fn energy_json(e: &polytube_core::EnergyTerms, forces: Option<&[[f64; 3]]>) -> Value {
-    let mut m = Map::new();
-    for (k, v) in polytube_core::EnergyTerms::KEYS.iter().zip(e.values()) {
-        m.insert((*k).to_string(), json!(v));
-    }
-    if let Some(f) = forces {
-        m.insert("forces".into(), json!(f));
-    }
-    Value::Object(m)
-}
-
 /// Runs `polytube energy`.
 pub fn energy(args: &EnergyArgs) -> Result<()> {
     let cfg = args.source.resolve_for_frame(&args.xyz)?;
     let x = read_positions(&args.xyz, args.frame, &cfg.model)?;
-    let ff = ForceField::new(&cfg.model).map_err(|e| InputError::new(e.to_string()))?;
-    let (e, mut f) = ff.energy_forces(&x);
-    // A frame the model cannot evaluate (a coordinate near the largest float, vertices on
-    // top of each other) is bad input, not a result.
-    let bad_term = polytube_core::EnergyTerms::KEYS
-        .iter()
-        .zip(e.values())
-        .find(|(_, v)| !v.is_finite());
-    let bad_force = f.iter().position(|v| v.iter().any(|c| !c.is_finite()));
-    if bad_term.is_some() || bad_force.is_some() {
-        let what = match (bad_term, bad_force) {
-            (Some((k, v)), _) => format!("the energy term {k} is {v}"),
-            (None, Some(i)) => format!("the force on vertex {i} is not finite"),
-            (None, None) => unreachable!("checked"),
-        };
-        return Err(InputError::new(format!(
-            "`{}`: {what}: the frame's positions give no finite energy (overlapping vertices or coordinates too large)",
-            args.xyz.display()
-        ))
-        .into());
-    }
-    // With a [bias] in --config: its energy as a term of its own (not in `total`, the
-    // lattice's energy), its forces added to the printed ones.
-    let bias = match polytube_runs::umbrella::bias_of(&cfg)? {
-        Some(b) => Some(
-            b.apply(&x, &mut f)
-                .map_err(|e| InputError::new(format!("`{}`: {e}", args.xyz.display())))?,
-        ),
-        None => None,
-    };
-    let mut out = energy_json(&e, args.forces.then_some(&f[..]));
-    if let (Some(b), Value::Object(m)) = (bias, &mut out) {
-        m.insert("bias".into(), json!(b));
-    }
+    let out = statics::frame_energy(&cfg, &x, args.forces, &args.xyz)?;
     println!("{}", serde_json::to_string(&out)?);
     Ok(())
 }
@@ -245,50 +135,6 @@ fn minimize_options(ftol: f64, max_steps: usize) -> Result<MinimizeOptions> {
     })
 }
 
-/// Writes positions as one full-precision extended XYZ frame, with the hinge sines.
-pub fn write_positions(path: &Path, ff: &ForceField, x: &[[f64; 3]], fixed: usize) -> Result<()> {
-    let s2 = ff.vertex_hinge_sines(&ff.hinge_sines(x));
-    let species: Vec<&str> = (0..x.len())
-        .map(|i| if i < fixed { "B" } else { "C" })
-        .collect();
-    let text = format_frame(
-        &FrameOut {
-            positions: x,
-            species: Species::PerVertex(&species),
-            scalar: Some(("s2", &s2)),
-            time: 0.0,
-            step: 0,
-        },
-        Precision::Full,
-    )?;
-    write_atomic(path, text.as_bytes())
-}
-
-/// `OUT.unconverged.xyz` for `OUT.xyz` (the extension kept, "unconverged" before it).
-pub fn unconverged_path(out: &Path) -> PathBuf {
-    let stem = out
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = out
-        .extension()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "xyz".into());
-    out.with_file_name(format!("{stem}.unconverged.{ext}"))
-}
-
-/// A loose tolerance to suggest after a failure: the largest force reached, rounded up to
-/// one significant digit.
-fn looser_ftol(fmax: f64) -> String {
-    if !(fmax.is_finite() && fmax > 0.0) {
-        return "1e-3".into();
-    }
-    let e = fmax.log10().floor();
-    let m = (fmax / 10f64.powf(e)).ceil();
-    let (m, e) = if m >= 10.0 { (1.0, e + 1.0) } else { (m, e) };
-    format!("{m}e{e}")
-}
-
 /// Runs `polytube minimize`.
 pub fn minimize_cmd(args: &MinimizeArgs) -> Result<()> {
     use std::io::IsTerminal;
@@ -331,15 +177,7 @@ pub fn minimize_cmd(args: &MinimizeArgs) -> Result<()> {
         eprintln!();
     }
     let finite = x.iter().flatten().all(|v| v.is_finite());
-    let sc = polytube_core::ground_state::curved_minimum(cfg.model.a, cfg.model.b, cfg.model.c);
-    let rings = polytube_core::ground_state::classify_rings(&ff.hinge_sines(&x), cfg.model.p, sc);
-    let out = json!({
-        "converged": rep.converged,
-        "steps": rep.steps,
-        "max_force": rep.max_force,
-        "energy": energy_json(&rep.energy, None),
-        "rings": rings,
-    });
+    let out = statics::minimize_json(&cfg, &ff, &rep, &x);
     println!("{}", serde_json::to_string_pretty(&out)?);
     if rep.converged && finite {
         if let Some(o) = &args.out {
@@ -419,52 +257,7 @@ pub fn ground_state(args: &GroundStateArgs) -> Result<()> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&gs)?);
     } else {
-        println!(
-            "ground-state search: P = {}, N = {}, {} split, μs = {}, μb1 = {}, μc = {}",
-            cfg.model.p,
-            cfg.model.n,
-            cfg.model.diagonals.name(),
-            cfg.model.mu_s,
-            cfg.model.mu_b1,
-            cfg.model.mu_c
-        );
-        println!(
-            "  {:<18} {:>14} {:>6} {:>9}  rings / hinge pattern",
-            "start", "energy", "conv", "max|F|"
-        );
-        for (i, c) in gs.candidates.iter().enumerate() {
-            let rings: Vec<String> = c
-                .rings
-                .iter()
-                .map(|r| format!("{r:?}").to_lowercase())
-                .collect();
-            println!(
-                "{} {:<18} {:>14.5} {:>6} {:>9.1e}  {} {}",
-                if i == gs.best { "*" } else { " " },
-                c.start,
-                c.energy.total,
-                c.minimize.converged,
-                c.minimize.max_force,
-                summarize_rings(&rings),
-                if c.pattern.len() <= 4 {
-                    c.pattern.join("|")
-                } else {
-                    String::new()
-                }
-            );
-        }
-        let b = gs.best();
-        println!(
-            "lowest: `{}`, E = {:.5}, {}",
-            b.start,
-            b.energy.total,
-            summarize_rings(
-                &b.rings
-                    .iter()
-                    .map(|r| format!("{r:?}").to_lowercase())
-                    .collect::<Vec<_>>()
-            )
-        );
+        print!("{}", statics::ground_state_table(&cfg, &gs));
     }
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
@@ -482,19 +275,6 @@ pub fn ground_state(args: &GroundStateArgs) -> Result<()> {
         )?;
     }
     Ok(())
-}
-
-fn summarize_rings(rings: &[String]) -> String {
-    if rings.len() == 1 {
-        return rings[0].clone();
-    }
-    let count = |k: &str| rings.iter().filter(|r| *r == k).count();
-    format!(
-        "{} cylinder, {} partial, {} full",
-        count("cylinder"),
-        count("partial"),
-        count("full")
-    )
 }
 
 /// Arguments of `polytube presets`.
