@@ -1,0 +1,405 @@
+use super::*;
+use std::f64::consts::PI;
+
+/// The reference cylinder: P columns, `rings` rings, vertex (k, j) at index k·P + j.
+fn cylinder(p: usize, rings: usize) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
+    let r = 1.0 / (2.0 * (PI / p as f64).sin());
+    let mut pos = Vec::new();
+    for k in 0..rings {
+        for j in 0..p {
+            let th = 2.0 * PI * j as f64 / p as f64;
+            pos.push([r * th.cos(), r * th.sin(), k as f64]);
+        }
+    }
+    let mut tris = Vec::new();
+    for k in 0..rings - 1 {
+        for j in 0..p {
+            let (a, b) = (k * p + j, k * p + (j + 1) % p);
+            let (c, d) = ((k + 1) * p + (j + 1) % p, (k + 1) * p + j);
+            tris.push([a, b, c]);
+            tris.push([a, c, d]);
+        }
+    }
+    (pos, tris)
+}
+
+fn plain(width: u32, height: u32) -> RenderOptions {
+    RenderOptions {
+        width,
+        height,
+        view: View {
+            azimuth_deg: 0.0,
+            elevation_deg: 0.0,
+            zoom: 1.0,
+        },
+        legend: false,
+        draw_edges: false,
+        specular: 0.0,
+        supersample: 1,
+        ..RenderOptions::default()
+    }
+}
+
+fn is_background(c: Rgb) -> bool {
+    c == [255, 255, 255]
+}
+
+#[test]
+fn cylinder_fills_a_symmetric_box() {
+    let (pos, tris) = cylinder(13, 9);
+    let scalar = vec![0.0; pos.len()];
+    let scene = Scene {
+        positions: &pos,
+        triangles: &tris,
+        scalar: &scalar,
+        ..Scene::default()
+    };
+    let img = render(&scene, &plain(400, 400)).unwrap();
+    assert_eq!(
+        (img.width, img.height, img.data.len()),
+        (400, 400, 400 * 400 * 3)
+    );
+    // The tube covers the centre, not the corners.
+    assert!(!is_background(img.pixel(200, 200).unwrap()));
+    assert!(is_background(img.pixel(2, 2).unwrap()));
+    // Seen along +X at elevation 0 the tube is mirror symmetric left to right: the
+    // covered pixels of every row are mirror images.
+    let mut asym = 0;
+    let mut covered = 0;
+    let (mut xmin, mut xmax, mut ymin, mut ymax) = (u32::MAX, 0, u32::MAX, 0);
+    for y in 0..400 {
+        for x in 0..400 {
+            let here = !is_background(img.pixel(x, y).unwrap());
+            let mirror = !is_background(img.pixel(399 - x, y).unwrap());
+            if here {
+                covered += 1;
+                (xmin, xmax, ymin, ymax) = (xmin.min(x), xmax.max(x), ymin.min(y), ymax.max(y));
+            }
+            if here != mirror {
+                asym += 1;
+            }
+        }
+    }
+    assert!(asym * 1000 <= covered, "{asym} asymmetric of {covered}");
+    // The covered box has the tube's projected aspect: height 8, width 2R·max sin θ.
+    let r = 1.0 / (2.0 * (PI / 13.0).sin());
+    let half_width = (0..13)
+        .map(|j| r * (2.0 * PI * j as f64 / 13.0).sin())
+        .fold(0.0f64, f64::max);
+    let expected = 8.0 / (2.0 * half_width);
+    let got = (ymax - ymin + 1) as f64 / (xmax - xmin + 1) as f64;
+    assert!(
+        (got / expected - 1.0).abs() < 0.02,
+        "aspect {got} vs {expected}"
+    );
+    // And it fills the box nearly completely (a projected cylinder is a rectangle).
+    let box_area = ((xmax - xmin + 1) * (ymax - ymin + 1)) as f64;
+    assert!(covered as f64 > 0.98 * box_area);
+}
+
+#[test]
+fn colours_follow_the_scalar_and_clamping() {
+    let (pos, tris) = cylinder(13, 9);
+    let scalar: Vec<f64> = (0..pos.len())
+        .map(|i| if i / 13 >= 4 { 1.0 } else { -1.0 })
+        .collect();
+    let clamped: Vec<usize> = (0..26).collect();
+    let scene = Scene {
+        positions: &pos,
+        triangles: &tris,
+        scalar: &scalar,
+        clamped: &clamped,
+        ..Scene::default()
+    };
+    let img = render(&scene, &plain(300, 600)).unwrap();
+    // Find the tube's vertical extent along the centre column.
+    let col: Vec<Rgb> = (0..600).map(|y| img.pixel(150, y).unwrap()).collect();
+    let top = col.iter().position(|c| !is_background(*c)).unwrap() as f64;
+    let bottom = col.iter().rposition(|c| !is_background(*c)).unwrap() as f64;
+    let at = |z: f64| col[(bottom - z / 8.0 * (bottom - top)).round() as usize];
+    let red = at(7.0);
+    let blue = at(2.5);
+    let grey = at(0.5);
+    assert!(red[0] > red[2] + 60, "{red:?}");
+    assert!(blue[2] > blue[0] + 60, "{blue:?}");
+    let spread = grey.iter().max().unwrap() - grey.iter().min().unwrap();
+    assert!(spread < 10 && grey[0] < 120, "{grey:?}");
+}
+
+#[test]
+fn z_buffer_keeps_the_nearest_surface() {
+    // Two squares facing the camera (+X), the nearer one (x = 1) red, drawn first or last.
+    let pos = vec![
+        [0.0, -1.0, -1.0],
+        [0.0, 1.0, -1.0],
+        [0.0, 1.0, 1.0],
+        [0.0, -1.0, 1.0],
+        [1.0, -0.5, -0.5],
+        [1.0, 0.5, -0.5],
+        [1.0, 0.5, 0.5],
+        [1.0, -0.5, 0.5],
+    ];
+    let scalar = vec![-1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0];
+    for far_first in [true, false] {
+        let far = [[0, 1, 2], [0, 2, 3]];
+        let near = [[4, 5, 6], [4, 6, 7]];
+        let tris: Vec<[usize; 3]> = if far_first {
+            far.iter().chain(&near).copied().collect()
+        } else {
+            near.iter().chain(&far).copied().collect()
+        };
+        let scene = Scene {
+            positions: &pos,
+            triangles: &tris,
+            scalar: &scalar,
+            ..Scene::default()
+        };
+        let img = render(&scene, &plain(200, 200)).unwrap();
+        let c = img.pixel(100, 100).unwrap();
+        assert!(c[0] > c[2] + 60, "centre should be red, got {c:?}");
+        let c = img.pixel(100, 30).unwrap();
+        assert!(c[2] > c[0] + 60, "rim should be blue, got {c:?}");
+    }
+}
+
+#[test]
+fn hidden_edges_stay_hidden() {
+    let (pos, tris) = cylinder(13, 9);
+    let scene = Scene {
+        positions: &pos,
+        triangles: &tris,
+        ..Scene::default()
+    };
+    let without = render(&scene, &plain(300, 300)).unwrap();
+    let opts = RenderOptions {
+        draw_edges: true,
+        edge_width: 1.5,
+        ..plain(300, 300)
+    };
+    let with = render(&scene, &opts).unwrap();
+    let darker = without
+        .data
+        .iter()
+        .zip(&with.data)
+        .filter(|(a, b)| (**b as i32) + 20 < **a as i32)
+        .count()
+        / 3;
+    assert!(darker > 500, "edges should show, {darker} darker pixels");
+    // Seen from 30° above, the back half of the tube is hidden by the front (except
+    // where the open top shows the inside): far fewer edge pixels than the same edges
+    // drawn with no surface to hide them.
+    let top = RenderOptions {
+        view: View {
+            azimuth_deg: 0.0,
+            elevation_deg: 30.0,
+            zoom: 1.0,
+        },
+        ..opts
+    };
+    let shaded = render(&scene, &top).unwrap();
+    let edges_only = {
+        let mut c = Canvas::new(300, 300, [255, 255, 255]);
+        let layout = Layout::new(&top, false);
+        let cam = place_camera(&scene, &top, &layout);
+        let p: Vec<_> = pos.iter().map(|v| cam.project(*v)).collect();
+        for t in &tris {
+            for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                c.line(p[u], p[v], 0.75, f64::INFINITY, [40.0; 3], 1.0);
+            }
+        }
+        c.downsample(1)
+    };
+    let dark = |img: &RgbImage| {
+        img.data
+            .chunks(3)
+            .filter(|c| c.iter().all(|v| *v < 90))
+            .count()
+    };
+    assert!(
+        dark(&shaded) < dark(&edges_only) * 3 / 4,
+        "{} vs {}",
+        dark(&shaded),
+        dark(&edges_only)
+    );
+}
+
+#[test]
+fn writes_a_png_of_the_right_size() {
+    let (pos, tris) = cylinder(13, 9);
+    let scalar: Vec<f64> = (0..pos.len())
+        .map(|i| ((i % 13) as f64 - 6.0) / 6.0)
+        .collect();
+    let centerline: Vec<[f64; 3]> = (0..9).map(|k| [0.0, 0.0, k as f64]).collect();
+    let scene = Scene {
+        positions: &pos,
+        triangles: &tris,
+        scalar: &scalar,
+        centerline: &centerline,
+        ..Scene::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tube.png");
+    let opts = RenderOptions {
+        width: 320,
+        height: 240,
+        title: "reference cylinder".into(),
+        ..RenderOptions::default()
+    };
+    render_png(&scene, &opts, &path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(plot::png_dimensions(&bytes).unwrap(), (320, 240));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn colour_bar_ticks() {
+    assert_eq!(format_tick(0.35, 0.35), "0.35");
+    assert_eq!(format_tick(-0.175, 0.35), "−0.175");
+    assert_eq!(format_tick(-0.0, 0.35), "0");
+    assert_eq!(format_tick(20.0, 40.0), "20");
+}
+
+#[test]
+fn bad_input_is_an_error() {
+    let (pos, tris) = cylinder(5, 3);
+    let ok = Scene {
+        positions: &pos,
+        triangles: &tris,
+        ..Scene::default()
+    };
+    let o = plain(64, 64);
+    assert!(render(&ok, &o).is_ok());
+    let bad_tri = [[0, 1, 99]];
+    let s = Scene {
+        triangles: &bad_tri,
+        ..ok
+    };
+    assert!(matches!(render(&s, &o), Err(RenderError::Scene(_))));
+    let mut nan = pos.clone();
+    nan[3][1] = f64::NAN;
+    let s = Scene {
+        positions: &nan,
+        ..ok
+    };
+    assert!(matches!(render(&s, &o), Err(RenderError::Scene(_))));
+    let short = [1.0, 2.0];
+    let s = Scene {
+        scalar: &short,
+        ..ok
+    };
+    assert!(matches!(render(&s, &o), Err(RenderError::Scene(_))));
+    let s = Scene {
+        clamped: &[1000],
+        ..ok
+    };
+    assert!(matches!(render(&s, &o), Err(RenderError::Scene(_))));
+    let s = Scene {
+        edges: &[[0, 1000]],
+        ..ok
+    };
+    assert!(matches!(render(&s, &o), Err(RenderError::Scene(_))));
+    let s = Scene {
+        triangles: &[],
+        ..ok
+    };
+    assert!(matches!(render(&s, &o), Err(RenderError::Scene(_))));
+    for bad in [
+        RenderOptions {
+            width: 0,
+            ..o.clone()
+        },
+        RenderOptions {
+            supersample: 0,
+            ..o.clone()
+        },
+        RenderOptions {
+            width: 16000,
+            height: 16000,
+            supersample: 4,
+            ..o.clone()
+        },
+        RenderOptions {
+            color_range: Some(0.0),
+            ..o.clone()
+        },
+        RenderOptions {
+            light: [0.0; 3],
+            ..o.clone()
+        },
+        RenderOptions {
+            view: View {
+                zoom: -1.0,
+                ..o.view
+            },
+            ..o.clone()
+        },
+        RenderOptions {
+            view: View {
+                elevation_deg: 91.0,
+                ..o.view
+            },
+            ..o.clone()
+        },
+        RenderOptions {
+            framing: Framing::Fixed {
+                center: [0.0; 3],
+                half_height: 0.0,
+            },
+            ..o.clone()
+        },
+    ] {
+        assert!(
+            matches!(render(&ok, &bad), Err(RenderError::Options(_))),
+            "{bad:?}"
+        );
+    }
+    // Degenerate triangles (all vertices at one point) draw nothing but do not fail.
+    let same = vec![[1.0, 1.0, 1.0]; 3];
+    let s = Scene {
+        positions: &same,
+        triangles: &[[0, 1, 2]],
+        ..ok
+    };
+    assert!(render(&s, &o).is_ok());
+}
+
+#[test]
+fn fixed_framing_is_independent_of_the_data() {
+    let (pos, tris) = cylinder(13, 9);
+    let opts = RenderOptions {
+        framing: Framing::Fixed {
+            center: [0.0, 0.0, 4.0],
+            half_height: 10.0,
+        },
+        ..plain(200, 200)
+    };
+    let short: Vec<[usize; 3]> = tris[..13 * 2].to_vec();
+    let a = render(
+        &Scene {
+            positions: &pos,
+            triangles: &tris,
+            ..Scene::default()
+        },
+        &opts,
+    )
+    .unwrap();
+    let b = render(
+        &Scene {
+            positions: &pos,
+            triangles: &short,
+            ..Scene::default()
+        },
+        &opts,
+    )
+    .unwrap();
+    // The bottom ring row (z = 0 … 1) lands on the same pixels in both images.
+    let (cam_y0, cam_y1) = (100.0 + 4.0 * 10.0, 100.0 + 3.0 * 10.0);
+    let y = (0.5 * (cam_y0 + cam_y1)) as u32;
+    assert_eq!(a.pixel(100, y), b.pixel(100, y));
+    assert!(!is_background(a.pixel(100, y).unwrap()));
+    // Half height 10 over 100 pixels: the tube (8 tall) spans about 80 pixels.
+    let rows = (0..200)
+        .filter(|&y| !is_background(a.pixel(100, y).unwrap()))
+        .count();
+    assert!((78..=82).contains(&rows), "{rows}");
+}
