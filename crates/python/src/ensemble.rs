@@ -12,7 +12,7 @@ use crate::checkpoint;
 use crate::convert::{self, bad, dyn_err, energy_dict_lanes, start_err};
 use crate::model::Model;
 use crate::simulation::{check_checkpoint, dynamics_dict, DynamicsOptions, Simulation};
-use crate::stepping::{call_back, drive, Callback};
+use crate::stepping;
 use numpy::{PyArray1, PyArray3};
 use polytube_core::params::DynamicsParams;
 use polytube_core::vec3::V3;
@@ -178,8 +178,7 @@ impl Ensemble {
     /// checked between chunks (as `Simulation.step`).
     #[pyo3(signature = (n=1))]
     fn step(slf: &Bound<'_, Self>, n: i64) -> PyResult<()> {
-        let n = convert::count("n", n)? as u64;
-        Ensemble::run(slf, Some(n as i64), None, None).map(|_| ())
+        stepping::step(slf, n)
     }
 
     /// Advances `n` steps (default: up to replica 0's `steps` in all), calling
@@ -192,35 +191,7 @@ impl Ensemble {
         every: Option<i64>,
         callback: Option<Bound<'_, PyAny>>,
     ) -> PyResult<u64> {
-        let py = slf.py();
-        let (start, total) = {
-            let me = slf.try_borrow()?;
-            (me.ens.steps_done(), me.ens.dynamics().steps)
-        };
-        let n = match n {
-            Some(n) => convert::count("n", n)? as u64,
-            None => total.saturating_sub(start),
-        };
-        let every = every
-            .map(|e| convert::count("every", e).map(|e| e as u64))
-            .transpose()?;
-        if callback.is_some() && every.is_none() {
-            return Err(bad("callback: give `every` too (call it every k steps)"));
-        }
-        let obj = slf.as_any();
-        let mut cb = callback.map(|f| move |s: u64| call_back(&f, s, obj));
-        drive(
-            py,
-            n,
-            || Ok(slf.try_borrow()?.ens.steps_done()),
-            every,
-            |k| {
-                let mut me = slf.try_borrow_mut()?;
-                let ens = &mut me.ens;
-                py.detach(|| ens.run(k)).map_err(dyn_err)
-            },
-            cb.as_mut().map(|c| c as Callback<'_>),
-        )
+        stepping::run(slf, n, every, callback)
     }
 
     fn __len__(&self) -> usize {
@@ -353,3 +324,5 @@ impl Ensemble {
         )
     }
 }
+
+stepping::stepped!(Ensemble, ens);

@@ -151,32 +151,30 @@ impl Model {
         Model::from_params(&o.apply(&ModelParams::default())?)
     }
 
-    /// A copy with the given parameters changed (the same keywords as `Model`).
-    #[pyo3(signature = (*, P=None, N=None, diagonals=None, mu_s=None, mu_s4=None, mu_b1=None,
-        mu_b3=None, mu_b4=None, A=None, B=None, C=None, mu_c=None))]
-    #[allow(non_snake_case)]
-    fn replace(
-        &self,
-        P: Option<i64>,
-        N: Option<i64>,
-        diagonals: Option<&str>,
-        mu_s: Option<f64>,
-        mu_s4: Option<f64>,
-        mu_b1: Option<f64>,
-        mu_b3: Option<f64>,
-        mu_b4: Option<f64>,
-        A: Option<f64>,
-        B: Option<f64>,
-        C: Option<f64>,
-        mu_c: Option<f64>,
-    ) -> PyResult<Model> {
-        let o = Overrides {
-            p: P,
-            n: N,
-            diagonals,
-            floats: [mu_s, mu_s4, mu_b1, mu_b3, mu_b4, A, B, C, mu_c],
-        };
-        Model::from_params(&o.apply(self.params())?)
+    /// A copy with the given parameters changed (the same keywords as `Model`; `None`
+    /// leaves a parameter as it is): `Model(**changed)`, so that the keywords, their
+    /// conversions and checks are `Model`'s.
+    #[pyo3(
+        signature = (**changes),
+        text_signature = "($self, *, P=None, N=None, diagonals=None, mu_s=None, mu_s4=None, mu_b1=None, mu_b3=None, mu_b4=None, A=None, B=None, C=None, mu_c=None)"
+    )]
+    fn replace<'py>(
+        slf: &Bound<'py, Self>,
+        changes: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let kwargs = slf.get().to_dict(slf.py())?;
+        for (k, v) in changes.into_iter().flat_map(|c| c.iter()) {
+            if !kwargs.contains(&k)? {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "Model.replace() got an unexpected keyword argument {}",
+                    k.repr()?
+                )));
+            }
+            if !v.is_none() {
+                kwargs.set_item(k, v)?;
+            }
+        }
+        slf.get_type().call((), Some(&kwargs))
     }
 
     /// The model of a named preset of the CLI (`polytube presets`): its `[model]` table

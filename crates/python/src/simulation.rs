@@ -10,9 +10,9 @@
 //! Stepping releases the GIL and checks for Ctrl-C between chunks ([`crate::stepping`]).
 
 use crate::checkpoint;
-use crate::convert::{self, bad, dyn_err, energy_dict, start_err, vectors_out};
+use crate::convert::{self, bad, energy_dict, start_err, vectors_out};
 use crate::model::Model;
-use crate::stepping::{call_back, drive, Callback};
+use crate::stepping;
 use numpy::{PyArray1, PyArray2};
 use polytube_core::params::{DynamicsParams, IntegratorKind};
 use polytube_core::{Checkpoint, Simulation as CoreSimulation};
@@ -216,8 +216,7 @@ impl Simulation {
     /// step it reached. A blow-up raises `BlowUpError`.
     #[pyo3(signature = (n=1))]
     fn step(slf: &Bound<'_, Self>, n: i64) -> PyResult<()> {
-        let n = convert::count("n", n)? as u64;
-        Simulation::run(slf, Some(n as i64), None, None).map(|_| ())
+        stepping::step(slf, n)
     }
 
     /// Advances `n` steps (default: up to `steps` in all), calling `callback(step, sim)`
@@ -231,35 +230,7 @@ impl Simulation {
         every: Option<i64>,
         callback: Option<Bound<'_, PyAny>>,
     ) -> PyResult<u64> {
-        let py = slf.py();
-        let (start, total) = {
-            let me = slf.try_borrow()?;
-            (me.sim.steps_done(), me.sim.dynamics().steps)
-        };
-        let n = match n {
-            Some(n) => convert::count("n", n)? as u64,
-            None => total.saturating_sub(start),
-        };
-        let every = every
-            .map(|e| convert::count("every", e).map(|e| e as u64))
-            .transpose()?;
-        if callback.is_some() && every.is_none() {
-            return Err(bad("callback: give `every` too (call it every k steps)"));
-        }
-        let obj = slf.as_any();
-        let mut cb = callback.map(|f| move |s: u64| call_back(&f, s, obj));
-        drive(
-            py,
-            n,
-            || Ok(slf.try_borrow()?.sim.steps_done()),
-            every,
-            |k| {
-                let mut me = slf.try_borrow_mut()?;
-                let sim = &mut me.sim;
-                py.detach(|| sim.run(k)).map_err(dyn_err)
-            },
-            cb.as_mut().map(|c| c as Callback<'_>),
-        )
+        stepping::run(slf, n, every, callback)
     }
 
     /// The model.
@@ -389,3 +360,5 @@ impl Simulation {
         )
     }
 }
+
+stepping::stepped!(Simulation, sim);

@@ -8,7 +8,10 @@
 //! same sequence whatever the chunk sizes. On an interrupt or an error the state stays at
 //! the last step taken, usable.
 
+use crate::convert::{self, bad};
 use pyo3::prelude::*;
+use pyo3::pyclass::boolean_struct::False;
+use pyo3::PyClass;
 use std::time::Instant;
 
 /// Target wall time of one chunk of steps, in seconds.
@@ -64,7 +67,7 @@ pub fn drive(
     mut callback: Option<Callback<'_>>,
 ) -> PyResult<u64> {
     if every == Some(0) {
-        return Err(crate::convert::bad("every = 0: expected an integer ≥ 1"));
+        return Err(bad("every = 0: expected an integer ≥ 1"));
     }
     let mut pacer = Pacer::default();
     let mut done = 0;
@@ -93,4 +96,77 @@ pub fn drive(
 pub fn call_back(f: &Bound<'_, PyAny>, step: u64, obj: &Bound<'_, PyAny>) -> PyResult<bool> {
     let r = f.call1((step, obj))?;
     Ok(!r.cast::<pyo3::types::PyBool>().is_ok_and(|b| !b.is_true()))
+}
+
+/// What `Simulation.run` and `Ensemble.run` step: the Python class holding the state.
+pub trait Stepped: PyClass<Frozen = False> {
+    /// The steps taken so far.
+    fn steps_done(&self) -> u64;
+    /// The configured number of steps in all (`dynamics.steps`).
+    fn total_steps(&self) -> u64;
+    /// Takes `k` steps with the GIL released.
+    fn advance(&mut self, py: Python<'_>, k: u64) -> PyResult<()>;
+}
+
+/// [`Stepped`] for a class whose field `$field` is a core `Simulation` or `Ensemble`.
+macro_rules! stepped {
+    ($class:ty, $field:ident) => {
+        impl $crate::stepping::Stepped for $class {
+            fn steps_done(&self) -> u64 {
+                self.$field.steps_done()
+            }
+
+            fn total_steps(&self) -> u64 {
+                self.$field.dynamics().steps
+            }
+
+            fn advance(&mut self, py: ::pyo3::Python<'_>, k: u64) -> ::pyo3::PyResult<()> {
+                let core = &mut self.$field;
+                py.detach(|| core.run(k)).map_err($crate::convert::dyn_err)
+            }
+        }
+    };
+}
+pub(crate) use stepped;
+
+/// `run(n=None, every=None, callback=None)` of a [`Stepped`] class: `n` steps (default: up
+/// to the configured steps in all), `callback(step, obj)` after every step that is a
+/// multiple of `every` (required with a callback). Returns the number of steps taken.
+pub fn run<T: Stepped>(
+    slf: &Bound<'_, T>,
+    n: Option<i64>,
+    every: Option<i64>,
+    callback: Option<Bound<'_, PyAny>>,
+) -> PyResult<u64> {
+    let py = slf.py();
+    let (start, total) = {
+        let me = slf.try_borrow()?;
+        (me.steps_done(), me.total_steps())
+    };
+    let n = match n {
+        Some(n) => convert::count("n", n)? as u64,
+        None => total.saturating_sub(start),
+    };
+    let every = every
+        .map(|e| convert::count("every", e).map(|e| e as u64))
+        .transpose()?;
+    if callback.is_some() && every.is_none() {
+        return Err(bad("callback: give `every` too (call it every k steps)"));
+    }
+    let obj = slf.as_any();
+    let mut cb = callback.map(|f| move |s: u64| call_back(&f, s, obj));
+    drive(
+        py,
+        n,
+        || Ok(slf.try_borrow()?.steps_done()),
+        every,
+        |k| slf.try_borrow_mut()?.advance(py, k),
+        cb.as_mut().map(|c| c as Callback<'_>),
+    )
+}
+
+/// `step(n=1)` of a [`Stepped`] class: `n` steps.
+pub fn step<T: Stepped>(slf: &Bound<'_, T>, n: i64) -> PyResult<()> {
+    let n = convert::count("n", n)? as u64;
+    run(slf, Some(n as i64), None, None).map(|_| ())
 }

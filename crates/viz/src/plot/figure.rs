@@ -15,6 +15,14 @@ pub(super) struct PreparedFigure<'a> {
     colors: Vec<Rgb>,
 }
 
+impl Named for Figure {
+    fn title(&self) -> &str {
+        &self.title
+    }
+
+    const UNTITLED: &'static str = "(untitled)";
+}
+
 impl Figure {
     /// A figure with the given title and axis labels and the default settings.
     pub fn new(title: &str, x_label: &str, y_label: &str) -> Self {
@@ -30,21 +38,6 @@ impl Figure {
     pub fn with(mut self, series: Series) -> Self {
         self.series.push(series);
         self
-    }
-
-    pub(super) fn name(&self) -> String {
-        if self.title.is_empty() {
-            "(untitled)".to_string()
-        } else {
-            self.title.clone()
-        }
-    }
-
-    pub(super) fn invalid(&self, reason: String) -> PlotError {
-        PlotError::Invalid {
-            figure: self.name(),
-            reason,
-        }
     }
 
     pub(super) fn usable(&self, x: f64, y: f64) -> bool {

@@ -19,22 +19,15 @@ pub(super) struct PreparedHeatmap<'a> {
     pub(super) hi: f64,
 }
 
+impl Named for Heatmap {
+    fn title(&self) -> &str {
+        &self.title
+    }
+
+    const UNTITLED: &'static str = "(untitled heat map)";
+}
+
 impl Heatmap {
-    pub(super) fn name(&self) -> String {
-        if self.title.is_empty() {
-            "(untitled heat map)".to_string()
-        } else {
-            self.title.clone()
-        }
-    }
-
-    pub(super) fn invalid(&self, reason: String) -> PlotError {
-        PlotError::Invalid {
-            figure: self.name(),
-            reason,
-        }
-    }
-
     pub(super) fn prepare(&self) -> Result<PreparedHeatmap<'_>, PlotError> {
         check_size(&self.name(), self.size, (300, 150))?;
         if self.n_rows == 0 || self.n_cols == 0 || self.values.is_empty() {

@@ -81,3 +81,29 @@ pub(super) trait Drawable {
     where
         DB::ErrorType: 'static;
 }
+
+/// A figure or heat map as error messages name it.
+pub(super) trait Named {
+    /// Its title, perhaps empty.
+    fn title(&self) -> &str;
+
+    /// What names it without a title.
+    const UNTITLED: &'static str;
+
+    /// Its title, or [`Named::UNTITLED`].
+    fn name(&self) -> String {
+        if self.title().is_empty() {
+            Self::UNTITLED.to_string()
+        } else {
+            self.title().to_string()
+        }
+    }
+
+    /// An invalid description of it.
+    fn invalid(&self, reason: String) -> PlotError {
+        PlotError::Invalid {
+            figure: self.name(),
+            reason,
+        }
+    }
+}
