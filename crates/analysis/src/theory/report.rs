@@ -828,3 +828,54 @@ impl Report for HingeReport {
         t
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arguments_are_named_as_their_caller_spells_them() {
+        assert_eq!(Naming::Flags.name("points_per_d"), "--points-per-d");
+        assert_eq!(Naming::Keywords.name("points_per_d"), "points_per_d");
+        let request = KinkDensityRequest {
+            p: None,
+            barrier: None,
+            sections: 3,
+            temperature: 1.0,
+        };
+        assert_eq!(
+            request.evaluate(Naming::Flags).unwrap_err().0,
+            "kink-density needs exactly one of --p or --barrier"
+        );
+        assert_eq!(
+            request.evaluate(Naming::Keywords).unwrap_err().0,
+            "kink_density needs exactly one of p or barrier"
+        );
+    }
+
+    #[test]
+    fn a_scan_is_checked_in_either_spelling() {
+        let text = Scan::Text("1:2".into()).grid(false).unwrap_err().0;
+        assert!(text.starts_with("--scan expects FROM:TO:STEPS"), "{text}");
+        let range = Scan::Range(0.0, 10.0, 5).grid(true).unwrap_err().0;
+        assert_eq!(range, "scan with log=True needs from > 0, got 0");
+        let g = Scan::Text("100:1000:3".into()).grid(true).unwrap();
+        assert_eq!((g.from, g.to, g.steps, g.log), (100.0, 1000.0, 3, true));
+        assert_eq!(Scan::Range(100.0, 1000.0, 3).grid(true).unwrap(), g);
+    }
+
+    #[test]
+    fn the_json_object_and_the_report_hold_the_same_numbers() {
+        let d = KinkDensityRequest {
+            p: Some(0.5),
+            barrier: None,
+            sections: 20,
+            temperature: 1.0,
+        }
+        .evaluate(Naming::Flags)
+        .unwrap();
+        let v = d.to_json();
+        assert_eq!(v["p1"].as_f64(), Some(d.p1));
+        assert!(d.to_text().contains(&format!("{:.10}", d.p1)));
+    }
+}
