@@ -10,7 +10,8 @@ __version__: str
 ENERGY_KEYS: list[str]
 """The ten keys of an energy breakdown: the nine terms, then ``total``."""
 CHECKPOINT_VERSION: int
-"""The header version of the bytes of ``checkpoint()``."""
+"""The version of the bytes ``checkpoint()`` writes: 2, polytube-io's checkpoint container
+(the first version, 1, is still read)."""
 
 F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.int64]

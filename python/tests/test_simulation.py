@@ -90,7 +90,7 @@ def test_checkpoint_continues_bit_for_bit(integrator):
     sim = small(integrator=integrator, initial="random", seed=5)
     sim.step(123)
     data = sim.checkpoint()
-    assert isinstance(data, bytes) and data[:8] == b"PTPYCKPT"
+    assert isinstance(data, bytes) and data[:8] == b"PTUBSIM2"
     again = Simulation.restore(data)
     assert same(sim, again)
     assert again.dynamics == sim.dynamics and again.replica == sim.replica

@@ -1,11 +1,13 @@
 //! What polytube reads and writes, apart from the physics: the versioned TOML
 //! configuration and the presets of the paper's experiments ([`config`], [`presets`]), the
-//! frame formats ([`xyz`], [`vtk`]), the files of a run directory and the checkpoint
-//! format ([`run_files`]), the one frame a tool reads with its model ([`frames`]), crash-safe writes ([`fsio`]) and the error classes that tell bad
-//! input from failures ([`error`]).
+//! frame formats ([`xyz`], [`vtk`]), the files of a run directory ([`run_files`]), the
+//! checkpoint container of every snapshot ([`checkpoint`]), the one frame a tool reads
+//! with its model ([`frames`]), crash-safe writes ([`fsio`]) and the error classes that
+//! tell bad input from failures ([`error`]).
 //!
 //! Nothing here runs a simulation: `polytube-runs` does, over these formats.
 
+pub mod checkpoint;
 pub mod config;
 pub mod error;
 pub mod frames;

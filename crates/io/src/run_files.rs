@@ -1,16 +1,16 @@
 //! The files of a run directory: their names, the checkpoint format and the header of
 //! the time series.
 //!
-//! A checkpoint file is an 8-byte magic that names its format, the payload (a
-//! [`RunState`]) and the FNV-1a hash of the payload (little endian), so a cut or altered
-//! file is refused. Written today: `PTUBECK2`, the payload in postcard 1's documented,
-//! stable wire format (f64 as their eight little-endian bytes, so a resumed run continues
-//! bit for bit). Still read: `PTUBECK1`, the payload in bincode 1 (checkpoints of earlier
-//! versions resume). A golden test pins the bytes of a known state, so a dependency that
-//! changed the encoding would fail it.
+//! A checkpoint file is the [`crate::checkpoint`] container of a [`RunState`]: an 8-byte
+//! magic that names its format, the payload and the FNV-1a hash of the payload (little
+//! endian), so a cut or altered file is refused. Written today: `PTUBECK2`, the payload in
+//! postcard 1's documented, stable wire format (f64 as their eight little-endian bytes, so
+//! a resumed run continues bit for bit). Still read: `PTUBECK1`, the payload in bincode 1
+//! (checkpoints of earlier versions resume). A golden test pins the bytes of a known
+//! state, so a dependency that changed the encoding would fail it.
 
-use crate::fsio::fnv1a;
-use anyhow::{bail, Context, Result};
+use crate::checkpoint::{self, OpenError, PayloadError};
+use anyhow::{anyhow, Context, Result};
 use polytube_core::dynamics::Checkpoint;
 use polytube_core::energy::EnergyTerms;
 use serde::{Deserialize, Serialize};
@@ -46,39 +46,30 @@ pub struct RunState {
 impl RunState {
     /// Encodes as magic, postcard payload, FNV-1a hash of the payload.
     pub fn encode(&self) -> Result<Vec<u8>> {
-        let payload = postcard::to_stdvec(self).context("cannot encode the checkpoint")?;
-        let mut out = Vec::with_capacity(payload.len() + 16);
-        out.extend_from_slice(MAGIC);
-        out.extend_from_slice(&payload);
-        out.extend_from_slice(&fnv1a(&payload).to_le_bytes());
-        Ok(out)
+        checkpoint::seal(MAGIC, self).context("cannot encode the checkpoint")
     }
 
     /// Decodes what [`RunState::encode`] wrote; an error names the file if it is not a
     /// checkpoint or is corrupt.
     pub fn decode(bytes: &[u8], origin: &Path) -> Result<RunState> {
         let o = origin.display();
-        if bytes.len() < 16 || (&bytes[..8] != MAGIC && &bytes[..8] != MAGIC_V1) {
-            bail!("`{o}` is not a polytube checkpoint");
-        }
-        let (payload, tail) = bytes[8..].split_at(bytes.len() - 16);
-        let hash = u64::from_le_bytes(tail.try_into().expect("8 bytes"));
-        if fnv1a(payload) != hash {
-            bail!("`{o}` is corrupt (checksum mismatch)");
-        }
-        if &bytes[..8] == MAGIC_V1 {
+        let (magic, payload) =
+            checkpoint::open(bytes, &[MAGIC, MAGIC_V1]).map_err(|e| match e {
+                OpenError::NotACheckpoint => anyhow!("`{o}` is not a polytube checkpoint"),
+                OpenError::Checksum => anyhow!("`{o}` is corrupt (checksum mismatch)"),
+            })?;
+        if &magic == MAGIC_V1 {
             return bincode::deserialize(payload)
                 .with_context(|| format!("`{o}` cannot be decoded"));
         }
-        let (state, rest) = postcard::take_from_bytes::<RunState>(payload)
-            .with_context(|| format!("`{o}` cannot be decoded"))?;
-        if !rest.is_empty() {
-            bail!(
-                "`{o}` cannot be decoded: {} bytes after the state",
-                rest.len()
-            );
-        }
-        Ok(state)
+        checkpoint::from_payload(payload).map_err(|e| match e {
+            PayloadError::Decode(e) => {
+                anyhow::Error::new(e).context(format!("`{o}` cannot be decoded"))
+            }
+            PayloadError::Trailing(n) => {
+                anyhow!("`{o}` cannot be decoded: {n} bytes after the state")
+            }
+        })
     }
 
     /// Reads a checkpoint file.
@@ -127,6 +118,7 @@ pub fn timeseries_header() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fsio::fnv1a;
     use polytube_core::{DynamicsParams, ModelParams, Simulation};
 
     fn state() -> RunState {
