@@ -53,6 +53,28 @@ def test_simulation_from_config_ends_at_final_xyz(cli_small, small_config):
     assert np.array_equal(sim.positions, read_xyz_last(cli_small / "final.xyz"))
 
 
+def test_a_biased_configuration_runs_under_its_bias_like_the_cli(polytube_bin, tmp_path):
+    # An umbrella window: the CLI's run and Simulation.from_config end at the same bits,
+    # and both differ from the free run.
+    text = SMALL_CONFIG.replace("steps = 6000", "steps = 2000") + (
+        '\n[bias]\nkind = "umbrella"\nk = 400.0\nphi0 = 0.2\n'
+    )
+    cfg = tmp_path / "window.toml"
+    cfg.write_text(text)
+    out = tmp_path / "window"
+    run_cli(polytube_bin, "run", str(cfg), "--out", str(out))
+    sim = polytube.Simulation.from_config(str(cfg))
+    assert sim.bias_energy is not None and sim.bias_energy >= 0.0
+    sim.run()
+    assert np.array_equal(sim.positions, read_xyz_last(out / "final.xyz"))
+    free = polytube.Simulation.from_config(text.split("[bias]")[0])
+    free.run()
+    assert free.bias_energy is None
+    assert not np.array_equal(free.positions, sim.positions)
+    with pytest.raises(ValueError, match="bias"):
+        sim.checkpoint()
+
+
 def test_open_run_reads_frames_timeseries_and_summary(cli_small):
     run = polytube.open_run(cli_small)
     assert run.replicas == [run]

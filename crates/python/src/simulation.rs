@@ -200,15 +200,24 @@ impl Simulation {
     /// The run of a configuration (a path to a TOML file, TOML text, a dict of the file's
     /// shape or a `Config`, resolved as `polytube run` resolves it): its model and
     /// dynamics, replica `replica` (the noise stream of `replica-NNN` of a run with
-    /// `--replicas`). Its final positions are those of the CLI's `final.xyz`.
+    /// `--replicas`), with the configuration's `[bias]` on φ if it has one (an umbrella
+    /// window). Its final positions are those of the CLI's `final.xyz`.
     #[staticmethod]
     #[pyo3(signature = (config, replica=0))]
     fn from_config(py: Python<'_>, config: Bound<'_, PyAny>, replica: u64) -> PyResult<Simulation> {
         let (cfg, _) = crate::config::resolve(Some(&config), None, &[])?;
+        let bias = polytube_runs::umbrella::bias_of(&cfg).map_err(|e| bad(e.to_string()))?;
         let sim = py
-            .detach(|| CoreSimulation::new(&cfg.model, &cfg.dynamics, replica, None))
+            .detach(|| CoreSimulation::new_biased(&cfg.model, &cfg.dynamics, replica, bias))
             .map_err(start_err)?;
         Simulation::wrap(py, sim)
+    }
+
+    /// The energy of the bias on φ at the current positions, kB·T0 (`None` without a
+    /// bias). It is not one of `energies()`' terms, as in `polytube energy`'s `bias`.
+    #[getter]
+    fn bias_energy(&self) -> Option<f64> {
+        self.sim.bias_energy()
     }
 
     /// Advances `n` steps (default 1), with the GIL released; Ctrl-C raises
@@ -313,9 +322,18 @@ impl Simulation {
     }
 
     /// The whole state as bytes (see `polytube_python::checkpoint` for the layout);
-    /// `Simulation.restore` continues the run bit for bit.
-    fn checkpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
-        PyBytes::new(py, &checkpoint::encode_one(&self.sim.checkpoint()))
+    /// `Simulation.restore` continues the run bit for bit. A simulation under a bias on φ
+    /// raises `ValueError`: the bytes would not carry the bias (a run directory's
+    /// checkpoint takes it from its `config.toml`; use `polytube.run` for windows).
+    fn checkpoint<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        if self.sim.bias().is_some() {
+            return Err(bad(
+                "this simulation runs under a bias on phi ([bias]), which a checkpoint does not \
+                 carry: run umbrella windows as run directories (polytube.run), which resume \
+                 with their config.toml",
+            ));
+        }
+        Ok(PyBytes::new(py, &checkpoint::encode_one(&self.sim.checkpoint())))
     }
 
     /// The simulation saved by `checkpoint()`, continuing bit for bit.
