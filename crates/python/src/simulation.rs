@@ -333,7 +333,10 @@ impl Simulation {
                  with their config.toml",
             ));
         }
-        Ok(PyBytes::new(py, &checkpoint::encode_one(&self.sim.checkpoint())))
+        Ok(PyBytes::new(
+            py,
+            &checkpoint::encode_one(&self.sim.checkpoint()),
+        ))
     }
 
     /// The simulation saved by `checkpoint()`, continuing bit for bit.
