@@ -342,6 +342,7 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             let (partial, _) = val(&conf.and_then(|c| c.fractions.partial));
             let (full, _) = val(&conf.and_then(|c| c.fractions.full));
             let (lc, lcse) = val(&conf.and_then(|c| c.coherence_length));
+            let (twist, twist_se) = val(&conf.and_then(|c| c.twist.mean_slope));
             let expect = |de: f64| c.expected_slowdown(de);
             // The steps the replicas reached (the same for a finished point).
             let steps = r
@@ -361,7 +362,7 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
                 steps.to_string(),
                 r.samples.frames.to_string(),
             ];
-            row.extend([partial, full, kappa, kappa_se, lc, lcse].map(num));
+            row.extend([partial, full, kappa, kappa_se, lc, lcse, twist, twist_se].map(num));
             row.extend(c.kink_and_barrier_cells());
             row.extend([de_k, de_k_se, mob_ratio, mob_ratio_se, expect(de_v)].map(num));
             rows.push(row);
@@ -378,6 +379,7 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
                 "full_fraction": full,
                 "kappa": [kappa, kappa_se],
                 "coherence_length": [lc, lcse],
+                "twist_rad_per_ring": [twist, twist_se],
                 "delta_e_counted_p1": [de_k, de_k_se],
                 "mobility_over_rotor": [mob_ratio, mob_ratio_se],
                 "expected_from_delta_e_v": expect(de_v),
@@ -487,6 +489,8 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
                 "kappa",
                 "se",
                 "coherence_length",
+                "se",
+                "twist_rad_per_ring",
                 "se",
             ][..],
             &ClampedPoint::COLUMNS,
