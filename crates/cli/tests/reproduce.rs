@@ -100,6 +100,28 @@ fn quick_reproduction_of_every_figure() {
         assert!(count > 0, "{id}: no numbers");
         check_files(&dir);
     }
+    // The regime map: the screen's points at T = 3 and the confirmation's three
+    // temperatures, each row with the steps it reached, and the twist of the confostacks.
+    let csv = std::fs::read_to_string(out.join("regime").join("regime.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (t, steps, twist) = (col("T"), col("steps_reached"), col("twist_rad_per_ring"));
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    for temp in ["3.0", "6.0", "10.0"] {
+        assert!(rows.iter().any(|r| r[t] == temp), "no row at T = {temp}");
+    }
+    for r in &rows {
+        assert_eq!(r[steps], "4000", "{r:?}");
+    }
+    let twisted = rows
+        .iter()
+        .filter(|r| r[twist].parse::<f64>().is_ok_and(f64::is_finite));
+    assert!(twisted.count() > 0, "no twist measured");
+    assert!(out.join("regime").join("regime_collapse.png").is_file());
     // Done figures are not recomputed.
     let o = polytube(&["reproduce", "all", "--quick", "--out", &out_s]);
     assert!(o.status.success());
