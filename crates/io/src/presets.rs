@@ -9,6 +9,7 @@
 //! and that the names are unique.
 
 use crate::config::{ConfigError, OutputParams, RunConfig};
+use polytube_core::InitialShape;
 
 /// The preset a run starts from when it names neither a configuration file nor a preset.
 pub const DEFAULT_PRESET: &str = "wobble";
@@ -54,6 +55,15 @@ fn every(trajectory: u64, timeseries: u64) -> OutputParams {
     }
 }
 
+/// The clamped tube at the strongest lattice barrier of the regime search (beyond the
+/// paper): the `wobble` tube with μs = 7·10⁴ and μc = 1600, from an arc.
+fn wobble_barrier() -> RunConfig {
+    let mut c = base(20, 3.0, 0.0, 1600.0, 2, 20_000, every(500, 20));
+    c.model.mu_s = 7.0e4;
+    c.dynamics.initial = InitialShape::Arc;
+    c
+}
+
 /// Every preset, the default one first.
 pub fn all() -> Vec<Preset> {
     let coop = |mu_b1: f64| base(40, 3.0, mu_b1, 50.0, 0, 100_000, every(1000, 100));
@@ -93,6 +103,13 @@ pub fn all() -> Vec<Preset> {
             description: "cooperative tube deflected into a C-shaped arc (Fig. 3d): N = 40, \
                           T = 3, mu_b1 = 0, mu_c = 50",
             config: coop(0.0),
+        },
+        Preset {
+            name: "wobble-barrier",
+            description: "clamped tube with the strongest lattice barrier found (beyond the \
+                          paper, see REPRODUCTION.md): wobble with mu_s = 7e4, mu_c = 1600, \
+                          from an arc",
+            config: wobble_barrier(),
         },
     ]
 }
@@ -351,6 +368,21 @@ mod tests {
                 "{name}"
             );
         }
+        let b = preset("wobble-barrier").unwrap();
+        assert_eq!(
+            (
+                b.model.n,
+                b.dynamics.t,
+                b.model.mu_s,
+                b.model.mu_b1,
+                b.model.mu_c
+            ),
+            (20, 3.0, 7.0e4, 0.0, 1600.0)
+        );
+        assert_eq!(
+            (b.dynamics.clamp_rings, b.dynamics.initial),
+            (2, InitialShape::Arc)
+        );
         // Everything a preset does not name stays at its default.
         let d = RunConfig::default();
         for p in all() {
@@ -383,7 +415,7 @@ mod tests {
         assert_eq!(
             e,
             "preset: unknown preset `wibble`; known presets: wobble, ring, zigzag-repulsive, \
-             coop-helix-300, coop-helix-200, coop-arc-0"
+             coop-helix-300, coop-helix-200, coop-arc-0, wobble-barrier"
         );
     }
 
@@ -395,7 +427,7 @@ mod tests {
             e,
             format!(
                 "--preset: unknown preset `{}…`; known presets: wobble, ring, \
-                 zigzag-repulsive, coop-helix-300, coop-helix-200, coop-arc-0",
+                 zigzag-repulsive, coop-helix-300, coop-helix-200, coop-arc-0, wobble-barrier",
                 "x".repeat(40)
             )
         );
