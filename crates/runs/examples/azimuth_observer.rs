@@ -89,7 +89,10 @@ fn main() -> anyhow::Result<()> {
     );
     println!(
         "D_φ = {:.3e} ± {:.1e} rad²/τ (fit over {:.1} … {:.1} τ)",
-        d.d, d.se, d.fit_t_min, d.fit_t_max
+        d.d.value,
+        d.d.se_or_nan(),
+        d.fit_t_min,
+        d.fit_t_max
     );
     println!(
         "barrier of V(φ): ΔE = {:.2} ± {:.2} kB·T0 (a short run overstates it: see docs/tutorial.md)",

@@ -24,7 +24,7 @@
 
 use serde::Serialize;
 
-use super::stats::{fit_line, mean_se};
+use super::stats::{fit_line, mean_se, se_keys, Measured};
 use super::{ObservablesError, Result};
 
 /// Options of [`angular_diffusion`].
@@ -71,10 +71,10 @@ pub struct MsdPoint {
 /// D_φ with its error, fit range and MSD curve.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct DiffusionEstimate {
-    /// D_φ = slope/2 of the MSD line on the fit range, from all data.
-    pub d: f64,
-    /// Block SE of `d`: sd of the per-block D over √(number of blocks).
-    pub se: f64,
+    /// D_φ = slope/2 of the MSD line on the fit range, from all data, with its block SE:
+    /// sd of the per-block D over √(number of blocks) (keys `d` and `se`).
+    #[serde(flatten, with = "se_keys::d")]
+    pub d: Measured,
     /// Intercept b of MSD = 2 D t + b (rad²).
     pub intercept: f64,
     /// Fit range actually used, in time units (the smallest and largest fitted lags).
@@ -91,14 +91,14 @@ pub struct DiffusionEstimate {
 
 impl DiffusionEstimate {
     /// Mobility D̃_φ = D_φ / (k_B T) and its SE; `kt` is k_B T = T.
-    pub fn mobility(&self, kt: f64) -> Result<(f64, f64)> {
+    pub fn mobility(&self, kt: f64) -> Result<Measured> {
         if !(kt > 0.0 && kt.is_finite()) {
             return Err(ObservablesError::InvalidParameter {
                 name: "kt",
                 reason: format!("must be positive and finite, got {kt}"),
             });
         }
-        Ok((self.d / kt, self.se / kt))
+        Ok(self.d.over(kt))
     }
 }
 
@@ -275,8 +275,7 @@ pub fn angular_diffusion<S: AsRef<[f64]>>(
         })?
         .se;
     Ok(DiffusionEstimate {
-        d,
-        se,
+        d: Measured { value: d, se },
         intercept,
         fit_t_min: fit_lags[0] as f64 * opts.dt,
         fit_t_max: fit_lags[fit_lags.len() - 1] as f64 * opts.dt,
@@ -344,26 +343,30 @@ mod tests {
         for seed in 0..40 {
             let x = brownian(n, d_true, dt, 1000 + seed);
             let est = angular_diffusion(&[x], &opts).unwrap();
-            estimates.push(est.d);
-            ses.push(est.se);
+            estimates.push(est.d.value);
+            ses.push(est.d.se.unwrap());
         }
         // Default range: 1 %..10 % of the 10⁴-sample block.
         let first = angular_diffusion(&[brownian(n, d_true, dt, 1000)], &opts).unwrap();
         assert!((first.fit_t_min - 100.0 * dt).abs() < 1e-12);
         assert!((first.fit_t_max - 1000.0 * dt).abs() < 1e-12);
-        assert!((first.d - d_true).abs() < 4.0 * first.se, "{first:?}");
+        assert!(
+            (first.d.value - d_true).abs() < 4.0 * first.d.se.unwrap(),
+            "{first:?}"
+        );
         let scatter = (estimates.iter().map(|d| (d - d_true).powi(2)).sum::<f64>() / 40.0).sqrt();
         let rms_se = (ses.iter().map(|s| s * s).sum::<f64>() / 40.0).sqrt();
         let ratio = scatter / rms_se;
         eprintln!(
             "Brownian D: truth {d_true}, first {} ± {}, scatter {scatter:.5}, rms SE {rms_se:.5}, ratio {ratio:.3}",
-            first.d, first.se
+            first.d.value, first.d.se.unwrap()
         );
         assert!((1.0 / 1.5..1.5).contains(&ratio), "ratio {ratio}");
         let mean = estimates.iter().sum::<f64>() / 40.0;
         assert!((mean - d_true).abs() < 4.0 * scatter / 40f64.sqrt());
-        let (mob, mob_se) = first.mobility(3.0).unwrap();
-        assert!((mob - first.d / 3.0).abs() < 1e-15 && (mob_se - first.se / 3.0).abs() < 1e-15);
+        let mob = first.mobility(3.0).unwrap();
+        assert!((mob.value - first.d.value / 3.0).abs() < 1e-15);
+        assert!((mob.se.unwrap() - first.d.se.unwrap() / 3.0).abs() < 1e-15);
     }
 
     #[test]
@@ -381,9 +384,13 @@ mod tests {
         assert_eq!(est.block_d.len(), 20);
         assert_eq!(est.fit_lags[0], 5);
         assert_eq!(*est.fit_lags.last().unwrap(), 200);
-        eprintln!("replicas D: truth {d_true}, {} ± {}", est.d, est.se);
-        assert!((est.d - d_true).abs() < 4.0 * est.se);
-        assert!(est.se < 0.1 * d_true);
+        eprintln!(
+            "replicas D: truth {d_true}, {} ± {}",
+            est.d.value,
+            est.d.se.unwrap()
+        );
+        assert!((est.d.value - d_true).abs() < 4.0 * est.d.se.unwrap());
+        assert!(est.d.se.unwrap() < 0.1 * d_true);
     }
 
     #[test]

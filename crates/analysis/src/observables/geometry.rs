@@ -13,7 +13,7 @@
 
 use serde::Serialize;
 
-use super::stats::{fit_through_origin, BlockedStats};
+use super::stats::{fit_through_origin, se_keys, BlockedStats, Measured};
 use super::{ObservablesError, Result};
 
 /// Dimensions of the lattice: P protofilaments, N sections (docs/model.md, *The lattice*).
@@ -318,14 +318,14 @@ pub struct CurvatureAccumulator {
 /// Mean arc curvature over frames with its block SE.
 #[derive(Serialize, Debug, Clone, Copy, PartialEq)]
 pub struct CurvatureSummary {
-    /// Mean of the per-frame circular-arc κ ([`ArcFit::kappa`]).
-    pub kappa: f64,
-    /// Block SE of `kappa` (`None` with fewer than two complete blocks).
-    pub kappa_se: Option<f64>,
-    /// Mean of the per-frame quadratic-fit κ ([`ArcFit::kappa_quadratic`]).
-    pub kappa_quadratic: f64,
-    /// Block SE of `kappa_quadratic`.
-    pub kappa_quadratic_se: Option<f64>,
+    /// Mean of the per-frame circular-arc κ ([`ArcFit::kappa`]), with its block SE (`None`
+    /// with fewer than two complete blocks); keys `kappa`, `kappa_se`.
+    #[serde(flatten, with = "se_keys::kappa")]
+    pub kappa: Measured,
+    /// Mean of the per-frame quadratic-fit κ ([`ArcFit::kappa_quadratic`]), with its
+    /// block SE.
+    #[serde(flatten, with = "se_keys::kappa_quadratic")]
+    pub kappa_quadratic: Measured,
     /// Number of frames.
     pub frames: usize,
 }
@@ -366,13 +366,9 @@ impl CurvatureAccumulator {
                 got: 0,
             });
         }
-        let k = self.kappa.mean_se().ok();
-        let q = self.kappa_quadratic.mean_se().ok();
         Ok(CurvatureSummary {
-            kappa: self.kappa.plain_mean(),
-            kappa_se: k.map(|m| m.se),
-            kappa_quadratic: self.kappa_quadratic.plain_mean(),
-            kappa_quadratic_se: q.map(|m| m.se),
+            kappa: self.kappa.measured(),
+            kappa_quadratic: self.kappa_quadratic.measured(),
             frames,
         })
     }
@@ -448,7 +444,8 @@ impl DeflectionAccumulator {
             .map(|(b, &r)| {
                 b.mean_se()
                     .ok()
-                    .map(|m| if r > 0.0 { m.se / (2.0 * r) } else { 0.0 })
+                    .and_then(|m| m.se)
+                    .map(|se| if r > 0.0 { se / (2.0 * r) } else { 0.0 })
             })
             .collect();
         Ok(DeflectionProfile {
@@ -538,7 +535,7 @@ mod tests {
         // Every frame has the same |y|: the SE is 0.
         assert!(prof.rms_se.unwrap().iter().all(|&e| e < 1e-12));
         let k = curv.summary().unwrap();
-        assert!((k.kappa - 0.03).abs() < 1e-12 && k.kappa_se.unwrap() < 1e-12);
+        assert!((k.kappa.value - 0.03).abs() < 1e-12 && k.kappa.se.unwrap() < 1e-12);
         assert!(acc.push(&[[0.0; 3]; 3]).is_err());
     }
 

@@ -39,7 +39,7 @@ use serde::Serialize;
 
 use super::conformation::{ConfoplexKind, RingState};
 use super::geometry::LatticeShape;
-use super::stats::{BlockedStats, MeanSe};
+use super::stats::{BlockedStats, Measured};
 use super::{ObservablesError, Result};
 
 /// How far (in protofilament spacings) the stack must move from its level to make a kink,
@@ -192,14 +192,14 @@ pub fn confostack_kinks(rings: &[RingState], p: usize, threshold: f64) -> Result
 pub struct KinkSummary {
     /// Frames pushed.
     pub frames: usize,
-    /// Mean number of kinks on the tube, ⟨K⟩.
-    pub mean_kinks: MeanSe,
+    /// Mean number of kinks on the tube, ⟨K⟩, with its block SE (as every mean here).
+    pub mean_kinks: Measured,
     /// P = Prob(K ≥ 1).
-    pub probability_any: MeanSe,
+    pub probability_any: Measured,
     /// P₁ = ⟨K/S⟩ over frames with a step: the probability that a step carries a kink.
-    pub p1: Option<MeanSe>,
+    pub p1: Option<Measured>,
     /// Mean |net sum of signs| per frame.
-    pub mean_abs_net: MeanSe,
+    pub mean_abs_net: Measured,
     /// Kinks found at each ring (the upper ring of their step), summed over frames.
     pub positions: Vec<u64>,
 }
@@ -458,11 +458,11 @@ mod tests {
         }
         let s = acc.summary().unwrap();
         let p1 = s.p1.unwrap();
-        assert!((p1.mean - q).abs() < 4.0 * p1.se, "{p1:?}");
+        assert!((p1.value - q).abs() < 4.0 * p1.se.unwrap(), "{p1:?}");
         let count = (n - 1) as f64 * q;
-        assert!((s.mean_kinks.mean - count).abs() < 4.0 * s.mean_kinks.se);
+        assert!((s.mean_kinks.value - count).abs() < 4.0 * s.mean_kinks.se.unwrap());
         let any = 1.0 - (1.0 - q).powi(n as i32 - 1);
-        assert!((s.probability_any.mean - any).abs() < 4.0 * s.probability_any.se);
+        assert!((s.probability_any.value - any).abs() < 4.0 * s.probability_any.se.unwrap());
         assert_eq!(s.positions.iter().sum::<u64>() as usize, total);
         assert_eq!(s.positions[0], 0);
     }

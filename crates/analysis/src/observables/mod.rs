@@ -15,7 +15,7 @@
 //!   (paper Sec. IV A 4, IV B 2);
 //! - [`wham`]: V(φ) from umbrella windows joined by WHAM, with a block bootstrap;
 //! - [`stats`]: the statistics every estimator shares (means, blocks, jackknife,
-//!   least squares).
+//!   least squares) and [`stats::Measured`], the one value with its standard error.
 //!
 //! Conventions (docs/model.md): a frame is a slice of (2N+1)·P positions, vertex (k, j) at index
 //! `k·P + j`; hinge sines come as `s2[n·P + j]`. Angles are in radians, lengths in d.
@@ -58,20 +58,21 @@
 //! }
 //! let kappa = curvature.summary()?; // mean κ ± block SE
 //! let diffusion = angular_diffusion(&[&phi[..]], &DiffusionOptions { dt: 0.1, ..Default::default() })?;
-//! let (mobility, mobility_se) = diffusion.mobility(3.0)?;
+//! let mobility = diffusion.mobility(3.0)?; // D_φ/kT ± SE
 //! let barrier = barrier_from_series(&[&phi[..]], BarrierOptions::new(13, 3.0))?;
 //! // A second pass (or a stored index list) selects the transition states:
 //! let transitions = barrier.transition_indices(&phi, TRANSITION_HALF_WIDTH);
 //! let states = stack.summary()?;
-//! # let _ = (kappa, mobility, mobility_se, transitions, states, deflection.profile()?);
+//! # let _ = (kappa, mobility, transitions, states, deflection.profile()?);
 //! # Ok(())
 //! # }
 //! ```
 //!
 //! To add an observable: put it in the submodule of its kind (or a new one listed
-//! here), reuse [`stats`] for its error bar, return a `Serialize` result struct, report bad
-//! input through [`ObservablesError`] (never panic on data), and test it on synthetic data
-//! whose answer is known, with a tolerance taken from the estimator's own error.
+//! here), reuse [`stats`] for its error bar and give the estimate as a
+//! [`stats::Measured`], return a `Serialize` result struct, report bad input through
+//! [`ObservablesError`] (never panic on data), and test it on synthetic data whose answer
+//! is known, with a tolerance taken from the estimator's own error.
 
 pub mod barrier;
 pub mod conformation;

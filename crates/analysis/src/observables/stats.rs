@@ -16,19 +16,149 @@ use serde::Serialize;
 
 use super::{ObservablesError, Result};
 
-/// A mean with its standard error.
+/// A value with its standard error: the one shape of an estimate with an error bar, from
+/// the observables here to `analysis.json`, `umbrella.json` and the reproduction summaries.
+///
+/// `se` is `None` when the data do not give one (fewer than two complete blocks, a
+/// jackknife without replicates); estimators whose SE always exists (the bootstrap, a
+/// line fit) give `Some`. How many values went in, when it matters, is a field of the
+/// result beside it (e.g. [`BlockedStats::count`], `frames` of a summary).
+///
+/// It serializes as `{"value": …, "se": …}` (`se` null when `None`; serde_json writes a
+/// non-finite number as null too). A result whose JSON holds its estimates as flat keys
+/// `x` and `x_se` keeps them with [`se_keys`].
 #[derive(Serialize, Debug, Clone, Copy, PartialEq)]
-pub struct MeanSe {
-    /// Sample mean.
-    pub mean: f64,
-    /// Standard error of the mean, sd/√n (n − 1 in the variance).
-    pub se: f64,
-    /// Number of values averaged.
-    pub n: usize,
+pub struct Measured {
+    /// The estimate.
+    pub value: f64,
+    /// Its standard error (`None` when the data do not give one).
+    pub se: Option<f64>,
 }
 
-/// Mean and SE = sd/√n of independent values. Needs at least two values.
-pub fn mean_se(xs: &[f64]) -> Result<MeanSe> {
+impl Measured {
+    /// `value` ± `se`.
+    pub fn new(value: f64, se: f64) -> Self {
+        Self {
+            value,
+            se: Some(se),
+        }
+    }
+
+    /// `value` without an SE.
+    pub fn without_se(value: f64) -> Self {
+        Self { value, se: None }
+    }
+
+    /// The SE, NaN when there is none (for tables and plots, where NaN marks a gap).
+    pub fn se_or_nan(&self) -> f64 {
+        self.se.unwrap_or(f64::NAN)
+    }
+
+    /// The estimate times a constant `k`, its SE times |k|.
+    pub fn times(self, k: f64) -> Self {
+        Self {
+            value: self.value * k,
+            se: self.se.map(|s| s * k.abs()),
+        }
+    }
+
+    /// The estimate over a constant `k`, its SE over |k|.
+    pub fn over(self, k: f64) -> Self {
+        Self {
+            value: self.value / k,
+            se: self.se.map(|s| s / k.abs()),
+        }
+    }
+}
+
+/// Serde helpers writing a [`Measured`] (or an `Option<Measured>`, two nulls for `None`)
+/// as two flat keys of the struct it is a field of, the value's and the SE's:
+///
+/// ```
+/// use polytube_analysis::observables::stats::{se_keys, Measured};
+///
+/// #[derive(serde::Serialize)]
+/// struct Fit {
+///     #[serde(flatten, with = "se_keys::slope")]
+///     slope: Measured,
+/// }
+/// let json = serde_json::to_string(&Fit { slope: Measured::new(2.0, 0.5) }).unwrap();
+/// assert_eq!(json, r#"{"slope":2.0,"slope_se":0.5}"#);
+/// ```
+///
+/// One module per pair of keys: `x` writes `x` and `x_se`, but [`se_keys::d`] and
+/// [`se_keys::c`] write `d`/`c` and `se`. Add a pair to the list when a new field needs it.
+pub mod se_keys {
+    use super::Measured;
+    use serde::ser::{SerializeMap, Serializer};
+
+    /// What these helpers write: a value and an SE, each `None` (null) when missing.
+    pub trait Flat {
+        /// The value and the SE.
+        fn parts(&self) -> (Option<f64>, Option<f64>);
+    }
+
+    impl Flat for Measured {
+        fn parts(&self) -> (Option<f64>, Option<f64>) {
+            (Some(self.value), self.se)
+        }
+    }
+
+    impl Flat for Option<Measured> {
+        fn parts(&self) -> (Option<f64>, Option<f64>) {
+            self.map_or((None, None), |m| m.parts())
+        }
+    }
+
+    fn write<S: Serializer, M: Flat>(
+        m: &M,
+        value_key: &'static str,
+        se_key: &'static str,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        let (value, se) = m.parts();
+        let mut map = s.serialize_map(Some(2))?;
+        map.serialize_entry(value_key, &value)?;
+        map.serialize_entry(se_key, &se)?;
+        map.end()
+    }
+
+    macro_rules! keys {
+        ($($name:ident: $value:literal, $se:literal;)*) => {$(
+            #[doc = concat!("Writes the keys `", $value, "` and `", $se, "`.")]
+            pub mod $name {
+                /// Writes the value and the SE under the two keys.
+                pub fn serialize<S: serde::Serializer, M: super::Flat>(
+                    m: &M,
+                    s: S,
+                ) -> Result<S::Ok, S::Error> {
+                    super::write(m, $value, $se, s)
+                }
+            }
+        )*};
+    }
+
+    keys! {
+        c: "c", "se";
+        coherence_length: "coherence_length", "coherence_length_se";
+        d: "d", "se";
+        delta_e: "delta_e", "delta_e_se";
+        delta_e_kt: "delta_e_kt", "delta_e_kt_se";
+        intercept: "intercept", "intercept_se";
+        kappa: "kappa", "kappa_se";
+        kappa_quadratic: "kappa_quadratic", "kappa_quadratic_se";
+        mean_abs_slope: "mean_abs_slope", "mean_abs_slope_se";
+        mean_slope: "mean_slope", "mean_slope_se";
+        phase_max: "phase_max", "phase_max_se";
+        phase_min: "phase_min", "phase_min_se";
+        slope: "slope", "slope_se";
+        zigzag: "zigzag", "zigzag_se";
+    }
+}
+
+/// Mean and SE = sd/√n (n − 1 in the variance) of independent values. Needs at least two
+/// values.
+pub fn mean_se(xs: &[f64]) -> Result<Measured> {
     let mut r = RunningStats::new();
     for &x in xs {
         r.push(x);
@@ -77,8 +207,8 @@ impl RunningStats {
         }
     }
 
-    /// Mean and SE assuming independent values; needs two values.
-    pub fn mean_se(&self) -> Result<MeanSe> {
+    /// Mean and SE = sd/√n assuming independent values; needs two values.
+    pub fn mean_se(&self) -> Result<Measured> {
         if self.n < 2 {
             return Err(ObservablesError::TooFew {
                 what: "values for a standard error",
@@ -86,11 +216,10 @@ impl RunningStats {
                 got: self.n,
             });
         }
-        Ok(MeanSe {
-            mean: self.mean,
-            se: (self.variance() / self.n as f64).sqrt(),
-            n: self.n,
-        })
+        Ok(Measured::new(
+            self.mean,
+            (self.variance() / self.n as f64).sqrt(),
+        ))
     }
 }
 
@@ -150,7 +279,7 @@ impl BlockedStats {
     }
 
     /// Mean over all values and SE from the complete blocks (needs two blocks).
-    pub fn mean_se(&self) -> Result<MeanSe> {
+    pub fn mean_se(&self) -> Result<Measured> {
         let b = self
             .blocks
             .mean_se()
@@ -159,11 +288,19 @@ impl BlockedStats {
                 needed: 2,
                 got: self.blocks.count(),
             })?;
-        Ok(MeanSe {
-            mean: self.all.mean(),
+        Ok(Measured {
+            value: self.all.mean(),
             se: b.se,
-            n: self.all.count(),
         })
+    }
+
+    /// Mean over all values (0 when empty), with the SE from the complete blocks when
+    /// there are two of them ([`BlockedStats::mean_se`]), else without one.
+    pub fn measured(&self) -> Measured {
+        Measured {
+            value: self.all.mean(),
+            se: self.mean_se().ok().and_then(|m| m.se),
+        }
     }
 }
 
@@ -352,9 +489,9 @@ mod tests {
     fn mean_and_se_match_closed_form() {
         let xs = [1.0, 2.0, 3.0, 4.0];
         let m = mean_se(&xs).unwrap();
-        assert!((m.mean - 2.5).abs() < 1e-15);
+        assert!((m.value - 2.5).abs() < 1e-15);
         // sd = sqrt(5/3), se = sd/2
-        assert!((m.se - (5.0f64 / 3.0).sqrt() / 2.0).abs() < 1e-15);
+        assert!((m.se.unwrap() - (5.0f64 / 3.0).sqrt() / 2.0).abs() < 1e-15);
         assert!(mean_se(&[1.0]).is_err());
     }
 
@@ -366,8 +503,8 @@ mod tests {
         let bm = block_means(&xs, 10).unwrap();
         let direct = mean_se(&bm).unwrap();
         let got = b.mean_se().unwrap();
-        assert!((got.se - direct.se).abs() < 1e-12);
-        assert!((got.mean - xs.iter().sum::<f64>() / 100.0).abs() < 1e-12);
+        assert!((got.se.unwrap() - direct.se.unwrap()).abs() < 1e-12);
+        assert!((got.value - xs.iter().sum::<f64>() / 100.0).abs() < 1e-12);
         assert!(BlockedStats::new(0).is_err());
     }
 
@@ -397,7 +534,7 @@ mod tests {
         let total: f64 = xs.iter().sum();
         let loo: Vec<f64> = xs.iter().map(|x| (total - x) / (n - 1.0)).collect();
         let se = jackknife_se(&loo).unwrap();
-        assert!((se - mean_se(&xs).unwrap().se).abs() < 1e-12);
+        assert!((se - mean_se(&xs).unwrap().se.unwrap()).abs() < 1e-12);
     }
 
     #[test]

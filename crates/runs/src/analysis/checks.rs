@@ -11,7 +11,7 @@
 //!   ensemble ([`biased`]).
 
 use super::report::{ConformationReport, DiffusionReport, ReplicaReport};
-use polytube_analysis::observables::stats::{block_means, mean_se};
+use polytube_analysis::observables::stats::{block_means, mean_se, Measured};
 use polytube_core::bias::{BiasKind, BiasParams};
 
 /// Crossings between minima of V per minimum of the full turn (P minima) below which
@@ -101,7 +101,7 @@ pub(super) fn short_for_diffusion(
 /// The warning when (almost) no ring of any frame is a confoplex: below
 /// [`CONFOSTACK_FRACTION`] of the rings partial or full.
 pub(super) fn no_confostack(c: &ConformationReport) -> Option<String> {
-    let f = |m: Option<super::Measured>| m.map_or(0.0, |m| m.value);
+    let f = |m: Option<Measured>| m.map_or(0.0, |m| m.value);
     let confoplex = f(c.fractions.partial) + f(c.fractions.full);
     (c.fractions.cylinder.is_some() && confoplex < CONFOSTACK_FRACTION).then(|| {
         format!(
@@ -150,7 +150,7 @@ pub(super) fn mixed_states(states: &[(&str, [f64; 3], usize)]) -> Option<String>
 
 /// The means and SEs (batch means, 10 blocks each) of the total energy over the first and
 /// second halves of `energy`; `None` with fewer than 20 finite values per half.
-pub(super) fn halves(energy: &[f64]) -> Option<[(f64, f64); 2]> {
+pub(super) fn halves(energy: &[f64]) -> Option<[Measured; 2]> {
     if energy.iter().any(|e| !e.is_finite()) {
         return None;
     }
@@ -158,7 +158,7 @@ pub(super) fn halves(energy: &[f64]) -> Option<[(f64, f64); 2]> {
     let half = |xs: &[f64]| {
         let b = block_means(xs, 10).ok()?;
         let m = mean_se(&b).ok()?;
-        (xs.len() >= 20).then_some((m.mean, m.se))
+        (xs.len() >= 20).then_some(m)
     };
     Some([half(&energy[..mid])?, half(&energy[mid..])?])
 }
@@ -166,7 +166,8 @@ pub(super) fn halves(energy: &[f64]) -> Option<[(f64, f64); 2]> {
 /// The warning when a replica's total energy still drifts: the means of the two halves of
 /// its analysed rows differ by more than [`DRIFT_SIGMAS`] of their combined SE.
 pub(super) fn energy_drift(dir: &str, energy: &[f64]) -> Option<String> {
-    let [(m1, s1), (m2, s2)] = halves(energy)?;
+    let [a, b] = halves(energy)?;
+    let ((m1, s1), (m2, s2)) = ((a.value, a.se?), (b.value, b.se?));
     let se = s1.hypot(s2);
     let sigmas = (m2 - m1).abs() / se;
     (sigmas > DRIFT_SIGMAS || (se == 0.0 && m1 != m2)).then(|| {
@@ -250,7 +251,7 @@ pub(super) fn warnings(ev: &Evidence) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::{KindFractions, Measured, MsdRow, TwistReport};
+    use crate::analysis::{KindFractions, MsdRow, TwistReport};
 
     fn m(v: f64) -> Option<Measured> {
         Some(Measured {

@@ -395,18 +395,8 @@ fn read_rows(
     }
     on_axis_rows(&replicas, &series, on_axis, notes);
     let end_point = Some(EndPointReport {
-        rho: notes.measured(
-            "end_point.rho",
-            rho.plain_mean(),
-            rho.mean_se().ok().map(|m| m.se),
-            row_se,
-        ),
-        z: notes.measured(
-            "end_point.z",
-            z.plain_mean(),
-            z.mean_se().ok().map(|m| m.se),
-            row_se,
-        ),
+        rho: notes.checked("end_point.rho", rho.measured(), row_se),
+        z: notes.checked("end_point.z", z.measured(), row_se),
         samples: rows_total,
     });
     Ok(Rows {
@@ -454,14 +444,9 @@ fn diffusion(
             return None;
         }
     };
-    let d_phi = notes.measured("diffusion.d_phi", d.d, Some(d.se), "fewer than two blocks");
+    let d_phi = notes.checked("diffusion.d_phi", d.d, "fewer than two blocks");
     let mobility = if kt > 0.0 {
-        notes.measured(
-            "diffusion.mobility",
-            d.d / kt,
-            Some(d.se / kt),
-            "fewer than two blocks",
-        )
+        notes.checked("diffusion.mobility", d.d.over(kt), "fewer than two blocks")
     } else {
         notes.miss("diffusion.mobility", "T = 0: D_phi/kT is undefined");
         None
@@ -775,11 +760,10 @@ fn curvature(pass: &FramePass, notes: &mut Notes) -> Option<CurvatureReport> {
             None
         }
         Some(k) => Some(CurvatureReport {
-            kappa: notes.measured("curvature.kappa", k.kappa, k.kappa_se, SE_BLOCKS),
-            kappa_quadratic: notes.measured(
+            kappa: notes.checked("curvature.kappa", k.kappa, SE_BLOCKS),
+            kappa_quadratic: notes.checked(
                 "curvature.kappa_quadratic",
                 k.kappa_quadratic,
-                k.kappa_quadratic_se,
                 SE_BLOCKS,
             ),
             frames: k.frames,

@@ -7,15 +7,10 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Display;
 
-/// A measured number and its standard error (`None` when the data do not give one; the
-/// reason is then in [`Report::unavailable`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Measured {
-    /// The estimate.
-    pub value: f64,
-    /// Its standard error.
-    pub se: Option<f64>,
-}
+/// A measured number and its standard error: the observables' type, written as
+/// `{"value": …, "se": …}`. When the data give no SE, `se` is null and the reason is in
+/// [`Report::unavailable`] (under the value's key with `.se` appended).
+pub use polytube_analysis::observables::stats::Measured;
 
 /// Reasons for missing values and warnings, collected while computing.
 #[derive(Debug, Default)]
@@ -40,15 +35,20 @@ impl Notes {
         se: Option<f64>,
         se_reason: &str,
     ) -> Option<Measured> {
-        if !value.is_finite() {
-            self.miss(key, format!("not finite ({value})"));
+        self.checked(key, Measured { value, se }, se_reason)
+    }
+
+    /// [`Notes::measured`] of an observable's [`Measured`].
+    pub(super) fn checked(&mut self, key: &str, m: Measured, se_reason: &str) -> Option<Measured> {
+        if !m.value.is_finite() {
+            self.miss(key, format!("not finite ({})", m.value));
             return None;
         }
-        let se = se.filter(|s| s.is_finite() && *s >= 0.0);
+        let se = m.se.filter(|s| s.is_finite() && *s >= 0.0);
         if se.is_none() {
             self.miss(&format!("{key}.se"), se_reason);
         }
-        Some(Measured { value, se })
+        Some(Measured { value: m.value, se })
     }
 }
 

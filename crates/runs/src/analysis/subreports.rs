@@ -6,7 +6,7 @@ use super::frames::FramePass;
 use super::propagate;
 use super::report::*;
 use super::AnalysisOptions;
-use polytube_analysis::observables::stats::{BlockedStats, MeanSe};
+use polytube_analysis::observables::stats::BlockedStats;
 use polytube_analysis::observables::{KinkAccumulator, KinkSummary};
 use polytube_analysis::theory::{kink_density, rotor};
 
@@ -125,8 +125,7 @@ fn kink_counts(
         }
     };
     let why = "fewer than two complete blocks of frames";
-    let mut m =
-        |name: &str, v: &MeanSe| notes.measured(&format!("{key}.{name}"), v.mean, Some(v.se), why);
+    let mut m = |name: &str, v: &Measured| notes.checked(&format!("{key}.{name}"), *v, why);
     let counts = KinkCounts {
         frames: s.frames,
         mean_kinks: m("mean_kinks", &s.mean_kinks),
@@ -230,9 +229,8 @@ pub(super) fn conformation_report(
     notes: &mut Notes,
 ) -> ConformationReport {
     let blocks = "fewer than two complete blocks of frames";
-    let frac = |notes: &mut Notes, key: &str, b: &BlockedStats| {
-        notes.measured(key, b.plain_mean(), b.mean_se().ok().map(|m| m.se), blocks)
-    };
+    let frac =
+        |notes: &mut Notes, key: &str, b: &BlockedStats| notes.checked(key, b.measured(), blocks);
     let fractions = KindFractions {
         cylinder: frac(notes, "conformation.fractions.cylinder", &pass.kinds[0]),
         partial: frac(notes, "conformation.fractions.partial", &pass.kinds[1]),
