@@ -114,12 +114,15 @@ fn windows_recover_a_known_periodic_potential() {
     let est = wham(&ws, &options()).unwrap();
     let h = TAU / P as f64 / est.v.len() as f64;
     // The error bar is informative, and the barrier lies within 3 of them.
-    assert!(est.delta_e_se > 0.0 && est.delta_e_se < 0.15, "{est:?}");
     assert!(
-        (est.delta_e - DE).abs() < 3.0 * est.delta_e_se,
+        est.delta_e.se.unwrap() > 0.0 && est.delta_e.se.unwrap() < 0.15,
+        "{est:?}"
+    );
+    assert!(
+        (est.delta_e.value - DE).abs() < 3.0 * est.delta_e.se.unwrap(),
         "ΔE = {} ± {} (exact {DE})",
-        est.delta_e,
-        est.delta_e_se
+        est.delta_e.value,
+        est.delta_e.se.unwrap()
     );
     // The maximum at φ = 0, the minimum at π/P (the period's edge), within 3 SE + a bin.
     let period = TAU / P as f64;
@@ -128,11 +131,11 @@ fn windows_recover_a_known_periodic_potential() {
         d.min(period - d)
     };
     assert!(
-        off(est.phase_max, 0.0) < 3.0 * est.phase_max_se + h,
+        off(est.phase_max.value, 0.0) < 3.0 * est.phase_max.se.unwrap() + h,
         "{est:?}"
     );
     assert!(
-        off(est.phase_min, PI / P as f64) < 3.0 * est.phase_min_se + h,
+        off(est.phase_min.value, PI / P as f64) < 3.0 * est.phase_min.se.unwrap() + h,
         "{est:?}"
     );
     // The whole profile: χ² per degree of freedom against the bootstrap errors.
@@ -140,7 +143,7 @@ fn windows_recover_a_known_periodic_potential() {
     let chi = chi2_per_dof(&est.v, &exact, &est.v_se);
     eprintln!(
         "ΔE = {:.4} ± {:.4} (exact {DE}); max at {:.4} ± {:.4}, min at {:.4} ± {:.4}; χ²/dof = {chi:.3}; {} iterations; τ_int = {:?}",
-        est.delta_e, est.delta_e_se, est.phase_max, est.phase_max_se, est.phase_min, est.phase_min_se, est.iterations, est.tau_int
+        est.delta_e.value, est.delta_e.se.unwrap(), est.phase_max.value, est.phase_max.se.unwrap(), est.phase_min.value, est.phase_min.se.unwrap(), est.iterations, est.tau_int
     );
     assert!(chi < 2.5, "χ²/dof = {chi}");
     // And the test can fail: a profile with a 20 % larger barrier is rejected.
@@ -152,12 +155,12 @@ fn windows_recover_a_known_periodic_potential() {
 fn the_number_of_windows_does_not_change_the_profile_beyond_errors() {
     let a = wham(&windows(8, 16_000, 200), &options()).unwrap();
     let b = wham(&windows(16, 8_000, 300), &options()).unwrap();
-    let se = (a.delta_e_se.powi(2) + b.delta_e_se.powi(2)).sqrt();
+    let se = (a.delta_e.se.unwrap().powi(2) + b.delta_e.se.unwrap().powi(2)).sqrt();
     assert!(
-        (a.delta_e - b.delta_e).abs() < 3.0 * se,
+        (a.delta_e.value - b.delta_e.value).abs() < 3.0 * se,
         "{} vs {} ± {se}",
-        a.delta_e,
-        b.delta_e
+        a.delta_e.value,
+        b.delta_e.value
     );
     let se_v: Vec<f64> = a
         .v_se
@@ -168,7 +171,10 @@ fn the_number_of_windows_does_not_change_the_profile_beyond_errors() {
     let chi = chi2_per_dof(&a.v, &b.v, &se_v);
     eprintln!(
         "8 windows: ΔE = {:.4} ± {:.4}; 16: {:.4} ± {:.4}; χ²/dof = {chi:.3}",
-        a.delta_e, a.delta_e_se, b.delta_e, b.delta_e_se
+        a.delta_e.value,
+        a.delta_e.se.unwrap(),
+        b.delta_e.value,
+        b.delta_e.se.unwrap()
     );
     assert!(chi < 2.5, "χ²/dof = {chi}");
 }

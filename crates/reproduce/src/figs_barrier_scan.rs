@@ -25,7 +25,8 @@ pub fn plot_profile(report: &UmbrellaReport, dir: &Path, stem: &str, title: &str
         Series::line(
             &format!(
                 "windows (WHAM): dE = {:.3} +- {:.3}",
-                report.delta_e, report.delta_e_se
+                report.delta_e.value,
+                report.delta_e.se_or_nan()
             ),
             xs.clone(),
             w.v.clone(),
@@ -51,12 +52,16 @@ pub fn plot_profile(report: &UmbrellaReport, dir: &Path, stem: &str, title: &str
                 .map(|(x, v)| (*x, v * report.t))
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            (pts, e.delta_e, e.delta_e_se)
+            (pts, e.delta_e)
         });
-    if let Some((pts, de, se)) = &plain {
+    if let Some((pts, de)) = &plain {
         let (px, py): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
         fig = fig.with(Series::dashed(
-            &format!("plain histogram: dE = {de:.3} +- {se:.3}"),
+            &format!(
+                "plain histogram: dE = {:.3} +- {:.3}",
+                de.value,
+                de.se_or_nan()
+            ),
             px,
             py,
         ));
@@ -71,7 +76,7 @@ pub fn plot_profile(report: &UmbrellaReport, dir: &Path, stem: &str, title: &str
         &["phi", "v", "v_se"],
         &rows,
     )?;
-    if let Some((pts, _, _)) = &plain {
+    if let Some((pts, _)) = &plain {
         let rows: Vec<Vec<String>> = pts.iter().map(|(x, v)| vec![num(*x), num(*v)]).collect();
         write_csv(&dir.join(format!("{stem}_plain.csv")), &["phi", "v"], &rows)?;
     }
@@ -171,10 +176,10 @@ fn point(
     });
     match result {
         Ok(r) => {
-            v["delta_e"] = json!(r.delta_e);
-            v["delta_e_se"] = json!(r.delta_e_se);
-            v["phase_min"] = json!(r.wham.phase_min);
-            v["phase_max"] = json!(r.wham.phase_max);
+            v["delta_e"] = json!(r.delta_e.value);
+            v["delta_e_se"] = json!(r.delta_e.se);
+            v["phase_min"] = json!(r.wham.phase_min.value);
+            v["phase_max"] = json!(r.wham.phase_max.value);
             v["steps_total"] = json!(r.steps_total);
             Ok((v, Some(r)))
         }
@@ -302,14 +307,14 @@ pub fn barrier_scan(ctx: &Ctx) -> Result<Value> {
             "N": n0,
             "T": 3.0,
             "umbrella_steps": r.steps_total,
-            "umbrella_delta_e": r.delta_e,
-            "umbrella_delta_e_se": r.delta_e_se,
+            "umbrella_delta_e": r.delta_e.value,
+            "umbrella_delta_e_se": r.delta_e.se,
             "plain_steps": p.map(|p| p.steps),
             "plain_wall_seconds": plain_wall,
-            "plain_delta_e": pe.map(|e| e.delta_e),
-            "plain_delta_e_se": pe.map(|e| e.delta_e_se),
+            "plain_delta_e": pe.map(|e| e.delta_e.value),
+            "plain_delta_e_se": pe.map(|e| e.delta_e.se),
             "plain_unavailable": p.and_then(|p| p.unavailable.clone()),
-            "variance_ratio": pe.map(|e| (e.delta_e_se / r.delta_e_se.max(1e-300)).powi(2)),
+            "variance_ratio": r.variance_ratio(),
         });
     }
     Ok(json!({

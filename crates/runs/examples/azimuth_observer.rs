@@ -96,7 +96,7 @@ fn main() -> anyhow::Result<()> {
     );
     println!(
         "barrier of V(φ): ΔE = {:.2} ± {:.2} kB·T0 (a short run overstates it: see docs/tutorial.md)",
-        v.delta_e, v.delta_e_se
+        v.delta_e.value, v.delta_e.se_or_nan()
     );
     Ok(())
 }

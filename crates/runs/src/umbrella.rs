@@ -48,6 +48,7 @@ use anyhow::{Context, Result};
 use polytube_analysis::observables::barrier::{
     barrier_from_series, BarrierEstimate, BarrierOptions,
 };
+use polytube_analysis::observables::stats::{se_keys, Measured};
 use polytube_analysis::observables::wham::{
     integrated_autocorrelation_time, wham, window_centres, UmbrellaWindow, WhamEstimate,
     WhamOptions, WhamRange,
@@ -441,14 +442,23 @@ pub struct UmbrellaReport {
     pub windows: Vec<WindowInfo>,
     /// Steps of all windows and replicas together: the cost of the estimate.
     pub steps_total: u64,
-    /// ΔE = max V − min V, kB·T0 (= `wham.delta_e`).
-    pub delta_e: f64,
-    /// Its bootstrap SE, kB·T0.
-    pub delta_e_se: f64,
+    /// ΔE = max V − min V and its bootstrap SE, kB·T0 (= `wham.delta_e`; keys `delta_e`,
+    /// `delta_e_se`).
+    #[serde(flatten, with = "se_keys::delta_e")]
+    pub delta_e: Measured,
     /// The WHAM estimate (profile, extremes, window free energies).
     pub wham: WhamEstimate,
     /// The plain histogram estimate, when plain runs were given.
     pub plain: Option<PlainInfo>,
+}
+
+impl UmbrellaReport {
+    /// The plain histogram's variance of ΔE over the windows', (SE_plain / SE_umbrella)²;
+    /// `None` without a plain estimate.
+    pub fn variance_ratio(&self) -> Option<f64> {
+        let plain = self.plain.as_ref()?.estimate.as_ref()?;
+        Some((plain.delta_e.se_or_nan() / self.delta_e.se_or_nan().max(1e-300)).powi(2))
+    }
 }
 
 /// The `phi` column of a time series, and its `step` column's last value.
@@ -665,7 +675,6 @@ pub fn analyze(dir: &Path, plain: &[PathBuf]) -> Result<UmbrellaReport> {
         windows: infos,
         steps_total,
         delta_e: est.delta_e,
-        delta_e_se: est.delta_e_se,
         wham: est,
         plain,
     })

@@ -77,15 +77,15 @@ fn umbrella_windows_and_the_plain_histogram_agree_on_a_small_tube() {
         .as_ref()
         .expect("the plain histogram fills every bin here");
     // ΔE agrees within three combined SEs.
-    let se = (r.delta_e_se.powi(2) + e.delta_e_se.powi(2)).sqrt();
+    let se = (r.delta_e.se.unwrap().powi(2) + e.delta_e.se.unwrap().powi(2)).sqrt();
     assert!(se > 0.0 && se < 1.0, "SE {se}");
     assert!(
-        (r.delta_e - e.delta_e).abs() < 3.0 * se,
+        (r.delta_e.value - e.delta_e.value).abs() < 3.0 * se,
         "umbrella ΔE = {} ± {}, plain {} ± {}",
-        r.delta_e,
-        r.delta_e_se,
-        e.delta_e,
-        e.delta_e_se
+        r.delta_e.value,
+        r.delta_e.se.unwrap(),
+        e.delta_e.value,
+        e.delta_e.se.unwrap()
     );
     // And so does the profile, bin by bin (χ² per degree of freedom after the best
     // offset; the plain V's SE per bin is ≈ kT/√count).
@@ -100,7 +100,7 @@ fn umbrella_windows_and_the_plain_histogram_agree_on_a_small_tube() {
     // Block correlation inflates the plain variance by the block length over the
     // integrated correlation time; use the block bootstrap's ratio for ΔE as that factor.
     let naive_de = kt * (2.0 / e.counts.iter().copied().min().unwrap() as f64).sqrt();
-    let inflation = (e.delta_e_se / naive_de).max(1.0);
+    let inflation = (e.delta_e.se.unwrap() / naive_de).max(1.0);
     let chi2_per_dof = |v: &[f64], v_se: &[f64]| {
         let w: Vec<f64> = v_se
             .iter()
@@ -135,7 +135,7 @@ fn umbrella_windows_and_the_plain_histogram_agree_on_a_small_tube() {
     let chi_bad = chi2_per_dof(&bad.v, &bad.v_se);
     eprintln!(
         "umbrella ΔE = {:.3} ± {:.3}, plain {:.3} ± {:.3}; χ²/dof = {chi:.2} (pooled without reweighting: {chi_bad:.2})",
-        r.delta_e, r.delta_e_se, e.delta_e, e.delta_e_se
+        r.delta_e.value, r.delta_e.se.unwrap(), e.delta_e.value, e.delta_e.se.unwrap()
     );
     assert!(chi < 3.0, "χ²/dof = {chi}");
     assert!(

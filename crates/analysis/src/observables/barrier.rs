@@ -23,7 +23,7 @@
 
 use serde::Serialize;
 
-use super::stats::{below, wrap_period, RunningStats, SplitMix64};
+use super::stats::{below, se_keys, wrap_period, Measured, RunningStats, SplitMix64};
 use super::{ObservablesError, Result};
 use polytube_core::seeding::SeedableRng;
 
@@ -76,22 +76,21 @@ pub struct BarrierEstimate {
     pub counts: Vec<u64>,
     /// V/k_BT per bin, −ln(count) shifted so its minimum is 0 (unsmoothed).
     pub v_kt: Vec<f64>,
-    /// ΔE/k_BT = V_max − V_min from the refined extremes.
-    pub delta_e_kt: f64,
-    /// Block-bootstrap SE of `delta_e_kt`.
-    pub delta_e_kt_se: f64,
-    /// ΔE in energy units (× k_BT).
-    pub delta_e: f64,
-    /// SE of `delta_e`.
-    pub delta_e_se: f64,
-    /// Phase of the minimum of V relative to the nearest θ_j, in [−π/P, π/P).
-    pub phase_min: f64,
-    /// Bootstrap SE of `phase_min`.
-    pub phase_min_se: f64,
-    /// Phase of the maximum of V relative to the nearest θ_j, in [−π/P, π/P).
-    pub phase_max: f64,
-    /// Bootstrap SE of `phase_max`.
-    pub phase_max_se: f64,
+    /// ΔE/k_BT = V_max − V_min from the refined extremes, with its block-bootstrap SE
+    /// (keys `delta_e_kt`, `delta_e_kt_se`, as the other estimates' here).
+    #[serde(flatten, with = "se_keys::delta_e_kt")]
+    pub delta_e_kt: Measured,
+    /// ΔE in energy units (× k_BT), and its SE.
+    #[serde(flatten, with = "se_keys::delta_e")]
+    pub delta_e: Measured,
+    /// Phase of the minimum of V relative to the nearest θ_j, in [−π/P, π/P), and its
+    /// bootstrap SE.
+    #[serde(flatten, with = "se_keys::phase_min")]
+    pub phase_min: Measured,
+    /// Phase of the maximum of V relative to the nearest θ_j, in [−π/P, π/P), and its
+    /// bootstrap SE.
+    #[serde(flatten, with = "se_keys::phase_max")]
+    pub phase_max: Measured,
     /// Number of samples.
     pub samples: u64,
     /// Number of bootstrap blocks.
@@ -104,7 +103,7 @@ impl BarrierEstimate {
     /// Whether φ lies within `half_width` (rad, mod 2π/P) of the maximum of V; the analysis uses
     /// [`TRANSITION_HALF_WIDTH`].
     pub fn is_transition(&self, phi: f64, half_width: f64) -> bool {
-        wrap_period(phi - self.phase_max, self.period).abs() <= half_width
+        wrap_period(phi - self.phase_max.value, self.period).abs() <= half_width
     }
 
     /// Indices of the transition states of a φ series.
@@ -245,20 +244,16 @@ impl BarrierAccumulator {
             spread.push(&e);
         }
         let (delta_e_kt_se, phase_min_se, phase_max_se) = spread.se()?;
-        let delta_e_kt = ext.v_max - ext.v_min;
+        let delta_e_kt = Measured::new(ext.v_max - ext.v_min, delta_e_kt_se);
         Ok(BarrierEstimate {
             period: self.period,
             bin_centres: (0..bins).map(|i| (i as f64 + 0.5) * h).collect(),
             counts: counts.clone(),
             v_kt,
             delta_e_kt,
-            delta_e_kt_se,
-            delta_e: delta_e_kt * self.opts.kt,
-            delta_e_se: delta_e_kt_se * self.opts.kt,
-            phase_min: wrap_period(ext.u_min, self.period),
-            phase_min_se,
-            phase_max: wrap_period(ext.u_max, self.period),
-            phase_max_se,
+            delta_e: delta_e_kt.times(self.opts.kt),
+            phase_min: Measured::new(wrap_period(ext.u_min, self.period), phase_min_se),
+            phase_max: Measured::new(wrap_period(ext.u_max, self.period), phase_max_se),
             samples: counts.iter().sum(),
             blocks: blocks.len(),
             bootstrap_used: spread.used(),
@@ -513,16 +508,21 @@ mod tests {
             barrier_from_series(std::slice::from_ref(&phis), BarrierOptions::new(P, kt)).unwrap();
         eprintln!(
             "iid barrier: ΔE truth {de}, est {:.4} ± {:.4}; max phase truth {phi0:.5} est {:.5} ± {:.5}; min phase truth {:.5} est {:.5} ± {:.5}",
-            est.delta_e_kt, est.delta_e_kt_se, est.phase_max, est.phase_max_se,
-            phi0 - 0.5 * period, est.phase_min, est.phase_min_se
+            est.delta_e_kt.value, est.delta_e_kt.se.unwrap(), est.phase_max.value, est.phase_max.se.unwrap(),
+            phi0 - 0.5 * period, est.phase_min.value, est.phase_min.se.unwrap()
         );
         assert_eq!(est.samples, 200_000);
         assert_eq!(est.blocks, 200);
-        assert!((est.delta_e_kt - de).abs() < 4.0 * est.delta_e_kt_se);
-        assert!(est.delta_e_kt_se < 0.05 * de);
-        assert!(wrap_period(est.phase_max - phi0, period).abs() < 4.0 * est.phase_max_se);
+        assert!((est.delta_e_kt.value - de).abs() < 4.0 * est.delta_e_kt.se.unwrap());
+        assert!(est.delta_e_kt.se.unwrap() < 0.05 * de);
+        assert!(
+            wrap_period(est.phase_max.value - phi0, period).abs() < 4.0 * est.phase_max.se.unwrap()
+        );
         let min_truth = phi0 + 0.5 * period;
-        assert!(wrap_period(est.phase_min - min_truth, period).abs() < 4.0 * est.phase_min_se);
+        assert!(
+            wrap_period(est.phase_min.value - min_truth, period).abs()
+                < 4.0 * est.phase_min.se.unwrap()
+        );
         // The profile itself follows the cosine within the counting noise of each bin.
         for ((u, vk), c) in est.bin_centres.iter().zip(&est.v_kt).zip(&est.counts) {
             let truth = v(*u, de, phi0) + 0.5 * de;
@@ -532,7 +532,7 @@ mod tests {
         }
         // In energy units at kT = 3 everything scales.
         let est3 = barrier_from_series(&[phis], BarrierOptions::new(P, 3.0)).unwrap();
-        assert!((est3.delta_e - 3.0 * est.delta_e_kt).abs() < 1e-12);
+        assert!((est3.delta_e.value - 3.0 * est.delta_e_kt.value).abs() < 1e-12);
         // Transition states: within ±0.05 rad of the maximum, any branch.
         assert!(est.is_transition(phi0 + 3.0 * period + 0.04, TRANSITION_HALF_WIDTH));
         assert!(!est.is_transition(phi0 + 0.5 * period, TRANSITION_HALF_WIDTH));
@@ -557,8 +557,8 @@ mod tests {
                     ..BarrierOptions::new(P, 1.0)
                 };
                 let e = barrier_from_series(&[x], opts).unwrap();
-                ests.push(e.delta_e_kt);
-                ses.push(e.delta_e_kt_se);
+                ests.push(e.delta_e_kt.value);
+                ses.push(e.delta_e_kt.se.unwrap());
             }
             let mean = ests.iter().sum::<f64>() / chains as f64;
             let sd =

@@ -40,7 +40,7 @@
 use serde::Serialize;
 
 use super::barrier::{shifted_extremes, Extremes, ExtremesSpread};
-use super::stats::{below, wrap_period, RunningStats, SplitMix64};
+use super::stats::{below, se_keys, wrap_period, Measured, RunningStats, SplitMix64};
 use super::{ObservablesError, Result};
 use polytube_core::bias::wrap_pi;
 use polytube_core::seeding::SeedableRng;
@@ -127,19 +127,17 @@ pub struct WhamEstimate {
     pub v_se: Vec<f64>,
     /// Samples per bin (all windows).
     pub counts: Vec<u64>,
-    /// ΔE = max V − min V from the refined extremes, kB·T0.
-    pub delta_e: f64,
-    /// Bootstrap SE of ΔE, kB·T0.
-    pub delta_e_se: f64,
+    /// ΔE = max V − min V from the refined extremes, and its bootstrap SE, kB·T0 (keys
+    /// `delta_e`, `delta_e_se`, as the phases').
+    #[serde(flatten, with = "se_keys::delta_e")]
+    pub delta_e: Measured,
     /// Phase of the minimum of V relative to the nearest protofilament direction θ_j,
-    /// in [−π/P, π/P), rad.
-    pub phase_min: f64,
-    /// Its bootstrap SE, rad.
-    pub phase_min_se: f64,
+    /// in [−π/P, π/P), and its bootstrap SE, rad.
+    #[serde(flatten, with = "se_keys::phase_min")]
+    pub phase_min: Measured,
     /// Phase of the maximum of V, as `phase_min`, rad.
-    pub phase_max: f64,
-    /// Its bootstrap SE, rad.
-    pub phase_max_se: f64,
+    #[serde(flatten, with = "se_keys::phase_max")]
+    pub phase_max: Measured,
     /// The windows' free energies f_i (kB·T0, f_0 = 0).
     pub window_f: Vec<f64>,
     /// Their bootstrap SEs, kB·T0.
@@ -521,12 +519,9 @@ pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstima
         v,
         v_se: v_stats.iter().map(|s| s.variance().sqrt()).collect(),
         counts: weights.iter().map(|&c| c as u64).collect(),
-        delta_e: ext.v_max - ext.v_min,
-        delta_e_se,
-        phase_min: wrap_period(offset + ext.u_min, period),
-        phase_min_se,
-        phase_max: wrap_period(offset + ext.u_max, period),
-        phase_max_se,
+        delta_e: Measured::new(ext.v_max - ext.v_min, delta_e_se),
+        phase_min: Measured::new(wrap_period(offset + ext.u_min, period), phase_min_se),
+        phase_max: Measured::new(wrap_period(offset + ext.u_max, period), phase_max_se),
         window_f: f.iter().map(|x| x * opts.kt).collect(),
         window_f_se: f_stats.iter().map(|s| s.variance().sqrt()).collect(),
         block_len: lens,

@@ -93,12 +93,12 @@ pub fn run(args: &UmbrellaArgs) -> Result<()> {
     let w = &report.wham;
     println!(
         "ΔE = {:.4} ± {:.4} kB·T0 (minimum at {:.4} ± {:.4} rad, maximum at {:.4} ± {:.4} rad from a protofilament), {} windows, {} steps → {}",
-        report.delta_e,
-        report.delta_e_se,
-        w.phase_min,
-        w.phase_min_se,
-        w.phase_max,
-        w.phase_max_se,
+        report.delta_e.value,
+        report.delta_e.se_or_nan(),
+        w.phase_min.value,
+        w.phase_min.se_or_nan(),
+        w.phase_max.value,
+        w.phase_max.se_or_nan(),
         report.windows.len(),
         report.steps_total,
         json.display()
@@ -107,10 +107,10 @@ pub fn run(args: &UmbrellaArgs) -> Result<()> {
         match (&p.estimate, &p.unavailable) {
             (Some(e), _) => println!(
                 "plain histogram: ΔE = {:.4} ± {:.4} kB·T0 from {} steps (variance ratio plain/umbrella {:.2})",
-                e.delta_e,
-                e.delta_e_se,
+                e.delta_e.value,
+                e.delta_e.se_or_nan(),
                 p.steps,
-                (e.delta_e_se / report.delta_e_se.max(1e-300)).powi(2)
+                report.variance_ratio().unwrap_or(f64::NAN)
             ),
             (None, why) => println!(
                 "plain histogram: no estimate from {} steps ({})",

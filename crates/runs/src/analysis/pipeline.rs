@@ -158,7 +158,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         p: model.p,
         period: setup.shape.period(),
         sample_dt: setup.sample_dt,
-        phase_min: barrier.as_ref().map(|b| b.phase_min),
+        phase_min: barrier.as_ref().map(|b| b.phase_min.value),
         diffusion: diffusion_report.as_ref(),
         conformation: conformation_report.as_ref(),
         replica_kinds: &pass.replica_kinds,
@@ -522,25 +522,18 @@ fn barrier(
     let report = barrier.as_ref().map(|b| {
         let se = "fewer than two bootstrap replicates";
         BarrierReport {
-            delta_e_kt: notes.measured(
-                "barrier.delta_e_kt",
-                b.delta_e_kt,
-                Some(b.delta_e_kt_se),
-                se,
-            ),
-            delta_e: notes.measured("barrier.delta_e", b.delta_e, Some(b.delta_e_se), se),
-            phase_min: notes.measured("barrier.phase_min", b.phase_min, Some(b.phase_min_se), se),
-            phase_max: notes.measured("barrier.phase_max", b.phase_max, Some(b.phase_max_se), se),
-            phase_min_periods: notes.measured(
+            delta_e_kt: notes.checked("barrier.delta_e_kt", b.delta_e_kt, se),
+            delta_e: notes.checked("barrier.delta_e", b.delta_e, se),
+            phase_min: notes.checked("barrier.phase_min", b.phase_min, se),
+            phase_max: notes.checked("barrier.phase_max", b.phase_max, se),
+            phase_min_periods: notes.checked(
                 "barrier.phase_min_periods",
-                b.phase_min / b.period,
-                Some(b.phase_min_se / b.period),
+                b.phase_min.over(b.period),
                 se,
             ),
-            phase_max_periods: notes.measured(
+            phase_max_periods: notes.checked(
                 "barrier.phase_max_periods",
-                b.phase_max / b.period,
-                Some(b.phase_max_se / b.period),
+                b.phase_max.over(b.period),
                 se,
             ),
             period: b.period,
