@@ -5,6 +5,7 @@ use super::figs_static::snapshot;
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
 use polytube_analysis::observables::conformation::{ConfostackAccumulator, ConfostackSummary};
+use polytube_analysis::observables::stats::Measured;
 use polytube_analysis::observables::LatticeShape;
 use polytube_core::ground_state::curved_minimum;
 use polytube_core::ForceField;
@@ -63,12 +64,8 @@ pub fn conformation_of(
 
 fn correlation_series(name: &str, s: &ConfostackSummary) -> Series {
     let xs: Vec<f64> = s.correlation.iter().map(|c| c.dn as f64).collect();
-    let ys: Vec<f64> = s.correlation.iter().map(|c| c.c).collect();
-    let es: Vec<f64> = s
-        .correlation
-        .iter()
-        .map(|c| c.se.unwrap_or(f64::NAN))
-        .collect();
+    let ys: Vec<f64> = s.correlation.iter().map(|c| c.c.value).collect();
+    let es: Vec<f64> = s.correlation.iter().map(|c| c.c.se_or_nan()).collect();
     Series::line(name, xs, ys).with_errors(es)
 }
 
@@ -95,7 +92,7 @@ pub fn fig3a(ctx: &Ctx) -> Result<Value> {
         0,
         &format!(
             "mu_b1 = 300, mu_c = 0, T = 3: zigzag order {}",
-            fmt_pm(s.zigzag, s.zigzag_se)
+            fmt_pm(s.zigzag)
         ),
         side_view(),
     )?;
@@ -109,8 +106,8 @@ pub fn fig3a(ctx: &Ctx) -> Result<Value> {
     fig.save(&ctx.dir, "fig3a_correlation")?;
     write_correlation_csv(&ctx.dir.join("fig3a_correlation.csv"), &s)?;
     Ok(json!({
-        "zigzag_order": s.zigzag,
-        "zigzag_order_se": s.zigzag_se,
+        "zigzag_order": s.zigzag.map(|m| m.value),
+        "zigzag_order_se": s.zigzag.and_then(|m| m.se),
         "ring_fractions": {"none": s.kind_fractions[0], "partial": s.kind_fractions[1], "full": s.kind_fractions[2]},
         "curved_per_ring": s.curved_per_ring,
         "frames": s.frames,
@@ -123,16 +120,16 @@ fn write_correlation_csv(path: &Path, s: &ConfostackSummary) -> Result<()> {
     let rows: Vec<Vec<String>> = s
         .correlation
         .iter()
-        .map(|c| vec![c.dn.to_string(), num(c.c), num(c.se.unwrap_or(f64::NAN))])
+        .map(|c| vec![c.dn.to_string(), num(c.c.value), num(c.c.se_or_nan())])
         .collect();
     write_csv(path, &["dn", "C", "C_se"], &rows)
 }
 
-fn fmt_pm(v: Option<f64>, e: Option<f64>) -> String {
-    match (v, e) {
-        (Some(v), Some(e)) => format!("{v:.3} ± {e:.3}"),
-        (Some(v), None) => format!("{v:.3}"),
-        _ => "undefined".into(),
+fn fmt_pm(m: Option<Measured>) -> String {
+    match m {
+        Some(Measured { value, se: Some(e) }) => format!("{value:.3} ± {e:.3}"),
+        Some(Measured { value, se: None }) => format!("{value:.3}"),
+        None => "undefined".into(),
     }
 }
 
@@ -167,25 +164,28 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
         let dir = ctx.runs.join(name);
         let (s, last) = conformation_of(&dir, cfg, 0.25)?;
         let ff = ForceField::new(&cfg.model)?;
-        let hand = match (s.mean_slope, s.mean_slope_se) {
-            (Some(m), Some(e)) if m.abs() > 2.0 * e => {
+        let hand = match s.mean_slope {
+            Some(Measured {
+                value: m,
+                se: Some(e),
+            }) if m.abs() > 2.0 * e => {
                 if m > 0.0 {
                     "right"
                 } else {
                     "left"
                 }
             }
-            (Some(_), _) => "both (no net handedness)",
-            _ => "undefined",
+            Some(_) => "both (no net handedness)",
+            None => "undefined",
         };
-        let pitch = s
-            .mean_abs_slope
-            .filter(|&a| a > 0.0)
-            .map(|a| std::f64::consts::TAU / a);
-        let pitch_se = match (s.mean_abs_slope, s.mean_abs_slope_se, pitch) {
-            (Some(a), Some(e), Some(p)) if a > 0.0 => Some(p * e / a),
-            _ => None,
-        };
+        // 2π/⟨|slope|⟩, its SE by the relative SE of ⟨|slope|⟩.
+        let pitch = s.mean_abs_slope.filter(|a| a.value > 0.0).map(|a| {
+            let p = std::f64::consts::TAU / a.value;
+            Measured {
+                value: p,
+                se: a.se.map(|e| p * e / a.value),
+            }
+        });
         snapshot(
             &ctx.dir.join(format!("fig3{panel}_snapshot.png")),
             &ff,
@@ -193,8 +193,8 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
             0,
             &format!(
                 "mu_b1 = {mu_b1}: l_c = {} rings, |twist| = {} rad/ring",
-                fmt_pm(s.coherence_length, s.coherence_length_se),
-                fmt_pm(s.mean_abs_slope, s.mean_abs_slope_se)
+                fmt_pm(s.coherence_length),
+                fmt_pm(s.mean_abs_slope)
             ),
             side_view(),
         )?;
@@ -204,16 +204,16 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
             "panel": panel,
             "mu_b1": mu_b1,
             "nu": if *mu_b1 > 0.0 { json!(50.0 / mu_b1) } else { json!("infinite") },
-            "coherence_length_rings": s.coherence_length,
-            "coherence_length_se": s.coherence_length_se,
-            "mean_twist_rad_per_ring": s.mean_slope,
-            "mean_twist_se": s.mean_slope_se,
-            "mean_abs_twist_rad_per_ring": s.mean_abs_slope,
-            "mean_abs_twist_se": s.mean_abs_slope_se,
-            "pitch_rings": pitch,
-            "pitch_rings_se": pitch_se,
+            "coherence_length_rings": s.coherence_length.map(|m| m.value),
+            "coherence_length_se": s.coherence_length.and_then(|m| m.se),
+            "mean_twist_rad_per_ring": s.mean_slope.map(|m| m.value),
+            "mean_twist_se": s.mean_slope.and_then(|m| m.se),
+            "mean_abs_twist_rad_per_ring": s.mean_abs_slope.map(|m| m.value),
+            "mean_abs_twist_se": s.mean_abs_slope.and_then(|m| m.se),
+            "pitch_rings": pitch.map(|m| m.value),
+            "pitch_rings_se": pitch.and_then(|m| m.se),
             "handedness": hand,
-            "zigzag_order": s.zigzag,
+            "zigzag_order": s.zigzag.map(|m| m.value),
             "ring_fractions": {"none": s.kind_fractions[0], "partial": s.kind_fractions[1], "full": s.kind_fractions[2]},
             "frames": s.frames,
         }));

@@ -31,7 +31,7 @@ use polytube_core::ground_state::{is_curved, RingState as CoreRing};
 use serde::Serialize;
 
 use super::geometry::{LatticeShape, PhaseUnwrapper};
-use super::stats::{circular_mean, fit_line, fit_through_origin, jackknife_se};
+use super::stats::{circular_mean, fit_line, fit_through_origin, jackknife_se, se_keys, Measured};
 use super::{ObservablesError, Result};
 
 /// State of one hinge.
@@ -144,10 +144,10 @@ pub enum Handedness {
 /// Twist of the confostack along the tube in one frame.
 #[derive(Serialize, Debug, Clone, Copy, PartialEq)]
 pub struct Twist {
-    /// dψ/dn, rad per dimer ring.
-    pub slope: f64,
-    /// SE of the slope from the fit residuals (0 with two rings).
-    pub slope_se: f64,
+    /// dψ/dn, rad per dimer ring, with its SE from the fit residuals (0 with two rings);
+    /// keys `slope`, `slope_se`.
+    #[serde(flatten, with = "se_keys::slope")]
+    pub slope: Measured,
     /// Sign of the slope, or untwisted.
     pub handedness: Handedness,
     /// Rings per turn, 2π/|slope| (infinite when untwisted).
@@ -172,18 +172,18 @@ pub fn twist(rings: &[RingState]) -> Result<Twist> {
         });
     }
     let f = fit_line(&n, &psi)?;
-    let significant = f.slope.abs() > (2.0 * f.slope_se).max(1e-9);
-    let handedness = match (significant, f.slope > 0.0) {
+    let (slope, slope_se) = (f.slope.value, f.slope.se.unwrap_or(0.0));
+    let significant = slope.abs() > (2.0 * slope_se).max(1e-9);
+    let handedness = match (significant, slope > 0.0) {
         (false, _) => Handedness::Untwisted,
         (true, true) => Handedness::Right,
         (true, false) => Handedness::Left,
     };
     Ok(Twist {
         slope: f.slope,
-        slope_se: f.slope_se,
         handedness,
         pitch: if significant {
-            std::f64::consts::TAU / f.slope.abs()
+            std::f64::consts::TAU / slope.abs()
         } else {
             f64::INFINITY
         },
@@ -261,10 +261,10 @@ impl Sums {
 pub struct CorrelationPoint {
     /// Ring separation Δn.
     pub dn: usize,
-    /// C(Δn) = ⟨cos(ψ_{n+Δn} − ψ_n)⟩ (NaN when no pair).
-    pub c: f64,
-    /// Jackknife SE of C(Δn) (`None` with fewer than two blocks or pairs in too few blocks).
-    pub se: Option<f64>,
+    /// C(Δn) = ⟨cos(ψ_{n+Δn} − ψ_n)⟩ (NaN when no pair), with its jackknife SE (`None`
+    /// with fewer than two blocks or pairs in too few blocks); keys `c` and `se`.
+    #[serde(flatten, with = "se_keys::c")]
+    pub c: Measured,
     /// Number of pairs.
     pub pairs: u64,
 }
@@ -278,27 +278,24 @@ pub struct ConfostackSummary {
     pub kind_fractions: [f64; 3],
     /// Mean number of curved hinges per ring.
     pub curved_per_ring: f64,
-    /// Zigzag order C(1) = ⟨cos(ψ_{n+1} − ψ_n)⟩ over neighbouring partial rings.
-    pub zigzag: Option<f64>,
-    /// Its jackknife SE.
-    pub zigzag_se: Option<f64>,
+    /// Zigzag order C(1) = ⟨cos(ψ_{n+1} − ψ_n)⟩ over neighbouring partial rings, with its
+    /// jackknife SE (as every estimate below); keys `zigzag`, `zigzag_se`.
+    #[serde(flatten, with = "se_keys::zigzag")]
+    pub zigzag: Option<Measured>,
     /// C(Δn) for Δn = 0 … N − 1.
     pub correlation: Vec<CorrelationPoint>,
     /// Coherence length l_c in rings, from the fit of ln C(Δn) = −Δn/l_c.
-    pub coherence_length: Option<f64>,
-    /// Its jackknife SE.
-    pub coherence_length_se: Option<f64>,
+    #[serde(flatten, with = "se_keys::coherence_length")]
+    pub coherence_length: Option<Measured>,
     /// Largest Δn of that fit.
     pub coherence_fit_max_dn: Option<usize>,
     /// Mean twist slope (rad/ring) over frames with a twist (signed: helices of both
     /// handedness cancel).
-    pub mean_slope: Option<f64>,
-    /// Its jackknife SE.
-    pub mean_slope_se: Option<f64>,
+    #[serde(flatten, with = "se_keys::mean_slope")]
+    pub mean_slope: Option<Measured>,
     /// Mean |slope| (rad/ring).
-    pub mean_abs_slope: Option<f64>,
-    /// Its jackknife SE.
-    pub mean_abs_slope_se: Option<f64>,
+    #[serde(flatten, with = "se_keys::mean_abs_slope")]
+    pub mean_abs_slope: Option<Measured>,
 }
 
 /// Accumulates the conformational state over a trajectory, one frame at a time.
@@ -370,8 +367,8 @@ impl ConfostackAccumulator {
         }
         if let Ok(t) = twist(rings) {
             s.twist_frames += 1;
-            s.slope += t.slope;
-            s.abs_slope += t.slope.abs();
+            s.slope += t.slope.value;
+            s.abs_slope += t.slope.value.abs();
         }
         if s.frames as usize == self.block_len {
             let full = std::mem::replace(&mut self.current, Sums::new(n));
@@ -428,14 +425,19 @@ impl ConfostackAccumulator {
             let v: Option<Vec<f64>> = loo.iter().map(f).collect();
             jackknife_se(&v?).ok()
         };
+        // An estimate from all blocks, with its jackknife SE.
+        let measured =
+            |f: &dyn Fn(&Sums) -> Option<f64>| f(&total).map(|value| Measured { value, se: jk(f) });
 
         let corr_at =
             |s: &Sums, dn: usize| (s.pairs[dn] > 0).then(|| s.corr[dn] / s.pairs[dn] as f64);
         let correlation: Vec<CorrelationPoint> = (0..n)
             .map(|dn| CorrelationPoint {
                 dn,
-                c: corr_at(&total, dn).unwrap_or(f64::NAN),
-                se: jk(&|s| corr_at(s, dn)),
+                c: Measured {
+                    value: corr_at(&total, dn).unwrap_or(f64::NAN),
+                    se: jk(&|s| corr_at(s, dn)),
+                },
                 pairs: total.pairs[dn],
             })
             .collect();
@@ -445,7 +447,7 @@ impl ConfostackAccumulator {
             None => {
                 let mut m = 0;
                 for p in correlation.iter().skip(1) {
-                    if p.c > COHERENCE_FIT_FLOOR {
+                    if p.c.value > COHERENCE_FIT_FLOOR {
                         m = p.dn;
                     } else {
                         break;
@@ -467,7 +469,7 @@ impl ConfostackAccumulator {
                 y.push(c.ln());
             }
             let f = fit_through_origin(&x, &y).ok()?;
-            (f.slope < 0.0).then(|| -1.0 / f.slope)
+            (f.slope.value < 0.0).then(|| -1.0 / f.slope.value)
         };
         let zz = |s: &Sums| if n > 1 { corr_at(s, 1) } else { None };
         let slope = |s: &Sums| (s.twist_frames > 0).then(|| s.slope / s.twist_frames as f64);
@@ -478,16 +480,12 @@ impl ConfostackAccumulator {
             frames: total.frames,
             kind_fractions: total.kinds.map(|k| k as f64 / rings),
             curved_per_ring: total.curved_hinges as f64 / rings,
-            zigzag: zz(&total),
-            zigzag_se: jk(&zz),
+            zigzag: measured(&zz),
             correlation,
-            coherence_length: lc(&total),
-            coherence_length_se: jk(&lc),
+            coherence_length: measured(&lc),
             coherence_fit_max_dn: fit_max,
-            mean_slope: slope(&total),
-            mean_slope_se: jk(&slope),
-            mean_abs_slope: abs_slope(&total),
-            mean_abs_slope_se: jk(&abs_slope),
+            mean_slope: measured(&slope),
+            mean_abs_slope: measured(&abs_slope),
         })
     }
 }
@@ -572,7 +570,10 @@ mod tests {
             let rings = classify_rings(&s2, &shape, S_CURVED).unwrap();
             let t = twist(&rings).unwrap();
             assert_eq!(t.handedness, hand);
-            assert!((t.slope - step as f64 * TAU / 13.0).abs() < 1e-12, "{t:?}");
+            assert!(
+                (t.slope.value - step as f64 * TAU / 13.0).abs() < 1e-12,
+                "{t:?}"
+            );
             assert!((t.pitch - 13.0).abs() < 1e-9);
             assert_eq!(t.rings_used, 30);
         }
@@ -585,12 +586,12 @@ mod tests {
         eprintln!(
             "helix pitch 20: slope truth {:.5}, est {:.5} ± {:.5}, pitch {:.3}",
             TAU / pitch,
-            t.slope,
-            t.slope_se,
+            t.slope.value,
+            t.slope.se.unwrap(),
             t.pitch
         );
         assert_eq!(t.handedness, Handedness::Right);
-        assert!((t.slope - TAU / pitch).abs() < 4.0 * t.slope_se);
+        assert!((t.slope.value - TAU / pitch).abs() < 4.0 * t.slope.se.unwrap());
         // An untwisted arc: the same cluster on every ring.
         let s2 = clusters(&shape, |_| (2, 5));
         let t = twist(&classify_rings(&s2, &shape, S_CURVED).unwrap()).unwrap();
@@ -613,9 +614,10 @@ mod tests {
             acc.push(&s2).unwrap();
         }
         let s = acc.summary().unwrap();
-        assert!((s.zigzag.unwrap() + 1.0).abs() < 1e-12);
-        assert!(s.zigzag_se.unwrap() < 1e-12);
-        assert!((s.correlation[2].c - 1.0).abs() < 1e-12);
+        let zz = s.zigzag.unwrap();
+        assert!((zz.value + 1.0).abs() < 1e-12);
+        assert!(zz.se.unwrap() < 1e-12);
+        assert!((s.correlation[2].c.value - 1.0).abs() < 1e-12);
         assert!((s.kind_fractions[1] - 1.0).abs() < 1e-15);
         assert!((s.curved_per_ring - 4.5).abs() < 1e-12);
         // C(1) = −1: no positive decay to fit.
@@ -651,27 +653,29 @@ mod tests {
             acc.push_rings(&rings).unwrap();
         }
         let s = acc.summary().unwrap();
-        let (lc, se) = (s.coherence_length.unwrap(), s.coherence_length_se.unwrap());
+        let (lc, zz) = (s.coherence_length.unwrap(), s.zigzag.unwrap());
+        let (lc, se) = (lc.value, lc.se.unwrap());
         eprintln!(
             "AR(1): l_c truth {lc_true}, est {lc:.4} ± {se:.4} (fit to Δn = {:?}); C(1) truth {:.4}, est {:.4} ± {:.4}",
             s.coherence_fit_max_dn,
             (-sigma2 / 2.0f64).exp(),
-            s.zigzag.unwrap(),
-            s.zigzag_se.unwrap()
+            zz.value,
+            zz.se.unwrap()
         );
         assert!((lc - lc_true).abs() < 4.0 * se);
         assert!(se < 0.1 * lc_true);
         let c1 = (-sigma2 / 2.0f64).exp();
-        assert!((s.zigzag.unwrap() - c1).abs() < 4.0 * s.zigzag_se.unwrap());
+        assert!((zz.value - c1).abs() < 4.0 * zz.se.unwrap());
         for p in s.correlation.iter().take(10).skip(1) {
             let truth = (-(p.dn as f64) * sigma2 / 2.0).exp();
             assert!(
-                (p.c - truth).abs() < 4.0 * p.se.unwrap(),
+                (p.c.value - truth).abs() < 4.0 * p.c.se.unwrap(),
                 "{p:?} vs {truth}"
             );
         }
         // Random walks of both signs: the mean slope is consistent with 0.
-        assert!(s.mean_slope.unwrap().abs() < 4.0 * s.mean_slope_se.unwrap());
+        let slope = s.mean_slope.unwrap();
+        assert!(slope.value.abs() < 4.0 * slope.se.unwrap());
         assert!(acc.push_rings(&[]).is_err());
     }
 }

@@ -165,7 +165,7 @@ fn fit_d(points: &[MsdPoint]) -> Result<(f64, f64)> {
     let t: Vec<f64> = points.iter().map(|p| p.t).collect();
     let m: Vec<f64> = points.iter().map(|p| p.msd).collect();
     let f = fit_line(&t, &m)?;
-    Ok((0.5 * f.slope, f.intercept))
+    Ok((0.5 * f.slope.value, f.intercept.value))
 }
 
 /// D_φ from the MSD of one or more unwrapped φ series (replicas sampled at `opts.dt`),

@@ -246,7 +246,7 @@ pub fn arc_curvature(centerline: &[[f64; 3]]) -> Result<ArcFit> {
     let s: Vec<f64> = (0..cm.len()).map(|k| k as f64).collect();
     let x: Vec<f64> = cm.iter().map(|c| c[0]).collect();
     let half_s2: Vec<f64> = s.iter().map(|s| 0.5 * s * s).collect();
-    let kappa_quadratic = fit_through_origin(&half_s2, &x)?.slope;
+    let kappa_quadratic = fit_through_origin(&half_s2, &x)?.slope.value;
 
     let rss = |k: f64| -> f64 {
         s.iter()

@@ -341,14 +341,14 @@ pub fn jackknife_se(leave_one_out: &[f64]) -> Result<f64> {
 /// A straight-line least-squares fit y = slope·x + intercept.
 #[derive(Serialize, Debug, Clone, Copy, PartialEq)]
 pub struct LinearFit {
-    /// Fitted slope.
-    pub slope: f64,
-    /// Fitted intercept (0 for a fit through the origin).
-    pub intercept: f64,
-    /// SE of the slope from the residuals, assuming independent equal-variance errors.
-    pub slope_se: f64,
-    /// SE of the intercept, same assumption (0 for a fit through the origin).
-    pub intercept_se: f64,
+    /// Fitted slope, with its SE from the residuals assuming independent equal-variance
+    /// errors (always given: 0 when there are no residuals to estimate it from).
+    #[serde(flatten, with = "se_keys::slope")]
+    pub slope: Measured,
+    /// Fitted intercept (0 for a fit through the origin), its SE the same way (0 for a fit
+    /// through the origin).
+    #[serde(flatten, with = "se_keys::intercept")]
+    pub intercept: Measured,
     /// Number of points.
     pub n: usize,
 }
@@ -404,10 +404,8 @@ pub fn fit_line(x: &[f64], y: &[f64]) -> Result<LinearFit> {
         (0.0, 0.0)
     };
     Ok(LinearFit {
-        slope,
-        intercept,
-        slope_se,
-        intercept_se,
+        slope: Measured::new(slope, slope_se),
+        intercept: Measured::new(intercept, intercept_se),
         n: x.len(),
     })
 }
@@ -433,10 +431,8 @@ pub fn fit_through_origin(x: &[f64], y: &[f64]) -> Result<LinearFit> {
         0.0
     };
     Ok(LinearFit {
-        slope,
-        intercept: 0.0,
-        slope_se,
-        intercept_se: 0.0,
+        slope: Measured::new(slope, slope_se),
+        intercept: Measured::new(0.0, 0.0),
         n: x.len(),
     })
 }
@@ -513,16 +509,16 @@ mod tests {
         let x = [0.0, 1.0, 2.0, 3.0];
         let y: Vec<f64> = x.iter().map(|v| 2.0 * v - 1.0).collect();
         let f = fit_line(&x, &y).unwrap();
-        assert!((f.slope - 2.0).abs() < 1e-14 && (f.intercept + 1.0).abs() < 1e-14);
-        assert!(f.slope_se < 1e-14);
+        assert!((f.slope.value - 2.0).abs() < 1e-14 && (f.intercept.value + 1.0).abs() < 1e-14);
+        assert!(f.slope.se.unwrap() < 1e-14);
         let y2 = [1.0, 0.0, 1.0, 4.0];
         let f2 = fit_line(&x, &y2).unwrap();
         // sxx = 5, sxy = (−1.5)(−0.5)+(−0.5)(−1.5)+0.5(−0.5)+1.5(2.5) = 5 → slope 1
-        assert!((f2.slope - 1.0).abs() < 1e-14);
+        assert!((f2.slope.value - 1.0).abs() < 1e-14);
         // intercept 1.5 − 1.5 = 0; residuals 1, −1, −1, 1 → s² = 4/2 = 2, se = sqrt(2/5)
-        assert!((f2.slope_se - (0.4f64).sqrt()).abs() < 1e-14);
+        assert!((f2.slope.se.unwrap() - (0.4f64).sqrt()).abs() < 1e-14);
         let o = fit_through_origin(&[1.0, 2.0], &[2.0, 4.0]).unwrap();
-        assert!((o.slope - 2.0).abs() < 1e-15);
+        assert!((o.slope.value - 2.0).abs() < 1e-15);
         assert!(fit_line(&[1.0, 1.0], &[0.0, 1.0]).is_err());
         assert!(fit_line(&[1.0, 2.0], &[0.0, f64::NAN]).is_err());
     }

@@ -2,6 +2,7 @@
 //! ([`PlotData`]) and the notes (missing values, warnings) gathered while computing.
 
 use super::AnalysisOptions;
+use polytube_analysis::observables::stats::se_keys;
 use polytube_analysis::observables::KinkOrientation;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -331,10 +332,9 @@ pub struct TwistReport {
 pub struct CorrelationRow {
     /// Ring separation Δn.
     pub dn: usize,
-    /// C(Δn) = ⟨cos(ψ_{n+Δn} − ψ_n)⟩.
-    pub c: f64,
-    /// Jackknife SE.
-    pub se: Option<f64>,
+    /// C(Δn) = ⟨cos(ψ_{n+Δn} − ψ_n)⟩ and its jackknife SE (keys `c` and `se`).
+    #[serde(flatten, with = "se_keys::c")]
+    pub c: Measured,
     /// Pairs.
     pub pairs: u64,
 }

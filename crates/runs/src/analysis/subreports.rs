@@ -239,7 +239,7 @@ pub(super) fn conformation_report(
     let curved_per_ring = frac(notes, "conformation.curved_per_ring", &pass.curved_per_ring);
     let no_pair = "no two neighbouring rings with a partial confoplex in any frame";
     let zigzag = match s.zigzag {
-        Some(z) => notes.measured("conformation.zigzag", z, s.zigzag_se, blocks),
+        Some(z) => notes.checked("conformation.zigzag", z, blocks),
         None => {
             notes.miss("conformation.zigzag", no_pair);
             None
@@ -248,19 +248,14 @@ pub(super) fn conformation_report(
     let twist_frames: usize = pass.handedness.iter().sum();
     let no_twist = "no frame has two rings with a partial confoplex";
     let mean_slope = match s.mean_slope {
-        Some(v) => notes.measured("conformation.twist.mean_slope", v, s.mean_slope_se, blocks),
+        Some(v) => notes.checked("conformation.twist.mean_slope", v, blocks),
         None => {
             notes.miss("conformation.twist.mean_slope", no_twist);
             None
         }
     };
     let mean_abs_slope = match s.mean_abs_slope {
-        Some(v) => notes.measured(
-            "conformation.twist.mean_abs_slope",
-            v,
-            s.mean_abs_slope_se,
-            blocks,
-        ),
+        Some(v) => notes.checked("conformation.twist.mean_abs_slope", v, blocks),
         None => {
             notes.miss("conformation.twist.mean_abs_slope", no_twist);
             None
@@ -325,10 +320,9 @@ pub(super) fn conformation_report(
         None
     };
     let coherence_length = match s.coherence_length {
-        Some(l) => notes.measured(
+        Some(l) => notes.checked(
             "conformation.coherence_length",
             l,
-            s.coherence_length_se,
             "the jackknife needs two blocks with a defined coherence length",
         ),
         None => {
@@ -364,11 +358,13 @@ pub(super) fn conformation_report(
         correlation: s
             .correlation
             .iter()
-            .filter(|c| c.pairs > 0 && c.c.is_finite())
+            .filter(|c| c.pairs > 0 && c.c.value.is_finite())
             .map(|c| CorrelationRow {
                 dn: c.dn,
-                c: c.c,
-                se: c.se.filter(|v| v.is_finite()),
+                c: Measured {
+                    value: c.c.value,
+                    se: c.c.se.filter(|v| v.is_finite()),
+                },
                 pairs: c.pairs,
             })
             .collect(),
