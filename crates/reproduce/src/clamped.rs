@@ -3,7 +3,7 @@
 
 use super::measured::{barrier_slowdown, val};
 use super::num;
-use polytube_runs::analysis::Report;
+use polytube_runs::analysis::{Measured, Report};
 use polytube_viz::plot::Series;
 use serde_json::{json, Value};
 
@@ -31,14 +31,15 @@ pub(crate) fn paper_line(name: &str, xs: &[f64], y: f64) -> Series {
 
 /// What the clamped-tube figures (cooperativity, regime) read of one point: the counted
 /// kinks, the barrier by V(φ) and by the deflection, and the mobility over the rigid
-/// rotor's beside the slowing the V(φ) barrier predicts, each (value, SE).
+/// rotor's beside the slowing the V(φ) barrier predicts, each `None` when the report has
+/// none (read as NaN by [`val`]).
 pub(crate) struct ClampedPoint {
-    pub p1: (f64, f64),
-    pub mean_kinks: (f64, f64),
-    pub transition_over_all: (f64, f64),
-    pub delta_e_v: (f64, f64),
-    pub delta_e_deflection: (f64, f64),
-    pub mobility_over_rotor: (f64, f64),
+    pub p1: Option<Measured>,
+    pub mean_kinks: Option<Measured>,
+    pub transition_over_all: Option<Measured>,
+    pub delta_e_v: Option<Measured>,
+    pub delta_e_deflection: Option<Measured>,
+    pub mobility_over_rotor: Option<Measured>,
     /// kT of the point.
     pub kt: f64,
 }
@@ -58,15 +59,15 @@ impl ClampedPoint {
 
     pub(crate) fn of(r: &Report) -> ClampedPoint {
         let k = r.kinks.as_ref();
-        let (mob, mob_se) = val(&r.diffusion.as_ref().and_then(|d| d.mobility));
+        let mob = r.diffusion.as_ref().and_then(|d| d.mobility);
         let (rot, _) = val(&r.rotor.as_ref().and_then(|x| x.d_tilde0));
         ClampedPoint {
-            p1: val(&k.and_then(|k| k.all.p1)),
-            mean_kinks: val(&k.and_then(|k| k.all.mean_kinks)),
-            transition_over_all: val(&k.and_then(|k| k.transition_to_all)),
-            delta_e_v: val(&r.barrier.as_ref().and_then(|b| b.delta_e)),
-            delta_e_deflection: val(&r.kink_density.as_ref().and_then(|k| k.delta_e)),
-            mobility_over_rotor: (mob / rot, mob_se / rot),
+            p1: k.and_then(|k| k.all.p1),
+            mean_kinks: k.and_then(|k| k.all.mean_kinks),
+            transition_over_all: k.and_then(|k| k.transition_to_all),
+            delta_e_v: r.barrier.as_ref().and_then(|b| b.delta_e),
+            delta_e_deflection: r.kink_density.as_ref().and_then(|k| k.delta_e),
+            mobility_over_rotor: mob.map(|m| m.over(rot)),
             kt: r.inputs.dynamics.t,
         }
     }
@@ -74,8 +75,8 @@ impl ClampedPoint {
     /// P1, the transitions' kinks over all frames' and the barriers by V(φ) and by the
     /// deflection, each value and SE: the cells under [`ClampedPoint::COLUMNS`].
     pub(crate) fn kink_and_barrier_cells(&self) -> [String; 8] {
-        let (p1, tr) = (self.p1, self.transition_over_all);
-        let (v, d) = (self.delta_e_v, self.delta_e_deflection);
+        let (p1, tr) = (val(&self.p1), val(&self.transition_over_all));
+        let (v, d) = (val(&self.delta_e_v), val(&self.delta_e_deflection));
         [p1.0, p1.1, tr.0, tr.1, v.0, v.1, d.0, d.1].map(num)
     }
 
@@ -85,10 +86,10 @@ impl ClampedPoint {
         if let (Value::Object(o), Value::Object(more)) = (
             point,
             json!({
-                "p1": self.p1,
-                "transition_over_all": self.transition_over_all,
-                "delta_e_v": self.delta_e_v,
-                "delta_e_deflection": self.delta_e_deflection,
+                "p1": val(&self.p1),
+                "transition_over_all": val(&self.transition_over_all),
+                "delta_e_v": val(&self.delta_e_v),
+                "delta_e_deflection": val(&self.delta_e_deflection),
             }),
         ) {
             o.extend(more);

@@ -5,6 +5,7 @@
 //! [`polytube_runs::analysis`].
 
 use super::clamped::{paper_json, paper_line, ClampedPoint, PAPER_BARRIER, PAPER_P1, PAPER_RATIO};
+use super::measured::val;
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
@@ -59,10 +60,10 @@ pub fn cooperativity(ctx: &Ctx) -> Result<Value> {
     let mut out = Vec::new();
     for (mu_c, r) in &pts {
         let c = ClampedPoint::of(r);
-        let ((p1, p1se), (mk, mkse)) = (c.p1, c.mean_kinks);
-        let (tr, trse) = c.transition_over_all;
-        let ((de_v, de_v_se), (de_d, de_d_se)) = (c.delta_e_v, c.delta_e_deflection);
-        let (mob_ratio, mob_ratio_se) = c.mobility_over_rotor;
+        let ((p1, p1se), (mk, mkse)) = (val(&c.p1), val(&c.mean_kinks));
+        let (tr, trse) = val(&c.transition_over_all);
+        let ((de_v, de_v_se), (de_d, de_d_se)) = (val(&c.delta_e_v), val(&c.delta_e_deflection));
+        let (mob_ratio, mob_ratio_se) = val(&c.mobility_over_rotor);
         // The mobility over the rotor's that each barrier predicts: I0(ΔE/2kT)⁻².
         let expect = |de: f64| c.expected_slowdown(de);
         let mut row = vec![num(*mu_c), r.samples.frames.to_string(), num(mk), num(mkse)];

@@ -6,7 +6,7 @@ use super::measured::{scaled_mobility, val};
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
 use polytube_analysis::theory::rotor::{rotor_diffusion, RotorParams};
-use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
+use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Measured, Report};
 use polytube_runs::sweep::{Plan, Sweep};
 use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
 use rayon::prelude::*;
@@ -90,8 +90,8 @@ fn sweep_points(ctx: &Ctx) -> Result<Vec<Point>> {
     })
 }
 
-/// Weighted least-squares fit of ln y = a + b ln N; returns (b, se_b, a) or None.
-fn power_law(ns: &[f64], ys: &[f64], es: &[f64]) -> Option<(f64, f64, f64)> {
+/// Weighted least-squares fit of ln y = a + b ln N; returns (b with its SE, a) or None.
+fn power_law(ns: &[f64], ys: &[f64], es: &[f64]) -> Option<(Measured, f64)> {
     let pts: Vec<(f64, f64, f64)> = ns
         .iter()
         .zip(ys.iter().zip(es))
@@ -122,7 +122,7 @@ fn power_law(ns: &[f64], ys: &[f64], es: &[f64]) -> Option<(f64, f64, f64)> {
     } else {
         1.0
     };
-    Some((b, (scale / sxx).sqrt(), a))
+    Some((Measured::new(b, (scale / sxx).sqrt()), a))
 }
 
 fn temperatures(points: &[Point]) -> Vec<f64> {
@@ -175,7 +175,8 @@ pub fn fig8(ctx: &Ctx) -> Result<Value> {
                 .with_color(color),
         );
         let fit = power_law(&ns, &ds, &es);
-        if let Some((b, se, a)) = fit {
+        if let Some((exponent, a)) = fit {
+            let (b, se) = (exponent.value, exponent.se_or_nan());
             let (lo, hi) = (ns[0], ns[ns.len() - 1]);
             let xs: Vec<f64> = (0..=20)
                 .map(|i| lo * (hi / lo).powf(i as f64 / 20.0))
@@ -186,7 +187,8 @@ pub fn fig8(ctx: &Ctx) -> Result<Value> {
                     .with_color(color),
             );
         }
-        fits.push(json!({"T": t, "exponent": fit.map(|f| f.0), "exponent_se": fit.map(|f| f.1), "points": ns.len()}));
+        let exponent = fit.map(|f| f.0);
+        fits.push(json!({"T": t, "exponent": exponent.map(|m| m.value), "exponent_se": exponent.and_then(|m| m.se), "points": ns.len()}));
     }
     write_csv(
         &ctx.dir.join("fig8_mobility.csv"),

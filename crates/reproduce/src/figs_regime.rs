@@ -333,10 +333,11 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             }
             let c = ClampedPoint::of(r);
             let kt = c.kt;
-            let ((p1, p1se), (tr, trse)) = (c.p1, c.transition_over_all);
+            let ((p1, p1se), (tr, trse)) = (val(&c.p1), val(&c.transition_over_all));
             let (de_k, de_k_se) = val(&r.kinks.as_ref().and_then(|k| k.delta_e));
-            let ((de_v, de_v_se), (de_d, de_d_se)) = (c.delta_e_v, c.delta_e_deflection);
-            let (mob_ratio, mob_ratio_se) = c.mobility_over_rotor;
+            let ((de_v, de_v_se), (de_d, de_d_se)) =
+                (val(&c.delta_e_v), val(&c.delta_e_deflection));
+            let (mob_ratio, mob_ratio_se) = val(&c.mobility_over_rotor);
             let (kappa, kappa_se) = val(&r.curvature.as_ref().and_then(|c| c.kappa));
             let conf = r.conformation.as_ref();
             let (partial, _) = val(&conf.and_then(|c| c.fractions.partial));

@@ -5,12 +5,10 @@
 use polytube_analysis::theory::rotor;
 use polytube_runs::analysis::Measured;
 
-/// A measured number as (value, SE), NaN for what is missing.
+/// A measured number as (value, SE) for the plots, CSV cells and `[value, SE]` pairs of
+/// the summaries, NaN (a gap; `null` in JSON) for what is missing.
 pub(crate) fn val(m: &Option<Measured>) -> (f64, f64) {
-    match m {
-        Some(m) => (m.value, m.se.unwrap_or(f64::NAN)),
-        None => (f64::NAN, f64::NAN),
-    }
+    m.map_or((f64::NAN, f64::NAN), |m| (m.value, m.se_or_nan()))
 }
 
 /// The paper's scaled mobility D̃ = D_φ/kT · I0(ΔE/2kT)² of a D_φ (rad²/τ, or its SE:
