@@ -158,7 +158,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         p: model.p,
         period: setup.shape.period(),
         sample_dt: setup.sample_dt,
-        phase_min: barrier.as_ref().map(|b| b.phase_min),
+        phase_min: barrier.as_ref().map(|b| b.phase_min.value),
         diffusion: diffusion_report.as_ref(),
         conformation: conformation_report.as_ref(),
         replica_kinds: &pass.replica_kinds,
@@ -395,18 +395,8 @@ fn read_rows(
     }
     on_axis_rows(&replicas, &series, on_axis, notes);
     let end_point = Some(EndPointReport {
-        rho: notes.measured(
-            "end_point.rho",
-            rho.plain_mean(),
-            rho.mean_se().ok().map(|m| m.se),
-            row_se,
-        ),
-        z: notes.measured(
-            "end_point.z",
-            z.plain_mean(),
-            z.mean_se().ok().map(|m| m.se),
-            row_se,
-        ),
+        rho: notes.checked("end_point.rho", rho.measured(), row_se),
+        z: notes.checked("end_point.z", z.measured(), row_se),
         samples: rows_total,
     });
     Ok(Rows {
@@ -454,14 +444,9 @@ fn diffusion(
             return None;
         }
     };
-    let d_phi = notes.measured("diffusion.d_phi", d.d, Some(d.se), "fewer than two blocks");
+    let d_phi = notes.checked("diffusion.d_phi", d.d, "fewer than two blocks");
     let mobility = if kt > 0.0 {
-        notes.measured(
-            "diffusion.mobility",
-            d.d / kt,
-            Some(d.se / kt),
-            "fewer than two blocks",
-        )
+        notes.checked("diffusion.mobility", d.d.over(kt), "fewer than two blocks")
     } else {
         notes.miss("diffusion.mobility", "T = 0: D_phi/kT is undefined");
         None
@@ -537,25 +522,18 @@ fn barrier(
     let report = barrier.as_ref().map(|b| {
         let se = "fewer than two bootstrap replicates";
         BarrierReport {
-            delta_e_kt: notes.measured(
-                "barrier.delta_e_kt",
-                b.delta_e_kt,
-                Some(b.delta_e_kt_se),
-                se,
-            ),
-            delta_e: notes.measured("barrier.delta_e", b.delta_e, Some(b.delta_e_se), se),
-            phase_min: notes.measured("barrier.phase_min", b.phase_min, Some(b.phase_min_se), se),
-            phase_max: notes.measured("barrier.phase_max", b.phase_max, Some(b.phase_max_se), se),
-            phase_min_periods: notes.measured(
+            delta_e_kt: notes.checked("barrier.delta_e_kt", b.delta_e_kt, se),
+            delta_e: notes.checked("barrier.delta_e", b.delta_e, se),
+            phase_min: notes.checked("barrier.phase_min", b.phase_min, se),
+            phase_max: notes.checked("barrier.phase_max", b.phase_max, se),
+            phase_min_periods: notes.checked(
                 "barrier.phase_min_periods",
-                b.phase_min / b.period,
-                Some(b.phase_min_se / b.period),
+                b.phase_min.over(b.period),
                 se,
             ),
-            phase_max_periods: notes.measured(
+            phase_max_periods: notes.checked(
                 "barrier.phase_max_periods",
-                b.phase_max / b.period,
-                Some(b.phase_max_se / b.period),
+                b.phase_max.over(b.period),
                 se,
             ),
             period: b.period,
@@ -775,11 +753,10 @@ fn curvature(pass: &FramePass, notes: &mut Notes) -> Option<CurvatureReport> {
             None
         }
         Some(k) => Some(CurvatureReport {
-            kappa: notes.measured("curvature.kappa", k.kappa, k.kappa_se, SE_BLOCKS),
-            kappa_quadratic: notes.measured(
+            kappa: notes.checked("curvature.kappa", k.kappa, SE_BLOCKS),
+            kappa_quadratic: notes.checked(
                 "curvature.kappa_quadratic",
                 k.kappa_quadratic,
-                k.kappa_quadratic_se,
                 SE_BLOCKS,
             ),
             frames: k.frames,
