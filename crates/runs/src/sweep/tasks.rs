@@ -146,14 +146,10 @@ impl Sweep {
         let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
         let mut failed = BTreeMap::new();
         for (point, list) in &results {
-            let errs: Vec<String> = list
-                .iter()
-                .filter_map(|(r, res)| res.as_ref().err().map(|e| format!("replica {r}: {e}")))
-                .collect();
-            if errs.is_empty() {
+            if list.iter().all(|(_, res)| res.is_ok()) {
                 report.finished += 1;
             } else {
-                let msg = errs.join("; ");
+                let msg = replica_errors(list);
                 failed.insert(*point, msg.clone());
                 report.failed.push((*point, msg));
             }
@@ -165,6 +161,29 @@ impl Sweep {
 
 /// The results of a point's replicas: (replica, summary or error message).
 type ReplicaResults = Vec<(usize, Result<Summary, String>)>;
+
+/// The errors of a point's replicas in one line, `replica R: error` joined by `; `, and
+/// the replicas that failed with the same message (those of one SIMD lane group, whose
+/// message names every directory of the group) under one `replicas R, S, …:`.
+fn replica_errors(results: &[(usize, Result<Summary, String>)]) -> String {
+    let mut groups: Vec<(Vec<usize>, &str)> = Vec::new();
+    for (r, res) in results {
+        let Err(e) = res else { continue };
+        match groups.iter_mut().find(|g| g.1 == e.as_str()) {
+            Some(g) => g.0.push(*r),
+            None => groups.push((vec![*r], e)),
+        }
+    }
+    groups
+        .iter()
+        .map(|(rs, e)| {
+            let list: Vec<String> = rs.iter().map(|r| r.to_string()).collect();
+            let s = if rs.len() > 1 { "s" } else { "" };
+            format!("replica{s} {}: {e}", list.join(", "))
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
 
 /// The line printed when a point finishes.
 fn point_line(
@@ -181,11 +200,7 @@ fn point_line(
             "point {} ({}): FAILED: {}",
             spec.dir_name,
             spec.params_text(),
-            results
-                .iter()
-                .filter_map(|(r, res)| res.as_ref().err().map(|e| format!("replica {r}: {e}")))
-                .collect::<Vec<_>>()
-                .join("; ")
+            replica_errors(results)
         );
     }
     let n = ok.len().max(1) as f64;
@@ -204,4 +219,23 @@ fn point_line(
         ok.len(),
         if ok.len() == 1 { "" } else { "s" },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replicas_with_one_message_are_named_once() {
+        let err = |m: &str| Err::<Summary, String>(m.to_string());
+        let results = vec![
+            (0, err("stopped in a, b")),
+            (1, err("stopped in a, b")),
+            (2, err("other")),
+        ];
+        assert_eq!(
+            replica_errors(&results),
+            "replicas 0, 1: stopped in a, b; replica 2: other"
+        );
+    }
 }
