@@ -644,6 +644,17 @@ fn start(
         let outputs = Outputs::resume(dir, config, &st)?;
         Ok((sim, outputs))
     } else {
+        // Planned as fresh (no checkpoint then), but another process may have run it since:
+        // under the lock now, a checkpoint means its work, which is never overwritten.
+        if dir.join(names::CHECKPOINT).exists() {
+            return Err(InputError::new(format!(
+                "`{}` was started by another process after this run was planned (it holds {}): \
+                 nothing was overwritten; run the command again to resume or skip it",
+                dir.display(),
+                names::CHECKPOINT
+            ))
+            .into());
+        }
         let sim = Simulation::new_biased(&config.model, &config.dynamics, replica, bias)
             .map_err(|e| InputError::new(e.to_string()))?;
         Ok((sim, Outputs::create(dir, config)?))

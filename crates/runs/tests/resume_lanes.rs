@@ -1,6 +1,7 @@
 //! Resumed replicas share SIMD lanes: a study extended with more steps continues in one
 //! ensemble, and every file it writes is the same, byte for byte, as when each replica is
-//! resumed alone.
+//! resumed alone. And a run planned as fresh never overwrites one that another process ran
+//! in its directory after the plan was made.
 
 use polytube_io::config::RunConfig;
 use polytube_runs::progress::{Progress, ProgressFactory, Silent};
@@ -134,4 +135,31 @@ fn checkpoints_at_different_steps_run_apart() {
     for r in run_jobs(&resumed, Some(1), p, &|_, _| {}).unwrap() {
         assert_eq!(r.unwrap().steps, 900);
     }
+}
+
+#[test]
+fn a_run_planned_fresh_leaves_a_run_made_since_as_it_is() {
+    let tmp = tempfile::tempdir().unwrap();
+    let progress = Silent.start(0, 0, false);
+    let p: &dyn Progress = progress.as_ref();
+    let c = config(300);
+    let root = tmp.path().join("done");
+    for r in run_jobs(&jobs(&root, &c, false), Some(1), p, &|_, _| {}).unwrap() {
+        r.unwrap();
+    }
+    let before: Vec<_> = (0..REPLICAS)
+        .flat_map(|r| files(&root.join(format!("replica-{r:03}"))))
+        .collect();
+    // Planned fresh by a second process before the first one ran them: in lanes and alone.
+    for r in run_jobs(&jobs(&root, &c, false), Some(1), p, &|_, _| {}).unwrap() {
+        let e = r.unwrap_err().to_string();
+        assert!(e.contains("started by another process"), "{e}");
+    }
+    let dir = root.join("replica-000");
+    let e = run_replica(&c, &dir, 0, false, &|_| {}).unwrap_err();
+    assert!(e.to_string().contains("nothing was overwritten"), "{e}");
+    let after: Vec<_> = (0..REPLICAS)
+        .flat_map(|r| files(&root.join(format!("replica-{r:03}"))))
+        .collect();
+    assert!(before == after, "a finished run was changed");
 }
