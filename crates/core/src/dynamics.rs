@@ -27,7 +27,7 @@ use crate::energy::{EnergyTerms, ForceField, Scratch};
 use crate::integrate::{self, StepConsts};
 use crate::noise::fill_normal;
 use crate::noise::NoiseRng;
-use crate::observe::{self, Frame};
+use crate::observe::{self, Frame, Observer, RunEnd};
 use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
 use crate::seeding;
 use crate::vec3::{norm2, sub, V3};
@@ -388,7 +388,21 @@ impl Simulation {
         self.check(self.step.is_multiple_of(64))
     }
 
-    observe::run_methods!(Simulation, "");
+    /// Advances `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<(), DynamicsError> {
+        self.run_observed::<DynamicsError>(n, &mut []).map(|_| ())
+    }
+
+    /// Advances up to `n` steps watched by `observers` ([`crate::observe`]): the same
+    /// steps as [`Simulation::run`], bit for bit, until an observer stops the run or an
+    /// error (the dynamics' or an observer's) ends it.
+    pub fn run_observed<E: From<DynamicsError>>(
+        &mut self,
+        n: u64,
+        observers: &mut [&mut dyn Observer<E>],
+    ) -> Result<RunEnd, E> {
+        observe::run(self, n, observers)
+    }
 
     /// The current state as an observer's [`Frame`].
     pub fn frame(&self) -> Frame<'_> {

@@ -31,7 +31,7 @@ use crate::integrate::{self, StepConsts};
 use crate::kernel::Work;
 use crate::lanes::Pack;
 use crate::noise::{layers, LaneStreams, Layers, NoiseRng};
-use crate::observe::{self, Frame};
+use crate::observe::{self, Frame, Observer, RunEnd};
 use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
 use crate::vec3::V3;
 use crate::Simulation;
@@ -334,10 +334,22 @@ impl Ensemble {
         Ok(())
     }
 
-    observe::run_methods!(
-        Ensemble,
-        "; each sees every replica's frame, [`crate::observe::OnReplica`] one replica's"
-    );
+    /// Advances `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<(), DynamicsError> {
+        self.run_observed::<DynamicsError>(n, &mut []).map(|_| ())
+    }
+
+    /// Advances up to `n` steps watched by `observers` ([`crate::observe`]; each sees
+    /// every replica's frame, [`crate::observe::OnReplica`] one replica's): the same steps
+    /// as [`Ensemble::run`], bit for bit, until an observer stops the run or an error ends
+    /// it.
+    pub fn run_observed<E: From<DynamicsError>>(
+        &mut self,
+        n: u64,
+        observers: &mut [&mut dyn Observer<E>],
+    ) -> Result<RunEnd, E> {
+        observe::run(self, n, observers)
+    }
 
     /// Replica `r`'s current state as an observer's [`Frame`] (panics if `r` ≥ [`Ensemble::len`]).
     pub fn frame(&self, r: usize) -> Frame<'_> {

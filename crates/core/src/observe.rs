@@ -399,33 +399,6 @@ impl<E> Observer<E> for StopFlag {
     }
 }
 
-/// The run loop's two entry points as methods of a type it advances ([`Advance`]),
-/// written once for [`Simulation`] and [`Ensemble`]: `run(n)`, and `run_observed(n,
-/// observers)`; `$seen` tells, in the docs, which frames the observers see.
-macro_rules! run_methods {
-    ($ty:ident, $seen:literal) => {
-        /// Advances `n` steps.
-        pub fn run(&mut self, n: u64) -> Result<(), crate::dynamics::DynamicsError> {
-            self.run_observed::<crate::dynamics::DynamicsError>(n, &mut [])
-                .map(|_| ())
-        }
-
-        #[doc = concat!(
-                    "Advances up to `n` steps watched by `observers` ([`crate::observe`]", $seen,
-                    "): the same steps as [`", stringify!($ty), "::run`], bit for bit, until an \
-             observer stops the run or an error (the dynamics' or an observer's) ends it."
-                )]
-        pub fn run_observed<E: From<crate::dynamics::DynamicsError>>(
-            &mut self,
-            n: u64,
-            observers: &mut [&mut dyn crate::observe::Observer<E>],
-        ) -> Result<crate::observe::RunEnd, E> {
-            crate::observe::run(self, n, observers)
-        }
-    };
-}
-pub(crate) use run_methods;
-
 /// What the run loop needs of the thing it advances.
 pub(crate) trait Advance {
     fn advance(&mut self) -> Result<(), DynamicsError>;
