@@ -578,17 +578,9 @@ pub fn run_ensemble(
         .collect::<Result<Vec<_>>>()?
         .into_iter()
         .unzip();
-    if let Some(s) = sims.iter().find(|s| s.steps_done() != sims[0].steps_done()) {
-        return Err(InputError::new(format!(
-            "the checkpoints of {} stand at different steps ({} and {}): they cannot share SIMD lanes",
-            dirs(),
-            sims[0].steps_done(),
-            s.steps_done()
-        ))
-        .into());
-    }
+    // The ensemble refuses replicas at different steps or of different models.
     let mut ens = Ensemble::from_simulations(&config.model, &sims)
-        .map_err(|e| InputError::new(e.to_string()))?;
+        .map_err(|e| InputError::new(format!("{}: {e}", dirs())))?;
     drop(sims);
     let target = config.dynamics.steps;
     // One writer per lane, each seeing only its own replica's frames.
