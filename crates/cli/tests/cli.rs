@@ -368,16 +368,28 @@ fn bench_reports_the_counted_flops_and_the_share_of_a_given_peak() {
     let text = common::ok(&o);
     let points: serde_json::Value = serde_json::from_str(&text).unwrap();
     let points = points.as_array().expect("a list of points");
-    assert_eq!(points.len(), 2, "{text}");
+    // One replica of each split, in double and in mixed precision.
+    assert_eq!(points.len(), 4, "{text}");
     let f = |p: &serde_json::Value, k: &str| p[k].as_f64().unwrap_or(f64::NAN);
-    for p in points {
+    for (i, p) in points.iter().enumerate() {
         // The count of polytube_core::flops at N = 20: the crossed split costs more.
         assert!(f(p, "flops_per_step") > 1.5e5, "{p}");
         let g = f(p, "steps_per_second") * f(p, "flops_per_step") / 1e9;
         assert!((f(p, "gflops_per_thread") - g).abs() <= 1e-9 * g, "{p}");
-        assert!((f(p, "share_of_peak") - g / 80.0).abs() <= 1e-9 * g, "{p}");
+        // Mixed precision against the single-precision peak, twice the given one.
+        let (precision, peak) = if i < 2 {
+            ("f64", 80.0)
+        } else {
+            ("mixed", 160.0)
+        };
+        assert_eq!(p["precision"], precision, "{p}");
+        assert!((f(p, "share_of_peak") - g / peak).abs() <= 1e-9 * g, "{p}");
     }
     assert!(f(&points[1], "flops_per_step") > f(&points[0], "flops_per_step"));
+    assert_eq!(
+        f(&points[2], "flops_per_step"),
+        f(&points[0], "flops_per_step")
+    );
     assert_input_error(
         &polytube(&["bench", "--quick", "--steps", "10", "--peak", "0"]),
         "--peak",

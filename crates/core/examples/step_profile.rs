@@ -2,7 +2,8 @@
 //! [zigzag|crossed] [N]`. Times the energy kernel with subsets of the terms (each subset
 //! adds one group), the noise draw and the integrator's loops, median of 7 repeats.
 use polytube_core::energy::{ForceField, Scratch, Term};
-use polytube_core::{DynamicsParams, Ensemble, Simd, Simulation};
+use polytube_core::ensemble::lanes_for;
+use polytube_core::{DynamicsParams, Ensemble, Precision, Simd, Simulation};
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 use std::hint::black_box;
@@ -90,23 +91,28 @@ fn main() {
         step - t_all - t_noise
     );
     // The ensemble: the same step at T = 0 draws no noise, so the difference is its cost.
-    let replicas: Vec<u64> = (0..8).collect();
-    for simd in Simd::ALL.into_iter().filter(|s| s.available()) {
-        let per_replica = |t: f64| {
-            let dy = DynamicsParams {
-                t,
-                ..dynamics.clone()
+    for precision in [Precision::F64, Precision::Mixed] {
+        let width = lanes_for(precision);
+        let replicas: Vec<u64> = (0..width as u64).collect();
+        for simd in Simd::ALL.into_iter().filter(|s| s.available()) {
+            let per_replica = |t: f64| {
+                let dy = DynamicsParams {
+                    t,
+                    precision,
+                    ..dynamics.clone()
+                };
+                let mut e = Ensemble::new(&model, &dy, &replicas, Some(x.clone())).unwrap();
+                e.set_simd(simd).unwrap();
+                median_us(|| e.step().unwrap(), reps / width) / width as f64
             };
-            let mut e = Ensemble::new(&model, &dy, &replicas, Some(x.clone())).unwrap();
-            e.set_simd(simd).unwrap();
-            median_us(|| e.step().unwrap(), reps / 8) / 8.0
-        };
-        let (hot, cold) = (per_replica(3.0), per_replica(0.0));
-        println!(
-            "ensemble of 8, {:8}: {hot:.2} µs per replica-step ({:.0} replica-steps/s), of which noise {:.2} µs",
-            simd.name(),
-            1e6 / hot,
-            hot - cold
-        );
+            let (hot, cold) = (per_replica(3.0), per_replica(0.0));
+            println!(
+                "ensemble of {width:2}, {:5}, {:8}: {hot:.2} µs per replica-step ({:.0} replica-steps/s), of which noise {:.2} µs",
+                precision.name(),
+                simd.name(),
+                1e6 / hot,
+                hot - cold
+            );
+        }
     }
 }

@@ -25,10 +25,11 @@
 use crate::bias::{BiasError, Umbrella};
 use crate::energy::{EnergyTerms, ForceField, Scratch};
 use crate::integrate::{self, StepConsts};
+use crate::mixed::Mixed;
 use crate::noise::fill_normal;
 use crate::noise::NoiseRng;
 use crate::observe::{self, Frame, Observer, RunEnd};
-use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
+use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError, Precision};
 use crate::seeding;
 use crate::vec3::{norm2, sub, V3};
 use rand::SeedableRng;
@@ -80,8 +81,11 @@ pub enum DynamicsError {
 
 /// Everything needed to continue a run bit for bit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "CheckpointWire")]
 pub struct Checkpoint {
-    /// Format version of this struct.
+    /// Format version of this struct: [`CHECKPOINT_FORMAT`], or [`CHECKPOINT_FORMAT_MIXED`]
+    /// for a run in mixed precision (the same fields; the binary encoding of
+    /// [`DynamicsParams`] leaves its precision out, so the format number carries it).
     pub format: u32,
     /// The model.
     pub model: ModelParams,
@@ -101,17 +105,60 @@ pub struct Checkpoint {
     pub rng: NoiseRng,
 }
 
+/// A checkpoint as its bytes hold it: the fields of [`Checkpoint`], whose precision is
+/// read from the format number.
+#[derive(Deserialize)]
+struct CheckpointWire {
+    format: u32,
+    model: ModelParams,
+    dynamics: DynamicsParams,
+    replica: u64,
+    step: u64,
+    x: Vec<V3>,
+    v: Vec<V3>,
+    pending: Vec<V3>,
+    rng: NoiseRng,
+}
+
+impl From<CheckpointWire> for Checkpoint {
+    fn from(w: CheckpointWire) -> Checkpoint {
+        let mut dynamics = w.dynamics;
+        if w.format == CHECKPOINT_FORMAT_MIXED {
+            dynamics.precision = Precision::Mixed;
+        }
+        Checkpoint {
+            format: w.format,
+            model: w.model,
+            dynamics,
+            replica: w.replica,
+            step: w.step,
+            x: w.x,
+            v: w.v,
+            pending: w.pending,
+            rng: w.rng,
+        }
+    }
+}
+
+/// The format number a checkpoint of a run in `precision` carries.
+pub(crate) fn checkpoint_format(precision: Precision) -> u32 {
+    match precision {
+        Precision::F64 => CHECKPOINT_FORMAT,
+        Precision::Mixed => CHECKPOINT_FORMAT_MIXED,
+    }
+}
+
 impl Checkpoint {
     /// Checks the fields against each other, before anything is built from them: the
-    /// format, the parameters' ranges, the lengths of `x`, `v` and `pending` against the
+    /// format (and its agreement with the precision), the parameters' ranges, the lengths of `x`, `v` and `pending` against the
     /// lattice of the model (`pending` holds one noise vector per vertex for bbk and is
     /// empty otherwise), finite numbers, a noise stream that is not the all-zero state
     /// (which xoshiro never leaves) and `step ≤ dynamics.steps`.
     pub fn validate(&self) -> Result<(), DynamicsError> {
-        if self.format != CHECKPOINT_FORMAT {
+        if self.format != checkpoint_format(self.dynamics.precision) {
             return Err(DynamicsError::Format {
                 found: self.format,
-                expected: CHECKPOINT_FORMAT,
+                expected: checkpoint_format(self.dynamics.precision),
             });
         }
         self.model.validate()?;
@@ -163,6 +210,9 @@ impl Checkpoint {
 /// The checkpoint format this build writes and reads.
 pub const CHECKPOINT_FORMAT: u32 = 1;
 
+/// The format of a checkpoint of a run in mixed precision: [`CHECKPOINT_FORMAT`]'s fields.
+pub const CHECKPOINT_FORMAT_MIXED: u32 = 2;
+
 /// The noise stream of replica `replica` of a run with seed `seed`: seeded by SplitMix64 of
 /// the pair ([`crate::seeding::mix`]), so that streams of different replicas are unrelated.
 pub fn noise_stream(seed: u64, replica: u64) -> NoiseRng {
@@ -192,6 +242,8 @@ pub struct Simulation {
     bias: Option<Umbrella>,
     /// The bias energy at the current positions (0 without a bias), kB·T0.
     bias_energy: f64,
+    /// The single-precision buffers of a run in mixed precision ([`crate::mixed`]).
+    mixed: Option<Box<Mixed<f64>>>,
 }
 
 impl Simulation {
@@ -238,13 +290,14 @@ impl Simulation {
             noise: Vec::new(),
             bias: None,
             bias_energy: 0.0,
+            mixed: (dynamics.precision == Precision::Mixed).then(Box::default),
             dynamics: dynamics.clone(),
             replica,
             step: 0,
             x,
             ff,
         };
-        sim.energy = sim.ff.compute(&sim.x, &mut sim.f, &mut sim.scratch);
+        sim.compute_forces();
         if sim.dynamics.integrator == IntegratorKind::Bbk {
             sim.pending = vec![[0.0; 3]; nv];
             let sigma = sim.bbk_sigma();
@@ -280,9 +333,24 @@ impl Simulation {
     /// unbiased one. A checkpoint does not hold the bias: give it again on resuming.
     pub fn with_bias(mut self, bias: Option<Umbrella>) -> Result<Simulation, DynamicsError> {
         self.bias = bias;
-        self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
+        self.compute_forces();
         self.apply_bias()?;
         Ok(self)
+    }
+
+    /// The energy and the forces (without the bias) at the current positions, in the
+    /// run's precision.
+    #[inline]
+    fn compute_forces(&mut self) {
+        self.energy = match &mut self.mixed {
+            None => self.ff.compute(&self.x, &mut self.f, &mut self.scratch),
+            Some(m) => EnergyTerms::from_terms(m.compute(
+                &self.ff,
+                &self.x,
+                &mut self.f,
+                &mut self.scratch.hinge_s,
+            )),
+        };
     }
 
     /// Adds the bias forces at the current positions to `f` and records its energy.
@@ -331,7 +399,7 @@ impl Simulation {
     /// The state as a checkpoint.
     pub fn checkpoint(&self) -> Checkpoint {
         Checkpoint {
-            format: CHECKPOINT_FORMAT,
+            format: checkpoint_format(self.dynamics.precision),
             model: self.ff.params().clone(),
             dynamics: self.dynamics.clone(),
             replica: self.replica,
@@ -364,7 +432,7 @@ impl Simulation {
             IntegratorKind::Bbk => {
                 let (x, v) = (&mut self.x[fs..], &mut self.v[fs..]);
                 integrate::bbk_first(&k, x, v, &self.f[fs..], &self.pending[fs..]);
-                self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
+                self.compute_forces();
                 self.apply_bias()?;
                 self.draw_pending(k.sigma);
                 let v = &mut self.v[fs..];
@@ -379,7 +447,7 @@ impl Simulation {
                 } else {
                     integrate::gjf_first(&k, x, v, f, &self.noise);
                 }
-                self.energy = self.ff.compute(&self.x, &mut self.f, &mut self.scratch);
+                self.compute_forces();
                 self.apply_bias()?;
                 integrate::kick(&k, &mut self.v[fs..], &self.f[fs..]);
             }

@@ -295,6 +295,8 @@ pub struct ForceField {
     s30: f64,
     topo: Topology,
     coeffs: Coeffs,
+    /// The centroid of the reference cylinder, the origin of mixed precision's rounding.
+    centroid: [f64; 3],
 }
 
 impl ForceField {
@@ -316,7 +318,14 @@ impl ForceField {
             p.mu_c != 0.0,
         ];
         let s30 = (2.0 * std::f64::consts::PI / params.p as f64).sin();
+        let nv = lattice.reference.len() as f64;
+        let centroid = lattice
+            .reference
+            .iter()
+            .fold([0.0; 3], |c, p| [c[0] + p[0], c[1] + p[1], c[2] + p[2]])
+            .map(|c| c / nv);
         Ok(ForceField {
+            centroid,
             s30,
             topo: Topology::new(&lattice),
             coeffs: Coeffs::new(params, s30, enabled),
@@ -380,8 +389,13 @@ impl ForceField {
         forces: &mut [[R; 3]],
         work: &mut Work<R>,
         hinge_s: &mut Vec<R>,
-    ) -> [R; 9] {
+    ) -> [R::Wide; 9] {
         kernel::compute(&self.topo, &self.coeffs, x, forces, work, hinge_s)
+    }
+
+    /// The centroid of the reference cylinder.
+    pub(crate) fn centroid(&self) -> [f64; 3] {
+        self.centroid
     }
 
     /// The energy alone (allocates; for reports and tests).

@@ -30,9 +30,10 @@ use crate::energy::{mean_over_meshes, EnergyTerms, ForceField};
 use crate::integrate::{self, StepConsts};
 use crate::kernel::Work;
 use crate::lanes::Pack;
+use crate::mixed::Mixed;
 use crate::noise::{layers, LaneStreams, Layers, NoiseRng};
 use crate::observe::{self, Frame, Observer, RunEnd};
-use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError};
+use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError, Precision};
 use crate::vec3::V3;
 use crate::Simulation;
 
@@ -48,40 +49,89 @@ pub fn lane_compatible(a: &DynamicsParams, b: &DynamicsParams) -> bool {
     *a == b_as_a
 }
 
-/// Replicas per group (lanes of a packed value): eight doubles fill an AVX-512 register.
+/// Replicas per group (lanes of a packed value) in double precision: eight doubles fill
+/// an AVX-512 register.
 pub const LANES: usize = 8;
 
-type P = Pack<LANES>;
+/// Replicas per group in mixed precision ([`crate::mixed`]): sixteen singles fill an
+/// AVX-512 register.
+pub const LANES_MIXED: usize = 16;
 
-/// Up to [`LANES`] replicas in lanes; the lanes past the group's replicas repeat its first.
+/// Replicas per group for a run in `precision`: [`LANES`] or [`LANES_MIXED`].
+pub fn lanes_for(precision: Precision) -> usize {
+    match precision {
+        Precision::F64 => LANES,
+        Precision::Mixed => LANES_MIXED,
+    }
+}
+
+/// How a group computes its forces: the kernel on its own double lanes ([`Work`]), or in
+/// single precision on lanes rounded from them ([`Mixed`]).
+trait LaneForces<W>: Clone + std::fmt::Debug + Default + Send + Sync + 'static {
+    fn compute(
+        &mut self,
+        ff: &ForceField,
+        x: &[[W; 3]],
+        f: &mut [[W; 3]],
+        hs: &mut Vec<W>,
+    ) -> [W; 9];
+}
+
+impl<const L: usize> LaneForces<Pack<L>> for Work<Pack<L>> {
+    #[inline(always)]
+    fn compute(
+        &mut self,
+        ff: &ForceField,
+        x: &[[Pack<L>; 3]],
+        f: &mut [[Pack<L>; 3]],
+        hs: &mut Vec<Pack<L>>,
+    ) -> [Pack<L>; 9] {
+        ff.compute_lanes(x, f, self, hs)
+    }
+}
+
+impl<const L: usize> LaneForces<Pack<L>> for Mixed<Pack<L>> {
+    #[inline(always)]
+    fn compute(
+        &mut self,
+        ff: &ForceField,
+        x: &[[Pack<L>; 3]],
+        f: &mut [[Pack<L>; 3]],
+        hs: &mut Vec<Pack<L>>,
+    ) -> [Pack<L>; 9] {
+        Mixed::compute(self, ff, x, f, hs)
+    }
+}
+
+/// Up to `L` replicas in lanes; the lanes past the group's replicas repeat its first.
 #[derive(Debug, Clone)]
-struct Group {
-    x: Vec<[P; 3]>,
-    v: Vec<[P; 3]>,
-    f: Vec<[P; 3]>,
+struct Group<const L: usize, K> {
+    x: Vec<[Pack<L>; 3]>,
+    v: Vec<[Pack<L>; 3]>,
+    f: Vec<[Pack<L>; 3]>,
     /// bbk's Γn+1 (empty for the other integrators).
-    pending: Vec<[P; 3]>,
+    pending: Vec<[Pack<L>; 3]>,
     /// This step's noise (baoab, gjf), free vertices only.
-    noise: Vec<[P; 3]>,
-    rng: LaneStreams<LANES>,
+    noise: Vec<[Pack<L>; 3]>,
+    rng: LaneStreams<L>,
     /// Each lane's noise width (its replica's temperature).
-    sigma: [f64; LANES],
-    energy: [EnergyTerms; LANES],
-    work: Work<P>,
-    hinge_s: Vec<P>,
+    sigma: [f64; L],
+    energy: [EnergyTerms; L],
+    kernel: K,
+    hinge_s: Vec<Pack<L>>,
     /// Each lane's bias on φ, if any (applied in scalar code after the kernel).
-    bias: [Option<Umbrella>; LANES],
+    bias: [Option<Umbrella>; L],
     /// Each lane's bias energy (0 without a bias), kB·T0.
-    bias_e: [f64; LANES],
+    bias_e: [f64; L],
     /// A lane whose bias could not be evaluated at the last step.
-    bias_err: [Option<BiasError>; LANES],
+    bias_err: [Option<BiasError>; L],
 }
 
 /// Adds each biased lane's bias forces to the group's forces at its positions, exactly
 /// as [`Simulation`] does for one replica (the same operations on the lane's values).
 #[inline(always)]
-fn apply_lane_biases(g: &mut Group) {
-    for l in 0..LANES {
+fn apply_lane_biases<const L: usize, K>(g: &mut Group<L, K>) {
+    for l in 0..L {
         let Some(b) = g.bias[l] else { continue };
         let r = b.vertices();
         // The end point as `bias::end_point` sums it, on this lane's values.
@@ -107,6 +157,104 @@ fn apply_lane_biases(g: &mut Group) {
     }
 }
 
+/// A group seen lane by lane, whatever its width and precision.
+trait LaneGroup: std::fmt::Debug + Send + Sync {
+    fn advance(&mut self, simd: Simd, cx: &StepCx);
+    fn positions(&self, l: usize) -> Vec<V3>;
+    fn velocities(&self, l: usize) -> Vec<V3>;
+    fn forces(&self, l: usize) -> Vec<V3>;
+    fn pending(&self, l: usize) -> Vec<V3>;
+    fn energy(&self, l: usize) -> EnergyTerms;
+    fn bias(&self, l: usize) -> Option<&Umbrella>;
+    fn bias_energy(&self, l: usize) -> f64;
+    fn bias_error(&self, l: usize) -> Option<BiasError>;
+    fn hinge_sines(&self, l: usize) -> Vec<f64>;
+    fn stream(&self, l: usize) -> NoiseRng;
+    fn boxed(&self) -> Box<dyn LaneGroup>;
+}
+
+impl<const L: usize, K: LaneForces<Pack<L>>> LaneGroup for Group<L, K> {
+    fn advance(&mut self, simd: Simd, cx: &StepCx) {
+        simd.advance(cx, self)
+    }
+    fn positions(&self, l: usize) -> Vec<V3> {
+        lane(&self.x, l)
+    }
+    fn velocities(&self, l: usize) -> Vec<V3> {
+        lane(&self.v, l)
+    }
+    fn forces(&self, l: usize) -> Vec<V3> {
+        lane(&self.f, l)
+    }
+    fn pending(&self, l: usize) -> Vec<V3> {
+        lane(&self.pending, l)
+    }
+    fn energy(&self, l: usize) -> EnergyTerms {
+        self.energy[l]
+    }
+    fn bias(&self, l: usize) -> Option<&Umbrella> {
+        self.bias[l].as_ref()
+    }
+    fn bias_energy(&self, l: usize) -> f64 {
+        self.bias_e[l]
+    }
+    fn bias_error(&self, l: usize) -> Option<BiasError> {
+        self.bias_err[l]
+    }
+    fn hinge_sines(&self, l: usize) -> Vec<f64> {
+        self.hinge_s.iter().map(|s| s.0[l]).collect()
+    }
+    fn stream(&self, l: usize) -> NoiseRng {
+        self.rng.stream(l)
+    }
+    fn boxed(&self) -> Box<dyn LaneGroup> {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for Box<dyn LaneGroup> {
+    fn clone(&self) -> Self {
+        self.boxed()
+    }
+}
+
+/// The groups of `sims` (`L` replicas each), their forces computed by `K`.
+fn groups<const L: usize, K: LaneForces<Pack<L>>>(
+    ff: &ForceField,
+    sims: &[Simulation],
+    bbk: bool,
+) -> Vec<Box<dyn LaneGroup>> {
+    let nv = ff.lattice().vertex_count();
+    sims.chunks(L)
+        .map(|chunk| {
+            let xs: Vec<&[V3]> = chunk.iter().map(|s| s.positions()).collect();
+            let vs: Vec<&[V3]> = chunk.iter().map(|s| s.velocities()).collect();
+            let cps: Vec<Checkpoint> = chunk.iter().map(|s| s.checkpoint()).collect();
+            let ps: Vec<&[V3]> = cps.iter().map(|c| &c.pending[..]).collect();
+            let mut g = Group::<L, K> {
+                x: pack(&xs, nv),
+                v: pack(&vs, nv),
+                f: vec![[Pack::default(); 3]; nv],
+                pending: if bbk { pack(&ps, nv) } else { Vec::new() },
+                noise: Vec::new(),
+                rng: LaneStreams::new(&cps.iter().map(|c| &c.rng).collect::<Vec<_>>()),
+                sigma: std::array::from_fn(|l| {
+                    StepConsts::new(chunk.get(l).unwrap_or(&chunk[0]).dynamics()).sigma
+                }),
+                energy: [EnergyTerms::default(); L],
+                kernel: K::default(),
+                hinge_s: Vec::new(),
+                bias: std::array::from_fn(|l| chunk.get(l).unwrap_or(&chunk[0]).bias().copied()),
+                bias_e: [0.0; L],
+                bias_err: [None; L],
+            };
+            g.energy = lane_energies(g.kernel.compute(ff, &g.x, &mut g.f, &mut g.hinge_s));
+            apply_lane_biases(&mut g);
+            Box::new(g) as Box<dyn LaneGroup>
+        })
+        .collect()
+}
+
 /// Several replicas of one run, advanced together in SIMD lanes.
 #[derive(Debug, Clone)]
 pub struct Ensemble {
@@ -117,11 +265,13 @@ pub struct Ensemble {
     free_start: usize,
     step: u64,
     replicas: Vec<u64>,
-    groups: Vec<Group>,
+    /// Replicas per group: [`lanes_for`] the precision.
+    lanes: usize,
+    groups: Vec<Box<dyn LaneGroup>>,
     simd: Simd,
 }
 
-fn pack(rows: &[&[V3]], nv: usize) -> Vec<[P; 3]> {
+fn pack<const L: usize>(rows: &[&[V3]], nv: usize) -> Vec<[Pack<L>; 3]> {
     (0..nv)
         .map(|i| {
             std::array::from_fn(|c| {
@@ -133,7 +283,7 @@ fn pack(rows: &[&[V3]], nv: usize) -> Vec<[P; 3]> {
         .collect()
 }
 
-fn lane(a: &[[P; 3]], l: usize) -> Vec<V3> {
+fn lane<const L: usize>(a: &[[Pack<L>; 3]], l: usize) -> Vec<V3> {
     a.iter()
         .map(|q| [q[0].0[l], q[1].0[l], q[2].0[l]])
         .collect()
@@ -255,43 +405,16 @@ impl Ensemble {
                 });
             }
         }
-        let groups = sims
-            .chunks(LANES)
-            .map(|chunk| {
-                let xs: Vec<&[V3]> = chunk.iter().map(|s| s.positions()).collect();
-                let vs: Vec<&[V3]> = chunk.iter().map(|s| s.velocities()).collect();
-                let cps: Vec<Checkpoint> = chunk.iter().map(|s| s.checkpoint()).collect();
-                let ps: Vec<&[V3]> = cps.iter().map(|c| &c.pending[..]).collect();
-                let mut g = Group {
-                    x: pack(&xs, nv),
-                    v: pack(&vs, nv),
-                    f: vec![[P::default(); 3]; nv],
-                    pending: if bbk { pack(&ps, nv) } else { Vec::new() },
-                    noise: Vec::new(),
-                    rng: LaneStreams::new(&cps.iter().map(|c| &c.rng).collect::<Vec<_>>()),
-                    sigma: std::array::from_fn(|l| {
-                        StepConsts::new(chunk.get(l).unwrap_or(&chunk[0]).dynamics()).sigma
-                    }),
-                    energy: [EnergyTerms::default(); LANES],
-                    work: Work::default(),
-                    hinge_s: Vec::new(),
-                    bias: std::array::from_fn(|l| {
-                        chunk.get(l).unwrap_or(&chunk[0]).bias().copied()
-                    }),
-                    bias_e: [0.0; LANES],
-                    bias_err: [None; LANES],
-                };
-                g.energy =
-                    lane_energies(ff.compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s));
-                apply_lane_biases(&mut g);
-                g
-            })
-            .collect();
+        let groups = match dynamics.precision {
+            Precision::F64 => groups::<LANES, Work<Pack<LANES>>>(&ff, sims, bbk),
+            Precision::Mixed => groups::<LANES_MIXED, Mixed<Pack<LANES_MIXED>>>(&ff, sims, bbk),
+        };
         Ok(Ensemble {
             consts: StepConsts::new(dynamics),
             free_start: dynamics.clamp_rings * model.p,
             step: first.steps_done(),
             replicas: sims.iter().map(|s| s.replica()).collect(),
+            lanes: lanes_for(dynamics.precision),
             dynamics: sims.iter().map(|s| s.dynamics().clone()).collect(),
             groups,
             ff,
@@ -309,7 +432,7 @@ impl Ensemble {
             layers: layers(),
         };
         for g in &mut self.groups {
-            self.simd.advance(&cx, g);
+            g.advance(self.simd, &cx);
         }
         self.step += 1;
         self.check(self.step.is_multiple_of(64))
@@ -360,7 +483,7 @@ impl Ensemble {
         for r in 0..self.len() {
             let total = self.energy(r).total;
             let (g, l) = self.at(r);
-            if let Some(source) = g.bias_err[l] {
+            if let Some(source) = g.bias_error(l) {
                 return Err(DynamicsError::Bias {
                     step: self.step,
                     source,
@@ -383,9 +506,15 @@ impl Ensemble {
         Ok(())
     }
 
-    fn at(&self, r: usize) -> (&Group, usize) {
+    fn at(&self, r: usize) -> (&dyn LaneGroup, usize) {
         assert!(r < self.len(), "replica {r} of {}", self.len());
-        (&self.groups[r / LANES], r % LANES)
+        (&*self.groups[r / self.lanes], r % self.lanes)
+    }
+
+    /// Replicas per group of SIMD lanes: [`LANES`] in double precision, [`LANES_MIXED`]
+    /// in mixed.
+    pub fn lanes(&self) -> usize {
+        self.lanes
     }
 
     /// Number of replicas.
@@ -437,44 +566,44 @@ impl Ensemble {
     /// Positions of replica `r` (copied out of the lanes).
     pub fn positions(&self, r: usize) -> Vec<V3> {
         let (g, l) = self.at(r);
-        lane(&g.x, l)
+        g.positions(l)
     }
 
     /// Velocities of replica `r`.
     pub fn velocities(&self, r: usize) -> Vec<V3> {
         let (g, l) = self.at(r);
-        lane(&g.v, l)
+        g.velocities(l)
     }
 
     /// Forces on replica `r` at its current positions.
     pub fn forces(&self, r: usize) -> Vec<V3> {
         let (g, l) = self.at(r);
-        lane(&g.f, l)
+        g.forces(l)
     }
 
     /// Energy of replica `r` at its current positions, by term.
     pub fn energy(&self, r: usize) -> EnergyTerms {
         let (g, l) = self.at(r);
-        g.energy[l]
+        g.energy(l)
     }
 
     /// The bias energy of replica `r` at its current positions (kB·T0), `None` when it has
     /// no bias (as [`Simulation::bias_energy`]).
     pub fn bias_energy(&self, r: usize) -> Option<f64> {
         let (g, l) = self.at(r);
-        g.bias[l].map(|_| g.bias_e[l])
+        g.bias(l).map(|_| g.bias_energy(l))
     }
 
     /// The bias on φ of replica `r`, if any.
     pub fn bias(&self, r: usize) -> Option<&Umbrella> {
         let (g, l) = self.at(r);
-        g.bias[l].as_ref()
+        g.bias(l)
     }
 
     /// Hinge sines of replica `r`, mesh after mesh (as [`Simulation::hinge_sines_per_mesh`]).
     pub fn hinge_sines_per_mesh(&self, r: usize) -> Vec<f64> {
         let (g, l) = self.at(r);
-        g.hinge_s.iter().map(|s| s.0[l]).collect()
+        g.hinge_sines(l)
     }
 
     /// One hinge sine per hinge `n·P + j` of replica `r`: the mean over meshes.
@@ -494,15 +623,15 @@ impl Ensemble {
     pub fn checkpoint(&self, r: usize) -> Checkpoint {
         let (g, l) = self.at(r);
         Checkpoint {
-            format: crate::dynamics::CHECKPOINT_FORMAT,
+            format: crate::dynamics::checkpoint_format(self.dynamics[r].precision),
             model: self.ff.params().clone(),
             dynamics: self.dynamics[r].clone(),
             replica: self.replicas[r],
             step: self.step,
-            x: lane(&g.x, l),
-            v: lane(&g.v, l),
-            pending: lane(&g.pending, l),
-            rng: g.rng.stream(l),
+            x: g.positions(l),
+            v: g.velocities(l),
+            pending: g.pending(l),
+            rng: g.stream(l),
         }
     }
 }
@@ -518,7 +647,7 @@ struct StepCx<'a> {
 
 /// One step of one group: exactly [`Simulation::step`]'s sequence on every lane.
 #[inline(always)]
-fn advance(cx: &StepCx, g: &mut Group) {
+fn advance<const L: usize, K: LaneForces<Pack<L>>>(cx: &StepCx, g: &mut Group<L, K>) {
     let (k, fs) = (cx.k, cx.fs);
     let nfree = g.x.len() - fs;
     let e = match cx.kind {
@@ -530,16 +659,14 @@ fn advance(cx: &StepCx, g: &mut Group) {
                 &g.f[fs..],
                 &g.pending[fs..],
             );
-            let e = cx
-                .ff
-                .compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s);
+            let e = g.kernel.compute(cx.ff, &g.x, &mut g.f, &mut g.hinge_s);
             apply_lane_biases(g);
             draw(&mut g.rng, cx.layers, &g.sigma, &mut g.pending[fs..]);
             integrate::bbk_second(k, &mut g.v[fs..], &g.f[fs..], &g.pending[fs..]);
             e
         }
         IntegratorKind::Baoab | IntegratorKind::Gjf => {
-            g.noise.resize(nfree, [P::default(); 3]);
+            g.noise.resize(nfree, [Pack::default(); 3]);
             draw(&mut g.rng, cx.layers, &g.sigma, &mut g.noise);
             let (x, v, f) = (&mut g.x[fs..], &mut g.v[fs..], &g.f[fs..]);
             if cx.kind == IntegratorKind::Baoab {
@@ -547,9 +674,7 @@ fn advance(cx: &StepCx, g: &mut Group) {
             } else {
                 integrate::gjf_first(k, x, v, f, &g.noise);
             }
-            let e = cx
-                .ff
-                .compute_lanes(&g.x, &mut g.f, &mut g.work, &mut g.hinge_s);
+            let e = g.kernel.compute(cx.ff, &g.x, &mut g.f, &mut g.hinge_s);
             apply_lane_biases(g);
             integrate::kick(k, &mut g.v[fs..], &g.f[fs..]);
             e
@@ -562,13 +687,18 @@ fn advance(cx: &StepCx, g: &mut Group) {
 /// component order (as [`crate::noise::fill_normal`] draws it for one replica); a lane at
 /// T = 0 gets zeros and its stream does not move.
 #[inline(always)]
-fn draw(rng: &mut LaneStreams<LANES>, layers: &Layers, sigma: &[f64; LANES], out: &mut [[P; 3]]) {
+fn draw<const L: usize>(
+    rng: &mut LaneStreams<L>,
+    layers: &Layers,
+    sigma: &[f64; L],
+    out: &mut [[Pack<L>; 3]],
+) {
     let cold = sigma.map(|s| s == 0.0);
     if cold.iter().all(|&c| c) {
-        out.fill([P::default(); 3]);
+        out.fill([Pack::default(); 3]);
         return;
     }
-    let kept: [Option<NoiseRng>; LANES] = std::array::from_fn(|l| cold[l].then(|| rng.stream(l)));
+    let kept: [Option<NoiseRng>; L] = std::array::from_fn(|l| cold[l].then(|| rng.stream(l)));
     for c in out.iter_mut().flatten() {
         let xi = rng.normal(layers);
         *c = Pack(std::array::from_fn(|l| sigma[l] * xi[l]));
@@ -641,7 +771,7 @@ impl Simd {
     }
 
     #[allow(unsafe_code)]
-    fn advance(self, cx: &StepCx, g: &mut Group) {
+    fn advance<const L: usize, K: LaneForces<Pack<L>>>(self, cx: &StepCx, g: &mut Group<L, K>) {
         match self {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: an `Ensemble` only holds a level that `available` confirmed.
@@ -656,16 +786,16 @@ impl Simd {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn advance_avx2(cx: &StepCx, g: &mut Group) {
+fn advance_avx2<const L: usize, K: LaneForces<Pack<L>>>(cx: &StepCx, g: &mut Group<L, K>) {
     advance(cx, g)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
-fn advance_avx512(cx: &StepCx, g: &mut Group) {
+fn advance_avx512<const L: usize, K: LaneForces<Pack<L>>>(cx: &StepCx, g: &mut Group<L, K>) {
     advance(cx, g)
 }
 
-fn lane_energies(e: [P; 9]) -> [EnergyTerms; LANES] {
+fn lane_energies<const L: usize>(e: [Pack<L>; 9]) -> [EnergyTerms; L] {
     std::array::from_fn(|l| EnergyTerms::from_terms(std::array::from_fn(|t| e[t].0[l])))
 }

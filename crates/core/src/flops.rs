@@ -64,6 +64,10 @@ impl SubAssign for Counted {
 }
 
 impl Real for Counted {
+    type Wide = Counted;
+    fn widen(self) -> Counted {
+        self
+    }
     fn splat(x: f64) -> Counted {
         Counted(x)
     }

@@ -21,7 +21,8 @@
 //! and torque. The force on wa is then dE/ds · c ℓ/|Na| · n̂a, stored as the factor
 //! `qa = c ℓ/|Na|`.
 //!
-//! Energies are accumulated per term as sums of squares and scaled once per list;
+//! Energies are accumulated per term as sums of squares and scaled once per list, in
+//! [`Real::Wide`] (double precision also when the kernel runs in single, [`crate::mixed`]);
 //! the order of every operation is fixed by this source, so results are reproducible
 //! bit for bit and independent of how replicas are grouped into lanes.
 
@@ -187,12 +188,13 @@ pub(crate) fn compute<R: Real>(
     f: &mut [[R; 3]],
     w: &mut Work<R>,
     hinge_s: &mut Vec<R>,
-) -> [R; 9] {
+) -> [R::Wide; 9] {
     assert_eq!(x.len(), t.nv, "position count");
     assert_eq!(f.len(), t.nv, "force count");
     let z = R::splat(0.0);
+    let zw = <R::Wide as Real>::splat(0.0);
     f.fill([z; 3]);
-    let mut en = [z; 9];
+    let mut en = [zw; 9];
 
     // 1. Stretching, and every edge's length for the bending terms.
     w.el.resize(t.edges.len(), [z; 2]);
@@ -251,21 +253,21 @@ pub(crate) fn compute<R: Real>(
         let hs = &hinge_s[m * np..(m + 1) * np];
         let law = Hinge::<R>::new(k.a, k.b, k.c);
         let mu2 = R::splat(2.0 * k.mu_c);
-        let (mut e_h, mut e_c) = (z, z);
+        let (mut e_h, mut e_c) = (zw, zw);
         let p = t.p;
         for (i, (e, g)) in mesh.b2.iter().zip(&w.hinge[..np]).enumerate() {
             let s = hs[i];
             let mut de = z;
             if hinge_on {
                 let (eh, dh) = law.eval(s);
-                e_h += eh;
+                e_h += eh.widen();
                 de += dh;
             }
             if coop_on {
                 // Pair (i, i+P) counted once, from its lower hinge.
                 if i + p < np {
                     let ds = s - hs[i + p];
-                    e_c += ds * ds;
+                    e_c += (ds * ds).widen();
                     de += mu2 * ds;
                 }
                 if i >= p {
@@ -279,14 +281,14 @@ pub(crate) fn compute<R: Real>(
             en[7] += e_h;
         }
         if coop_on {
-            en[8] += R::splat(k.mu_c) * e_c;
+            en[8] += <R::Wide as Real>::splat(k.mu_c) * e_c;
         }
     }
     en
 }
 
 /// The stretching of one edge list; always stores ℓ and 1/ℓ, adds forces if `FORCES`.
-/// Returns ½ μ Σ (ℓ − ℓ0)².
+/// Returns ½ μ Σ (ℓ − ℓ0)², summed in [`Real::Wide`].
 #[inline(always)]
 fn stretch<R: Real, const FORCES: bool>(
     x: &[[R; 3]],
@@ -295,9 +297,9 @@ fn stretch<R: Real, const FORCES: bool>(
     el: &mut [[R; 2]],
     mu: f64,
     l0: f64,
-) -> R {
+) -> R::Wide {
     let (mu_r, l0_r, one) = (R::splat(mu), R::splat(l0), R::splat(1.0));
-    let mut sum = R::splat(0.0);
+    let mut sum = <R::Wide as Real>::splat(0.0);
     for (&[a, b], out) in edges.iter().zip(el.iter_mut()) {
         let (a, b) = (a as usize, b as usize);
         let d = sub(x[b], x[a]);
@@ -306,13 +308,13 @@ fn stretch<R: Real, const FORCES: bool>(
         *out = [len, inv];
         if FORCES {
             let dx = len - l0_r;
-            sum += dx * dx;
+            sum += (dx * dx).widen();
             let kd = scale(mu_r * dx * inv, d);
             add_to(&mut f[a], kd);
             sub_from(&mut f[b], kd);
         }
     }
-    R::splat(0.5 * mu) * sum
+    <R::Wide as Real>::splat(0.5 * mu) * sum
 }
 
 #[inline(always)]
@@ -372,14 +374,14 @@ fn bend_harmonic<R: Real>(
     list: &[BendIdx],
     mu: f64,
     s0: f64,
-) -> R {
+) -> R::Wide {
     let (mu_r, s0_r) = (R::splat(mu), R::splat(s0));
-    let mut sum = R::splat(0.0);
+    let mut sum = <R::Wide as Real>::splat(0.0);
     for e in list {
         let (g, na, nb) = geom(x, tri, el, e);
         let ds = g.s - s0_r;
-        sum += ds * ds;
+        sum += (ds * ds).widen();
         scatter(f, e, na, nb, &g, mu_r * ds);
     }
-    R::splat(0.5 * mu) * sum
+    <R::Wide as Real>::splat(0.5 * mu) * sum
 }

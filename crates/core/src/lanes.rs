@@ -1,15 +1,18 @@
 //! Lane-generic arithmetic: one force kernel and one integrator for a single replica
 //! (`f64`) and for several replicas advanced together in SIMD lanes ([`Pack`]).
 //!
-//! [`Real`] is the little arithmetic the kernel needs (+ − × ÷, negation, √, splat).
+//! [`Real`] is the little arithmetic the kernel needs (+ − × ÷, negation, √, splat, and
+//! the widening of a value to the double type its energies are summed in).
 //! `f64` implements it as itself; `Pack<L>` as `L` independent `f64`s, one per replica,
 //! each operation a loop over the lanes that LLVM turns into packed instructions (two
 //! lanes per SSE2 instruction with the default target, eight per AVX-512 instruction
 //! with `-C target-cpu=native`). Every lane performs exactly the IEEE operations that the
 //! `f64` code performs, in the same order (Rust never fuses a multiply and an add into an
 //! FMA on its own, and √ and ÷ are correctly rounded in both forms), so lane `r` of a
-//! packed computation equals the scalar computation on replica `r` bit for bit. To add an
-//! operation, add it to [`Real`] and implement it lane by lane for [`Pack`].
+//! packed computation equals the scalar computation on replica `r` bit for bit. `f32` and
+//! [`Pack32`] are the same in single precision, for the mixed-precision kernel
+//! ([`crate::mixed`]; [`Narrowing`] pairs each double type with its single one). To add an
+//! operation, add it to [`Real`] and implement it lane by lane for [`Pack`] and [`Pack32`].
 
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
@@ -24,13 +27,19 @@ pub trait Real:
     + AddAssign
     + SubAssign
 {
-    /// Every lane set to `x`.
+    /// The type the kernel sums energies in: `Self` for the double-precision types, the
+    /// double-precision lanes for the single-precision ones (mixed precision).
+    type Wide: Real<Wide = Self::Wide>;
+    /// Every lane set to `x` (rounded to the lane's precision).
     fn splat(x: f64) -> Self;
     /// The square root, lane by lane (correctly rounded).
     fn sqrt(self) -> Self;
+    /// The value in [`Real::Wide`], exactly (the identity for the double types).
+    fn widen(self) -> Self::Wide;
 }
 
 impl Real for f64 {
+    type Wide = f64;
     #[inline(always)]
     fn splat(x: f64) -> f64 {
         x
@@ -38,6 +47,43 @@ impl Real for f64 {
     #[inline(always)]
     fn sqrt(self) -> f64 {
         f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn widen(self) -> f64 {
+        self
+    }
+}
+
+impl Real for f32 {
+    type Wide = f64;
+    #[inline(always)]
+    fn splat(x: f64) -> f32 {
+        x as f32
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f32 {
+        f32::sqrt(self)
+    }
+    #[inline(always)]
+    fn widen(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+/// A double-precision lane type with a single-precision partner, the lanes the mixed
+/// precision kernel computes in ([`crate::mixed`]): `f64` ↔ `f32`, [`Pack`] ↔ [`Pack32`].
+pub trait Narrowing: Real<Wide = Self> {
+    /// The single-precision lanes.
+    type Narrow: Real<Wide = Self> + Default + std::fmt::Debug;
+    /// `self − origin` (in double precision), rounded to single precision, lane by lane.
+    fn narrow_from(self, origin: f64) -> Self::Narrow;
+}
+
+impl Narrowing for f64 {
+    type Narrow = f32;
+    #[inline(always)]
+    fn narrow_from(self, origin: f64) -> f32 {
+        (self - origin) as f32
     }
 }
 
@@ -52,22 +98,34 @@ impl<const L: usize> Default for Pack<L> {
     }
 }
 
+/// `L` replicas' values of one quantity in single precision (the mixed-precision kernel's
+/// lanes): sixteen fill an AVX-512 register.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(transparent)]
+pub struct Pack32<const L: usize>(pub [f32; L]);
+
+impl<const L: usize> Default for Pack32<L> {
+    fn default() -> Self {
+        Pack32([0.0; L])
+    }
+}
+
 macro_rules! lanewise {
-    ($tr:ident, $f:ident, $tra:ident, $fa:ident, $op:tt) => {
-        impl<const L: usize> $tr for Pack<L> {
-            type Output = Pack<L>;
+    ($pack:ident, $tr:ident, $f:ident, $tra:ident, $fa:ident, $op:tt) => {
+        impl<const L: usize> $tr for $pack<L> {
+            type Output = $pack<L>;
             #[inline(always)]
-            fn $f(self, o: Pack<L>) -> Pack<L> {
+            fn $f(self, o: $pack<L>) -> $pack<L> {
                 let mut r = self.0;
                 for i in 0..L {
                     r[i] $op o.0[i];
                 }
-                Pack(r)
+                $pack(r)
             }
         }
-        impl<const L: usize> $tra for Pack<L> {
+        impl<const L: usize> $tra for $pack<L> {
             #[inline(always)]
-            fn $fa(&mut self, o: Pack<L>) {
+            fn $fa(&mut self, o: $pack<L>) {
                 for i in 0..L {
                     self.0[i] $op o.0[i];
                 }
@@ -76,24 +134,32 @@ macro_rules! lanewise {
     };
 }
 
-lanewise!(Add, add, AddAssign, add_assign, +=);
-lanewise!(Sub, sub, SubAssign, sub_assign, -=);
-lanewise!(Mul, mul, MulAssign, mul_assign, *=);
-lanewise!(Div, div, DivAssign, div_assign, /=);
+macro_rules! pack_arithmetic {
+    ($pack:ident) => {
+        lanewise!($pack, Add, add, AddAssign, add_assign, +=);
+        lanewise!($pack, Sub, sub, SubAssign, sub_assign, -=);
+        lanewise!($pack, Mul, mul, MulAssign, mul_assign, *=);
+        lanewise!($pack, Div, div, DivAssign, div_assign, /=);
 
-impl<const L: usize> Neg for Pack<L> {
-    type Output = Pack<L>;
-    #[inline(always)]
-    fn neg(self) -> Pack<L> {
-        let mut r = self.0;
-        for v in r.iter_mut() {
-            *v = -*v;
+        impl<const L: usize> Neg for $pack<L> {
+            type Output = $pack<L>;
+            #[inline(always)]
+            fn neg(self) -> $pack<L> {
+                let mut r = self.0;
+                for v in r.iter_mut() {
+                    *v = -*v;
+                }
+                $pack(r)
+            }
         }
-        Pack(r)
-    }
+    };
 }
 
+pack_arithmetic!(Pack);
+pack_arithmetic!(Pack32);
+
 impl<const L: usize> Real for Pack<L> {
+    type Wide = Pack<L>;
     #[inline(always)]
     fn splat(x: f64) -> Pack<L> {
         Pack([x; L])
@@ -105,6 +171,38 @@ impl<const L: usize> Real for Pack<L> {
             *v = v.sqrt();
         }
         Pack(r)
+    }
+    #[inline(always)]
+    fn widen(self) -> Pack<L> {
+        self
+    }
+}
+
+impl<const L: usize> Real for Pack32<L> {
+    type Wide = Pack<L>;
+    #[inline(always)]
+    fn splat(x: f64) -> Pack32<L> {
+        Pack32([x as f32; L])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Pack32<L> {
+        let mut r = self.0;
+        for v in r.iter_mut() {
+            *v = v.sqrt();
+        }
+        Pack32(r)
+    }
+    #[inline(always)]
+    fn widen(self) -> Pack<L> {
+        Pack(self.0.map(f64::from))
+    }
+}
+
+impl<const L: usize> Narrowing for Pack<L> {
+    type Narrow = Pack32<L>;
+    #[inline(always)]
+    fn narrow_from(self, origin: f64) -> Pack32<L> {
+        Pack32(self.0.map(|x| (x - origin) as f32))
     }
 }
 

@@ -8,7 +8,8 @@
 //! checked against), [`dynamics`] (Langevin integrators and the run state of one
 //! replica), [`noise`] (the streams and normal numbers, for one replica and for lanes),
 //! [`ensemble`] (several replicas in SIMD lanes, each bit-identical to its
-//! [`Simulation`], on the widest instruction set the CPU has), [`minimize`] and
+//! [`Simulation`], on the widest instruction set the CPU has), [`mixed`] (the kernel in
+//! single precision, an option of the dynamics), [`minimize`] and
 //! [`ground_state`] (zero temperature), [`thermo`] (temperature estimators), [`flops`]
 //! (the step's arithmetic, counted), [`observe`]
 //! (the run loop, and the hook through which anything watches a run), [`seeding`]
@@ -27,6 +28,7 @@ mod kernel;
 pub mod lanes;
 pub mod lattice;
 pub mod minimize;
+pub mod mixed;
 pub mod noise;
 pub mod observe;
 pub mod params;
@@ -42,5 +44,5 @@ pub use ensemble::{Ensemble, Simd};
 pub use lattice::Lattice;
 pub use observe::{Flow, Frame, Observer, RunEnd};
 pub use params::{
-    Diagonals, DynamicsParams, InitialShape, IntegratorKind, ModelParams, ParamError,
+    Diagonals, DynamicsParams, InitialShape, IntegratorKind, ModelParams, ParamError, Precision,
 };

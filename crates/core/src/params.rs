@@ -221,6 +221,58 @@ impl InitialShape {
     }
 }
 
+/// The arithmetic of the force kernel ([`crate::mixed`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+pub enum Precision {
+    /// Everything in double precision (the default; the reference).
+    #[default]
+    F64,
+    /// Forces in single precision over twice the lanes; positions, velocities, noise,
+    /// integrator and energy sums in double.
+    Mixed,
+}
+
+impl Precision {
+    /// The name used in configuration files: `f64` or `mixed`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F64 => "f64",
+            Precision::Mixed => "mixed",
+        }
+    }
+}
+
+/// In a configuration file, the name. In the binary checkpoints nothing: their layout
+/// predates the option, and a checkpoint records its precision in its format number
+/// ([`crate::dynamics::Checkpoint::format`]).
+impl Serialize for Precision {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if s.is_human_readable() {
+            s.serialize_str(self.name())
+        } else {
+            s.serialize_unit()
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Precision {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Precision, D::Error> {
+        if !d.is_human_readable() {
+            <()>::deserialize(d)?;
+            return Ok(Precision::F64);
+        }
+        let name = String::deserialize(d)?;
+        match name.as_str() {
+            "f64" => Ok(Precision::F64),
+            "mixed" => Ok(Precision::Mixed),
+            other => Err(serde::de::Error::invalid_value(
+                serde::de::Unexpected::Str(other),
+                &"\"f64\" or \"mixed\"",
+            )),
+        }
+    }
+}
+
 /// The dynamics: the `[dynamics]` table of docs/configuration.md.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -244,6 +296,8 @@ pub struct DynamicsParams {
     pub steps: u64,
     /// The shape the run starts from.
     pub initial: InitialShape,
+    /// The force kernel's arithmetic: `f64` (the default) or `mixed` ([`crate::mixed`]).
+    pub precision: Precision,
 }
 
 impl Default for DynamicsParams {
@@ -258,6 +312,7 @@ impl Default for DynamicsParams {
             clamp_rings: 0,
             steps: 100_000,
             initial: InitialShape::Cylinder,
+            precision: Precision::F64,
         }
     }
 }

@@ -11,7 +11,7 @@ use polytube_core::dynamics::Simulation;
 use polytube_core::energy::ForceField;
 use polytube_core::thermo::{grad2, hessian_vector, laplacian_hutchinson};
 use polytube_core::vec3::norm2;
-use polytube_core::{DynamicsParams, IntegratorKind, ModelParams};
+use polytube_core::{DynamicsParams, IntegratorKind, ModelParams, Precision};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -58,11 +58,26 @@ fn omega_max2(ff: &ForceField, x: &[[f64; 3]], free: usize) -> f64 {
 
 #[test]
 fn energy_is_conserved_without_friction_and_noise() {
-    // Velocity Verlet (bbk with γ = 0) conserves, for each harmonic mode of frequency ω,
-    // the shadow energy H̃ = ½p² + ½ω²q²(1 − ω²Δt²/4); so H(t) stays within
-    // [H̃, H̃/(1 − r)], r = ω²Δt²/4, and |H(t) − H(0)| ≤ H(0)·r_max/(1 − r_max) with
-    // r_max from the largest Hessian eigenvalue. Started near the minimum, the tube is
-    // harmonic to O(amplitude): the bound holds up to that, and there is no drift.
+    conserves(Precision::F64);
+}
+
+#[test]
+fn energy_is_conserved_in_mixed_precision_within_the_work_of_its_force_error() {
+    conserves(Precision::Mixed);
+}
+
+/// Velocity Verlet (bbk with γ = 0) conserves, for each harmonic mode of frequency ω,
+/// the shadow energy H̃ = ½p² + ½ω²q²(1 − ω²Δt²/4); so H(t) stays within
+/// [H̃, H̃/(1 − r)], r = ω²Δt²/4, and |H(t) − H(0)| ≤ H(0)·r_max/(1 − r_max) with
+/// r_max from the largest Hessian eigenvalue. Started near the minimum, the tube is
+/// harmonic to O(amplitude): the bound holds up to that, and there is no drift.
+///
+/// In mixed precision the force is F + δF, δF the single-precision error, which is not a
+/// gradient: it does the work Σ Δt v·δF on the beads, so the energy (evaluated in double)
+/// stays within the bound above plus W = Σ Δt |v·δF| over the steps, and its drift within
+/// a tenth of the bound plus |Σ Δt v·δF|. δF is measured at every step against the
+/// double-precision forces at the same positions.
+fn conserves(precision: Precision) {
     let model = ModelParams {
         n: 2,
         ..ModelParams::default()
@@ -71,6 +86,7 @@ fn energy_is_conserved_without_friction_and_noise() {
         t: 0.0,
         gamma: 0.0,
         integrator: IntegratorKind::Bbk,
+        precision,
         ..DynamicsParams::default()
     };
     let ff = ForceField::new(&model).unwrap();
@@ -78,25 +94,72 @@ fn energy_is_conserved_without_friction_and_noise() {
     let w2 = omega_max2(&ff, &x0, 0);
     let r = w2 * dynamics.dt * dynamics.dt / 4.0;
     let mut sim = Simulation::new(&model, &dynamics, 0, Some(x0)).unwrap();
-    let e0 = sim.energy().total;
+    let e0 = ff.energy(sim.positions()).total;
     let bound = e0 * r / (1.0 - r);
-    let mut es = Vec::new();
+    let (mut es, mut work_abs, mut work) = (Vec::new(), 0.0, 0.0);
+    let mut largest_df = 0.0f64;
     for _ in 0..1000 {
-        sim.run(100).unwrap();
+        for _ in 0..100 {
+            let (_, f) = ff.energy_forces(sim.positions());
+            let dw: Vec<f64> = sim
+                .forces()
+                .iter()
+                .zip(&f)
+                .zip(sim.velocities())
+                .map(|((fm, fd), v)| {
+                    (0..3)
+                        .map(|c| {
+                            largest_df = largest_df.max((fm[c] - fd[c]).abs());
+                            v[c] * (fm[c] - fd[c])
+                        })
+                        .sum()
+                })
+                .collect();
+            work += dynamics.dt * dw.iter().sum::<f64>();
+            work_abs += dynamics.dt * dw.iter().map(|w| w.abs()).sum::<f64>();
+            sim.step().unwrap();
+        }
         let kin: f64 = sim.velocities().iter().map(|v| 0.5 * norm2(*v)).sum();
-        es.push(sim.energy().total + kin);
+        es.push(ff.energy(sim.positions()).total + kin);
     }
     let worst = es.iter().fold(0.0f64, |m, e| m.max((e - e0).abs()));
     let first = es[..100].iter().sum::<f64>() / 100.0;
     let last = es[900..].iter().sum::<f64>() / 100.0;
     println!(
-        "E0 = {e0:.4}, ω_max = {:.1}, bound {bound:.3e}, worst {worst:.3e}, drift {:.3e}",
+        "{precision:?}: E0 = {e0:.4}, ω_max = {:.1}, bound {bound:.3e}, worst {worst:.3e}, drift {:.3e}, |δF| ≤ {largest_df:.2e}, W = {work_abs:.3e}, ΣΔt v·δF = {work:.3e}",
         w2.sqrt(),
         last - first
     );
-    assert!(worst <= bound, "energy error {worst:e} > bound {bound:e}");
+    // The error of rounding the positions (|δx| ≤ ε₃₂·R per coordinate, R the largest
+    // coordinate about the centroid, ε₃₂ = 2⁻²⁴) moves the forces by H δx, at most
+    // ω²_max √(3 nv) ε₃₂ R; the single-precision arithmetic adds a few ε₃₂ of each
+    // spring's force, far below it here.
+    let nv = sim.positions().len();
+    let c = ff
+        .lattice()
+        .reference
+        .iter()
+        .fold([0.0; 3], |c, p| [c[0] + p[0], c[1] + p[1], c[2] + p[2]]);
+    let radius = sim
+        .positions()
+        .iter()
+        .flat_map(|p| (0..3).map(move |k| (p[k] - c[k] / nv as f64).abs()))
+        .fold(0.0f64, f64::max);
+    let df_bound = w2 * ((3 * nv) as f64).sqrt() * f64::from(f32::EPSILON / 2.0) * radius;
+    println!("|δF| bound from the rounded positions: {df_bound:.2e}");
+    match precision {
+        Precision::F64 => assert_eq!(largest_df, 0.0, "the double kernel is the double kernel"),
+        Precision::Mixed => assert!(
+            largest_df > 0.0 && largest_df <= df_bound,
+            "the mixed kernel's force error {largest_df:e}, bound {df_bound:e}"
+        ),
+    }
     assert!(
-        (last - first).abs() <= 0.1 * bound,
+        worst <= bound + work_abs,
+        "energy error {worst:e} > bound {bound:e} + W {work_abs:e}"
+    );
+    assert!(
+        (last - first).abs() <= 0.1 * bound + work.abs(),
         "drift {} over 10⁵ steps",
         last - first
     );
@@ -232,10 +295,17 @@ fn clamped_tube_has_the_temperature_it_is_run_at() {
     let free = 2 * model.p;
     let (tr1, tr2) = hessian_traces(&ff, &ff.lattice().reference, free, 64);
     let ndof = 3.0 * (ff.lattice().vertex_count() - free) as f64;
-    for integ in ALL {
+    // Every integrator in double precision, and the default one in mixed (its force
+    // error, ~10⁻⁷ of the forces, is far below these statistics).
+    let cases = ALL
+        .map(|i| (i, Precision::F64))
+        .into_iter()
+        .chain([(IntegratorKind::Bbk, Precision::Mixed)]);
+    for (integ, precision) in cases {
         let dynamics = DynamicsParams {
             t: 3.0,
             integrator: integ,
+            precision,
             clamp_rings: 2,
             seed: 11,
             ..DynamicsParams::default()
@@ -281,7 +351,7 @@ fn clamped_tube_has_the_temperature_it_is_run_at() {
             _ => t,
         };
         println!(
-            "{integ:?}: T_kin = {tk:.4} ± {se_k:.4} (exact part {want_k:.4}, allowance {:.4}), T_conf = {tconf:.4} ± {se_c:.4} (allowance {:.4})",
+            "{integ:?} {precision:?}: T_kin = {tk:.4} ± {se_k:.4} (exact part {want_k:.4}, allowance {:.4}), T_conf = {tconf:.4} ± {se_c:.4} (allowance {:.4})",
             t * r_kin,
             t * r_conf
         );

@@ -3,8 +3,9 @@
 //! split, whatever the grouping into lanes (a full group and a partial one) and on every
 //! instruction set this CPU runs.
 
+use polytube_core::ensemble::lanes_for;
 use polytube_core::{
-    Diagonals, DynamicsParams, Ensemble, IntegratorKind, ModelParams, Simd, Simulation,
+    Diagonals, DynamicsParams, Ensemble, IntegratorKind, ModelParams, Precision, Simd, Simulation,
 };
 
 fn model(d: Diagonals) -> ModelParams {
@@ -47,8 +48,6 @@ fn assert_same(e: &Ensemble, r: usize, s: &Simulation, what: &str) {
 
 #[test]
 fn every_lane_reproduces_its_simulation_bit_for_bit() {
-    // 11 replicas: one full group of 8 and a group of 3 (with padded lanes).
-    let replicas: Vec<u64> = (0..11).map(|r| 3 * r + 1).collect();
     let levels: Vec<Simd> = Simd::ALL.into_iter().filter(|s| s.available()).collect();
     assert_eq!(levels.last(), Some(&Simd::detect()));
     let integrators = [
@@ -56,38 +55,60 @@ fn every_lane_reproduces_its_simulation_bit_for_bit() {
         IntegratorKind::Baoab,
         IntegratorKind::Gjf,
     ];
-    for d in [Diagonals::Zigzag, Diagonals::Crossed] {
-        for integ in integrators {
-            for &simd in &levels {
-                let (m, dy) = (model(d), dynamics(integ));
-                let mut e = Ensemble::new(&m, &dy, &replicas, None).unwrap();
-                assert_eq!(e.simd(), Simd::detect());
-                e.set_simd(simd).unwrap();
-                assert_eq!(e.len(), replicas.len());
-                let mut sims: Vec<Simulation> = replicas
-                    .iter()
-                    .map(|&r| Simulation::new(&m, &dy, r, None).unwrap())
-                    .collect();
-                for (r, s) in sims.iter().enumerate() {
-                    assert_same(
-                        &e,
-                        r,
-                        s,
-                        &format!("{d:?} {integ:?} {simd:?} start, replica {r}"),
-                    );
-                }
-                e.run(400).unwrap();
-                for s in &mut sims {
-                    s.run(400).unwrap();
-                }
-                for (r, s) in sims.iter().enumerate() {
-                    assert_same(&e, r, s, &format!("{d:?} {integ:?} {simd:?} replica {r}"));
-                }
-                // The replicas really differ (their own noise), and moved.
-                assert_ne!(e.positions(0), e.positions(1));
-                assert_ne!(e.positions(0), m_reference(&e));
+    for precision in [Precision::F64, Precision::Mixed] {
+        // One full group (8 lanes in double, 16 in mixed) and a group of 3 (with padded
+        // lanes).
+        let width = lanes_for(precision);
+        let replicas: Vec<u64> = (0..width as u64 + 3).map(|r| 3 * r + 1).collect();
+        for d in [Diagonals::Zigzag, Diagonals::Crossed] {
+            for integ in integrators {
+                lanes_match(&replicas, precision, d, integ, &levels);
             }
         }
+    }
+}
+
+fn lanes_match(
+    replicas: &[u64],
+    precision: Precision,
+    d: Diagonals,
+    integ: IntegratorKind,
+    levels: &[Simd],
+) {
+    for &simd in levels {
+        let m = model(d);
+        let dy = DynamicsParams {
+            precision,
+            ..dynamics(integ)
+        };
+        let mut e = Ensemble::new(&m, &dy, replicas, None).unwrap();
+        assert_eq!(e.simd(), Simd::detect());
+        e.set_simd(simd).unwrap();
+        assert_eq!(e.len(), replicas.len());
+        assert_eq!(e.lanes(), lanes_for(precision));
+        let mut sims: Vec<Simulation> = replicas
+            .iter()
+            .map(|&r| Simulation::new(&m, &dy, r, None).unwrap())
+            .collect();
+        for (r, s) in sims.iter().enumerate() {
+            assert_same(
+                &e,
+                r,
+                s,
+                &format!("{precision:?} {d:?} {integ:?} {simd:?} start, replica {r}"),
+            );
+        }
+        e.run(400).unwrap();
+        for s in &mut sims {
+            s.run(400).unwrap();
+        }
+        for (r, s) in sims.iter().enumerate() {
+            let what = format!("{precision:?} {d:?} {integ:?} {simd:?} replica {r}");
+            assert_same(&e, r, s, &what);
+        }
+        // The replicas really differ (their own noise), and moved.
+        assert_ne!(e.positions(0), e.positions(1));
+        assert_ne!(e.positions(0), m_reference(&e));
     }
 }
 

@@ -60,7 +60,7 @@ pub const MODEL_KEYS: [&str; 12] = [
 ];
 
 /// The keys of `[dynamics]`.
-pub const DYNAMICS_KEYS: [&str; 9] = [
+pub const DYNAMICS_KEYS: [&str; 10] = [
     "T",
     "gamma",
     "m",
@@ -70,6 +70,7 @@ pub const DYNAMICS_KEYS: [&str; 9] = [
     "clamp_rings",
     "steps",
     "initial",
+    "precision",
 ];
 
 /// The keys of `[output]`.

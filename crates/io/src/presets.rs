@@ -220,6 +220,11 @@ pub const KEY_NOTES: &[(&str, &str, &str)] = &[
         "start shape: cylinder, full, arc, zigzag, helix or random",
     ),
     (
+        "dynamics",
+        "precision",
+        "force kernel: f64 (default) or mixed (single-precision forces, twice the lanes)",
+    ),
+    (
         "output",
         "trajectory_every",
         "steps between trajectory frames (0: none)",

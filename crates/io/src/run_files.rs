@@ -154,6 +154,38 @@ mod tests {
     }
 
     #[test]
+    fn a_mixed_precision_checkpoint_keeps_its_precision_in_the_format_number() {
+        let mut s = state();
+        let mut d = s.sim.dynamics.clone();
+        d.precision = polytube_core::Precision::Mixed;
+        let sim = Simulation::new(&s.sim.model, &d, 2, None).unwrap();
+        s.sim = sim.checkpoint();
+        assert_eq!(
+            s.sim.format,
+            polytube_core::dynamics::CHECKPOINT_FORMAT_MIXED
+        );
+        // The payload has the double-precision layout: against the same state of a run
+        // in double precision, only the format number differs (one byte).
+        let twin = Simulation::new(&s.sim.model, &state().sim.dynamics, 2, None).unwrap();
+        let f64_payload = postcard::to_stdvec(&twin.checkpoint()).unwrap();
+        let mixed_payload = postcard::to_stdvec(&s.sim).unwrap();
+        assert_eq!(f64_payload.len(), mixed_payload.len());
+        let differ: Vec<usize> = (0..f64_payload.len())
+            .filter(|&i| f64_payload[i] != mixed_payload[i])
+            .collect();
+        assert_eq!(differ, vec![0]);
+        assert_eq!((f64_payload[0], mixed_payload[0]), (1, 2));
+        let back = RunState::decode(&s.encode().unwrap(), Path::new("c")).unwrap();
+        assert_eq!(back.sim.dynamics.precision, polytube_core::Precision::Mixed);
+        assert_eq!(back.sim, s.sim);
+        back.sim.validate().unwrap();
+        // A format number that disagrees with the precision is refused.
+        let mut wrong = back.sim.clone();
+        wrong.dynamics.precision = polytube_core::Precision::F64;
+        assert!(wrong.validate().unwrap_err().to_string().contains("format"));
+    }
+
+    #[test]
     fn checkpoints_round_trip_and_old_ones_still_read() {
         let s = state();
         let bytes = s.encode().unwrap();

@@ -513,19 +513,26 @@ fn summary_of(sim: &Frame, outputs: &Outputs, first: u64, wall: f64) -> Summary 
     }
 }
 
-/// Whether `replicas` on one thread run faster as one ensemble than one by one: a group
-/// of `LANES` lanes costs `LANES`·c single steps, with c the cost of a lane-step relative
-/// to a single step measured by `cargo run --release -p polytube-core --example
-/// step_profile` (N = 20, zigzag and crossed alike): 0.47 on AVX-512, 0.57 on AVX2, 0.71
-/// on the baseline target.
-pub fn lanes_pay_off(replicas: usize) -> bool {
+/// Whether `replicas` in `precision` on one thread run faster as one ensemble than one by
+/// one: a group of L lanes ([`lanes_for`](polytube_core::ensemble::lanes_for) the
+/// precision) costs L·c single steps, with c the cost of a lane-step relative to a single
+/// step. In double precision c was measured by `cargo run --release -p polytube-core
+/// --example step_profile` (N = 20, zigzag and crossed alike): 0.47 on AVX-512, 0.57 on
+/// AVX2, 0.71 on the baseline target. In mixed precision, from `polytube bench` (one
+/// replica against 16 in lanes, N = 20, both splits): 0.30 on AVX-512, 0.35 on AVX2, 0.55
+/// on the baseline.
+pub fn lanes_pay_off(replicas: usize, precision: polytube_core::Precision) -> bool {
+    use polytube_core::Precision;
     use polytube_core::Simd;
-    let c = match Simd::detect() {
-        Simd::Avx512 => 0.47,
-        Simd::Avx2 => 0.57,
-        Simd::Baseline => 0.71,
+    let c = match (precision, Simd::detect()) {
+        (Precision::F64, Simd::Avx512) => 0.47,
+        (Precision::F64, Simd::Avx2) => 0.57,
+        (Precision::F64, Simd::Baseline) => 0.71,
+        (Precision::Mixed, Simd::Avx512) => 0.30,
+        (Precision::Mixed, Simd::Avx2) => 0.35,
+        (Precision::Mixed, Simd::Baseline) => 0.55,
     };
-    replicas as f64 > polytube_core::ensemble::LANES as f64 * c
+    replicas as f64 > polytube_core::ensemble::lanes_for(precision) as f64 * c
 }
 
 /// Whether runs of `a` and `b` can share an ensemble's lanes ([`run_ensemble`]): the same

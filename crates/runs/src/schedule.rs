@@ -3,7 +3,8 @@
 //! A [`Job`] is one replica of one configuration in its run directory, new or resumed.
 //! [`run_jobs`] runs a list of them on a thread pool. New replicas whose configurations
 //! [`can_share_lanes`] (the same model and steps, dynamics that differ at most in T and
-//! seed) form a family; a family of n is cut into ⌈n / `LANES`⌉ groups of near-equal size,
+//! seed) form a family; a family of n is cut into ⌈n / L⌉ groups of near-equal size (L the lanes of
+//! its precision, [`lanes_for`](polytube_core::ensemble::lanes_for)),
 //! and a group that [`lanes_pay_off`] runs as one ensemble in SIMD lanes, the others one
 //! by one. Resumed replicas form families in the same way among themselves, by
 //! configuration and by the step their checkpoints stand at (a study extended with more
@@ -38,7 +39,6 @@ pub struct Job<'a> {
 /// The units of work: lists of job indices, each run as one ensemble (more than one) or
 /// alone (one).
 pub fn units(jobs: &[Job]) -> Vec<Vec<usize>> {
-    let lanes = polytube_core::ensemble::LANES;
     // Families by (resumed from step, configuration); new jobs start at step 0.
     let mut families: Vec<(Option<u64>, Vec<usize>)> = Vec::new();
     let mut units: Vec<Vec<usize>> = Vec::new();
@@ -65,13 +65,15 @@ pub fn units(jobs: &[Job]) -> Vec<Vec<usize>> {
         }
     }
     for (_, f) in families {
+        let precision = jobs[f[0]].config.dynamics.precision;
+        let lanes = polytube_core::ensemble::lanes_for(precision);
         let groups = f.len().div_ceil(lanes);
         let (base, extra) = (f.len() / groups, f.len() % groups);
         let mut rest = &f[..];
         for g in 0..groups {
             let (chunk, tail) = rest.split_at(base + usize::from(g < extra));
             rest = tail;
-            if chunk.len() > 1 && lanes_pay_off(chunk.len()) {
+            if chunk.len() > 1 && lanes_pay_off(chunk.len(), precision) {
                 units.push(chunk.to_vec());
             } else {
                 units.extend(chunk.iter().map(|&i| vec![i]));
@@ -157,6 +159,41 @@ mod tests {
     }
 
     #[test]
+    fn mixed_precision_families_fill_sixteen_lanes() {
+        let mut m = config(3.0, 6);
+        m.dynamics.precision = polytube_core::Precision::Mixed;
+        let d = config(3.0, 6);
+        let mut jobs = Vec::new();
+        for r in 0..20 {
+            for c in [&m, &d] {
+                jobs.push(Job {
+                    dir: PathBuf::new(),
+                    replica: r,
+                    config: c,
+                    resume: false,
+                });
+            }
+        }
+        let u = units(&jobs);
+        let sizes = |precision| {
+            let mut s: Vec<usize> = u
+                .iter()
+                .filter(|g| jobs[g[0]].config.dynamics.precision == precision)
+                .map(Vec::len)
+                .collect();
+            s.sort();
+            s
+        };
+        // The precisions never share a group: 20 mixed replicas make two groups of ten
+        // (16 lanes each), 20 double ones three groups of 7, 7 and 6 (8 lanes each).
+        assert!(u
+            .iter()
+            .all(|g| g.iter().all(|&i| jobs[i].config == jobs[g[0]].config)));
+        assert_eq!(sizes(polytube_core::Precision::Mixed), vec![10, 10]);
+        assert_eq!(sizes(polytube_core::Precision::F64), vec![6, 7, 7]);
+    }
+
+    #[test]
     fn families_are_cut_into_even_groups_and_unreadable_resumes_run_alone() {
         let a = config(3.0, 6);
         let b = config(6.0, 6);
@@ -199,7 +236,7 @@ mod tests {
         // The ten jobs of T = 3 and 6 at N = 6 share one family: two groups of five when
         // five lanes pay off, else ten single runs.
         let groups: Vec<&Vec<usize>> = u.iter().filter(|g| g.len() > 1).collect();
-        if lanes_pay_off(5) {
+        if lanes_pay_off(5, polytube_core::Precision::F64) {
             assert_eq!(groups.len(), 2);
             assert!(groups.iter().all(|g| g.len() == 5));
         } else {

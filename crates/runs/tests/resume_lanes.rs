@@ -89,7 +89,7 @@ fn resumed_replicas_continue_in_lanes_byte_for_byte_as_alone() {
     let longer = config(1500);
     let resumed = jobs(&a, &longer, true);
     let grouped = units(&resumed);
-    if lanes_pay_off(REPLICAS as usize) {
+    if lanes_pay_off(REPLICAS as usize, polytube_core::Precision::F64) {
         assert_eq!(grouped, vec![(0..REPLICAS as usize).collect::<Vec<_>>()]);
     }
     for r in run_jobs(&resumed, Some(1), p, &|_, _| {}).unwrap() {

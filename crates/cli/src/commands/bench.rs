@@ -5,8 +5,9 @@
 use anyhow::Result;
 use clap::Args;
 use polytube_core::dynamics::Simulation;
+use polytube_core::ensemble::lanes_for;
 use polytube_core::flops::step_flops;
-use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Simd};
+use polytube_core::{Diagonals, DynamicsParams, Ensemble, ModelParams, Precision, Simd};
 use polytube_io::error::InputError;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -27,8 +28,9 @@ pub struct BenchArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
-    /// The peak GFlop/s of one core of this machine (its clock × FMA units × lanes × 2),
-    /// to report each case's share of it.
+    /// The peak double-precision GFlop/s of one core of this machine (its clock × FMA
+    /// units × lanes × 2), to report each case's share of it (mixed-precision cases
+    /// against twice it, the single-precision peak).
     #[arg(long)]
     pub peak: Option<f64>,
 }
@@ -44,6 +46,8 @@ pub struct Point {
     pub replicas: usize,
     /// Threads used.
     pub threads: usize,
+    /// The force kernel's arithmetic: `f64` or `mixed`.
+    pub precision: &'static str,
     /// Steps per second (replica-steps per second when replicas > 1).
     pub steps_per_second: f64,
     /// Microseconds per step of one replica on one thread.
@@ -53,7 +57,7 @@ pub struct Point {
     pub flops_per_step: u64,
     /// GFlop/s per thread: `flops_per_step` × steps/s / threads.
     pub gflops_per_thread: f64,
-    /// `gflops_per_thread` over `--peak`, when given.
+    /// `gflops_per_thread` over `--peak` (twice it for mixed precision), when given.
     pub share_of_peak: Option<f64>,
 }
 
@@ -72,9 +76,13 @@ fn dynamics() -> DynamicsParams {
     }
 }
 
-/// Steps per second of one replica on this thread.
-pub fn measure(model: &ModelParams, steps: u64, replica: u64) -> Result<f64> {
-    let mut sim = Simulation::new(model, &dynamics(), replica, None)?;
+/// Steps per second of one replica on this thread, its kernel in `precision`.
+pub fn measure(model: &ModelParams, steps: u64, replica: u64, precision: Precision) -> Result<f64> {
+    let d = DynamicsParams {
+        precision,
+        ..dynamics()
+    };
+    let mut sim = Simulation::new(model, &d, replica, None)?;
     sim.run(steps / 10 + 1)?;
     let t = Instant::now();
     sim.run(steps)?;
@@ -96,16 +104,27 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     let mut push = |case: &str, m: &ModelParams, replicas: usize, threads: usize, sps: f64| {
         let flops = step_flops(m, &dynamics())?.total();
         let gflops = flops as f64 * sps / threads as f64 / 1e9;
+        // Single precision has twice the lanes, so twice the peak of double.
+        let precision = if case.ends_with(Precision::Mixed.name()) {
+            Precision::Mixed
+        } else {
+            Precision::F64
+        };
+        let peak = args.peak.map(|p| match precision {
+            Precision::F64 => p,
+            Precision::Mixed => 2.0 * p,
+        });
         let p = Point {
             case: case.to_string(),
             n: m.n,
             replicas,
             threads,
+            precision: precision.name(),
             steps_per_second: sps,
             us_per_step: 1e6 * threads as f64 / sps,
             flops_per_step: flops,
             gflops_per_thread: gflops,
-            share_of_peak: args.peak.map(|peak| gflops / peak),
+            share_of_peak: peak.map(|peak| gflops / peak),
         };
         if !args.json {
             let share = p
@@ -124,35 +143,50 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         points.push(p);
         Ok::<(), anyhow::Error>(())
     };
-    for d in [Diagonals::Zigzag, Diagonals::Crossed] {
-        let m = model(20, d);
-        let sps = measure(&m, args.steps, 0)?;
-        push(&format!("default preset, {}", d.name()), &m, 1, 1, sps)?;
+    for precision in [Precision::F64, Precision::Mixed] {
+        for d in [Diagonals::Zigzag, Diagonals::Crossed] {
+            let m = model(20, d);
+            let sps = measure(&m, args.steps, 0, precision)?;
+            let case = format!("default preset, {}, {}", d.name(), precision.name());
+            push(&case, &m, 1, 1, sps)?;
+        }
     }
     if !args.quick {
         for &n in &args.scan {
             let steps = (args.steps * 20 / n as u64).max(100);
             let m = model(n, Diagonals::Zigzag);
-            let sps = measure(&m, steps, 0)?;
+            let sps = measure(&m, steps, 0, Precision::F64)?;
             push("N scan, zigzag", &m, 1, 1, sps)?;
         }
         let lanes = polytube_core::ensemble::LANES;
         for d in [Diagonals::Zigzag, Diagonals::Crossed] {
-            for simd in Simd::ALL.into_iter().filter(|s| s.available()) {
-                let reps: Vec<u64> = (0..lanes as u64).collect();
-                let mut ens = Ensemble::new(&model(20, d), &dynamics(), &reps, None)?;
-                ens.set_simd(simd)?;
-                ens.run(args.steps / 10 + 1)?;
-                let t = Instant::now();
-                ens.run(args.steps)?;
-                let sps = (reps.len() as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
-                push(
-                    &format!("{lanes} replicas in {} lanes, {}", simd.name(), d.name()),
-                    &model(20, d),
-                    reps.len(),
-                    1,
-                    sps,
-                )?;
+            for precision in [Precision::F64, Precision::Mixed] {
+                let width = lanes_for(precision);
+                let dyn_p = DynamicsParams {
+                    precision,
+                    ..dynamics()
+                };
+                for simd in Simd::ALL.into_iter().filter(|s| s.available()) {
+                    let reps: Vec<u64> = (0..width as u64).collect();
+                    let mut ens = Ensemble::new(&model(20, d), &dyn_p, &reps, None)?;
+                    ens.set_simd(simd)?;
+                    ens.run(args.steps / 10 + 1)?;
+                    let t = Instant::now();
+                    ens.run(args.steps)?;
+                    let sps = (reps.len() as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
+                    push(
+                        &format!(
+                            "{width} replicas in {} lanes, {}, {}",
+                            simd.name(),
+                            d.name(),
+                            precision.name()
+                        ),
+                        &model(20, d),
+                        reps.len(),
+                        1,
+                        sps,
+                    )?;
+                }
             }
         }
         let threads = rayon::current_num_threads();

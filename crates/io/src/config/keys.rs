@@ -68,6 +68,7 @@ pub fn choices(table: &str, key: &str) -> Option<&'static [&'static str]> {
         ("dynamics", "integrator") => Some(&["bbk", "baoab", "gjf"]),
         ("bias", "kind") => Some(&["umbrella", "none"]),
         ("dynamics", "initial") => Some(&["cylinder", "full", "arc", "zigzag", "helix", "random"]),
+        ("dynamics", "precision") => Some(&["f64", "mixed"]),
         _ => None,
     }
 }
