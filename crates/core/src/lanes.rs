@@ -194,7 +194,12 @@ impl<const L: usize> Real for Pack32<L> {
     }
     #[inline(always)]
     fn widen(self) -> Pack<L> {
-        Pack(self.0.map(f64::from))
+        // A loop rather than `array::map`, which is not always inlined.
+        let mut r = [0.0; L];
+        for i in 0..L {
+            r[i] = f64::from(self.0[i]);
+        }
+        Pack(r)
     }
 }
 
@@ -202,7 +207,11 @@ impl<const L: usize> Narrowing for Pack<L> {
     type Narrow = Pack32<L>;
     #[inline(always)]
     fn narrow_from(self, origin: f64) -> Pack32<L> {
-        Pack32(self.0.map(|x| (x - origin) as f32))
+        let mut r = [0.0; L];
+        for i in 0..L {
+            r[i] = (self.0[i] - origin) as f32;
+        }
+        Pack32(r)
     }
 }
 

@@ -61,22 +61,24 @@ impl<W: Narrowing> Mixed<W> {
         hinge_s: &mut Vec<W>,
     ) -> [W; 9] {
         let o = ff.centroid();
-        self.x.clear();
-        self.x.extend(x.iter().map(|p| {
-            [
+        let z = <W::Narrow as Real>::splat(0.0);
+        self.x.resize(x.len(), [z; 3]);
+        for (out, p) in self.x.iter_mut().zip(x) {
+            *out = [
                 p[0].narrow_from(o[0]),
                 p[1].narrow_from(o[1]),
                 p[2].narrow_from(o[2]),
-            ]
-        }));
-        let z = <W::Narrow as Real>::splat(0.0);
+            ];
+        }
         self.f.resize(x.len(), [z; 3]);
         let e = ff.compute_lanes(&self.x, &mut self.f, &mut self.work, &mut self.hinge_s);
         for (out, q) in f.iter_mut().zip(&self.f) {
             *out = [q[0].widen(), q[1].widen(), q[2].widen()];
         }
-        hinge_s.clear();
-        hinge_s.extend(self.hinge_s.iter().map(|s| s.widen()));
+        hinge_s.resize(self.hinge_s.len(), W::splat(0.0));
+        for (out, s) in hinge_s.iter_mut().zip(&self.hinge_s) {
+            *out = s.widen();
+        }
         e
     }
 }
