@@ -18,6 +18,7 @@ I64 = npt.NDArray[np.int64]
 ArrayLike = npt.ArrayLike
 Diagonals = Literal["crossed", "zigzag", "uniform"]
 Integrator = Literal["bbk", "baoab", "gjf"]
+Precision = Literal["f64", "mixed"]
 Initial = Literal["cylinder", "full", "arc", "zigzag", "helix", "random"]
 Simd = Literal["baseline", "avx2", "avx512"]
 ConfigLike = Any
@@ -153,7 +154,9 @@ class Model:
 
 class Simulation:
     """One replica's Langevin run (the ``[dynamics]`` table's keywords; ``clamp_rings``
-    defaults to 2, like the CLI's default preset)."""
+    defaults to 2, like the CLI's default preset). ``precision="mixed"`` runs the force
+    kernel in single precision (positions, velocities, noise and integrator in double),
+    as reproducibly as ``"f64"``; its checkpoints resume it in mixed precision."""
 
     def __init__(
         self,
@@ -168,6 +171,7 @@ class Simulation:
         clamp_rings: int = 2,
         initial: Initial = "cylinder",
         steps: int = 100000,
+        precision: Precision = "f64",
         replica: int = 0,
         positions: ArrayLike | None = None,
     ) -> None: ...
@@ -185,6 +189,9 @@ class Simulation:
     def model(self) -> Model: ...
     @property
     def dynamics(self) -> dict[str, Any]: ...
+    @property
+    def precision(self) -> Precision:
+        """The force kernel's arithmetic (``dynamics["precision"]``)."""
     @property
     def replica(self) -> int: ...
     @property
@@ -220,7 +227,9 @@ class Simulation:
 
 class Ensemble:
     """Replicas in SIMD lanes; replica ``r`` equals ``Simulation(..., replica=replicas[r])``
-    bit for bit. ``T`` and ``seed`` may be one value or one per replica."""
+    bit for bit (in either precision). ``T`` and ``seed`` may be one value or one per
+    replica. Replicas are stepped in groups of ``lanes``: 8 in ``"f64"``, 16 in
+    ``"mixed"`` precision."""
 
     def __init__(
         self,
@@ -236,6 +245,7 @@ class Ensemble:
         clamp_rings: int = 2,
         initial: Initial = "cylinder",
         steps: int = 100000,
+        precision: Precision = "f64",
         positions: ArrayLike | None = None,
         simd: Simd | None = None,
     ) -> None: ...
@@ -253,6 +263,12 @@ class Ensemble:
     def replicas(self) -> list[int]: ...
     @property
     def dynamics(self) -> list[dict[str, Any]]: ...
+    @property
+    def precision(self) -> Precision:
+        """The force kernel's arithmetic, the same for every replica."""
+    @property
+    def lanes(self) -> int:
+        """Replicas per group of SIMD lanes: 8 in ``"f64"``, 16 in ``"mixed"``."""
     @property
     def step_count(self) -> int: ...
     @property

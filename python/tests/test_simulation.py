@@ -50,7 +50,9 @@ def test_defaults_and_properties():
         "clamp_rings": 2,
         "steps": 100000,
         "initial": "cylinder",
+        "precision": "f64",
     }
+    assert sim.precision == "f64" and 'precision="f64"' in repr(sim)
     assert (sim.step_count, sim.time, sim.replica, sim.free_start) == (0, 0.0, 0, 26)
     assert sim.model == Model()
     assert sim.positions.shape == sim.velocities.shape == (533, 3)

@@ -4,7 +4,8 @@
 //! ensemble, replica order), the postcard payload and its FNV-1a hash.
 //!
 //! Each `Checkpoint` carries the core's own format number, which
-//! `Simulation::from_checkpoint` checks. The bytes of [`VERSION`] 1 (`PTPYCKPT`, bincode
+//! `Simulation::from_checkpoint` checks: 1 for a run in `f64`, 2 for one in `mixed`
+//! precision, which the number alone records (the run resumes in that precision). The bytes of [`VERSION`] 1 (`PTPYCKPT`, bincode
 //! 1), which a user may have written to files, are still read.
 
 use crate::convert::bad;

@@ -10,7 +10,7 @@ use crate::{BlowUpError, PolytubeError};
 use numpy::ndarray::{Array, Dimension};
 use numpy::{AllowTypeChange, PyArray, PyArrayLikeDyn, PyUntypedArrayMethods};
 use polytube_core::dynamics::DynamicsError;
-use polytube_core::params::{Diagonals, InitialShape, IntegratorKind, ParamError};
+use polytube_core::params::{Diagonals, InitialShape, IntegratorKind, ParamError, Precision};
 use polytube_core::vec3::V3;
 use polytube_core::EnergyTerms;
 use pyo3::prelude::*;
@@ -148,6 +148,9 @@ pub const INTEGRATORS: [IntegratorKind; 3] = [
     IntegratorKind::Gjf,
 ];
 
+/// Every precision of the force kernel.
+pub const PRECISIONS: [Precision; 2] = [Precision::F64, Precision::Mixed];
+
 /// Every initial shape.
 pub const INITIAL_SHAPES: [InitialShape; 6] = [
     InitialShape::Cylinder,
@@ -171,6 +174,11 @@ pub fn integrator(name: &str) -> PyResult<IntegratorKind> {
         &INTEGRATORS,
         IntegratorKind::name,
     )
+}
+
+/// The precision named `name` (`f64`, `mixed`).
+pub fn precision(name: &str) -> PyResult<Precision> {
+    pick("dynamics.precision", name, &PRECISIONS, Precision::name)
 }
 
 /// The initial shape named `name` (`cylinder`, `full`, `arc`, `zigzag`, `helix`, `random`).

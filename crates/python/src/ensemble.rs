@@ -22,9 +22,10 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 
 /// Replicas of one run advanced together in SIMD lanes.
 ///
-/// `Ensemble(model, replicas=8, *, T=3.0, seed=1, ..., positions=None)`, with the keyword
-/// arguments of `Simulation`; `replicas` is a count (streams 0…R−1) or a list of stream
-/// indices; `T` and `seed` a value or a list with one per replica.
+/// `Ensemble(model, replicas=8, *, T=3.0, seed=1, ..., precision="f64", positions=None)`,
+/// with the keyword arguments of `Simulation`; `replicas` is a count (streams 0…R−1) or a
+/// list of stream indices; `T` and `seed` a value or a list with one per replica. The
+/// replicas are stepped in groups of `lanes` (8 in `f64`, 16 in `mixed` precision).
 #[pyclass(module = "polytube._polytube")]
 pub struct Ensemble {
     ens: CoreEnsemble,
@@ -94,8 +95,8 @@ impl Ensemble {
 impl Ensemble {
     #[new]
     #[pyo3(signature = (model, replicas=None, *, T=None, seed=None, integrator=None, dt=None,
-        gamma=None, m=None, clamp_rings=None, initial=None, steps=None, positions=None,
-        simd=None))]
+        gamma=None, m=None, clamp_rings=None, initial=None, steps=None, precision=None,
+        positions=None, simd=None))]
     #[allow(non_snake_case)]
     fn new(
         py: Python<'_>,
@@ -110,6 +111,7 @@ impl Ensemble {
         clamp_rings: Option<i64>,
         initial: Option<&str>,
         steps: Option<Bound<'_, PyAny>>,
+        precision: Option<&str>,
         positions: Option<Bound<'_, PyAny>>,
         simd: Option<&str>,
     ) -> PyResult<Ensemble> {
@@ -142,6 +144,7 @@ impl Ensemble {
                 .map(|s| convert::unsigned("dynamics.steps", &s))
                 .transpose()?,
             initial,
+            precision,
             ..DynamicsOptions::default()
         }
         .params()?;
@@ -218,6 +221,19 @@ impl Ensemble {
             .into_iter()
             .collect::<PyResult<Vec<_>>>()?;
         PyList::new(py, ds)
+    }
+
+    /// The force kernel's arithmetic, the same for every replica: `f64` or `mixed`.
+    #[getter]
+    fn precision(&self) -> &'static str {
+        self.ens.dynamics().precision.name()
+    }
+
+    /// Replicas per group of SIMD lanes: 8 in `f64`, 16 in `mixed` precision (the last
+    /// group may be partly filled).
+    #[getter]
+    fn lanes(&self) -> usize {
+        self.ens.lanes()
     }
 
     /// Steps taken (the same for every replica).
@@ -314,11 +330,14 @@ impl Ensemble {
         let d = self.ens.dynamics();
         let m = self.ens.force_field().params();
         format!(
-            "Ensemble(P={}, N={}, replicas={}, integrator={:?}, simd={:?}, step_count={})",
+            "Ensemble(P={}, N={}, replicas={}, integrator={:?}, precision={:?}, lanes={}, \
+             simd={:?}, step_count={})",
             m.p,
             m.n,
             self.ens.len(),
             d.integrator.name(),
+            d.precision.name(),
+            self.ens.lanes(),
             self.ens.simd().name(),
             self.ens.steps_done()
         )

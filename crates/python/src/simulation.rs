@@ -43,6 +43,8 @@ pub struct DynamicsOptions<'a> {
     pub steps: Option<u64>,
     /// `initial`.
     pub initial: Option<&'a str>,
+    /// `precision`.
+    pub precision: Option<&'a str>,
 }
 
 impl DynamicsOptions<'_> {
@@ -80,6 +82,9 @@ impl DynamicsOptions<'_> {
         if let Some(v) = self.initial {
             d.initial = convert::initial_shape(v)?;
         }
+        if let Some(v) = self.precision {
+            d.precision = convert::precision(v)?;
+        }
         Ok(d)
     }
 }
@@ -96,6 +101,7 @@ pub fn dynamics_dict<'py>(py: Python<'py>, d: &DynamicsParams) -> PyResult<Bound
     out.set_item("clamp_rings", d.clamp_rings)?;
     out.set_item("steps", d.steps)?;
     out.set_item("initial", d.initial.name())?;
+    out.set_item("precision", d.precision.name())?;
     Ok(out)
 }
 
@@ -124,7 +130,11 @@ pub fn check_checkpoint(cp: &Checkpoint) -> PyResult<()> {
 /// A Langevin run of one replica: positions, velocities, forces, noise stream.
 ///
 /// `Simulation(model, *, T=3.0, seed=1, integrator="bbk", dt=0.001, gamma=1.0, m=1.0,
-/// clamp_rings=2, initial="cylinder", steps=100000, replica=0, positions=None)`.
+/// clamp_rings=2, initial="cylinder", steps=100000, precision="f64", replica=0,
+/// positions=None)`. `precision="mixed"` runs the force kernel in single precision
+/// (positions, velocities, noise and integrator in double; docs/model.md, "Mixed
+/// precision"); such a run is as reproducible as one in `f64` and its checkpoint resumes it
+/// in mixed precision.
 #[pyclass(module = "polytube._polytube")]
 pub struct Simulation {
     sim: CoreSimulation,
@@ -148,7 +158,8 @@ impl Simulation {
 impl Simulation {
     #[new]
     #[pyo3(signature = (model, *, T=None, seed=None, integrator=None, dt=None, gamma=None,
-        m=None, clamp_rings=None, initial=None, steps=None, replica=None, positions=None))]
+        m=None, clamp_rings=None, initial=None, steps=None, precision=None, replica=None,
+        positions=None))]
     #[allow(non_snake_case)]
     fn new(
         py: Python<'_>,
@@ -162,6 +173,7 @@ impl Simulation {
         clamp_rings: Option<i64>,
         initial: Option<&str>,
         steps: Option<Bound<'_, PyAny>>,
+        precision: Option<&str>,
         replica: Option<Bound<'_, PyAny>>,
         positions: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Simulation> {
@@ -179,6 +191,7 @@ impl Simulation {
                 .map(|s| convert::unsigned("dynamics.steps", &s))
                 .transpose()?,
             initial,
+            precision,
         };
         let dynamics = opts.params()?;
         let replica = replica
@@ -252,6 +265,12 @@ impl Simulation {
     #[getter]
     fn dynamics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         dynamics_dict(py, self.sim.dynamics())
+    }
+
+    /// The force kernel's arithmetic: `f64` or `mixed` (as `dynamics["precision"]`).
+    #[getter]
+    fn precision(&self) -> &'static str {
+        self.sim.dynamics().precision.name()
     }
 
     /// The noise stream's replica index.
@@ -370,13 +389,15 @@ impl Simulation {
         let d = self.sim.dynamics();
         let m = self.sim.force_field().params();
         format!(
-            "Simulation(P={}, N={}, T={}, seed={}, replica={}, integrator={:?}, step_count={})",
+            "Simulation(P={}, N={}, T={}, seed={}, replica={}, integrator={:?}, precision={:?}, \
+             step_count={})",
             m.p,
             m.n,
             d.t,
             d.seed,
             self.sim.replica(),
             d.integrator.name(),
+            d.precision.name(),
             self.sim.steps_done()
         )
     }
