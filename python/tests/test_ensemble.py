@@ -33,6 +33,37 @@ def test_replicas_equal_single_runs(integrator):
     assert ens.kinetic_temperatures().shape == (10,)
 
 
+def test_mixed_replicas_equal_single_runs():
+    """20 replicas: a full group of 16 lanes and a partial one of 4."""
+    m = Model(**SMALL)
+    assert Ensemble(m, 3).lanes == 8 and Ensemble(m, 3).precision == "f64"
+    ens = Ensemble(m, replicas=20, seed=4, initial="random", precision="mixed")
+    assert ens.lanes == 16 and ens.precision == "mixed"
+    assert all(d["precision"] == "mixed" for d in ens.dynamics)
+    assert 'precision="mixed", lanes=16' in repr(ens)
+    ens.step(200)
+    x, v, f, e = ens.positions, ens.velocities, ens.forces, ens.energies()
+    for r in range(20):
+        sim = Simulation(m, seed=4, initial="random", replica=r, precision="mixed")
+        sim.step(200)
+        assert np.array_equal(x[r], sim.positions), r
+        assert np.array_equal(v[r], sim.velocities), r
+        assert np.array_equal(f[r], sim.forces), r
+        assert {k: e[k][r] for k in e} == sim.energies(), r
+    one = ens.simulation(17)
+    assert one.precision == "mixed"
+    one.step(50)
+    ens.step(50)
+    assert np.array_equal(one.positions, ens.positions[17])
+    # A checkpoint resumes in mixed precision, bit for bit.
+    again = Ensemble.restore(ens.checkpoint())
+    assert (again.precision, again.lanes) == ("mixed", 16)
+    ens.step(100)
+    again.step(100)
+    assert np.array_equal(again.positions, ens.positions)
+    assert np.array_equal(again.velocities, ens.velocities)
+
+
 def test_streams_temperatures_and_seeds_per_replica():
     m = Model(**SMALL)
     ens = Ensemble(m, replicas=[5, 2, 9], T=[0.0, 1.0, 3.0], seed=[1, 2, 3])
@@ -48,12 +79,13 @@ def test_streams_temperatures_and_seeds_per_replica():
     assert np.array_equal(one.positions, ens.positions[2])
 
 
-def test_every_simd_level_gives_the_same_bits():
+@pytest.mark.parametrize("precision", ["f64", "mixed"])
+def test_every_simd_level_gives_the_same_bits(precision):
     m = Model(**SMALL)
     results = {}
     for level in ["baseline", "avx2", "avx512"]:
         try:
-            ens = Ensemble(m, 3, simd=level)
+            ens = Ensemble(m, 3, simd=level, precision=precision)
         except PolytubeError:
             continue  # not on this CPU
         assert ens.simd == level
@@ -91,6 +123,10 @@ def test_bad_input():
         Ensemble(m, 3, T=[1.0, 2.0])
     with pytest.raises(PolytubeError, match=r"`dynamics\.dt` = 0"):
         Ensemble(m, 2, dt=0.0)
+    with pytest.raises(ValueError) as err:
+        Ensemble(m, 2, precision="single")
+    assert isinstance(err.value, PolytubeError)
+    assert str(err.value) == """`dynamics.precision` = "single": expected one of f64, mixed"""
     with pytest.raises(PolytubeError, match="replica 4: expected 0 ≤ r < 4"):
         Ensemble(m, 4).simulation(4)
     with pytest.raises(PolytubeError, match=r"expected shape \(49, 3\)"):

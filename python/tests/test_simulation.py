@@ -106,6 +106,46 @@ def test_checkpoint_continues_bit_for_bit(integrator):
     assert same(sim, copy.deepcopy(sim))
 
 
+def test_mixed_precision_runs_close_to_f64():
+    a = small(seed=3, initial="random")
+    b = small(seed=3, initial="random", precision="mixed")
+    assert b.precision == "mixed" and b.dynamics["precision"] == "mixed"
+    assert 'precision="mixed"' in repr(b)
+    assert np.array_equal(a.positions, b.positions)  # the same start
+    a.step(300)
+    b.step(300)
+    assert a.step_count == b.step_count == 300
+    # Single-precision forces: not the same bits, but close over a short run.
+    assert not np.array_equal(a.positions, b.positions)
+    assert np.abs(a.positions - b.positions).max() < 1e-4
+    assert np.abs(a.forces - b.forces).max() < 1e-3 * np.abs(a.forces).max()
+    # Deterministic: another mixed run of the same seed has the same bits.
+    c = small(seed=3, initial="random", precision="mixed")
+    c.step(300)
+    assert same(b, c)
+    # The precision comes along from a configuration too.
+    cfg = polytube.Config(set=["model.P=7", "model.N=3", "dynamics.precision=mixed"])
+    assert cfg.dynamics["precision"] == "mixed"
+    assert Simulation.from_config(cfg).precision == "mixed"
+
+
+@pytest.mark.parametrize("integrator", ["bbk", "baoab", "gjf"])
+def test_mixed_checkpoint_continues_bit_for_bit(integrator):
+    sim = small(integrator=integrator, initial="random", seed=5, precision="mixed")
+    sim.step(123)
+    again = Simulation.restore(sim.checkpoint())
+    assert again.precision == "mixed"
+    assert again.dynamics == sim.dynamics and again.replica == sim.replica
+    assert same(sim, again)
+    sim.step(250)
+    again.step(250)
+    assert same(sim, again)
+    # Its forces are still the single-precision kernel's, not the double one's.
+    exact = again.model.forces(again.positions)
+    assert not np.array_equal(again.forces, exact)
+    assert np.abs(again.forces - exact).max() < 1e-3 * np.abs(exact).max()
+
+
 def test_bad_checkpoints_raise():
     data = small().checkpoint()
     with pytest.raises(PolytubeError, match="bad magic"):
@@ -175,6 +215,7 @@ def test_bad_dynamics_raise_the_core_message():
         ({"clamp_rings": -1}, "`dynamics.clamp_rings` = -1"),
         ({"integrator": "euler"}, '`dynamics.integrator` = "euler": expected one of bbk'),
         ({"initial": "sphere"}, '`dynamics.initial` = "sphere": expected one of cylinder'),
+        ({"precision": "f32"}, '`dynamics.precision` = "f32": expected one of f64, mixed'),
         ({"seed": -1}, "`dynamics.seed` = -1: expected an integer"),
         ({"replica": 2**64}, "`replica` = 18446744073709551616"),
         ({"positions": np.zeros((5, 3))}, r"positions: expected shape \(49, 3\), got \(5, 3\)"),
