@@ -52,6 +52,19 @@ def test_a_run_from_the_cli_config_equals_the_cli_run(cli_run):
     assert np.array_equal(sim.positions, read_xyz_last(cli_run / "final.xyz"))
 
 
+@needs_tomllib
+def test_a_mixed_precision_run_equals_the_cli_run(polytube_bin, tmp_path):
+    out = tmp_path / "mixed"
+    sets = ["dynamics.steps=200", "dynamics.precision=mixed", "model.N=4"]
+    run_cli(polytube_bin, "run", *[a for s in sets for a in ("--set", s)], "--out", str(out))
+    cfg = tomllib.loads((out / "config.toml").read_text())
+    assert cfg["dynamics"]["precision"] == "mixed"
+    sim = polytube.Simulation(polytube.Model(**cfg["model"]), **cfg["dynamics"])
+    assert sim.dynamics == cfg["dynamics"]
+    sim.run()
+    assert np.array_equal(sim.positions, read_xyz_last(out / "final.xyz"))
+
+
 def test_replicas_equal_the_cli_replicas(polytube_bin, tmp_path):
     out = tmp_path / "reps"
     run_cli(
