@@ -122,6 +122,24 @@ fn quick_reproduction_of_every_figure() {
         .filter(|r| r[twist].parse::<f64>().is_ok_and(f64::is_finite));
     assert!(twisted.count() > 0, "no twist measured");
     assert!(out.join("regime").join("regime_collapse.png").is_file());
+    // Mixed against double precision: each observable with both values and z, the
+    // barrier and D_φ measured in both.
+    let dir = out.join("mixed-precision");
+    let csv = std::fs::read_to_string(dir.join("mixed_precision.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 7, "{csv}");
+    for name in ["D_phi", "delta_E_V"] {
+        let r = rows.iter().find(|r| r[0] == name).expect(name);
+        let z: f64 = r[5].parse().unwrap();
+        assert!(z.is_finite() && r[1] != r[3], "{name}: {r:?}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["results"]["steps_reached"]["mixed"], 4000);
     // Done figures are not recomputed.
     let o = polytube(&["reproduce", "all", "--quick", "--out", &out_s]);
     assert!(o.status.success());

@@ -14,6 +14,7 @@ pub mod figs_barrier_scan;
 mod figs_conformation;
 mod figs_cooperativity;
 mod figs_diffusion;
+mod figs_precision;
 mod figs_regime;
 mod figs_static;
 mod figs_wobble;
@@ -168,6 +169,12 @@ pub fn figures() -> Vec<FigureDef> {
             paper: "beyond",
             what: "the search for the paper's confotronic regime: a box of μc × μs × μb1 × clamping (N = 12, T = 3) and its candidate at N = 20, T = 3, 6, 10, mapped by ΔE of V(φ), of the deflection and of the counted P₁, the kinks at the transition and the mobility over the rotor's, against the paper's 12.5, 0.018 and 3×",
             run: figs_regime::regime,
+        },
+        FigureDef {
+            id: "mixed-precision",
+            paper: "beyond",
+            what: "the wobble preset in double and in mixed precision (16 replicas × 5·10⁶ steps each): D_φ, ΔE of V(φ) and of the deflection, the counted P₁ and kinks, κ, compared in units of their joint SE",
+            run: figs_precision::mixed_precision,
         },
         FigureDef {
             id: "barrier-scan",
