@@ -71,7 +71,15 @@ pub fn mixed_precision(ctx: &Ctx) -> Result<Value> {
     for i in tasks {
         let set = discover(&[sweep.point_dir(i)])?;
         let precision = set.config.dynamics.precision;
-        let report = analyze(&set, &AnalysisOptions::default())
+        // D_φ fitted over 100–300 τ, the hop time (2π/P)²/2D_φ ≈ 200 τ inside it (as for
+        // the regime's N = 20 points); the library's default range at --quick.
+        let opts = AnalysisOptions {
+            fit_range: ctx
+                .fidelity
+                .pick(None, Some((100.0, 300.0)), Some((100.0, 300.0))),
+            ..AnalysisOptions::default()
+        };
+        let report = analyze(&set, &opts)
             .with_context(|| format!("analysing the {} point", precision.name()))?
             .report;
         reports.push((precision, report));
@@ -116,9 +124,14 @@ pub fn mixed_precision(ctx: &Ctx) -> Result<Value> {
         &["observable", "f64", "se", "mixed", "se", "z"],
         &rows,
     )?;
+    let labels: Vec<String> = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| format!("{i} {n}"))
+        .collect();
     let mut fig = Figure::new(
-        &format!("Mixed against double precision ({})", names.join(", ")),
-        "observable (in the order of the title)",
+        "Mixed against double precision, the wobble preset",
+        &labels.join(", "),
         "(mixed - f64) / joint SE",
     );
     fig.legend = LegendPosition::UpperRight;

@@ -518,9 +518,9 @@ fn summary_of(sim: &Frame, outputs: &Outputs, first: u64, wall: f64) -> Summary 
 /// precision) costs L·c single steps, with c the cost of a lane-step relative to a single
 /// step. In double precision c was measured by `cargo run --release -p polytube-core
 /// --example step_profile` (N = 20, zigzag and crossed alike): 0.47 on AVX-512, 0.57 on
-/// AVX2, 0.71 on the baseline target. In mixed precision, from `polytube bench` (one
-/// replica against 16 in lanes, N = 20, both splits): 0.30 on AVX-512, 0.35 on AVX2, 0.55
-/// on the baseline.
+/// AVX2, 0.71 on the baseline target. In mixed precision, by `polytube bench` (one
+/// replica against 16 in lanes, N = 20; zigzag and crossed, averaged): 0.29 on AVX-512,
+/// 0.32 on AVX2, 0.46 on the baseline.
 pub fn lanes_pay_off(replicas: usize, precision: polytube_core::Precision) -> bool {
     use polytube_core::Precision;
     use polytube_core::Simd;
@@ -528,9 +528,9 @@ pub fn lanes_pay_off(replicas: usize, precision: polytube_core::Precision) -> bo
         (Precision::F64, Simd::Avx512) => 0.47,
         (Precision::F64, Simd::Avx2) => 0.57,
         (Precision::F64, Simd::Baseline) => 0.71,
-        (Precision::Mixed, Simd::Avx512) => 0.30,
-        (Precision::Mixed, Simd::Avx2) => 0.35,
-        (Precision::Mixed, Simd::Baseline) => 0.55,
+        (Precision::Mixed, Simd::Avx512) => 0.29,
+        (Precision::Mixed, Simd::Avx2) => 0.32,
+        (Precision::Mixed, Simd::Baseline) => 0.46,
     };
     replicas as f64 > polytube_core::ensemble::lanes_for(precision) as f64 * c
 }
