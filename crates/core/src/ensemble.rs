@@ -1,4 +1,5 @@
-//! Several replicas of one run advanced together, [`LANES`] to a group, in SIMD lanes:
+//! Several replicas of one run advanced together, [`LANES`] to a group ([`LANES_MIXED`] in
+//! mixed precision, [`crate::mixed`]), in SIMD lanes:
 //! same model, dynamics and topology, each replica with its own noise stream. The
 //! replicas may even be runs at different temperatures, from different seeds
 //! ([`Ensemble::from_runs`], [`lane_compatible`]): a temperature enters a step only as
