@@ -19,16 +19,11 @@ const PLAN: &str = include_str!("../../../examples/mixed-precision.toml");
 fn quick(text: &str) -> String {
     let mut out = String::new();
     for line in text.lines() {
-        let l = if line.starts_with("\"dynamics.steps\"") {
-            "\"model.N\" = 4\n\"dynamics.steps\" = 4000".to_string()
-        } else if line.starts_with("replicas") {
-            "replicas = 2".to_string()
-        } else if line.starts_with("\"output.trajectory_every\"") {
-            "\"output.trajectory_every\" = 100".to_string()
-        } else if line.starts_with("\"output.timeseries_every\"") {
-            "\"output.timeseries_every\" = 10".to_string()
-        } else {
-            line.to_string()
+        // The plan sets no N (the preset's 20): the quick one gets the small N with its steps.
+        let l = match super::quick_plan_line(line) {
+            Some(l) if line.starts_with("\"dynamics.steps\"") => format!("\"model.N\" = 4\n{l}"),
+            Some(l) => l.to_string(),
+            None => line.to_string(),
         };
         out.push_str(&l);
         out.push('\n');

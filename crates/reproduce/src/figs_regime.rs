@@ -72,16 +72,8 @@ const PLANS: [(&str, &str, (f64, f64), Runs); 4] = [
 fn quick(text: &str) -> String {
     let mut out = String::new();
     for line in text.lines() {
-        let l = if line.starts_with("\"model.N\"") {
-            "\"model.N\" = 4".to_string()
-        } else if line.starts_with("\"dynamics.steps\"") {
-            "\"dynamics.steps\" = 4000".to_string()
-        } else if line.starts_with("replicas") {
-            "replicas = 2".to_string()
-        } else if line.starts_with("\"output.trajectory_every\"") {
-            "\"output.trajectory_every\" = 100".to_string()
-        } else if line.starts_with("\"output.timeseries_every\"") {
-            "\"output.timeseries_every\" = 10".to_string()
+        let l = if let Some(l) = super::quick_plan_line(line) {
+            l.to_string()
         } else if let Some(rest) = line.strip_prefix("\"model.mu_c\" = [") {
             let vals: Vec<&str> = rest.trim_end_matches(']').split(',').take(2).collect();
             format!("\"model.mu_c\" = [{}]", vals.join(","))

@@ -185,6 +185,27 @@ pub fn figures() -> Vec<FigureDef> {
     ]
 }
 
+/// A sweep plan's line as `--quick` shrinks it, if it does: N = 4, two replicas of 4 000
+/// steps, frames every 100 steps and time-series rows every 10.
+pub(crate) fn quick_plan_line(line: &str) -> Option<&'static str> {
+    [
+        ("\"model.N\"", "\"model.N\" = 4"),
+        ("\"dynamics.steps\"", "\"dynamics.steps\" = 4000"),
+        ("replicas", "replicas = 2"),
+        (
+            "\"output.trajectory_every\"",
+            "\"output.trajectory_every\" = 100",
+        ),
+        (
+            "\"output.timeseries_every\"",
+            "\"output.timeseries_every\" = 10",
+        ),
+    ]
+    .into_iter()
+    .find(|(key, _)| line.starts_with(key))
+    .map(|(_, quick)| quick)
+}
+
 /// Writes a CSV file atomically: a header line and rows of numbers or strings.
 pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
     let mut text = header.join(",");
