@@ -87,9 +87,11 @@ impl Narrowing for f64 {
     }
 }
 
-/// `L` replicas' values of one quantity, lane `r` for replica `r` of a group.
+/// `L` replicas' values of one quantity, lane `r` for replica `r` of a group. Aligned to
+/// a cache line, so that a packed load never straddles two (the heap gives 16 bytes, and
+/// an AVX-512 load split across lines costs the step several per cent).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[repr(transparent)]
+#[repr(C, align(64))]
 pub struct Pack<const L: usize>(pub [f64; L]);
 
 impl<const L: usize> Default for Pack<L> {
@@ -101,7 +103,7 @@ impl<const L: usize> Default for Pack<L> {
 /// `L` replicas' values of one quantity in single precision (the mixed-precision kernel's
 /// lanes): sixteen fill an AVX-512 register.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[repr(transparent)]
+#[repr(C, align(64))]
 pub struct Pack32<const L: usize>(pub [f32; L]);
 
 impl<const L: usize> Default for Pack32<L> {
