@@ -150,7 +150,8 @@ pub(crate) fn checkpoint_format(precision: Precision) -> u32 {
 
 impl Checkpoint {
     /// Checks the fields against each other, before anything is built from them: the
-    /// format (and its agreement with the precision), the parameters' ranges, the lengths of `x`, `v` and `pending` against the
+    /// format (and its agreement with the precision), the parameters' ranges, the lengths
+    /// of `x`, `v` and `pending` against the
     /// lattice of the model (`pending` holds one noise vector per vertex for bbk and is
     /// empty otherwise), finite numbers, a noise stream that is not the all-zero state
     /// (which xoshiro never leaves) and `step ≤ dynamics.steps`.
