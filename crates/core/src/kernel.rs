@@ -193,9 +193,7 @@ pub(crate) fn compute<R: Real>(
     assert_eq!(f.len(), t.nv, "force count");
     let z = R::splat(0.0);
     let zw = <R::Wide as Real>::splat(0.0);
-    // Zeroed by a loop of vector stores: a zero LLVM can see becomes a call of libc's
-    // memset, which on this kind of machine costs several per cent of a step in lanes.
-    f.fill([std::hint::black_box(z); 3]);
+    f.fill([z; 3]);
     let mut en = [zw; 9];
 
     // 1. Stretching, and every edge's length for the bending terms.

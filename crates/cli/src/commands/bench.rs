@@ -101,15 +101,15 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         return Err(InputError::new(format!("--peak {p}: must be a positive GFlop/s")).into());
     }
     let mut points = Vec::new();
-    let mut push = |case: &str, m: &ModelParams, replicas: usize, threads: usize, sps: f64| {
+    let mut push = |case: &str,
+                    precision: Precision,
+                    m: &ModelParams,
+                    replicas: usize,
+                    threads: usize,
+                    sps: f64| {
         let flops = step_flops(m, &dynamics())?.total();
         let gflops = flops as f64 * sps / threads as f64 / 1e9;
         // Single precision has twice the lanes, so twice the peak of double.
-        let precision = if case.ends_with(Precision::Mixed.name()) {
-            Precision::Mixed
-        } else {
-            Precision::F64
-        };
         let peak = args.peak.map(|p| match precision {
             Precision::F64 => p,
             Precision::Mixed => 2.0 * p,
@@ -148,7 +148,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             let m = model(20, d);
             let sps = measure(&m, args.steps, 0, precision)?;
             let case = format!("default preset, {}, {}", d.name(), precision.name());
-            push(&case, &m, 1, 1, sps)?;
+            push(&case, precision, &m, 1, 1, sps)?;
         }
     }
     if !args.quick {
@@ -156,7 +156,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             let steps = (args.steps * 20 / n as u64).max(100);
             let m = model(n, Diagonals::Zigzag);
             let sps = measure(&m, steps, 0, Precision::F64)?;
-            push("N scan, zigzag", &m, 1, 1, sps)?;
+            push("N scan, zigzag", Precision::F64, &m, 1, 1, sps)?;
         }
         let lanes = polytube_core::ensemble::LANES;
         for d in [Diagonals::Zigzag, Diagonals::Crossed] {
@@ -181,6 +181,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
                             d.name(),
                             precision.name()
                         ),
+                        precision,
                         &model(20, d),
                         reps.len(),
                         1,
@@ -204,6 +205,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         let sps = (reps as u64 * args.steps) as f64 / t.elapsed().as_secs_f64();
         push(
             &format!("{reps} replicas on {threads} threads"),
+            Precision::F64,
             &zigzag,
             reps,
             threads,
@@ -226,6 +228,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
                 "{reps} replicas in {} lanes on {threads} threads",
                 Simd::detect().name()
             ),
+            Precision::F64,
             &zigzag,
             reps,
             threads,
