@@ -76,6 +76,17 @@ fn check_files(dir: &Path) {
     assert!(svgs > 0, "{}: no SVG", dir.display());
 }
 
+/// A CSV file's text and its rows after the header, split at commas.
+fn csv_rows(path: &Path) -> (String, Vec<Vec<String>>) {
+    let csv = std::fs::read_to_string(path).unwrap();
+    let rows = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    (csv, rows)
+}
+
 #[test]
 fn quick_reproduction_of_every_figure() {
     let d = tempfile::tempdir().unwrap();
@@ -125,12 +136,7 @@ fn quick_reproduction_of_every_figure() {
     // Mixed against double precision: each observable with both values and z, the
     // barrier and D_φ measured in both.
     let dir = out.join("mixed-precision");
-    let csv = std::fs::read_to_string(dir.join("mixed_precision.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').collect())
-        .collect();
+    let (csv, rows) = csv_rows(&dir.join("mixed_precision.csv"));
     assert_eq!(rows.len(), 7, "{csv}");
     for name in ["D_phi", "delta_E_V"] {
         let r = rows.iter().find(|r| r[0] == name).expect(name);
@@ -140,6 +146,34 @@ fn quick_reproduction_of_every_figure() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["results"]["steps_reached"]["mixed"], 4000);
+    // The N scan: a barrier by the windows at every N of the scan, the mobility measured
+    // at the N of its unbiased replicas with a fit range past its crossing time, the
+    // verdict on the regime and the screen's candidate.
+    let dir = out.join("nscan");
+    let (csv, rows) = csv_rows(&dir.join("nscan.csv"));
+    assert_eq!(
+        rows.iter().map(|r| r[0].as_str()).collect::<Vec<_>>(),
+        ["4", "5", "6"],
+        "{csv}"
+    );
+    for r in &rows {
+        assert!(r[1].parse::<f64>().is_ok_and(f64::is_finite), "{r:?}");
+    }
+    for r in &rows[..2] {
+        let (d, lo, hi): (f64, f64, f64) = (
+            r[6].parse().unwrap(),
+            r[14].parse().unwrap(),
+            r[15].parse().unwrap(),
+        );
+        assert!(d > 0.0 && lo > 0.0 && hi > lo, "{r:?}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let res = &summary["results"];
+    assert!(res["regime"].as_str().is_some_and(|s| !s.is_empty()));
+    assert_eq!(res["search"].as_array().map(Vec::len), Some(1));
+    assert_eq!(res["mobility"].as_array().map(Vec::len), Some(2));
+    assert!(dir.join("nscan_barrier.png").is_file() && dir.join("nscan_search.png").is_file());
     // Done figures are not recomputed.
     let o = polytube(&["reproduce", "all", "--quick", "--out", &out_s]);
     assert!(o.status.success());

@@ -126,35 +126,65 @@ fn settings(f: Fidelity) -> Settings {
 
 /// The stiffness of the windows: σ = √(kT/k) of a window equal to the spacing of the
 /// centres, so that neighbours overlap.
-fn stiffness(t: f64, windows: usize) -> f64 {
+pub(crate) fn stiffness(t: f64, windows: usize) -> f64 {
     let spacing = std::f64::consts::TAU / 13.0 / windows as f64;
     t / (spacing * spacing)
 }
 
+/// The text of an umbrella plan named `name` on the preset `base`: `windows` windows over
+/// one period at temperature `t` (stiffness [`stiffness`]), `steps` a window, `bins` bins
+/// of WHAM, and the `[set]` lines `model.N` = `n`, `dynamics.T` = `t` and then `set`
+/// (key, TOML value).
+pub(crate) fn umbrella_plan_text(
+    name: &str,
+    base: &str,
+    n: usize,
+    t: f64,
+    (windows, steps, bins): (usize, u64, usize),
+    set: &[(&str, String)],
+) -> String {
+    let mut text = format!(
+        "version = 1\nname = \"{name}\"\nbase = \"{base}\"\nwindows = {windows}\nrange = \"period\"\nk = {:?}\nsteps = {steps}\nbins = {bins}\n[set]\n\"model.N\" = {n}\n\"dynamics.T\" = {t:?}\n",
+        stiffness(t, windows),
+    );
+    for (k, v) in set {
+        text.push_str(&format!("\"{k}\" = {v}\n"));
+    }
+    text
+}
+
 fn plan_text(n: usize, t: f64, s: &Settings, name: &str) -> String {
-    format!(
-        "version = 1\nname = \"{name}\"\nbase = \"wobble\"\nwindows = {}\nrange = \"period\"\nk = {:?}\nsteps = {}\nbins = {}\n[set]\n\"model.N\" = {n}\n\"dynamics.T\" = {t:?}\n\"output.trajectory_every\" = 0\n\"output.timeseries_every\" = {}\n\"output.checkpoint_seconds\" = 0\n",
-        s.windows,
-        stiffness(t, s.windows),
-        s.steps,
-        s.bins,
-        s.every
+    umbrella_plan_text(
+        name,
+        "wobble",
+        n,
+        t,
+        (s.windows, s.steps, s.bins),
+        &[
+            ("output.trajectory_every", "0".into()),
+            ("output.timeseries_every", s.every.to_string()),
+            ("output.checkpoint_seconds", "0".into()),
+        ],
     )
 }
 
-/// One point: its windows run (or found done) and joined.
-fn point(
+/// One umbrella point of a figure: the plan `text` named `name` set up in the folder
+/// `ctx.runs/folder/name`, its windows run (or found done) and joined, with the plain
+/// histogram of the run directories `plain` beside it. The JSON holds N, T, the windows,
+/// their stiffness and the wall seconds, and ΔE with its SE, the phases of the extremes and
+/// the steps, or why the join failed (`unavailable`); `(n, t)` are the plan's N and T.
+pub(crate) fn umbrella_point(
     ctx: &Ctx,
-    n: usize,
-    t: f64,
-    s: &Settings,
-    plain: Option<&Path>,
+    folder: &str,
+    name: &str,
+    text: &str,
+    (n, t): (usize, f64),
+    plain: &[std::path::PathBuf],
 ) -> Result<(Value, Option<UmbrellaReport>)> {
-    let name = format!("umbrella-N{n}-T{t}");
-    let folder = ctx.runs.join("barrier-scan");
+    let folder = ctx.runs.join(folder);
     std::fs::create_dir_all(&folder)?;
-    let plan = UmbrellaPlan::from_text(&plan_text(n, t, s, &name), &name, &folder, &name)?;
-    let out = folder.join(&name);
+    let plan = UmbrellaPlan::from_text(text, name, &folder, name)?;
+    let out = folder.join(name);
     let start = Instant::now();
     let sweep = umbrella::setup(&plan, Some(&out))?;
     let rep = umbrella::run_windows(&sweep, ctx.threads, ctx.progress)?;
@@ -162,16 +192,15 @@ fn point(
     if let Some((i, m)) = rep.failed.first() {
         anyhow::bail!("window {i} of {name} failed: {m}");
     }
-    let plain_dirs: Vec<std::path::PathBuf> = plain.iter().map(|p| p.to_path_buf()).collect();
-    let result = umbrella::analyze(&out, &plain_dirs).and_then(|r| {
+    let result = umbrella::analyze(&out, plain).and_then(|r| {
         umbrella::write_report(&out, &r)?;
         Ok(r)
     });
     let mut v = json!({
         "N": n,
         "T": t,
-        "windows": s.windows,
-        "k": stiffness(t, s.windows),
+        "windows": plan.windows,
+        "k": plan.k,
         "wall_seconds": wall,
     });
     match result {
@@ -188,6 +217,26 @@ fn point(
             Ok((v, None))
         }
     }
+}
+
+/// One point: its windows run (or found done) and joined.
+fn point(
+    ctx: &Ctx,
+    n: usize,
+    t: f64,
+    s: &Settings,
+    plain: Option<&Path>,
+) -> Result<(Value, Option<UmbrellaReport>)> {
+    let name = format!("umbrella-N{n}-T{t}");
+    let plain_dirs: Vec<std::path::PathBuf> = plain.iter().map(|p| p.to_path_buf()).collect();
+    umbrella_point(
+        ctx,
+        "barrier-scan",
+        &name,
+        &plan_text(n, t, s, &name),
+        (n, t),
+        &plain_dirs,
+    )
 }
 
 /// The figure: ΔE against T and against N, the cost of each point, and V(φ) at the

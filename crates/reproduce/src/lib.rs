@@ -14,6 +14,7 @@ pub mod figs_barrier_scan;
 mod figs_conformation;
 mod figs_cooperativity;
 mod figs_diffusion;
+mod figs_nscan;
 mod figs_precision;
 mod figs_regime;
 mod figs_static;
@@ -181,6 +182,12 @@ pub fn figures() -> Vec<FigureDef> {
             paper: "beyond",
             what: "the barrier ΔE of V(φ) at the wobble preset by umbrella sampling along φ joined by WHAM, against T (1, 2, 3, 6) and N (8 … 30), with the cost of each point; V(φ) beside the plain histogram of a run of the same steps",
             run: figs_barrier_scan::barrier_scan,
+        },
+        FigureDef {
+            id: "nscan",
+            paper: "beyond",
+            what: "the barrier against N where the barrier is (wobble-barrier, N = 8 … 40, umbrella windows) with the kink theory fitted (W, Cp, the crossover N*, the plateau), the mobility against N with ΔE(N) (Figs. 8 and 10 there), the transition states' deflection over all frames', and a screen of other points at N = 8 and 16 against the paper's regime",
+            run: figs_nscan::nscan,
         },
     ]
 }

@@ -1,0 +1,881 @@
+//! `nscan`: how the barrier grows with the tube where the barrier is (beyond the paper).
+//!
+//! The paper's mechanism is a barrier ΔE of V(φ) that does not depend on the length of the
+//! tube, because the confostack crosses it by a localised kink (its Sec. IV B: the kink
+//! regime L > πℓ of [`polytube_analysis::theory::kink`]); below πℓ the whole stack turns
+//! as one block over a barrier W·L that grows with L. This figure decides which regime a
+//! point of the model is in:
+//!
+//! - ΔE(N) by umbrella windows along φ (joined by WHAM, [`polytube_runs::umbrella`]) at
+//!   the preset `wobble-barrier` for N = 8 … 40, with the kink theory's ΔE(L; Cp, W)
+//!   fitted to it (weighted least squares in ln Cp, ln W; L = 2N d): the barrier per
+//!   length W, the polymorphic stiffness Cp, the kink length ℓ, the crossover
+//!   N* = πℓ/2 and the plateau 8C̃p/ℓ, each with its SE from the fit's curvature;
+//! - D_φ at N = 8 … 20 from unbiased replicas (`examples/nscan-diffusion.toml`), fitted
+//!   past the barrier-free crossing time t0 = (2π/P)²/(2 D_φ0) of each N (the rigid
+//!   rotor's D_φ0 from a first pass of the analysis): the mobility's exponent in N (the
+//!   paper's Fig. 8 at this point), the scaled D̃ with the measured ΔE(N) (its Fig. 10),
+//!   D_φ/D_φ0 against I0(ΔE/2kT)⁻², and √⟨y²(s)⟩ of the transition states over all
+//!   frames' (the paper's transition states are kinks, about 2.7 times all frames);
+//! - a screen of other points at N = 8 and 16 (the target of the paper's regime:
+//!   ΔE(16)/ΔE(8) in [0.8, 1.25] with ΔE(16) in [10, 15] kB·T0).
+//!
+//! Everything is in `nscan.csv`, `search.csv` and `summary.json`.
+
+use super::clamped::{paper_line, ClampedPoint, PAPER_BARRIER};
+use super::figs_barrier_scan::{umbrella_plan_text, umbrella_point};
+use super::measured::{barrier_slowdown, scaled_mobility, val};
+use super::{num, write_csv, Ctx, Fidelity};
+use anyhow::{Context, Result};
+use polytube_analysis::observables::stats::{fit_line, Measured};
+use polytube_analysis::theory::kink::{solve_kink, KinkParams};
+use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
+use polytube_runs::sweep::{Plan, Sweep};
+use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
+use serde_json::{json, Value};
+use std::f64::consts::{PI, TAU};
+
+/// The preset whose barrier is measured against N.
+const BASE: &str = "wobble-barrier";
+/// The temperature of every point (the preset's).
+const T: f64 = 3.0;
+/// Protofilaments (every point has the default P).
+const P: usize = 13;
+/// The unbiased replicas of the mobility.
+const DIFFUSION_PLAN: (&str, &str) = (
+    "nscan-diffusion",
+    include_str!("../../../examples/nscan-diffusion.toml"),
+);
+/// The paper's regime, as a target of the screen: ΔE(16)/ΔE(8) and ΔE(16).
+const TARGET_RATIO: (f64, f64) = (0.8, 1.25);
+const TARGET_BARRIER: (f64, f64) = (10.0, 15.0);
+
+/// A point of the screen: its label and its `[set]` lines beyond N and T (key, TOML
+/// value) on the preset [`BASE`].
+struct Candidate {
+    label: &'static str,
+    set: &'static [(&'static str, &'static str)],
+}
+
+/// The screen: the knobs of the model (μc, μs, clamping) and the literal reading of the
+/// paper's hinge, one mesh (the zigzag split) with A, B, C doubled so that the one mesh
+/// has the quoted ΔG = 200 and δG = 1.
+const SEARCH: &[Candidate] = &[
+    Candidate {
+        label: "wobble-barrier",
+        set: &[],
+    },
+    Candidate {
+        label: "mu_c = 800",
+        set: &[("model.mu_c", "800.0")],
+    },
+    Candidate {
+        label: "mu_c = 400",
+        set: &[("model.mu_c", "400.0")],
+    },
+    Candidate {
+        label: "mu_c = 800, 1 ring",
+        set: &[("model.mu_c", "800.0"), ("dynamics.clamp_rings", "1")],
+    },
+    Candidate {
+        label: "mu_s = 9e4, mu_c = 800",
+        set: &[("model.mu_s", "90000.0"), ("model.mu_c", "800.0")],
+    },
+    Candidate {
+        label: "one mesh, A B C doubled",
+        set: &[
+            ("model.diagonals", "\"zigzag\""),
+            ("model.a", "6700.0"),
+            ("model.b", "5920.0"),
+            ("model.c", "580.0"),
+        ],
+    },
+    Candidate {
+        label: "one mesh, A B C doubled, mu_c = 800",
+        set: &[
+            ("model.diagonals", "\"zigzag\""),
+            ("model.a", "6700.0"),
+            ("model.b", "5920.0"),
+            ("model.c", "580.0"),
+            ("model.mu_c", "800.0"),
+        ],
+    },
+];
+
+/// The settings of one fidelity.
+struct Settings {
+    /// N of the umbrella scan at [`BASE`].
+    n_scan: Vec<usize>,
+    /// N of the screen's pairs.
+    n_pair: (usize, usize),
+    /// Candidates of the screen run ([`SEARCH`]'s first ones).
+    candidates: usize,
+    /// (windows, steps a window, WHAM bins) of the scan and of the screen.
+    scan: (usize, u64, usize),
+    screen: (usize, u64, usize),
+    /// Steps between time-series rows of the windows.
+    every: u64,
+}
+
+fn settings(f: Fidelity) -> Settings {
+    match f {
+        Fidelity::Quick => Settings {
+            n_scan: vec![4, 5, 6],
+            n_pair: (4, 6),
+            candidates: 1,
+            scan: (6, 800, 8),
+            screen: (6, 800, 8),
+            every: 10,
+        },
+        Fidelity::Standard => Settings {
+            n_scan: vec![8, 12, 16, 20, 25, 40],
+            n_pair: (8, 16),
+            candidates: SEARCH.len(),
+            scan: (16, 800_000, 50),
+            screen: (16, 400_000, 50),
+            every: 20,
+        },
+        Fidelity::Full => Settings {
+            n_scan: vec![8, 10, 12, 14, 16, 20, 25, 30, 40, 60],
+            n_pair: (8, 16),
+            candidates: SEARCH.len(),
+            scan: (16, 3_200_000, 50),
+            screen: (16, 1_600_000, 50),
+            every: 20,
+        },
+    }
+}
+
+/// The `[set]` lines every window shares (after N and T): no frames, time-series rows
+/// every `every` steps, a checkpoint every five minutes (the scan's windows run for
+/// hours), no progress lines.
+fn window_lines(every: u64) -> Vec<(&'static str, String)> {
+    vec![
+        ("output.trajectory_every", "0".into()),
+        ("output.timeseries_every", every.to_string()),
+        ("output.checkpoint_seconds", "300".into()),
+        ("output.progress", "false".into()),
+    ]
+}
+
+/// ΔE(N) of the scan at [`BASE`]: each point's JSON and its ΔE (None where the join
+/// failed).
+fn scan(ctx: &Ctx, s: &Settings) -> Result<Vec<(usize, Value, Option<Measured>)>> {
+    let mut out = Vec::new();
+    for &n in &s.n_scan {
+        let name = format!("umbrella-N{n}-T3");
+        let text = umbrella_plan_text(&name, BASE, n, T, s.scan, &window_lines(s.every));
+        let (v, r) = umbrella_point(ctx, "nscan", &name, &text, (n, T), &[])?;
+        out.push((n, v, r.map(|r| r.delta_e)));
+    }
+    Ok(out)
+}
+
+/// The screen: ΔE at the two N of [`Settings::n_pair`] for each candidate, in mixed
+/// precision (its sixteen windows fill one lane group; validated against double in
+/// `reproduction/mixed-precision`).
+fn screen(ctx: &Ctx, s: &Settings) -> Result<Vec<Value>> {
+    let mut out = Vec::new();
+    for (i, c) in SEARCH.iter().take(s.candidates).enumerate() {
+        let mut pair = Vec::new();
+        for n in [s.n_pair.0, s.n_pair.1] {
+            let name = format!("search{i}-N{n}");
+            let mut lines: Vec<(&str, String)> =
+                c.set.iter().map(|(k, v)| (*k, v.to_string())).collect();
+            lines.push(("dynamics.precision", "\"mixed\"".into()));
+            lines.extend(window_lines(s.every));
+            let text = umbrella_plan_text(&name, BASE, n, T, s.screen, &lines);
+            let (_, r) = umbrella_point(ctx, "nscan-search", &name, &text, (n, T), &[])?;
+            pair.push(r.map(|r| r.delta_e));
+        }
+        let (a, b) = (pair[0], pair[1]);
+        let ratio = a.zip(b).map(|(a, b)| quotient(b, a));
+        let meets = ratio.zip(b).map(|(r, b)| {
+            (TARGET_RATIO.0..=TARGET_RATIO.1).contains(&r.value)
+                && (TARGET_BARRIER.0..=TARGET_BARRIER.1).contains(&b.value)
+        });
+        out.push(json!({
+            "label": c.label,
+            "set": c.set.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>(),
+            "N": [s.n_pair.0, s.n_pair.1],
+            "delta_e": [pair_json(&a), pair_json(&b)],
+            "ratio": pair_json(&ratio),
+            "meets_target": meets,
+        }));
+    }
+    Ok(out)
+}
+
+/// `[value, SE]`, nulls for what is missing.
+fn pair_json(m: &Option<Measured>) -> Value {
+    let (v, e) = val(m);
+    json!([finite(v), finite(e)])
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// a/b with the SE of independent a and b.
+fn quotient(a: Measured, b: Measured) -> Measured {
+    let q = a.value / b.value;
+    let (ea, eb) = (a.se.unwrap_or(0.0), b.se.unwrap_or(0.0));
+    Measured::new(
+        q,
+        q.abs() * ((ea / a.value).powi(2) + (eb / b.value).powi(2)).sqrt(),
+    )
+}
+
+/// The kink theory fitted to ΔE(N): ln Cp, ln W, their covariance and χ².
+#[derive(Debug, Clone, Copy)]
+struct KinkFit {
+    ln_cp: f64,
+    ln_w: f64,
+    /// Covariance of (ln Cp, ln W), scaled by χ²/dof when that exceeds 1.
+    cov: [[f64; 2]; 2],
+    chi2: f64,
+    dof: usize,
+}
+
+/// ΔE(L = 2N) of the kink theory at (ln Cp, ln W).
+fn theory_barrier(n: f64, ln_cp: f64, ln_w: f64) -> f64 {
+    solve_kink(&KinkParams {
+        cp: ln_cp.exp(),
+        w: ln_w.exp(),
+        length: 2.0 * n,
+        p: P as u32,
+    })
+    .map_or(f64::NAN, |s| s.barrier)
+}
+
+fn chi2(pts: &[(usize, Measured)], x: [f64; 2]) -> f64 {
+    pts.iter()
+        .map(|(n, m)| {
+            let se = m.se.filter(|s| *s > 0.0).unwrap_or(1.0);
+            ((m.value - theory_barrier(*n as f64, x[0], x[1])) / se).powi(2)
+        })
+        .sum::<f64>()
+}
+
+/// Nelder–Mead on χ² in (ln Cp, ln W), from a grid's best point; then the covariance
+/// from the Hessian of χ² by central differences (cov = 2 H⁻¹).
+fn fit_kink(pts: &[(usize, Measured)]) -> Option<KinkFit> {
+    if pts.len() < 3 {
+        return None;
+    }
+    let f = |x: [f64; 2]| {
+        let c = chi2(pts, x);
+        if c.is_finite() {
+            c
+        } else {
+            f64::INFINITY
+        }
+    };
+    let mut best = ([0.0, 0.0], f64::INFINITY);
+    for i in 0..=24 {
+        for j in 0..=24 {
+            let x = [
+                (10.0f64).ln() + i as f64 * (1e6f64 / 10.0).ln() / 24.0,
+                (1e-3f64).ln() + j as f64 * (1e3f64).ln() / 24.0,
+            ];
+            let c = f(x);
+            if c < best.1 {
+                best = (x, c);
+            }
+        }
+    }
+    // Nelder–Mead.
+    let mut simplex = [
+        best.0,
+        [best.0[0] + 0.2, best.0[1]],
+        [best.0[0], best.0[1] + 0.2],
+    ];
+    let mut vals = simplex.map(f);
+    for _ in 0..2000 {
+        let mut idx = [0usize, 1, 2];
+        idx.sort_by(|&a, &b| vals[a].total_cmp(&vals[b]));
+        simplex = idx.map(|i| simplex[i]);
+        vals = idx.map(|i| vals[i]);
+        if (vals[2] - vals[0]).abs() < 1e-12 * (1.0 + vals[0].abs()) {
+            break;
+        }
+        let c = [
+            0.5 * (simplex[0][0] + simplex[1][0]),
+            0.5 * (simplex[0][1] + simplex[1][1]),
+        ];
+        let along = |t: f64| {
+            [
+                c[0] + t * (simplex[2][0] - c[0]),
+                c[1] + t * (simplex[2][1] - c[1]),
+            ]
+        };
+        let r = along(-1.0);
+        let fr = f(r);
+        if fr < vals[0] {
+            let e = along(-2.0);
+            let fe = f(e);
+            (simplex[2], vals[2]) = if fe < fr { (e, fe) } else { (r, fr) };
+        } else if fr < vals[1] {
+            (simplex[2], vals[2]) = (r, fr);
+        } else {
+            let k = along(0.5);
+            let fk = f(k);
+            if fk < vals[2] {
+                (simplex[2], vals[2]) = (k, fk);
+            } else {
+                for i in 1..3 {
+                    simplex[i] = [
+                        0.5 * (simplex[0][0] + simplex[i][0]),
+                        0.5 * (simplex[0][1] + simplex[i][1]),
+                    ];
+                    vals[i] = f(simplex[i]);
+                }
+            }
+        }
+    }
+    let x = simplex[0];
+    let c0 = vals[0];
+    if !c0.is_finite() {
+        return None;
+    }
+    let h = 1e-3;
+    let at = |dx: f64, dy: f64| f([x[0] + dx, x[1] + dy]);
+    let hxx = (at(h, 0.0) - 2.0 * c0 + at(-h, 0.0)) / (h * h);
+    let hyy = (at(0.0, h) - 2.0 * c0 + at(0.0, -h)) / (h * h);
+    let hxy = (at(h, h) - at(h, -h) - at(-h, h) + at(-h, -h)) / (4.0 * h * h);
+    let det = hxx * hyy - hxy * hxy;
+    let dof = pts.len() - 2;
+    let scale = if dof > 0 {
+        (c0 / dof as f64).max(1.0)
+    } else {
+        1.0
+    };
+    let cov = if det > 0.0 {
+        let k = 2.0 * scale / det;
+        [[k * hyy, -k * hxy], [-k * hxy, k * hxx]]
+    } else {
+        [[f64::NAN; 2]; 2]
+    };
+    Some(KinkFit {
+        ln_cp: x[0],
+        ln_w: x[1],
+        cov,
+        chi2: c0,
+        dof,
+    })
+}
+
+impl KinkFit {
+    /// A quantity exp(a·ln Cp + b·ln W)·k with its SE by the delta method.
+    fn power(&self, a: f64, b: f64, k: f64) -> Measured {
+        let v = (a * self.ln_cp + b * self.ln_w).exp() * k;
+        let var = a * a * self.cov[0][0] + b * b * self.cov[1][1] + 2.0 * a * b * self.cov[0][1];
+        Measured::new(v, v * var.sqrt())
+    }
+    /// Cp, kB·T0·d.
+    fn cp(&self) -> Measured {
+        self.power(1.0, 0.0, 1.0)
+    }
+    /// W, kB·T0/d.
+    fn w(&self) -> Measured {
+        self.power(0.0, 1.0, 1.0)
+    }
+    /// ℓ = √(2Cp/(P²W)), d.
+    fn ell(&self) -> Measured {
+        self.power(0.5, -0.5, (2.0f64).sqrt() / P as f64)
+    }
+    /// The crossover N* = πℓ/2 (L = 2N).
+    fn n_star(&self) -> Measured {
+        self.ell().times(PI / 2.0)
+    }
+    /// The plateau 8C̃p/ℓ = (8/P)√(Cp W/2), kB·T0.
+    fn plateau(&self) -> Measured {
+        self.power(0.5, 0.5, 8.0 / P as f64 / (2.0f64).sqrt())
+    }
+}
+
+/// The diffusion plan at a fidelity: `--quick` cuts it to N = 4, 5, two replicas of 4 000
+/// steps.
+fn diffusion_plan(f: Fidelity) -> String {
+    let text = DIFFUSION_PLAN.1;
+    match f {
+        Fidelity::Quick => text
+            .lines()
+            .map(|l| {
+                if l.starts_with("\"model.N\"") {
+                    "\"model.N\" = [4, 5]".to_string()
+                } else {
+                    super::quick_plan_line(l).unwrap_or(l).to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n"),
+        _ => text.to_string(),
+    }
+}
+
+/// One analysed point of the mobility: N, the report, the fit range used and the
+/// barrier-free crossing time t0.
+struct Mobility {
+    n: usize,
+    report: Report,
+    fit: (f64, f64),
+    t0: Option<f64>,
+}
+
+/// Runs (or resumes) the unbiased replicas and analyses each N twice: once to get the
+/// rotor's D_φ0 (so t0), then with D_φ fitted over [t0, 3 t0], cut to at most half a
+/// block of the SE (a tenth of the run) so that every block holds two such lags.
+fn mobility(ctx: &Ctx) -> Result<Vec<Mobility>> {
+    let (name, _) = DIFFUSION_PLAN;
+    std::fs::create_dir_all(&ctx.runs)
+        .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
+    let plan_path = ctx.runs.join(format!("{name}.toml"));
+    polytube_io::fsio::write_atomic(&plan_path, diffusion_plan(ctx.fidelity).as_bytes())?;
+    let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&ctx.runs.join(name)))?;
+    let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
+    sweep.setup()?;
+    let rep = sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
+    if let Some((i, m)) = rep.failed.first() {
+        anyhow::bail!("point {i} of {name} failed: {m}");
+    }
+    let mut out = Vec::new();
+    for i in tasks {
+        let set = discover(&[sweep.point_dir(i)])?;
+        let n = set.config.model.n;
+        let first = analyze(&set, &AnalysisOptions::default())
+            .with_context(|| format!("analysing N = {n}"))?
+            .report;
+        let d0 = first.rotor.as_ref().and_then(|r| r.d_phi0);
+        let block = first.diffusion.as_ref().map(|d| d.fit_t_max * 10.0);
+        let t0 = d0.map(|d| (TAU / P as f64).powi(2) / (2.0 * d.value));
+        let fit = match (t0, block) {
+            (Some(t0), Some(b)) => {
+                let hi = (3.0 * t0).min(0.5 * b);
+                (t0.min(hi / 3.0), hi)
+            }
+            _ => {
+                let d = first.diffusion.as_ref();
+                (
+                    d.map_or(f64::NAN, |d| d.fit_t_min),
+                    d.map_or(f64::NAN, |d| d.fit_t_max),
+                )
+            }
+        };
+        let report = if fit.0.is_finite() && fit.1 > fit.0 {
+            let opts = AnalysisOptions {
+                fit_range: Some(fit),
+                ..AnalysisOptions::default()
+            };
+            analyze(&set, &opts)
+                .with_context(|| format!("analysing N = {n}"))?
+                .report
+        } else {
+            first
+        };
+        out.push(Mobility { n, report, fit, t0 });
+    }
+    Ok(out)
+}
+
+/// √⟨y²⟩ at its maximum over the transition states over that of all frames.
+fn deflection_ratio(r: &Report) -> Option<Measured> {
+    let d = r.deflection.as_ref()?;
+    Some(quotient(d.transition.as_ref()?.max?, d.all.max?))
+}
+
+/// The single-kink model's maximum over all frames' (the paper's transition states are
+/// its kink).
+fn model_ratio(r: &Report) -> Option<Measured> {
+    let d = r.deflection.as_ref()?;
+    Some(quotient(d.model.as_ref()?.max?, d.all.max?))
+}
+
+/// The figure.
+pub fn nscan(ctx: &Ctx) -> Result<Value> {
+    let s = settings(ctx.fidelity);
+    let scanned = scan(ctx, &s)?;
+    let pts: Vec<(usize, Measured)> = scanned
+        .iter()
+        .filter_map(|(n, _, d)| d.map(|d| (*n, d)))
+        .collect();
+    let fit = fit_kink(&pts);
+    let line = if pts.len() >= 2 {
+        let xs: Vec<f64> = pts.iter().map(|(n, _)| *n as f64).collect();
+        let ys: Vec<f64> = pts.iter().map(|(_, d)| d.value).collect();
+        fit_line(&xs, &ys).ok()
+    } else {
+        None
+    };
+    let mob = mobility(ctx)?;
+    let search = screen(ctx, &s)?;
+
+    // The verdict: the ratio of the barriers at the screen's pair of N.
+    let at = |n: usize| pts.iter().find(|(m, _)| *m == n).map(|(_, d)| *d);
+    let ratio = at(s.n_pair.0)
+        .zip(at(s.n_pair.1))
+        .map(|(a, b)| quotient(b, a));
+    let regime = match (ratio, fit) {
+        (Some(r), _) if r.value > TARGET_RATIO.1 => "block: the barrier grows with N",
+        (Some(r), _) if r.value >= TARGET_RATIO.0 => "kink: the barrier does not grow with N",
+        (Some(_), _) => "the barrier falls with N",
+        _ => "undecided (a barrier is missing)",
+    };
+
+    // nscan.csv: one row per N of the scan, the mobility where it was measured.
+    let mut rows = Vec::new();
+    let mut d_pts = Vec::new();
+    for (n, v, de) in &scanned {
+        let m = mob.iter().find(|m| m.n == *n);
+        let r = m.map(|m| &m.report);
+        let cp = r.map(ClampedPoint::of);
+        let d_phi = r.and_then(|r| r.diffusion.as_ref().and_then(|d| d.d_phi));
+        let d0 = r.and_then(|r| r.rotor.as_ref().and_then(|x| x.d_phi0));
+        let (de_v, de_se) = val(de);
+        let (d, d_se) = val(&d_phi);
+        let (d0v, _) = val(&d0);
+        let (mo, mo_se) = val(&cp.as_ref().and_then(|c| c.mobility_over_rotor));
+        let (dv_hist, dv_hist_se) = val(&cp.as_ref().and_then(|c| c.delta_e_v));
+        let (tr, tr_se) = val(&r.and_then(deflection_ratio));
+        let (mr, _) = val(&r.and_then(model_ratio));
+        let d_tilde = scaled_mobility(d / T, de_v, T);
+        let d_tilde_se = scaled_mobility(d_se / T, de_v, T);
+        if d.is_finite() && d > 0.0 {
+            d_pts.push((*n as f64, d, d_se, d_tilde, d_tilde_se, mo, mo_se, de_v));
+        }
+        rows.push(vec![
+            n.to_string(),
+            num(de_v),
+            num(de_se),
+            num(v["steps_total"].as_f64().unwrap_or(f64::NAN)),
+            num(dv_hist),
+            num(dv_hist_se),
+            num(d),
+            num(d_se),
+            num(d0v),
+            num(mo),
+            num(mo_se),
+            num(barrier_slowdown(de_v, T)),
+            num(d_tilde),
+            num(d_tilde_se),
+            num(m.map_or(f64::NAN, |m| m.fit.0)),
+            num(m.map_or(f64::NAN, |m| m.fit.1)),
+            num(m.and_then(|m| m.t0).unwrap_or(f64::NAN)),
+            num(tr),
+            num(tr_se),
+            num(mr),
+        ]);
+    }
+    write_csv(
+        &ctx.dir.join("nscan.csv"),
+        &[
+            "N",
+            "delta_E_umbrella",
+            "se",
+            "umbrella_steps",
+            "delta_E_histogram",
+            "se",
+            "D_phi",
+            "se",
+            "D_phi0_rotor",
+            "mobility_over_rotor",
+            "se",
+            "I0_minus2_of_delta_E_umbrella",
+            "D_tilde",
+            "se",
+            "fit_t_min",
+            "fit_t_max",
+            "t0",
+            "transition_over_all_deflection",
+            "se",
+            "single_kink_model_over_all",
+        ],
+        &rows,
+    )?;
+
+    // The barrier against N with the kink theory's fit.
+    let xs: Vec<f64> = pts.iter().map(|(n, _)| *n as f64).collect();
+    let mut fig = Figure::new(
+        &format!("Barrier of V(φ) against N at {BASE} (umbrella windows), T = 3"),
+        "N (sections)",
+        "ΔE (kB T0)",
+    )
+    .with(
+        Series::points(
+            "umbrella + WHAM",
+            xs.clone(),
+            pts.iter().map(|(_, d)| d.value).collect(),
+        )
+        .with_errors(pts.iter().map(|(_, d)| d.se_or_nan()).collect()),
+    );
+    fig.legend = LegendPosition::UpperLeft;
+    if let (Some(k), false) = (fit, xs.is_empty()) {
+        let hi = xs.iter().copied().fold(0.0, f64::max) * 1.5;
+        let gx: Vec<f64> = (1..=120).map(|i| hi * i as f64 / 120.0).collect();
+        let th: Vec<f64> = gx
+            .iter()
+            .map(|&x| theory_barrier(x, k.ln_cp, k.ln_w))
+            .collect();
+        fig = fig.with(
+            Series::line(
+                &format!(
+                    "kink theory fitted: W = {:.3} /d, N* = {:.1}, plateau {:.1}",
+                    k.w().value,
+                    k.n_star().value,
+                    k.plateau().value
+                ),
+                gx.clone(),
+                th,
+            )
+            .with_color(PALETTE[1]),
+        );
+        fig = fig.with(
+            Series::dashed(
+                "W L (block)",
+                gx.clone(),
+                gx.iter().map(|x| k.w().value * 2.0 * x).collect(),
+            )
+            .with_color(PALETTE[2]),
+        );
+        fig = fig.with(paper_line("the paper's 12.5", &gx, PAPER_BARRIER));
+    }
+    fig.save(&ctx.dir, "nscan_barrier")?;
+
+    // The mobility against N (Fig. 8 at this point) and the scaled D̃ (Fig. 10).
+    let mut mob_fit = Value::Null;
+    if !d_pts.is_empty() {
+        let ln_n: Vec<f64> = d_pts.iter().map(|p| p.0.ln()).collect();
+        let ln_d: Vec<f64> = d_pts.iter().map(|p| (p.1 / T).ln()).collect();
+        let tilde: Vec<(f64, f64)> = d_pts
+            .iter()
+            .filter(|p| p.3.is_finite() && p.3 > 0.0)
+            .map(|p| (p.0.ln(), p.3.ln()))
+            .collect();
+        let x = fit_line(&ln_n, &ln_d).ok();
+        let (tx, ty): (Vec<f64>, Vec<f64>) = tilde.iter().copied().unzip();
+        let xt = fit_line(&tx, &ty).ok();
+        mob_fit = json!({
+            "exponent_D_phi": x.map(|f| [f.slope.value, f.slope.se_or_nan()]),
+            "exponent_D_tilde": xt.map(|f| [f.slope.value, f.slope.se_or_nan()]),
+        });
+        let mut fig = Figure::new(
+            &format!("Mobility against N at {BASE}, T = 3"),
+            "N (sections)",
+            "D_φ/kT, D̃ (rad²/τ/kB T0)",
+        );
+        fig.x_log = true;
+        fig.y_log = true;
+        fig.legend = LegendPosition::UpperRight;
+        let ns: Vec<f64> = d_pts.iter().map(|p| p.0).collect();
+        fig = fig
+            .with(
+                Series::points(
+                    &format!(
+                        "D_φ/kT{}",
+                        x.map_or(String::new(), |f| format!(
+                            ": N^({:.2} ± {:.2})",
+                            f.slope.value,
+                            f.slope.se_or_nan()
+                        ))
+                    ),
+                    ns.clone(),
+                    d_pts.iter().map(|p| p.1 / T).collect(),
+                )
+                .with_errors(d_pts.iter().map(|p| p.2 / T).collect()),
+            )
+            .with(
+                Series::circles(
+                    &format!(
+                        "D̃ with ΔE(N){}",
+                        xt.map_or(String::new(), |f| format!(
+                            ": N^({:.2} ± {:.2})",
+                            f.slope.value,
+                            f.slope.se_or_nan()
+                        ))
+                    ),
+                    ns.clone(),
+                    d_pts.iter().map(|p| p.3).collect(),
+                )
+                .with_errors(d_pts.iter().map(|p| p.4).collect())
+                .with_color(PALETTE[1]),
+            );
+        fig.save(&ctx.dir, "nscan_mobility")?;
+
+        // D_φ/D_φ0 against the rotor's I0(ΔE/2kT)⁻² with the umbrella ΔE(N).
+        let pred: Vec<f64> = d_pts.iter().map(|p| barrier_slowdown(p.7, T)).collect();
+        let mut fig = Figure::new(
+            &format!("Slowing against the barrier's prediction at {BASE}, N = 8 … 20"),
+            "I0(ΔE(N)/2kT)^-2",
+            "D_φ/D_φ0",
+        )
+        .with(
+            Series::points(
+                "measured",
+                pred.clone(),
+                d_pts.iter().map(|p| p.5).collect(),
+            )
+            .with_errors(d_pts.iter().map(|p| p.6).collect()),
+        )
+        .with(Series::dashed("y = x", vec![0.0, 1.0], vec![0.0, 1.0]).with_color([20, 20, 20]));
+        fig.legend = LegendPosition::UpperLeft;
+        fig.save(&ctx.dir, "nscan_collapse")?;
+    }
+
+    // The screen: ΔE at the larger N against ΔE at the smaller, with the target box.
+    let mut fig = Figure::new(
+        &format!(
+            "Screen at N = {} and {}, T = 3: the paper's regime is the box",
+            s.n_pair.0, s.n_pair.1
+        ),
+        &format!("ΔE(N = {}) (kB T0)", s.n_pair.0),
+        &format!("ΔE(N = {}) (kB T0)", s.n_pair.1),
+    );
+    fig.legend = LegendPosition::UpperLeft;
+    let mut srows = Vec::new();
+    let mut hi = 1.0f64;
+    for (i, c) in search.iter().enumerate() {
+        let d = |k: usize, j: usize| c["delta_e"][k][j].as_f64().unwrap_or(f64::NAN);
+        let (a, b) = (d(0, 0), d(1, 0));
+        hi = hi.max(a).max(b);
+        let mut series = Series::points(c["label"].as_str().unwrap_or(""), vec![a], vec![b])
+            .with_errors(vec![d(1, 1)])
+            .with_color(PALETTE[i % PALETTE.len()]);
+        if i >= PALETTE.len() / 2 {
+            series = Series::circles(c["label"].as_str().unwrap_or(""), vec![a], vec![b])
+                .with_errors(vec![d(1, 1)])
+                .with_color(PALETTE[i % PALETTE.len()]);
+        }
+        fig = fig.with(series);
+        srows.push(vec![
+            c["label"].as_str().unwrap_or("").replace(',', ";"),
+            num(a),
+            num(d(0, 1)),
+            num(b),
+            num(d(1, 1)),
+            num(c["ratio"][0].as_f64().unwrap_or(f64::NAN)),
+            num(c["ratio"][1].as_f64().unwrap_or(f64::NAN)),
+        ]);
+    }
+    let hi = hi * 1.2;
+    for r in [TARGET_RATIO.0, TARGET_RATIO.1] {
+        fig = fig.with(
+            Series::dashed(
+                &format!("ΔE({}) = {r} ΔE({})", s.n_pair.1, s.n_pair.0),
+                vec![0.0, hi / r.max(1.0)],
+                vec![0.0, hi / r.max(1.0) * r],
+            )
+            .with_color([120, 120, 120]),
+        );
+    }
+    for b in [TARGET_BARRIER.0, TARGET_BARRIER.1] {
+        fig = fig.with(
+            Series::dashed(
+                &format!("ΔE({}) = {b}", s.n_pair.1),
+                vec![0.0, hi],
+                vec![b, b],
+            )
+            .with_color([20, 20, 20]),
+        );
+    }
+    fig.save(&ctx.dir, "nscan_search")?;
+    write_csv(
+        &ctx.dir.join("search.csv"),
+        &[
+            "candidate",
+            "delta_E_small_N",
+            "se",
+            "delta_E_large_N",
+            "se",
+            "ratio",
+            "se",
+        ],
+        &srows,
+    )?;
+
+    let m = |x: Measured| json!([x.value, x.se_or_nan()]);
+    Ok(json!({
+        "base": BASE,
+        "T": T,
+        "windows_scan": s.scan.0,
+        "steps_per_window_scan": s.scan.1,
+        "windows_screen": s.screen.0,
+        "steps_per_window_screen": s.screen.1,
+        "scan": scanned.iter().map(|(_, v, _)| v.clone()).collect::<Vec<_>>(),
+        "ratio": ratio.map(m),
+        "ratio_of_N": [s.n_pair.1, s.n_pair.0],
+        "regime": regime,
+        "line": line.map(|l| json!({
+            "per_section": m(l.slope),
+            "intercept": m(l.intercept),
+        })),
+        "kink_fit": fit.map(|k| json!({
+            "Cp": m(k.cp()),
+            "W": m(k.w()),
+            "ell": m(k.ell()),
+            "N_star": m(k.n_star()),
+            "plateau": m(k.plateau()),
+            "chi2": k.chi2,
+            "dof": k.dof,
+        })),
+        "mobility": mob.iter().map(|x| {
+            let r = &x.report;
+            json!({
+                "N": x.n,
+                "fit_range": [x.fit.0, x.fit.1],
+                "t0": x.t0,
+                "D_phi": r.diffusion.as_ref().and_then(|d| d.d_phi).map(m),
+                "mobility_over_rotor": ClampedPoint::of(r).mobility_over_rotor.map(m),
+                "delta_e_histogram": r.barrier.as_ref().and_then(|b| b.delta_e).map(m),
+                "transition_over_all_deflection": deflection_ratio(r).map(m),
+                "single_kink_model_over_all": model_ratio(r).map(m),
+                "warnings": r.warnings,
+            })
+        }).collect::<Vec<_>>(),
+        "mobility_fit": mob_fit,
+        "search": search,
+        "target": {"ratio": TARGET_RATIO, "delta_e_large_N": TARGET_BARRIER},
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fit recovers Cp and W from barriers that the theory itself made, in both
+    /// regimes, with the crossover and plateau that follow from them.
+    #[test]
+    fn kink_fit_recovers_its_own_parameters() {
+        for (cp, w) in [(3000.0, 0.25), (800.0, 0.6)] {
+            let pts: Vec<(usize, Measured)> = [8usize, 12, 16, 20, 25, 40]
+                .iter()
+                .map(|&n| {
+                    let b = theory_barrier(n as f64, f64::ln(cp), f64::ln(w));
+                    (n, Measured::new(b, 0.01 * b))
+                })
+                .collect();
+            let k = fit_kink(&pts).expect("a fit");
+            assert!((k.cp().value / cp - 1.0).abs() < 1e-3, "{cp}: {:?}", k.cp());
+            assert!((k.w().value / w - 1.0).abs() < 1e-3, "{w}: {:?}", k.w());
+            let ell = (2.0 * cp / (169.0 * w)).sqrt();
+            assert!((k.n_star().value - PI * ell / 2.0).abs() < 1e-2 * ell);
+            assert!((k.plateau().value - 8.0 * cp / 169.0 / ell).abs() < 1e-2 * k.plateau().value);
+            assert!(k.chi2 < 1e-6, "{}", k.chi2);
+        }
+    }
+
+    #[test]
+    fn quotient_propagates_relative_errors() {
+        let q = quotient(Measured::new(6.0, 0.3), Measured::new(3.0, 0.3));
+        assert!((q.value - 2.0).abs() < 1e-15);
+        let rel = (0.05f64.powi(2) + 0.1f64.powi(2)).sqrt();
+        assert!((q.se.unwrap() - 2.0 * rel).abs() < 1e-12);
+    }
+
+    #[test]
+    fn quick_diffusion_plan_is_tiny() {
+        let p = diffusion_plan(Fidelity::Quick);
+        assert!(p.contains("\"model.N\" = [4, 5]"), "{p}");
+        assert!(p.contains("\"dynamics.steps\" = 4000"), "{p}");
+        assert!(p.contains("replicas = 2"), "{p}");
+    }
+}
