@@ -62,6 +62,37 @@ fn a_tiny_plan_runs_and_is_joined() {
     assert_eq!(again, text);
 }
 
+/// Windows that blow up together in one lane group (a time step far too large) are named
+/// once with their one message, which names each window's folder once.
+#[test]
+fn windows_failing_together_are_reported_once() {
+    let d = tempfile::tempdir().unwrap();
+    let plan = d.path().join("tiny.toml");
+    // Six windows: enough to share lanes on every instruction set (`lanes_pay_off`).
+    let text = PLAN
+        .replace("\"model.N\" = 3", "\"model.N\" = 8")
+        .replace("windows = 4", "windows = 6");
+    std::fs::write(&plan, format!("{text}\"dynamics.dt\" = 0.5\n")).unwrap();
+    let out = d.path().join("u");
+    let o = polytube(&[
+        "umbrella",
+        plan.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        "1",
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    let last = err.lines().last().unwrap_or("");
+    assert!(
+        last.contains("6 of 6 windows failed (windows 0, 1, 2, 3, 4, 5: "),
+        "{last}"
+    );
+    assert_eq!(last.matches("blew up").count(), 1, "{last}");
+    assert_eq!(last.matches("000-phi0").count(), 1, "{last}");
+}
+
 #[test]
 fn bad_plans_are_one_line_input_errors() {
     let d = tempfile::tempdir().unwrap();

@@ -59,12 +59,8 @@ struct Candidate {
 
 /// The screen: the knobs of the model (μc, μs, clamping) and the literal reading of the
 /// paper's hinge, one mesh (the zigzag split) with A, B, C doubled so that the one mesh
-/// has the quoted ΔG = 200 and δG = 1.
+/// has the quoted ΔG = 200 and δG = 1. (`wobble-barrier` itself is the scan's.)
 const SEARCH: &[Candidate] = &[
-    Candidate {
-        label: "wobble-barrier",
-        set: &[],
-    },
     Candidate {
         label: "mu_c = 800",
         set: &[("model.mu_c", "800.0")],
@@ -132,7 +128,7 @@ fn settings(f: Fidelity) -> Settings {
             n_pair: (8, 16),
             candidates: SEARCH.len(),
             scan: (16, 800_000, 50),
-            screen: (16, 400_000, 50),
+            screen: (16, 200_000, 50),
             every: 20,
         },
         Fidelity::Full => Settings {
@@ -171,9 +167,10 @@ fn scan(ctx: &Ctx, s: &Settings) -> Result<Vec<(usize, Value, Option<Measured>)>
     Ok(out)
 }
 
-/// The screen: ΔE at the two N of [`Settings::n_pair`] for each candidate, in mixed
-/// precision (its sixteen windows fill one lane group; validated against double in
-/// `reproduction/mixed-precision`).
+/// The screen: ΔE at the two N of [`Settings::n_pair`] for each candidate, in double
+/// precision like the scan (in mixed precision a window of the first candidate blew up in
+/// the hot relaxation from the arc, at step 1 280, where the same window in double did
+/// not).
 fn screen(ctx: &Ctx, s: &Settings) -> Result<Vec<Value>> {
     let mut out = Vec::new();
     for (i, c) in SEARCH.iter().take(s.candidates).enumerate() {
@@ -182,7 +179,6 @@ fn screen(ctx: &Ctx, s: &Settings) -> Result<Vec<Value>> {
             let name = format!("search{i}-N{n}");
             let mut lines: Vec<(&str, String)> =
                 c.set.iter().map(|(k, v)| (*k, v.to_string())).collect();
-            lines.push(("dynamics.precision", "\"mixed\"".into()));
             lines.extend(window_lines(s.every));
             let text = umbrella_plan_text(&name, BASE, n, T, s.screen, &lines);
             let (_, r) = umbrella_point(ctx, "nscan-search", &name, &text, (n, T), &[])?;

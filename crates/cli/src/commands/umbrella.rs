@@ -64,10 +64,21 @@ pub fn run(args: &UmbrellaArgs) -> Result<()> {
         );
         let report = umbrella::run_windows(&sweep, args.threads, &Terminal::default())?;
         if !report.failed.is_empty() {
-            let list: Vec<String> = report
-                .failed
+            // Windows that share a lane group fail together with one message: say it
+            // once, with the windows it belongs to.
+            let mut groups: Vec<(Vec<String>, &str)> = Vec::new();
+            for (i, m) in &report.failed {
+                match groups.iter_mut().find(|g| g.1 == m.as_str()) {
+                    Some(g) => g.0.push(i.to_string()),
+                    None => groups.push((vec![i.to_string()], m.as_str())),
+                }
+            }
+            let list: Vec<String> = groups
                 .iter()
-                .map(|(i, m)| format!("window {i}: {m}"))
+                .map(|(ids, m)| {
+                    let s = if ids.len() == 1 { "" } else { "s" };
+                    format!("window{s} {}: {m}", ids.join(", "))
+                })
                 .collect();
             anyhow::bail!(
                 "{} of {} windows failed ({}); their last checkpoints are kept: run again to continue",
