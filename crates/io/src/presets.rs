@@ -70,8 +70,10 @@ pub fn all() -> Vec<Preset> {
     vec![
         Preset {
             name: "wobble",
-            description: "clamped wobbling tube (Figs. 6-10): N = 20, T = 3, mu_b1 = 0, \
-                          mu_c = 50, two rings clamped; a 20 000-step demonstration run",
+            description: "clamped wobbling tube (Figs. 6, 8): N = 20, T = 3, mu_b1 = 0, \
+                          mu_c = 50, two rings clamped; a 20 000-step demonstration run. Its \
+                          lattice barrier is about 1 kB T0, not the paper's 12.5: for the \
+                          barrier of Figs. 7, 9, 10 use wobble-barrier",
             config: base(20, 3.0, 0.0, 50.0, 2, 20_000, every(500, 20)),
         },
         Preset {
@@ -106,9 +108,10 @@ pub fn all() -> Vec<Preset> {
         },
         Preset {
             name: "wobble-barrier",
-            description: "clamped tube with the strongest lattice barrier found (beyond the \
-                          paper, see REPRODUCTION.md): wobble with mu_s = 7e4, mu_c = 1600, \
-                          from an arc",
+            description: "the clamped tube with the paper's barrier (Figs. 7, 9, 10; mu_s and \
+                          mu_c found by the search in REPRODUCTION.md): wobble with mu_s = 7e4, \
+                          mu_c = 1600, from an arc; Delta E = 11.2 at N = 20, T = 3, growing \
+                          with N (reproduce nscan)",
             config: wobble_barrier(),
         },
     ]

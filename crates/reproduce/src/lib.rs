@@ -132,7 +132,7 @@ pub fn figures() -> Vec<FigureDef> {
         FigureDef {
             id: "fig7",
             paper: "Fig. 7",
-            what: "V(φ) at T = 3, N = 20, and ΔE with its error",
+            what: "V(φ) at T = 3, N = 20, and ΔE with its error, at the wobble preset (a barrier of about 1 kB·T0; the paper's 12.5 is carried by wobble-barrier: see regime and nscan)",
             run: figs_wobble::fig7,
         },
         FigureDef {
