@@ -5,7 +5,7 @@
 //! the same total steps. Also the figure of one umbrella folder ([`plot_profile`]), which
 //! `polytube umbrella` draws.
 
-use crate::{num, write_csv, Ctx, Fidelity};
+use crate::{num, write_csv, Ctx, Fidelity, Runs};
 use anyhow::Result;
 use polytube_io::config::RunConfig;
 use polytube_runs::launch::ensure_run;
@@ -169,7 +169,8 @@ fn plan_text(n: usize, t: f64, s: &Settings, name: &str) -> String {
 }
 
 /// One umbrella point of a figure: the plan `text` named `name` set up in the folder
-/// `ctx.runs/folder/name`, its windows run (or found done) and joined, with the plain
+/// `ctx.runs/folder/name`, its windows run (or found done; with [`Runs::AsTheyStand`],
+/// taken as they stand, the plan written beside them as `name.toml`) and joined, with the plain
 /// histogram of the run directories `plain` beside it. The JSON holds N, T, the windows,
 /// their stiffness and the wall seconds, and ΔE with its SE, the phases of the extremes and
 /// the steps, or why the join failed (`unavailable`); `(n, t)` are the plan's N and T.
@@ -180,18 +181,39 @@ pub(crate) fn umbrella_point(
     text: &str,
     (n, t): (usize, f64),
     plain: &[std::path::PathBuf],
+    run: Runs,
 ) -> Result<(Value, Option<UmbrellaReport>)> {
     let folder = ctx.runs.join(folder);
     std::fs::create_dir_all(&folder)?;
     let plan = UmbrellaPlan::from_text(text, name, &folder, name)?;
     let out = folder.join(name);
     let start = Instant::now();
-    let sweep = umbrella::setup(&plan, Some(&out))?;
-    let rep = umbrella::run_windows(&sweep, ctx.threads, ctx.progress)?;
-    let wall = start.elapsed().as_secs_f64();
-    if let Some((i, m)) = rep.failed.first() {
-        anyhow::bail!("window {i} of {name} failed: {m}");
+    if run == Runs::ToTheEnd {
+        let sweep = umbrella::setup(&plan, Some(&out))?;
+        let rep = umbrella::run_windows(&sweep, ctx.threads, ctx.progress)?;
+        if let Some((i, m)) = rep.failed.first() {
+            anyhow::bail!("window {i} of {name} failed: {m}");
+        }
+    } else {
+        // The plan beside its folder, to be run (or continued) with `polytube umbrella`.
+        let path = folder.join(format!("{name}.toml"));
+        polytube_io::fsio::write_atomic(&path, text.as_bytes())?;
+        if !out.join(umbrella::files::PLAN).is_file() {
+            return Ok((
+                json!({
+                    "N": n,
+                    "T": t,
+                    "unavailable": format!(
+                        "not run: polytube umbrella {} --out {}",
+                        path.display(),
+                        out.display()
+                    ),
+                }),
+                None,
+            ));
+        }
     }
+    let wall = start.elapsed().as_secs_f64();
     let result = umbrella::analyze(&out, plain).and_then(|r| {
         umbrella::write_report(&out, &r)?;
         Ok(r)
@@ -236,6 +258,7 @@ fn point(
         &plan_text(n, t, s, &name),
         (n, t),
         &plain_dirs,
+        Runs::ToTheEnd,
     )
 }
 

@@ -25,6 +25,7 @@
 use super::clamped::{paper_line, ClampedPoint, PAPER_BARRIER};
 use super::figs_barrier_scan::{umbrella_plan_text, umbrella_point};
 use super::measured::{barrier_slowdown, scaled_mobility, val};
+use super::Runs;
 use super::{num, write_csv, Ctx, Fidelity};
 use anyhow::{Context, Result};
 use polytube_analysis::observables::stats::{fit_line, Measured};
@@ -111,6 +112,9 @@ struct Settings {
     screen: (usize, u64, usize),
     /// Steps between time-series rows of the windows.
     every: u64,
+    /// Whether the parts beyond the pair of the scan (its other N, the screen, the
+    /// unbiased replicas) are run, or analysed as they stand.
+    rest: Runs,
 }
 
 fn settings(f: Fidelity) -> Settings {
@@ -122,6 +126,7 @@ fn settings(f: Fidelity) -> Settings {
             scan: (6, 800, 8),
             screen: (6, 800, 8),
             every: 10,
+            rest: Runs::ToTheEnd,
         },
         Fidelity::Standard => Settings {
             n_scan: vec![8, 12, 16, 20, 25, 40],
@@ -130,6 +135,7 @@ fn settings(f: Fidelity) -> Settings {
             scan: (16, 800_000, 50),
             screen: (16, 200_000, 50),
             every: 20,
+            rest: Runs::AsTheyStand,
         },
         Fidelity::Full => Settings {
             n_scan: vec![8, 10, 12, 14, 16, 20, 25, 30, 40, 60],
@@ -138,6 +144,7 @@ fn settings(f: Fidelity) -> Settings {
             scan: (16, 3_200_000, 50),
             screen: (16, 1_600_000, 50),
             every: 20,
+            rest: Runs::ToTheEnd,
         },
     }
 }
@@ -161,7 +168,12 @@ fn scan(ctx: &Ctx, s: &Settings) -> Result<Vec<(usize, Value, Option<Measured>)>
     for &n in &s.n_scan {
         let name = format!("umbrella-N{n}-T3");
         let text = umbrella_plan_text(&name, BASE, n, T, s.scan, &window_lines(s.every));
-        let (v, r) = umbrella_point(ctx, "nscan", &name, &text, (n, T), &[])?;
+        let run = if n == s.n_pair.0 || n == s.n_pair.1 {
+            Runs::ToTheEnd
+        } else {
+            s.rest
+        };
+        let (v, r) = umbrella_point(ctx, "nscan", &name, &text, (n, T), &[], run)?;
         out.push((n, v, r.map(|r| r.delta_e)));
     }
     Ok(out)
@@ -181,7 +193,7 @@ fn screen(ctx: &Ctx, s: &Settings) -> Result<Vec<Value>> {
                 c.set.iter().map(|(k, v)| (*k, v.to_string())).collect();
             lines.extend(window_lines(s.every));
             let text = umbrella_plan_text(&name, BASE, n, T, s.screen, &lines);
-            let (_, r) = umbrella_point(ctx, "nscan-search", &name, &text, (n, T), &[])?;
+            let (_, r) = umbrella_point(ctx, "nscan-search", &name, &text, (n, T), &[], s.rest)?;
             pair.push(r.map(|r| r.delta_e));
         }
         let (a, b) = (pair[0], pair[1]);
@@ -422,22 +434,33 @@ struct Mobility {
 /// Runs (or resumes) the unbiased replicas and analyses each N twice: once to get the
 /// rotor's D_φ0 (so t0), then with D_φ fitted over [t0, 3 t0], cut to at most half a
 /// block of the SE (a tenth of the run) so that every block holds two such lags.
-fn mobility(ctx: &Ctx) -> Result<Vec<Mobility>> {
+fn mobility(ctx: &Ctx, run: Runs) -> Result<Vec<Mobility>> {
     let (name, _) = DIFFUSION_PLAN;
     std::fs::create_dir_all(&ctx.runs)
         .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
     let plan_path = ctx.runs.join(format!("{name}.toml"));
     polytube_io::fsio::write_atomic(&plan_path, diffusion_plan(ctx.fidelity).as_bytes())?;
-    let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&ctx.runs.join(name)))?;
+    let folder = ctx.runs.join(name);
+    if run == Runs::AsTheyStand && !folder.is_dir() {
+        return Ok(Vec::new());
+    }
+    let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&folder))?;
     let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
-    sweep.setup()?;
-    let rep = sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
-    if let Some((i, m)) = rep.failed.first() {
-        anyhow::bail!("point {i} of {name} failed: {m}");
+    if run == Runs::ToTheEnd {
+        sweep.setup()?;
+        let rep = sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
+        if let Some((i, m)) = rep.failed.first() {
+            anyhow::bail!("point {i} of {name} failed: {m}");
+        }
     }
     let mut out = Vec::new();
     for i in tasks {
-        let set = discover(&[sweep.point_dir(i)])?;
+        let set = match discover(&[sweep.point_dir(i)]) {
+            Ok(set) => set,
+            // A point not started yet.
+            Err(_) if run == Runs::AsTheyStand => continue,
+            Err(e) => return Err(e),
+        };
         let n = set.config.model.n;
         let first = analyze(&set, &AnalysisOptions::default())
             .with_context(|| format!("analysing N = {n}"))?
@@ -503,7 +526,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
     } else {
         None
     };
-    let mob = mobility(ctx)?;
+    let mob = mobility(ctx, s.rest)?;
     let search = screen(ctx, &s)?;
 
     // The verdict: the ratio of the barriers at the screen's pair of N.
@@ -817,6 +840,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
             let r = &x.report;
             json!({
                 "N": x.n,
+                "steps_reached": r.inputs.replicas.iter().filter_map(|x| x.last_step).min(),
                 "fit_range": [x.fit.0, x.fit.1],
                 "t0": x.t0,
                 "D_phi": r.diffusion.as_ref().and_then(|d| d.d_phi).map(m),

@@ -12,7 +12,7 @@
 
 use super::clamped::{paper_json, paper_line, ClampedPoint, PAPER_BARRIER, PAPER_P1, PAPER_RATIO};
 use super::measured::{barrier_slowdown, val};
-use super::{num, write_csv, Ctx};
+use super::{num, write_csv, Ctx, Runs};
 use anyhow::{Context, Result};
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
 use polytube_runs::sweep::{Plan, Sweep};
@@ -26,17 +26,6 @@ use serde_json::{json, Value};
 /// within a block.
 const FIT_SCREEN: (f64, f64) = (20.0, 80.0);
 const FIT_CONFIRM: (f64, f64) = (100.0, 300.0);
-
-/// How the figure treats a plan's sweep at the standard and full fidelities.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Runs {
-    /// Runs (or resumes) it to its end: the screens, an hour or so on 2 cores.
-    ToTheEnd,
-    /// Analyses its runs as they stand in the figure's run folder, without running them
-    /// (the confirmation: hours, extended across sessions with `polytube sweep`), and
-    /// leaves it out when the folder is not there. `regime.csv` gives the steps reached.
-    AsTheyStand,
-}
 
 /// The plans, as in the repository's examples (so that a sweep run from them can be placed
 /// in the figure's run folder), each with its fit range of D_φ and how it is run.

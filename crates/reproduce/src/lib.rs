@@ -62,6 +62,17 @@ impl Fidelity {
     }
 }
 
+/// How a figure treats a long study's runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Runs {
+    /// Runs (or resumes) them to their end.
+    ToTheEnd,
+    /// Analyses them as they stand in the figure's run folder, without running them (a
+    /// study of hours, extended across sessions with `polytube umbrella` or `sweep`), and
+    /// leaves out what is not there.
+    AsTheyStand,
+}
+
 /// What a figure function gets.
 pub struct Ctx<'a> {
     /// The folder of this figure.
