@@ -891,6 +891,16 @@ mod tests {
         assert!((q.se.unwrap() - 2.0 * rel).abs() < 1e-12);
     }
 
+    /// Every candidate of the screen is a valid configuration on the preset.
+    #[test]
+    fn every_candidate_resolves() {
+        for c in SEARCH {
+            let sets: Vec<String> = c.set.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            let cfg = polytube_io::config::RunConfig::resolve_text(None, Some(BASE), &sets);
+            assert!(cfg.is_ok(), "{}: {:?}", c.label, cfg.err());
+        }
+    }
+
     #[test]
     fn quick_diffusion_plan_is_tiny() {
         let p = diffusion_plan(Fidelity::Quick);
