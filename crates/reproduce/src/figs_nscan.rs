@@ -198,6 +198,12 @@ fn screen(ctx: &Ctx, s: &Settings) -> Result<Vec<Value>> {
         }
         let (a, b) = (pair[0], pair[1]);
         let ratio = a.zip(b).map(|(a, b)| quotient(b, a));
+        let both: Vec<(usize, Measured)> = [s.n_pair.0, s.n_pair.1]
+            .into_iter()
+            .zip([a, b])
+            .filter_map(|(n, d)| d.map(|d| (n, d)))
+            .collect();
+        let fit = fit_kink(&both);
         let meets = ratio.zip(b).map(|(r, b)| {
             (TARGET_RATIO.0..=TARGET_RATIO.1).contains(&r.value)
                 && (TARGET_BARRIER.0..=TARGET_BARRIER.1).contains(&b.value)
@@ -209,6 +215,7 @@ fn screen(ctx: &Ctx, s: &Settings) -> Result<Vec<Value>> {
             "delta_e": [pair_json(&a), pair_json(&b)],
             "ratio": pair_json(&ratio),
             "meets_target": meets,
+            "kink_fit": fit.map(|k| k.json()),
         }));
     }
     Ok(out)
@@ -266,9 +273,11 @@ fn chi2(pts: &[(usize, Measured)], x: [f64; 2]) -> f64 {
 }
 
 /// Nelder–Mead on χ² in (ln Cp, ln W), from a grid's best point; then the covariance
-/// from the Hessian of χ² by central differences (cov = 2 H⁻¹).
+/// from the Hessian of χ² by central differences (cov = 2 H⁻¹, scaled by χ²/dof when that
+/// exceeds 1). Two points determine the two parameters exactly (χ² = 0, no degree of
+/// freedom): their SEs then propagate the two barriers' SEs.
 fn fit_kink(pts: &[(usize, Measured)]) -> Option<KinkFit> {
-    if pts.len() < 3 {
+    if pts.len() < 2 {
         return None;
     }
     let f = |x: [f64; 2]| {
@@ -399,6 +408,19 @@ impl KinkFit {
     /// The plateau 8C̃p/ℓ = (8/P)√(Cp W/2), kB·T0.
     fn plateau(&self) -> Measured {
         self.power(0.5, 0.5, 8.0 / P as f64 / (2.0f64).sqrt())
+    }
+    /// Each derived number as `[value, SE]`, with χ² and its degrees of freedom.
+    fn json(&self) -> Value {
+        let m = |x: Measured| json!([x.value, finite(x.se_or_nan())]);
+        json!({
+            "Cp": m(self.cp()),
+            "W": m(self.w()),
+            "ell": m(self.ell()),
+            "N_star": m(self.n_star()),
+            "plateau": m(self.plateau()),
+            "chi2": self.chi2,
+            "dof": self.dof,
+        })
     }
 }
 
@@ -773,6 +795,10 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
             num(d(1, 1)),
             num(c["ratio"][0].as_f64().unwrap_or(f64::NAN)),
             num(c["ratio"][1].as_f64().unwrap_or(f64::NAN)),
+            num(c["kink_fit"]["N_star"][0].as_f64().unwrap_or(f64::NAN)),
+            num(c["kink_fit"]["N_star"][1].as_f64().unwrap_or(f64::NAN)),
+            num(c["kink_fit"]["plateau"][0].as_f64().unwrap_or(f64::NAN)),
+            num(c["kink_fit"]["plateau"][1].as_f64().unwrap_or(f64::NAN)),
         ]);
     }
     let hi = hi * 1.2;
@@ -807,6 +833,10 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
             "se",
             "ratio",
             "se",
+            "N_star",
+            "se",
+            "plateau",
+            "se",
         ],
         &srows,
     )?;
@@ -827,15 +857,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
             "per_section": m(l.slope),
             "intercept": m(l.intercept),
         })),
-        "kink_fit": fit.map(|k| json!({
-            "Cp": m(k.cp()),
-            "W": m(k.w()),
-            "ell": m(k.ell()),
-            "N_star": m(k.n_star()),
-            "plateau": m(k.plateau()),
-            "chi2": k.chi2,
-            "dof": k.dof,
-        })),
+        "kink_fit": fit.map(|k| k.json()),
         "mobility": mob.iter().map(|x| {
             let r = &x.report;
             json!({
@@ -881,6 +903,24 @@ mod tests {
             assert!((k.plateau().value - 8.0 * cp / 169.0 / ell).abs() < 1e-2 * k.plateau().value);
             assert!(k.chi2 < 1e-6, "{}", k.chi2);
         }
+    }
+
+    /// Two barriers determine Cp and W exactly.
+    #[test]
+    fn two_points_determine_the_kink_fit() {
+        let (cp, w) = (1500.0, 0.3);
+        let pts: Vec<(usize, Measured)> = [8usize, 16]
+            .iter()
+            .map(|&n| {
+                let b = theory_barrier(n as f64, f64::ln(cp), f64::ln(w));
+                (n, Measured::new(b, 0.05 * b))
+            })
+            .collect();
+        let k = fit_kink(&pts).expect("a fit");
+        assert!((k.cp().value / cp - 1.0).abs() < 1e-3, "{:?}", k.cp());
+        assert!((k.w().value / w - 1.0).abs() < 1e-3, "{:?}", k.w());
+        assert_eq!(k.dof, 0);
+        assert!(k.cp().se.is_some_and(|s| s > 0.0 && s.is_finite()));
     }
 
     #[test]
