@@ -97,6 +97,16 @@ const SEARCH: &[Candidate] = &[
             ("model.mu_c", "800.0"),
         ],
     },
+    Candidate {
+        label: "one mesh, A B C doubled, mu_c = 200",
+        set: &[
+            ("model.diagonals", "\"zigzag\""),
+            ("model.A", "6700.0"),
+            ("model.B", "5920.0"),
+            ("model.C", "580.0"),
+            ("model.mu_c", "200.0"),
+        ],
+    },
 ];
 
 /// The settings of one fidelity.
