@@ -56,6 +56,9 @@ const TARGET_BARRIER: (f64, f64) = (10.0, 15.0);
 struct Candidate {
     label: &'static str,
     set: &'static [(&'static str, &'static str)],
+    /// The N beyond the pair at which a candidate that met the pair's targets is
+    /// confirmed (not at `--quick`).
+    confirm: &'static [usize],
 }
 
 /// The screen: the knobs of the model (μc, μs, clamping) and the literal reading of the
@@ -65,27 +68,32 @@ const SEARCH: &[Candidate] = &[
     Candidate {
         label: "mu_c = 800",
         set: &[("model.mu_c", "800.0")],
+        confirm: &[],
     },
     Candidate {
         label: "mu_c = 400",
         set: &[("model.mu_c", "400.0")],
+        confirm: &[],
     },
     Candidate {
         label: "mu_c = 800, 1 ring",
         set: &[("model.mu_c", "800.0"), ("dynamics.clamp_rings", "1")],
+        confirm: &[],
     },
     Candidate {
         label: "mu_s = 9e4, mu_c = 800",
         set: &[("model.mu_s", "90000.0"), ("model.mu_c", "800.0")],
+        confirm: &[],
     },
     Candidate {
-        label: "one mesh, A B C doubled",
+        label: "one mesh, A B C doubled, mu_c = 1600",
         set: &[
             ("model.diagonals", "\"zigzag\""),
             ("model.A", "6700.0"),
             ("model.B", "5920.0"),
             ("model.C", "580.0"),
         ],
+        confirm: &[],
     },
     Candidate {
         label: "one mesh, A B C doubled, mu_c = 800",
@@ -96,6 +104,7 @@ const SEARCH: &[Candidate] = &[
             ("model.C", "580.0"),
             ("model.mu_c", "800.0"),
         ],
+        confirm: &[],
     },
     Candidate {
         label: "one mesh, A B C doubled, mu_c = 200",
@@ -106,6 +115,7 @@ const SEARCH: &[Candidate] = &[
             ("model.C", "580.0"),
             ("model.mu_c", "200.0"),
         ],
+        confirm: &[12, 20, 25],
     },
 ];
 
@@ -196,24 +206,33 @@ fn scan(ctx: &Ctx, s: &Settings) -> Result<Vec<(usize, Value, Option<Measured>)>
 fn screen(ctx: &Ctx, s: &Settings) -> Result<Vec<Value>> {
     let mut out = Vec::new();
     for (i, c) in SEARCH.iter().take(s.candidates).enumerate() {
-        let mut pair = Vec::new();
-        for n in [s.n_pair.0, s.n_pair.1] {
+        let confirm = if ctx.fidelity == Fidelity::Quick {
+            &[][..]
+        } else {
+            c.confirm
+        };
+        let ns: Vec<usize> = [s.n_pair.0, s.n_pair.1]
+            .into_iter()
+            .chain(confirm.iter().copied())
+            .collect();
+        let mut barriers = Vec::new();
+        for &n in &ns {
             let name = format!("search{i}-N{n}");
             let mut lines: Vec<(&str, String)> =
                 c.set.iter().map(|(k, v)| (*k, v.to_string())).collect();
             lines.extend(window_lines(s.every));
             let text = umbrella_plan_text(&name, BASE, n, T, s.screen, &lines);
             let (_, r) = umbrella_point(ctx, "nscan-search", &name, &text, (n, T), &[], s.rest)?;
-            pair.push(r.map(|r| r.delta_e));
+            barriers.push(r.map(|r| r.delta_e));
         }
-        let (a, b) = (pair[0], pair[1]);
+        let (a, b) = (barriers[0], barriers[1]);
         let ratio = a.zip(b).map(|(a, b)| quotient(b, a));
-        let both: Vec<(usize, Measured)> = [s.n_pair.0, s.n_pair.1]
-            .into_iter()
-            .zip([a, b])
-            .filter_map(|(n, d)| d.map(|d| (n, d)))
+        let measured: Vec<(usize, Measured)> = ns
+            .iter()
+            .zip(&barriers)
+            .filter_map(|(n, d)| d.map(|d| (*n, d)))
             .collect();
-        let fit = fit_kink(&both);
+        let fit = fit_kink(&measured);
         let meets = ratio.zip(b).map(|(r, b)| {
             (TARGET_RATIO.0..=TARGET_RATIO.1).contains(&r.value)
                 && (TARGET_BARRIER.0..=TARGET_BARRIER.1).contains(&b.value)
@@ -226,9 +245,19 @@ fn screen(ctx: &Ctx, s: &Settings) -> Result<Vec<Value>> {
             "ratio": pair_json(&ratio),
             "meets_target": meets,
             "kink_fit": fit.map(|k| k.json()),
+            "confirmation": ns[2..]
+                .iter()
+                .zip(&barriers[2..])
+                .map(|(n, d)| json!({"N": n, "delta_e": pair_json(d)}))
+                .collect::<Vec<_>>(),
         }));
     }
     Ok(out)
+}
+
+/// A JSON number, NaN for anything else.
+fn json_f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
 }
 
 /// `[value, SE]`, nulls for what is missing.
@@ -689,6 +718,38 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
             .with_color(PALETTE[2]),
         );
         fig = fig.with(paper_line("the paper's 12.5", &gx, PAPER_BARRIER));
+    }
+    // The candidates confirmed over more N, beside the scan.
+    for (i, c) in search.iter().enumerate() {
+        let Some(conf) = c["confirmation"].as_array().filter(|v| !v.is_empty()) else {
+            continue;
+        };
+        let mut p: Vec<(f64, f64, f64)> = Vec::new();
+        for (k, n) in [s.n_pair.0, s.n_pair.1].into_iter().enumerate() {
+            p.push((
+                n as f64,
+                json_f(&c["delta_e"][k][0]),
+                json_f(&c["delta_e"][k][1]),
+            ));
+        }
+        for x in conf {
+            p.push((
+                json_f(&x["N"]),
+                json_f(&x["delta_e"][0]),
+                json_f(&x["delta_e"][1]),
+            ));
+        }
+        p.retain(|q| q.1.is_finite());
+        p.sort_by(|a, b| a.0.total_cmp(&b.0));
+        fig = fig.with(
+            Series::circles(
+                c["label"].as_str().unwrap_or(""),
+                p.iter().map(|q| q.0).collect(),
+                p.iter().map(|q| q.1).collect(),
+            )
+            .with_errors(p.iter().map(|q| q.2).collect())
+            .with_color(PALETTE[(3 + i) % PALETTE.len()]),
+        );
     }
     fig.save(&ctx.dir, "nscan_barrier")?;
 
