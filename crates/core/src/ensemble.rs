@@ -30,7 +30,7 @@ use crate::dynamics::{kinetic_temperature, overstretched, Checkpoint, DynamicsEr
 use crate::energy::{mean_over_meshes, EnergyTerms, ForceField};
 use crate::integrate::{self, StepConsts};
 use crate::kernel::Work;
-use crate::lanes::Pack;
+use crate::lanes::{Pack, Slab};
 use crate::mixed::Mixed;
 use crate::noise::{layers, LaneStreams, Layers, NoiseRng};
 use crate::observe::{self, Frame, Observer, RunEnd};
@@ -104,16 +104,20 @@ impl<const L: usize> LaneForces<Pack<L>> for Mixed<Pack<L>> {
     }
 }
 
+/// The buffers of a group's state, in its [`Slab`]: positions, velocities, forces, bbk's
+/// Γn+1 (empty for the other integrators) and this step's noise (baoab, gjf; free
+/// vertices only, empty for bbk).
+const X: usize = 0;
+const V: usize = 1;
+const F: usize = 2;
+const PENDING: usize = 3;
+
 /// Up to `L` replicas in lanes; the lanes past the group's replicas repeat its first.
 #[derive(Debug, Clone)]
 struct Group<const L: usize, K> {
-    x: Vec<[Pack<L>; 3]>,
-    v: Vec<[Pack<L>; 3]>,
-    f: Vec<[Pack<L>; 3]>,
-    /// bbk's Γn+1 (empty for the other integrators).
-    pending: Vec<[Pack<L>; 3]>,
-    /// This step's noise (baoab, gjf), free vertices only.
-    noise: Vec<[Pack<L>; 3]>,
+    /// x, v, f, pending and noise ([`X`], [`V`], [`F`], [`PENDING`], then the noise) in
+    /// one allocation.
+    state: Slab<[Pack<L>; 3], 5>,
     rng: LaneStreams<L>,
     /// Each lane's noise width (its replica's temperature).
     sigma: [f64; L],
@@ -132,12 +136,13 @@ struct Group<const L: usize, K> {
 /// as [`Simulation`] does for one replica (the same operations on the lane's values).
 #[inline(always)]
 fn apply_lane_biases<const L: usize, K>(g: &mut Group<L, K>) {
+    let [x, _, f, _, _] = g.state.split();
     for l in 0..L {
         let Some(b) = g.bias[l] else { continue };
         let r = b.vertices();
         // The end point as `bias::end_point` sums it, on this lane's values.
         let mut c = [0.0; 3];
-        for q in &g.x[r.clone()] {
+        for q in &x[r.clone()] {
             for i in 0..3 {
                 c[i] += q[i].0[l];
             }
@@ -145,9 +150,9 @@ fn apply_lane_biases<const L: usize, K>(g: &mut Group<L, K>) {
         let end = c.map(|s| s / r.len() as f64);
         match b.eval_end(end) {
             Ok(e) => {
-                for f in &mut g.f[r.clone()] {
+                for q in &mut f[r.clone()] {
                     for c in 0..3 {
-                        f[c].0[l] += e.force[c];
+                        q[c].0[l] += e.force[c];
                     }
                 }
                 g.bias_e[l] = e.energy;
@@ -179,16 +184,16 @@ impl<const L: usize, K: LaneForces<Pack<L>>> LaneGroup for Group<L, K> {
         simd.advance(cx, self)
     }
     fn positions(&self, l: usize) -> Vec<V3> {
-        lane(&self.x, l)
+        lane(self.state.get(X), l)
     }
     fn velocities(&self, l: usize) -> Vec<V3> {
-        lane(&self.v, l)
+        lane(self.state.get(V), l)
     }
     fn forces(&self, l: usize) -> Vec<V3> {
-        lane(&self.f, l)
+        lane(self.state.get(F), l)
     }
     fn pending(&self, l: usize) -> Vec<V3> {
-        lane(&self.pending, l)
+        lane(self.state.get(PENDING), l)
     }
     fn energy(&self, l: usize) -> EnergyTerms {
         self.energy[l]
@@ -219,11 +224,13 @@ impl Clone for Box<dyn LaneGroup> {
     }
 }
 
-/// The groups of `sims` (`L` replicas each), their forces computed by `K`.
+/// The groups of `sims` (`L` replicas each), their forces computed by `K`; the vertices
+/// from `free_start` on move.
 fn groups<const L: usize, K: LaneForces<Pack<L>>>(
     ff: &ForceField,
     sims: &[Simulation],
     bbk: bool,
+    free_start: usize,
 ) -> Vec<Box<dyn LaneGroup>> {
     let nv = ff.lattice().vertex_count();
     sims.chunks(L)
@@ -232,12 +239,22 @@ fn groups<const L: usize, K: LaneForces<Pack<L>>>(
             let vs: Vec<&[V3]> = chunk.iter().map(|s| s.velocities()).collect();
             let cps: Vec<Checkpoint> = chunk.iter().map(|s| s.checkpoint()).collect();
             let ps: Vec<&[V3]> = cps.iter().map(|c| &c.pending[..]).collect();
+            let nfree = nv - free_start;
+            let mut state = Slab::new([
+                nv,
+                nv,
+                nv,
+                if bbk { nv } else { 0 },
+                if bbk { 0 } else { nfree },
+            ]);
+            let [x, v, _, pending, _] = state.split();
+            pack(x, &xs);
+            pack(v, &vs);
+            if bbk {
+                pack(pending, &ps);
+            }
             let mut g = Group::<L, K> {
-                x: pack(&xs, nv),
-                v: pack(&vs, nv),
-                f: vec![[Pack::default(); 3]; nv],
-                pending: if bbk { pack(&ps, nv) } else { Vec::new() },
-                noise: Vec::new(),
+                state,
                 rng: LaneStreams::new(&cps.iter().map(|c| &c.rng).collect::<Vec<_>>()),
                 sigma: std::array::from_fn(|l| {
                     StepConsts::new(chunk.get(l).unwrap_or(&chunk[0]).dynamics()).sigma
@@ -249,7 +266,8 @@ fn groups<const L: usize, K: LaneForces<Pack<L>>>(
                 bias_e: [0.0; L],
                 bias_err: [None; L],
             };
-            g.energy = lane_energies(g.kernel.compute(ff, &g.x, &mut g.f, &mut g.hinge_s));
+            let [x, _, f, _, _] = g.state.split();
+            g.energy = lane_energies(g.kernel.compute(ff, x, f, &mut g.hinge_s));
             apply_lane_biases(&mut g);
             Box::new(g) as Box<dyn LaneGroup>
         })
@@ -272,16 +290,15 @@ pub struct Ensemble {
     simd: Simd,
 }
 
-fn pack<const L: usize>(rows: &[&[V3]], nv: usize) -> Vec<[Pack<L>; 3]> {
-    (0..nv)
-        .map(|i| {
-            std::array::from_fn(|c| {
-                Pack(std::array::from_fn(|l| {
-                    rows.get(l).map_or(rows[0][i][c], |r| r[i][c])
-                }))
-            })
-        })
-        .collect()
+/// Fills `out` with the replicas' `rows`, lane by lane (the spare lanes with the first's).
+fn pack<const L: usize>(out: &mut [[Pack<L>; 3]], rows: &[&[V3]]) {
+    for (i, q) in out.iter_mut().enumerate() {
+        *q = std::array::from_fn(|c| {
+            Pack(std::array::from_fn(|l| {
+                rows.get(l).map_or(rows[0][i][c], |r| r[i][c])
+            }))
+        });
+    }
 }
 
 fn lane<const L: usize>(a: &[[Pack<L>; 3]], l: usize) -> Vec<V3> {
@@ -406,13 +423,16 @@ impl Ensemble {
                 });
             }
         }
+        let free_start = dynamics.clamp_rings * model.p;
         let groups = match dynamics.precision {
-            Precision::F64 => groups::<LANES, Work<Pack<LANES>>>(&ff, sims, bbk),
-            Precision::Mixed => groups::<LANES_MIXED, Mixed<Pack<LANES_MIXED>>>(&ff, sims, bbk),
+            Precision::F64 => groups::<LANES, Work<Pack<LANES>>>(&ff, sims, bbk, free_start),
+            Precision::Mixed => {
+                groups::<LANES_MIXED, Mixed<Pack<LANES_MIXED>>>(&ff, sims, bbk, free_start)
+            }
         };
         Ok(Ensemble {
             consts: StepConsts::new(dynamics),
-            free_start: dynamics.clamp_rings * model.p,
+            free_start,
             step: first.steps_done(),
             replicas: sims.iter().map(|s| s.replica()).collect(),
             lanes: lanes_for(dynamics.precision),
@@ -650,34 +670,30 @@ struct StepCx<'a> {
 #[inline(always)]
 fn advance<const L: usize, K: LaneForces<Pack<L>>>(cx: &StepCx, g: &mut Group<L, K>) {
     let (k, fs) = (cx.k, cx.fs);
-    let nfree = g.x.len() - fs;
     let e = match cx.kind {
         IntegratorKind::Bbk => {
-            integrate::bbk_first(
-                k,
-                &mut g.x[fs..],
-                &mut g.v[fs..],
-                &g.f[fs..],
-                &g.pending[fs..],
-            );
-            let e = g.kernel.compute(cx.ff, &g.x, &mut g.f, &mut g.hinge_s);
+            let [x, v, f, pending, _] = g.state.split();
+            integrate::bbk_first(k, &mut x[fs..], &mut v[fs..], &f[fs..], &pending[fs..]);
+            let e = g.kernel.compute(cx.ff, x, f, &mut g.hinge_s);
             apply_lane_biases(g);
-            draw(&mut g.rng, cx.layers, &g.sigma, &mut g.pending[fs..]);
-            integrate::bbk_second(k, &mut g.v[fs..], &g.f[fs..], &g.pending[fs..]);
+            let [_, v, f, pending, _] = g.state.split();
+            draw(&mut g.rng, cx.layers, &g.sigma, &mut pending[fs..]);
+            integrate::bbk_second(k, &mut v[fs..], &f[fs..], &pending[fs..]);
             e
         }
         IntegratorKind::Baoab | IntegratorKind::Gjf => {
-            g.noise.resize(nfree, [Pack::default(); 3]);
-            draw(&mut g.rng, cx.layers, &g.sigma, &mut g.noise);
-            let (x, v, f) = (&mut g.x[fs..], &mut g.v[fs..], &g.f[fs..]);
+            let [x, v, f, _, noise] = g.state.split();
+            draw(&mut g.rng, cx.layers, &g.sigma, noise);
+            let (xf, vf, ff) = (&mut x[fs..], &mut v[fs..], &f[fs..]);
             if cx.kind == IntegratorKind::Baoab {
-                integrate::baoab_first(k, x, v, f, &g.noise);
+                integrate::baoab_first(k, xf, vf, ff, noise);
             } else {
-                integrate::gjf_first(k, x, v, f, &g.noise);
+                integrate::gjf_first(k, xf, vf, ff, noise);
             }
-            let e = g.kernel.compute(cx.ff, &g.x, &mut g.f, &mut g.hinge_s);
+            let e = g.kernel.compute(cx.ff, x, f, &mut g.hinge_s);
             apply_lane_biases(g);
-            integrate::kick(k, &mut g.v[fs..], &g.f[fs..]);
+            let [_, v, f, _, _] = g.state.split();
+            integrate::kick(k, &mut v[fs..], &f[fs..]);
             e
         }
     };

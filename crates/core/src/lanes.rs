@@ -259,3 +259,106 @@ pub(crate) mod v {
         acc[2] -= a[2];
     }
 }
+
+/// The buffers of one lane group, `K` of them, in one allocation, each starting at a set
+/// offset from the others: buffer `j` starts [`Slab::STAGGER`]` · j` bytes past a
+/// multiple of 4096 from the first. A step streams through several buffers at the same
+/// index (positions, velocities, forces, noise), and a load from one whose address
+/// matches that of a store to another in its low twelve bits waits for the store (4K
+/// aliasing); where separate heap blocks land depends on everything allocated before them
+/// (the length of an output folder's name moved a run's speed by up to 17 %), whereas
+/// these offsets are the same in every process.
+#[derive(Debug, Clone)]
+pub(crate) struct Slab<T, const K: usize> {
+    buf: Box<[T]>,
+    /// Each buffer's (start, length), in elements of `buf`, in increasing order.
+    parts: [(usize, usize); K],
+}
+
+impl<T: Copy + Default, const K: usize> Default for Slab<T, K> {
+    fn default() -> Self {
+        Slab::new([0; K])
+    }
+}
+
+impl<T: Copy + Default, const K: usize> Slab<T, K> {
+    /// The bytes between the starts of consecutive buffers, modulo 4096: thirteen cache
+    /// lines, so that five buffers spread over a page.
+    pub(crate) const STAGGER: usize = 13 * 64;
+
+    /// Buffers of `lens` elements each, zeroed (`T::default()`).
+    pub(crate) fn new(lens: [usize; K]) -> Self {
+        let size = std::mem::size_of::<T>().max(1);
+        let mut parts = [(0, 0); K];
+        let mut end = 0;
+        for (j, &len) in lens.iter().enumerate() {
+            let want = (j * Self::STAGGER) % 4096;
+            // The first start at or past `end` whose byte offset is `want` modulo 4096
+            // (sizes are multiples of 64, so one is found within 4096 / 64 elements),
+            // else (for element sizes that cannot reach it) `end`.
+            let start = (end..end + 4096)
+                .find(|&s| (s * size) % 4096 == want)
+                .unwrap_or(end);
+            parts[j] = (start, len);
+            end = start + len;
+        }
+        Slab {
+            buf: vec![T::default(); end].into_boxed_slice(),
+            parts,
+        }
+    }
+
+    /// The length of every buffer.
+    pub(crate) fn lens(&self) -> [usize; K] {
+        self.parts.map(|p| p.1)
+    }
+
+    /// Buffer `j`.
+    #[inline(always)]
+    pub(crate) fn get(&self, j: usize) -> &[T] {
+        let (s, l) = self.parts[j];
+        &self.buf[s..s + l]
+    }
+
+    /// Every buffer, mutably, at once.
+    #[inline(always)]
+    pub(crate) fn split(&mut self) -> [&mut [T]; K] {
+        let mut out: [&mut [T]; K] = std::array::from_fn(|_| <&mut [T]>::default());
+        let mut rest: &mut [T] = &mut self.buf;
+        let mut at = 0;
+        for (o, &(s, l)) in out.iter_mut().zip(&self.parts) {
+            let (_, tail) = std::mem::take(&mut rest).split_at_mut(s - at);
+            let (mine, tail) = tail.split_at_mut(l);
+            *o = mine;
+            rest = tail;
+            at = s + l;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod slab_tests {
+    use super::*;
+
+    #[test]
+    fn buffers_are_disjoint_and_staggered() {
+        type S = Slab<[Pack<8>; 3], 5>;
+        let mut s = S::new([100, 100, 100, 0, 97]);
+        assert_eq!(s.lens(), [100, 100, 100, 0, 97]);
+        let base = s.get(0).as_ptr() as usize;
+        for j in 0..5 {
+            let off = s.get(j).as_ptr() as usize - base;
+            assert_eq!(off % 4096, (j * S::STAGGER) % 4096, "buffer {j}");
+        }
+        let parts = s.split();
+        for (j, p) in parts.into_iter().enumerate() {
+            for q in p.iter_mut() {
+                q[0].0[0] = j as f64;
+            }
+        }
+        for j in 0..5 {
+            assert!(s.get(j).iter().all(|q| q[0].0[0] == j as f64), "buffer {j}");
+        }
+    }
+}

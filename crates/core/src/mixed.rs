@@ -27,13 +27,13 @@
 
 use crate::energy::ForceField;
 use crate::kernel::Work;
-use crate::lanes::{Narrowing, Real};
+use crate::lanes::{Narrowing, Real, Slab};
 
 /// The single-precision copies the mixed kernel works on, reused from step to step.
 #[derive(Debug, Clone)]
 pub(crate) struct Mixed<W: Narrowing> {
-    x: Vec<[W::Narrow; 3]>,
-    f: Vec<[W::Narrow; 3]>,
+    /// The rounded positions and the single-precision forces, in one allocation.
+    xf: Slab<[W::Narrow; 3], 2>,
     hinge_s: Vec<W::Narrow>,
     work: Work<W::Narrow>,
 }
@@ -41,8 +41,7 @@ pub(crate) struct Mixed<W: Narrowing> {
 impl<W: Narrowing> Default for Mixed<W> {
     fn default() -> Self {
         Mixed {
-            x: Vec::new(),
-            f: Vec::new(),
+            xf: Slab::default(),
             hinge_s: Vec::new(),
             work: Work::default(),
         }
@@ -61,18 +60,19 @@ impl<W: Narrowing> Mixed<W> {
         hinge_s: &mut Vec<W>,
     ) -> [W; 9] {
         let o = ff.centroid();
-        let z = <W::Narrow as Real>::splat(0.0);
-        self.x.resize(x.len(), [z; 3]);
-        for (out, p) in self.x.iter_mut().zip(x) {
+        if self.xf.lens() != [x.len(); 2] {
+            self.xf = Slab::new([x.len(); 2]);
+        }
+        let [nx, nf] = self.xf.split();
+        for (out, p) in nx.iter_mut().zip(x) {
             *out = [
                 p[0].narrow_from(o[0]),
                 p[1].narrow_from(o[1]),
                 p[2].narrow_from(o[2]),
             ];
         }
-        self.f.resize(x.len(), [z; 3]);
-        let e = ff.compute_lanes(&self.x, &mut self.f, &mut self.work, &mut self.hinge_s);
-        for (out, q) in f.iter_mut().zip(&self.f) {
+        let e = ff.compute_lanes(nx, nf, &mut self.work, &mut self.hinge_s);
+        for (out, q) in f.iter_mut().zip(nf.iter()) {
             *out = [q[0].widen(), q[1].widen(), q[2].widen()];
         }
         hinge_s.resize(self.hinge_s.len(), W::splat(0.0));
