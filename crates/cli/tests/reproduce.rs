@@ -149,3 +149,67 @@ fn quick_reproduction_of_every_figure() {
     let o = polytube(&["reproduce", "fig99", "--quick", "--out", &out_s]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn quick_reproduction_in_mixed_precision_and_for_a_cluster() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("repro");
+    let out_s = out.to_string_lossy().into_owned();
+    let o = polytube(&[
+        "reproduce",
+        "fig8",
+        "--quick",
+        "--precision",
+        "mixed",
+        "--out",
+        &out_s,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("fig8").join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(summary["fidelity"], "quick");
+    assert_eq!(summary["precision"], "mixed");
+    let mut count = 0;
+    check_numbers(&summary["results"], "fig8", &mut count);
+    assert!(count > 0, "fig8: no numbers");
+    check_files(&out.join("fig8"));
+    // Every run of the figure in mixed precision, apart from double precision's.
+    let points = out.join("runs/quick-mixed/diffusion-sweep/points");
+    let mut n = 0;
+    for p in std::fs::read_dir(&points).unwrap() {
+        let cfg = std::fs::read_to_string(p.unwrap().path().join("config.toml")).unwrap();
+        assert!(cfg.contains("precision = \"mixed\""), "{cfg}");
+        n += 1;
+    }
+    assert_eq!(n, 4, "the quick N × T grid");
+    assert!(!out.join("runs/quick").exists());
+    // The same figure in double precision does not take the mixed results for its own.
+    let o = polytube(&["reproduce", "fig8", "--quick", "--out", &out_s]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("quick, mixed"), "{err}");
+
+    // For a cluster: the figure's sweep written as a job array, nothing run or drawn.
+    let out2 = d.path().join("cluster");
+    let out2_s = out2.to_string_lossy().into_owned();
+    let o = polytube(&[
+        "reproduce",
+        "fig8",
+        "--quick",
+        "--out",
+        &out2_s,
+        "--emit-slurm",
+        "--time",
+        "00:20:00",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let script = out2.join("runs/quick/diffusion-sweep/slurm.sh");
+    assert!(err.contains(&format!("bash {}", script.display())), "{err}");
+    let text = std::fs::read_to_string(&script).unwrap();
+    assert!(text.contains("#SBATCH --array=0-3\n"), "{text}");
+    assert!(text.contains("#SBATCH --time=00:20:00\n"), "{text}");
+    assert!(!out2.join("fig8").join("summary.json").exists());
+}

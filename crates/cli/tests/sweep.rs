@@ -183,7 +183,7 @@ fn list_tasks_and_emit_slurm() {
     assert_eq!(f[2], s(&out_dir.join("points").join("001-N3")));
     assert!(!out_dir.exists(), "--list-tasks writes nothing");
 
-    let script = ok(&polytube(&[
+    let o = polytube(&[
         "sweep",
         &s(&plan),
         "--out",
@@ -191,18 +191,30 @@ fn list_tasks_and_emit_slurm() {
         "--emit-slurm",
         "--partition",
         "short",
+        "--account",
+        "lab",
         "--time",
         "01:30:00",
+        "--mem",
+        "2G",
         "--cpus",
         "4",
-    ]));
+        "--throttle",
+        "3",
+    ]);
+    let script = ok(&o);
+    let notes = String::from_utf8_lossy(&o.stderr);
     assert!(script.starts_with("#!/bin/bash\n"), "{script}");
     for needle in [
-        "#SBATCH --array=0-1\n",
+        "#SBATCH --array=0-1%3\n",
         "#SBATCH --partition=short\n",
+        "#SBATCH --account=lab\n",
         "#SBATCH --time=01:30:00\n",
+        "#SBATCH --mem=2G\n",
         "#SBATCH --cpus-per-task=4\n",
-        "--task \"$SLURM_ARRAY_TASK_ID\"",
+        "#SBATCH --open-mode=append\n",
+        "--array-task \"$SLURM_ARRAY_TASK_ID\"",
+        "--dependency=afterok:",
         "sweep collect",
     ] {
         assert!(script.contains(needle), "`{needle}` not in:\n{script}");
@@ -212,10 +224,50 @@ fn list_tasks_and_emit_slurm() {
         script.contains(&format!("--out '{}'", s(&out_dir))),
         "{script}"
     );
-    assert!(!out_dir.exists(), "--emit-slurm writes nothing");
+    assert_eq!(
+        std::fs::read_to_string(out_dir.join("slurm.sh")).unwrap(),
+        script,
+        "the script printed is the one written"
+    );
     assert!(
-        script.contains(&format!("mkdir -p '{}'", s(&out_dir.join("slurm")))),
-        "the script says to create the log folder: {script}"
+        out_dir.join("slurm").is_dir() && out_dir.join("plan.toml").exists(),
+        "--emit-slurm sets the folder up, with the log folder Slurm writes to"
+    );
+    assert!(
+        notes.contains("estimated time per task: ") && notes.contains("ns per lane-step"),
+        "{notes}"
+    );
+    // One task per lane group: two points of two replicas (too few for lanes, so a CPU
+    // each), then the same plan at 20 replicas: groups of 8, 8 and 4 per point.
+    let tasks = ok(&polytube(&[
+        "sweep",
+        &s(&plan),
+        "--out",
+        &s(&out_dir),
+        "--list-array",
+    ]));
+    assert_eq!(tasks.lines().count(), 2, "{tasks}");
+    let plan20 = d.path().join("plan20.toml");
+    std::fs::write(
+        &plan20,
+        plan_text().replace("replicas = 2", "replicas = 20"),
+    )
+    .unwrap();
+    let tasks = ok(&polytube(&[
+        "sweep",
+        &s(&plan20),
+        "--out",
+        &s(&d.path().join("o20")),
+        "--list-array",
+    ]));
+    let ranges: Vec<&str> = tasks
+        .lines()
+        .map(|l| l.split('\t').nth(2).unwrap())
+        .collect();
+    assert_eq!(
+        ranges,
+        ["0-7", "8-15", "16-19", "0-7", "8-15", "16-19"],
+        "{tasks}"
     );
 
     let o = polytube(&[

@@ -153,7 +153,12 @@ fn point(
     let name = format!("umbrella-N{n}-T{t}");
     let folder = ctx.runs.join("barrier-scan");
     std::fs::create_dir_all(&folder)?;
-    let plan = UmbrellaPlan::from_text(&plan_text(n, t, s, &name), &name, &folder, &name)?;
+    let plan = UmbrellaPlan::from_text(
+        &ctx.plan_text(&plan_text(n, t, s, &name)),
+        &name,
+        &folder,
+        &name,
+    )?;
     let out = folder.join(&name);
     let start = Instant::now();
     let sweep = umbrella::setup(&plan, Some(&out))?;
@@ -215,7 +220,13 @@ pub fn barrier_scan(ctx: &Ctx) -> Result<Value> {
         .join("barrier-scan")
         .join(format!("plain-N{n0}-T3"));
     let t0 = Instant::now();
-    ensure_run(&plain_dir, &plain_cfg, 1, ctx.threads, ctx.progress)?;
+    ensure_run(
+        &plain_dir,
+        &ctx.config(&plain_cfg),
+        1,
+        ctx.threads,
+        ctx.progress,
+    )?;
     let plain_wall = t0.elapsed().as_secs_f64();
 
     let mut t_rows = Vec::new();

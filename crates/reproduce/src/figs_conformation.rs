@@ -82,7 +82,7 @@ pub fn fig3a(ctx: &Ctx) -> Result<Value> {
     let steps = ctx.fidelity.pick(20_000, 400_000, 4_000_000);
     let cfg = sized("zigzag-repulsive", steps, &[])?;
     let dir = ctx.runs.join("zigzag-repulsive");
-    ensure_run(&dir, &cfg, 1, ctx.threads, ctx.progress)?;
+    ensure_run(&dir, &ctx.config(&cfg), 1, ctx.threads, ctx.progress)?;
     let (s, last) = conformation_of(&dir, &cfg, 0.25)?;
     let ff = ForceField::new(&cfg.model)?;
     snapshot(
@@ -151,7 +151,15 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
     cases
         .par_iter()
         .zip(configs.par_iter())
-        .map(|((name, _, _), cfg)| ensure_run(&ctx.runs.join(name), cfg, 1, Some(1), ctx.progress))
+        .map(|((name, _, _), cfg)| {
+            ensure_run(
+                &ctx.runs.join(name),
+                &ctx.config(cfg),
+                1,
+                Some(1),
+                ctx.progress,
+            )
+        })
         .collect::<Result<Vec<()>>>()?;
     let mut fig = Figure::new(
         "Confostack orientation correlation, mu_c = 50, N = 40, T = 3",

@@ -32,11 +32,9 @@ fn points(ctx: &Ctx) -> Result<Vec<(f64, Report)>> {
     std::fs::create_dir_all(&ctx.runs)
         .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
     let plan_path = ctx.runs.join(format!("mu-c-{}.toml", ctx.fidelity.name()));
-    polytube_io::fsio::write_atomic(&plan_path, plan_text.as_bytes())?;
+    polytube_io::fsio::write_atomic(&plan_path, ctx.plan_text(&plan_text).as_bytes())?;
     let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&folder))?;
-    sweep.setup()?;
-    let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
-    sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
+    ctx.run_sweep(&sweep, &plan_path)?;
     (0..sweep.plan.point_count())
         .map(|i| {
             let set = discover(&[sweep.point_dir(i)])?;

@@ -60,12 +60,10 @@ fn sweep_points(ctx: &Ctx) -> Result<Vec<Point>> {
     let plan_path = ctx
         .runs
         .join(format!("diffusion-{}.toml", ctx.fidelity.name()));
-    polytube_io::fsio::write_atomic(&plan_path, plan_text.as_bytes())?;
+    polytube_io::fsio::write_atomic(&plan_path, ctx.plan_text(&plan_text).as_bytes())?;
     let plan = Plan::from_file(&plan_path)?;
     let sweep = Sweep::new(plan, Some(&folder))?;
-    sweep.setup()?;
-    let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
-    sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
+    ctx.run_sweep(&sweep, &plan_path)?;
     let specs = sweep.plan.points();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(ctx.threads.unwrap_or(0))

@@ -125,6 +125,8 @@ impl Family {
 /// confirmation as it stands.
 fn points(ctx: &Ctx) -> Result<Vec<Point>> {
     let mut pts = Vec::new();
+    // On a cluster, every plan's job array at once (the plans are independent).
+    let mut emitted = Vec::new();
     std::fs::create_dir_all(&ctx.runs)
         .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
     for (name, text, fit, runs) in PLANS {
@@ -146,12 +148,19 @@ fn points(ctx: &Ctx) -> Result<Vec<Point>> {
             continue;
         }
         let plan_path = ctx.runs.join(format!("{name}.toml"));
-        polytube_io::fsio::write_atomic(&plan_path, text.as_bytes())?;
+        polytube_io::fsio::write_atomic(&plan_path, ctx.plan_text(&text).as_bytes())?;
         let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&folder))?;
         let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
         if !as_they_stand {
-            sweep.setup()?;
-            sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
+            if let Err(e) = ctx.run_sweep(&sweep, &plan_path) {
+                match e.downcast::<super::Emitted>() {
+                    Ok(super::Emitted(what)) => {
+                        emitted.push(what);
+                        continue;
+                    }
+                    Err(e) => return Err(e),
+                }
+            }
         }
         for i in tasks {
             let set = match discover(&[sweep.point_dir(i)]) {
@@ -177,6 +186,9 @@ fn points(ctx: &Ctx) -> Result<Vec<Point>> {
                 .report;
             pts.push((family, m.mu_c, report));
         }
+    }
+    if !emitted.is_empty() {
+        return Err(super::Emitted(emitted.join("; ")).into());
     }
     Ok(pts)
 }

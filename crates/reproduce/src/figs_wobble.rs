@@ -61,7 +61,7 @@ pub fn wobble_run(ctx: &Ctx, t: f64, n: usize) -> Result<WobbleRun> {
 pub fn wobble_analysis(ctx: &Ctx, run: &WobbleRun) -> Result<Analysis> {
     ensure_run(
         &run.dir,
-        &run.config,
+        &ctx.config(&run.config),
         run.replicas,
         ctx.threads,
         ctx.progress,

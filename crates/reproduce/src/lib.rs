@@ -21,9 +21,12 @@ mod figs_wobble;
 mod measured;
 
 use anyhow::{Context, Result};
+use polytube_core::Precision;
+use polytube_io::config::RunConfig;
 use polytube_io::error::InputError;
 use polytube_io::fsio::write_atomic;
 use polytube_runs::progress::ProgressFactory;
+use polytube_runs::sweep::{emit_slurm, PointStatus, SlurmOptions, Sweep};
 use serde::Serialize;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -75,6 +78,78 @@ pub struct Ctx<'a> {
     pub threads: Option<usize>,
     /// How runs and sweeps report their progress.
     pub progress: &'a dyn ProgressFactory,
+    /// The precision of every run a figure makes (`dynamics.precision`; the
+    /// mixed-precision figure, which compares both, excepted).
+    pub precision: Precision,
+    /// On a cluster: a figure's sweeps are written as Slurm job arrays
+    /// ([`polytube_runs::sweep::emit_slurm`]) instead of run here.
+    pub cluster: Option<&'a SlurmOptions>,
+}
+
+/// The error a figure stops with when its sweep was written as a job array for a cluster
+/// ([`Ctx::run_sweep`]): what to submit.
+#[derive(Debug)]
+pub struct Emitted(pub String);
+
+impl std::fmt::Display for Emitted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Emitted {}
+
+impl Ctx<'_> {
+    /// A sweep plan's text in the reproduction's precision: `"dynamics.precision"` added
+    /// to its `[set]` table (unchanged in double precision, the default).
+    pub fn plan_text(&self, text: &str) -> String {
+        match self.precision {
+            Precision::F64 => text.to_string(),
+            p => text.replacen(
+                "[set]\n",
+                &format!("[set]\n\"dynamics.precision\" = \"{}\"\n", p.name()),
+                1,
+            ),
+        }
+    }
+
+    /// A run's configuration in the reproduction's precision.
+    pub fn config(&self, cfg: &RunConfig) -> RunConfig {
+        let mut c = cfg.clone();
+        c.dynamics.precision = self.precision;
+        c
+    }
+
+    /// Runs every task of `sweep` (its plan at `plan_path`) here, or, on a cluster, writes
+    /// its job array and stops the figure with [`Emitted`] unless every task is done.
+    pub fn run_sweep(&self, sweep: &Sweep, plan_path: &Path) -> Result<()> {
+        let tasks: Vec<usize> = (0..sweep.points.len()).collect();
+        if let Some(opts) = self.cluster {
+            let mut undone = 0;
+            for &i in &tasks {
+                if sweep.status(i)? != PointStatus::Done {
+                    undone += 1;
+                }
+            }
+            if undone > 0 {
+                let e = emit_slurm(sweep, plan_path, opts)?;
+                for n in &e.notes {
+                    eprintln!("{n}");
+                }
+                return Err(Emitted(format!(
+                    "{undone} of {} points of `{}` to run: submit them with `bash {}`, then run this command again without --emit-slurm",
+                    tasks.len(),
+                    sweep.plan.name,
+                    e.path.display()
+                ))
+                .into());
+            }
+            return Ok(());
+        }
+        sweep.setup()?;
+        sweep.run_tasks(&tasks, self.threads, self.progress)?;
+        Ok(())
+    }
 }
 
 /// One figure of the paper.
@@ -226,6 +301,24 @@ pub fn num(x: f64) -> String {
     }
 }
 
+/// How a reproduction runs: the fidelity, the precision of its runs, and where.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// How much statistics.
+    pub fidelity: Fidelity,
+    /// `dynamics.precision` of every run (mixed: the committed mixed-precision study,
+    /// `reproduction/mixed-precision`, found its observables equal to double precision's
+    /// within their errors). Its runs live apart from double precision's
+    /// (`runs/FIDELITY-mixed`) and a figure's summary records it.
+    pub precision: Precision,
+    /// Threads for parallel runs (None: all cores).
+    pub threads: Option<usize>,
+    /// Replace results of another fidelity or precision.
+    pub overwrite: bool,
+    /// Write the figures' sweeps as Slurm job arrays instead of running them.
+    pub cluster: Option<SlurmOptions>,
+}
+
 /// Runs the figures `ids` (or every one for `all`) into `out`.
 ///
 /// A figure whose `summary.json` in `out` records another fidelity (for example the
@@ -234,12 +327,21 @@ pub fn num(x: f64) -> String {
 /// naming the figures and what to do.
 pub fn reproduce(
     ids: &[String],
-    fidelity: Fidelity,
+    settings: &Settings,
     out: &Path,
-    threads: Option<usize>,
-    overwrite: bool,
     progress: &dyn ProgressFactory,
 ) -> Result<()> {
+    let (fidelity, threads, overwrite) = (settings.fidelity, settings.threads, settings.overwrite);
+    let precision = settings.precision;
+    // A summary without a precision is of double precision.
+    let same_run = |prev: &Value| {
+        prev.get("fidelity").and_then(Value::as_str) == Some(fidelity.name())
+            && prev
+                .get("precision")
+                .and_then(Value::as_str)
+                .unwrap_or("f64")
+                == precision.name()
+    };
     let all = figures();
     let chosen: Vec<&FigureDef> = if ids.iter().any(|i| i == "all") || ids.is_empty() {
         all.iter().collect()
@@ -267,14 +369,19 @@ pub fn reproduce(
                 let path = out.join(f.id).join("summary.json");
                 let prev = read_summary(&path)?;
                 let had = prev.get("fidelity").and_then(Value::as_str)?.to_string();
-                (had != fidelity.name()).then(|| format!("`{}` ({had})", path.display()))
+                let p = prev
+                    .get("precision")
+                    .and_then(Value::as_str)
+                    .unwrap_or("f64");
+                (!same_run(&prev)).then(|| format!("`{}` ({had}, {p})", path.display()))
             })
             .collect();
         if !clash.is_empty() {
             return Err(InputError::new(format!(
-                "--{} would overwrite results of another fidelity: {}; pass another --out \
+                "--{} --precision {} would overwrite results of another fidelity or precision: {}; pass another --out \
                  (e.g. --out runs/reproduction-{}) or --overwrite to replace them",
                 fidelity.name(),
+                precision.name(),
                 clash.join(", "),
                 fidelity.name()
             ))
@@ -287,7 +394,7 @@ pub fn reproduce(
         let dir = out.join(f.id);
         let summary_path = dir.join("summary.json");
         if let Some(prev) = read_summary(&summary_path) {
-            if prev.get("fidelity").and_then(Value::as_str) == Some(fidelity.name()) {
+            if same_run(&prev) {
                 eprintln!(
                     "[{}/{}] {}: done already ({})",
                     k + 1,
@@ -311,20 +418,44 @@ pub fn reproduce(
         let t = Instant::now();
         let ctx = Ctx {
             dir: dir.clone(),
-            runs: out.join("runs").join(fidelity.name()),
+            runs: out.join("runs").join(match precision {
+                Precision::F64 => fidelity.name().to_string(),
+                p => format!("{}-{}", fidelity.name(), p.name()),
+            }),
             fidelity,
             threads,
             progress,
+            precision,
+            cluster: settings.cluster.as_ref(),
         };
-        let result = (f.run)(&ctx).with_context(|| format!("{} failed", f.id))?;
+        let result = match (f.run)(&ctx) {
+            Ok(r) => r,
+            Err(e) => {
+                if let Some(Emitted(what)) = e.downcast_ref::<Emitted>() {
+                    eprintln!("[{}/{}] {}: {what}", k + 1, chosen.len(), f.id);
+                    continue;
+                }
+                return Err(e.context(format!("{} failed", f.id)));
+            }
+        };
         let secs = t.elapsed().as_secs_f64();
         let summary = json!({
             "figure": f.id,
             "paper": f.paper,
             "what": f.what,
             "fidelity": fidelity.name(),
+            "precision": precision.name(),
             "seconds": secs,
-            "command": format!("polytube reproduce {} --{} --out {}", f.id, fidelity.name(), out.display()),
+            "command": format!(
+                "polytube reproduce {} --{}{} --out {}",
+                f.id,
+                fidelity.name(),
+                match precision {
+                    Precision::F64 => String::new(),
+                    p => format!(" --precision {}", p.name()),
+                },
+                out.display()
+            ),
             "results": result,
         });
         write_atomic(

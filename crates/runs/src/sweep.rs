@@ -58,8 +58,12 @@
 //!                                  run files, else replica-000/, replica-001/, … as
 //!                                  `polytube run --replicas` writes them)
 //! DIR/collected.json               after `collect`: every point's numbers
-//! DIR/slurm/                       logs of an `--emit-slurm` job array
+//! DIR/slurm.sh                     the job array's script (`--emit-slurm`)
+//! DIR/slurm/                       its tasks' logs, and the collect's
 //! ```
+//!
+//! A replica whose last run failed holds a `failure.json` (the error and the log of the
+//! process that ran it) until it runs again; its point's status is then `failed`.
 //!
 //! `<index>` has at least three digits; `<slug>` joins `keyvalue` for each grid key
 //! (`N10_T3.0`). A point folder is an ordinary run directory: `polytube run --resume` and
@@ -92,14 +96,17 @@
 //! # Modules
 //!
 //! `plan` (the file read and checked, [`Plan::same_sweep`]), `grid` (the points, their
-//! folders, seeds and configurations), `status` (how far a replica got), `folder` (a plan
-//! bound to its output folder: setup, `index.json`, the point folders), `tasks`
-//! ([`Sweep::run_tasks`]) and `collect` ([`collect`]).
+//! folders, seeds and configurations), `status` (how far a replica got, its failure,
+//! `index.json`'s entries), `folder` (a plan bound to its output folder: setup,
+//! `index.json`, the point folders), `tasks` ([`Sweep::run_tasks`], [`Sweep::run_parts`]),
+//! `collect` ([`collect`]) and `slurm` (the job array: its tasks, one lane group each,
+//! its script, [`emit_slurm`]).
 
 mod collect;
 mod folder;
 mod grid;
 mod plan;
+mod slurm;
 mod status;
 mod tasks;
 #[cfg(test)]
@@ -110,7 +117,8 @@ pub use folder::Sweep;
 pub use grid::point_seed;
 pub(crate) use plan::PlanFile;
 pub use plan::{Axis, Base, Plan, PointSpec};
-pub use status::{replica_dirs, replica_state, PointStatus, ReplicaState};
+pub use slurm::{check_time, emit_slurm, sh_quote, slurm_time, ArrayTask, Emitted, SlurmOptions};
+pub use status::{replica_dirs, replica_state, Failure, PointStatus, ReplicaState};
 pub use tasks::RunReport;
 
 /// The only plan format version this program reads.
@@ -137,4 +145,9 @@ pub mod files {
     pub const POINTS: &str = "points";
     /// The folder of the job array's logs.
     pub const SLURM: &str = "slurm";
+    /// The job array's script, written by [`emit_slurm`](super::emit_slurm).
+    pub const SLURM_SCRIPT: &str = "slurm.sh";
+    /// In a replica's run directory: why its last run failed (the error and the path of
+    /// the log of the process that ran it), until it runs again.
+    pub const FAILURE: &str = "failure.json";
 }

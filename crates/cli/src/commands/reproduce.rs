@@ -1,9 +1,11 @@
 //! `polytube reproduce FIG... [--quick | --standard | --full] [--out DIR]`.
 
+use crate::commands::sweep::SlurmArgs;
 use crate::progress::Terminal;
 use anyhow::Result;
 use clap::Args;
-use polytube_reproduce::{figures, reproduce, Fidelity};
+use polytube_core::Precision;
+use polytube_reproduce::{figures, reproduce, Fidelity, Settings};
 use std::path::PathBuf;
 
 /// Arguments of `polytube reproduce`.
@@ -31,6 +33,18 @@ pub struct ReproduceArgs {
     /// Threads for parallel runs (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// The precision of every run a figure makes (`dynamics.precision`): f64 or mixed
+    /// (validated by the mixed-precision figure; its runs live apart, in runs/FIDELITY-mixed).
+    #[arg(long, default_value = "f64", value_parser = ["f64", "mixed"])]
+    pub precision: String,
+    /// Write the figures' sweeps as Slurm job arrays (FOLDER/slurm.sh, one task per lane
+    /// group) instead of running them; run the same command without it to draw the
+    /// figures once the arrays have finished.
+    #[arg(long)]
+    pub emit_slurm: bool,
+    /// The job arrays' Slurm options.
+    #[command(flatten)]
+    pub slurm: SlurmArgs,
     /// List the figures and exit.
     #[arg(long)]
     pub list: bool,
@@ -56,12 +70,20 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     } else {
         args.figures.clone()
     };
-    reproduce(
-        &ids,
+    let settings = Settings {
         fidelity,
-        &args.out,
-        args.threads,
-        args.overwrite,
-        &Terminal::default(),
-    )
+        precision: if args.precision == "mixed" {
+            Precision::Mixed
+        } else {
+            Precision::F64
+        },
+        threads: args.threads,
+        overwrite: args.overwrite,
+        cluster: if args.emit_slurm {
+            Some(args.slurm.options()?)
+        } else {
+            None
+        },
+    };
+    reproduce(&ids, &settings, &args.out, &Terminal::default())
 }

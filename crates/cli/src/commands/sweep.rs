@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
-    /// `collect DIR`: merge the finished tasks of a sweep folder.
+    /// `collect DIR`: merge the finished tasks of a sweep folder; `status DIR`: show them.
     #[command(subcommand)]
     pub action: Option<SweepAction>,
     /// The plan (TOML; see the docs of the sweep module or examples/sweep-wobble.toml).
@@ -27,24 +27,71 @@ pub struct SweepArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Print one line per task: index, parameters, folder (tab-separated).
-    #[arg(long, conflicts_with_all = ["task", "emit_slurm"])]
+    #[arg(long, conflicts_with_all = ["task", "array_task", "emit_slurm", "list_array"])]
     pub list_tasks: bool,
+    /// Print one line per task of the `--emit-slurm` job array: its index, point,
+    /// replicas (first-last), folder (tab-separated).
+    #[arg(long, conflicts_with_all = ["task", "array_task", "emit_slurm"])]
+    pub list_array: bool,
     /// Run only task (point) I, all its replicas, in this process; resumes a started one,
     /// skips a finished one.
-    #[arg(long, value_name = "I", conflicts_with = "emit_slurm")]
+    #[arg(long, value_name = "I", conflicts_with_all = ["emit_slurm", "array_task"])]
     pub task: Option<usize>,
-    /// Print an sbatch job-array script that runs every task, one per array index.
+    /// Run only task K of the `--emit-slurm` job array (one lane group of a point; see
+    /// --list-array), as --task runs a point.
+    #[arg(long, value_name = "K", conflicts_with = "emit_slurm")]
+    pub array_task: Option<usize>,
+    /// The path of this process's log, recorded with a replica that fails (the Slurm
+    /// script passes its task's log).
+    #[arg(long, value_name = "PATH", conflicts_with = "emit_slurm")]
+    pub log: Option<String>,
+    /// Set the output folder up for a cluster and write DIR/slurm.sh, a Slurm job array
+    /// of one task per lane group (printed too); prints the estimated time per task.
     #[arg(long)]
     pub emit_slurm: bool,
+    /// The job array's Slurm options.
+    #[command(flatten)]
+    pub slurm: SlurmArgs,
+}
+
+/// The options of a Slurm job array (with --emit-slurm).
+#[derive(Debug, Args, Default)]
+pub struct SlurmArgs {
     /// Slurm partition (with --emit-slurm).
     #[arg(long, requires = "emit_slurm")]
     pub partition: Option<String>,
-    /// Slurm time limit per task, [D-]HH:MM:SS (with --emit-slurm).
+    /// Slurm account (with --emit-slurm).
+    #[arg(long, requires = "emit_slurm")]
+    pub account: Option<String>,
+    /// Slurm time limit per task, [D-]HH:MM:SS (with --emit-slurm; the estimate printed
+    /// helps to choose it).
     #[arg(long, requires = "emit_slurm", value_name = "HH:MM:SS")]
     pub time: Option<String>,
-    /// CPUs per task (with --emit-slurm; default: the plan's replicas).
+    /// Memory per task, e.g. 2G (with --emit-slurm).
+    #[arg(long, requires = "emit_slurm")]
+    pub mem: Option<String>,
+    /// CPUs per task (with --emit-slurm; default: one per lane group, one per replica
+    /// that does not run in lanes).
     #[arg(long, requires = "emit_slurm")]
     pub cpus: Option<usize>,
+    /// At most K tasks of the array at once (with --emit-slurm).
+    #[arg(long, requires = "emit_slurm", value_name = "K")]
+    pub throttle: Option<usize>,
+}
+
+impl SlurmArgs {
+    /// The library's options, for this program.
+    pub fn options(&self) -> Result<sweep::SlurmOptions> {
+        Ok(sweep::SlurmOptions {
+            partition: self.partition.clone(),
+            account: self.account.clone(),
+            time: self.time.clone(),
+            mem: self.mem.clone(),
+            cpus: self.cpus,
+            throttle: self.throttle,
+            exe: std::env::current_exe().context("cannot find this program's path")?,
+        })
+    }
 }
 
 /// The subcommands of `polytube sweep`.
@@ -56,12 +103,20 @@ pub enum SweepAction {
         /// The sweep folder.
         dir: PathBuf,
     },
+    /// Print every point's status from the files of a sweep folder (a failed one with
+    /// its error and log), refreshing DIR/index.json.
+    Status {
+        /// The sweep folder.
+        dir: PathBuf,
+    },
 }
 
 /// Runs `polytube sweep`.
 pub fn run(args: &SweepArgs) -> Result<()> {
-    if let Some(SweepAction::Collect { dir }) = &args.action {
-        return collect(dir);
+    match &args.action {
+        Some(SweepAction::Collect { dir }) => return collect(dir),
+        Some(SweepAction::Status { dir }) => return status(dir),
+        None => {}
     }
     let Some(plan_path) = &args.plan else {
         return Err(InputError::new("sweep: give a plan file, or `collect DIR`").into());
@@ -80,28 +135,57 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         }
         return Ok(());
     }
-    if args.emit_slurm {
-        // Writes nothing: the tasks set the sweep folder up themselves, and the script
-        // says to create the log folder before submitting.
-        let script = slurm_script(&sweep, plan_path, args)?;
-        print!("{script}");
+    if args.list_array {
+        for (k, t) in sweep.array_tasks().iter().enumerate() {
+            println!(
+                "{k}\t{}\t{}-{}\t{}",
+                t.point,
+                t.replicas.start,
+                t.replicas.end - 1,
+                sweep.point_dir(t.point).display()
+            );
+        }
         return Ok(());
     }
-    let tasks: Vec<usize> = match args.task {
-        Some(i) => {
-            if i >= sweep.points.len() {
-                return Err(InputError::new(format!(
-                    "--task {i}: the plan has {} task{} (0 … {})",
-                    sweep.points.len(),
-                    if sweep.points.len() == 1 { "" } else { "s" },
-                    sweep.points.len() - 1
-                ))
-                .into());
-            }
-            vec![i]
+    if args.emit_slurm {
+        let emitted = sweep::emit_slurm(&sweep, plan_path, &args.slurm.options()?)?;
+        print!("{}", emitted.script);
+        for n in &emitted.notes {
+            eprintln!("{n}");
         }
-        None => (0..sweep.points.len()).collect(),
+        eprintln!(
+            "wrote {}: submit it with `bash {}` (the array, then the collect after it)",
+            emitted.path.display(),
+            emitted.path.display()
+        );
+        return Ok(());
+    }
+    let range_of = |n: usize, what: &str, flag: &str, i: usize| -> Result<()> {
+        if i >= n {
+            return Err(InputError::new(format!(
+                "{flag} {i}: the plan has {n} {what}{} (0 … {})",
+                if n == 1 { "" } else { "s" },
+                n.saturating_sub(1)
+            ))
+            .into());
+        }
+        Ok(())
     };
+    let parts: Vec<(usize, std::ops::Range<usize>)> = match (args.task, args.array_task) {
+        (Some(i), _) => {
+            range_of(sweep.points.len(), "task", "--task", i)?;
+            vec![(i, 0..sweep.plan.replicas)]
+        }
+        (None, Some(k)) => {
+            let all = sweep.array_tasks();
+            range_of(all.len(), "array task", "--array-task", k)?;
+            vec![(all[k].point, all[k].replicas.clone())]
+        }
+        (None, None) => (0..sweep.points.len())
+            .map(|i| (i, 0..sweep.plan.replicas))
+            .collect(),
+    };
+    let single = args.task.is_some() || args.array_task.is_some();
     crate::signals::install()?;
     sweep.setup()?;
     eprintln!(
@@ -111,13 +195,19 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         if sweep.points.len() == 1 { "" } else { "s" },
         sweep.plan.replicas,
         if sweep.plan.replicas == 1 { "" } else { "s" },
-        match args.task {
-            Some(i) => format!("task {i}"),
-            None => "all tasks".to_string(),
+        match (args.task, args.array_task) {
+            (Some(i), _) => format!("task {i}"),
+            (None, Some(k)) => format!(
+                "array task {k} (point {}, replicas {}-{})",
+                parts[0].0,
+                parts[0].1.start,
+                parts[0].1.end - 1
+            ),
+            (None, None) => "all tasks".to_string(),
         },
         sweep.out.display()
     );
-    let report = sweep.run_tasks(&tasks, threads, &Terminal::default())?;
+    let report = sweep.run_parts(&parts, threads, &Terminal::default(), args.log.as_deref())?;
     if let Some(signal) = polytube_runs::rundir::stop_flag().requested() {
         return Err(polytube_io::error::Interrupted {
             signal: i32::try_from(signal).unwrap_or(1),
@@ -137,20 +227,23 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         anyhow::bail!(
             "{} of {} tasks failed ({}); their last checkpoints are kept: run the sweep again to continue",
             report.failed.len(),
-            tasks.len(),
+            parts.len(),
             list.join("; ")
         );
     }
-    if args.task.is_some() {
+    if single {
         println!(
             "task {} {} → {}",
-            tasks[0],
+            match args.array_task {
+                Some(k) => format!("{k} (point {})", parts[0].0),
+                None => parts[0].0.to_string(),
+            },
             if report.skipped == 1 {
                 "was already done"
             } else {
                 "done"
             },
-            sweep.point_dir(tasks[0]).display()
+            sweep.point_dir(parts[0].0).display()
         );
         return Ok(());
     }
@@ -167,159 +260,56 @@ fn collect(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Quotes a word for the shell (single quotes).
-fn sh_quote(s: &str) -> String {
-    format!("'{}'", s.replace('\'', r"'\''"))
-}
-
-/// An absolute form of `p` (without resolving links, so that it also names a file that
-/// does not exist yet).
-fn absolute(p: &Path) -> Result<PathBuf> {
-    if p.is_absolute() {
-        return Ok(p.to_path_buf());
-    }
-    Ok(std::env::current_dir()
-        .context("cannot read the current folder")?
-        .join(p))
-}
-
-/// Checks a Slurm time limit: `[D-]HH:MM:SS` (also `MM:SS` is refused, to be explicit).
-fn check_time(t: &str) -> Result<(), InputError> {
-    let bad = || {
-        InputError::new(format!(
-            "--time {t}: expected [D-]HH:MM:SS, e.g. 02:00:00 or 1-12:00:00"
+fn status(dir: &Path) -> Result<()> {
+    let plan_path = dir.join(files::PLAN);
+    if !plan_path.exists() {
+        return Err(InputError::new(format!(
+            "`{}` is not a sweep folder: it has no {}",
+            dir.display(),
+            files::PLAN
         ))
-    };
-    let (days, hms) = match t.split_once('-') {
-        Some((d, rest)) => (Some(d), rest),
-        None => (None, t),
-    };
-    if let Some(d) = days {
-        if d.is_empty() || !d.chars().all(|c| c.is_ascii_digit()) {
-            return Err(bad());
+        .into());
+    }
+    let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(dir))?;
+    sweep.write_index()?;
+    let mut counts = std::collections::BTreeMap::new();
+    for (spec, _) in &sweep.points {
+        let (st, failure) = sweep.status_and_failure(spec.index)?;
+        *counts.entry(st.name()).or_insert(0) += 1;
+        print!(
+            "{}\t{}\t{}\t{}",
+            spec.index,
+            st.name(),
+            spec.params_text(),
+            sweep.point_dir(spec.index).display()
+        );
+        if st == sweep::PointStatus::Partial {
+            let target = sweep.points[spec.index].1.dynamics.steps;
+            let mut steps = Vec::new();
+            for d in sweep::replica_dirs(&sweep.point_dir(spec.index), sweep.plan.replicas) {
+                steps.push(match sweep::replica_state(&d, target)? {
+                    sweep::ReplicaState::Done => target,
+                    sweep::ReplicaState::Resume(s) => s,
+                    sweep::ReplicaState::Fresh => 0,
+                });
+            }
+            let (lo, hi) = (steps.iter().min(), steps.iter().max());
+            print!(
+                "\tat step {} … {} of {target}",
+                lo.unwrap_or(&0),
+                hi.unwrap_or(&0)
+            );
         }
+        if let Some(f) = failure {
+            print!(
+                "\t{}\tlog: {}",
+                f.error,
+                f.log.as_deref().unwrap_or("(none)")
+            );
+        }
+        println!();
     }
-    let parts: Vec<&str> = hms.split(':').collect();
-    if parts.len() != 3
-        || parts
-            .iter()
-            .any(|p| p.is_empty() || !p.chars().all(|c| c.is_ascii_digit()))
-        || parts[1].len() > 2
-        || parts[2].len() > 2
-    {
-        return Err(bad());
-    }
-    let (m, s) = (
-        parts[1].parse::<u32>().map_err(|_| bad())?,
-        parts[2].parse::<u32>().map_err(|_| bad())?,
-    );
-    if m >= 60 || s >= 60 {
-        return Err(bad());
-    }
+    let summary: Vec<String> = counts.iter().map(|(k, n)| format!("{n} {k}")).collect();
+    eprintln!("{}: {}", dir.display(), summary.join(", "));
     Ok(())
-}
-
-/// The sbatch script of a sweep: one array index per task.
-fn slurm_script(sweep: &Sweep, plan_path: &Path, args: &SweepArgs) -> Result<String> {
-    if let Some(t) = &args.time {
-        check_time(t)?;
-    }
-    if let Some(p) = &args.partition {
-        if p.is_empty()
-            || !p
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | ','))
-        {
-            return Err(InputError::new(format!(
-                "--partition {p}: expected letters, digits, `_`, `-`, `.` or `,`"
-            ))
-            .into());
-        }
-    }
-    let cpus = args.cpus.unwrap_or(sweep.plan.replicas);
-    if cpus == 0 {
-        return Err(InputError::new("--cpus must be at least 1").into());
-    }
-    let exe = std::env::current_exe().context("cannot find this program's path")?;
-    let plan = absolute(plan_path)?;
-    let out = absolute(&sweep.out)?;
-    let n = sweep.points.len();
-    let mut s = String::new();
-    s.push_str("#!/bin/bash\n");
-    s.push_str(&format!(
-        "# polytube sweep `{}`: {n} task{} ({} replica{} each), one per array index.\n",
-        sweep.plan.name,
-        if n == 1 { "" } else { "s" },
-        sweep.plan.replicas,
-        if sweep.plan.replicas == 1 { "" } else { "s" }
-    ));
-    s.push_str(&format!(
-        "# Submit with `mkdir -p {} && sbatch SCRIPT` (Slurm writes the tasks' logs there\n",
-        sh_quote(&out.join(files::SLURM).display().to_string())
-    ));
-    s.push_str(
-        "# and does not create the folder); when every task has finished, merge them with\n",
-    );
-    s.push_str(&format!(
-        "#   {} sweep collect {}\n",
-        sh_quote(&exe.display().to_string()),
-        sh_quote(&out.display().to_string())
-    ));
-    s.push_str("# A task that hit its time limit continues from its checkpoint when resubmitted\n");
-    s.push_str(&format!(
-        "# (e.g. `sbatch --array=I SCRIPT`); `{} sweep PLAN --list-tasks` maps indices to points.\n",
-        exe.file_name()
-            .map(|f| f.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "polytube".into())
-    ));
-    s.push_str(&format!("#SBATCH --job-name={}\n", sweep.plan.name));
-    s.push_str(&format!("#SBATCH --array=0-{}\n", n - 1));
-    s.push_str("#SBATCH --ntasks=1\n");
-    s.push_str(&format!("#SBATCH --cpus-per-task={cpus}\n"));
-    if let Some(t) = &args.time {
-        s.push_str(&format!("#SBATCH --time={t}\n"));
-    }
-    if let Some(p) = &args.partition {
-        s.push_str(&format!("#SBATCH --partition={p}\n"));
-    }
-    s.push_str(&format!(
-        "#SBATCH --output={}/%A_%a.out\n",
-        out.join(files::SLURM).display()
-    ));
-    s.push_str("set -euo pipefail\n");
-    s.push_str(&format!(
-        "exec {} sweep {} --task \"$SLURM_ARRAY_TASK_ID\" --out {} --threads \"${{SLURM_CPUS_PER_TASK:-{cpus}}}\"\n",
-        sh_quote(&exe.display().to_string()),
-        sh_quote(&plan.display().to_string()),
-        sh_quote(&out.display().to_string())
-    ));
-    Ok(s)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn time_limits() {
-        for ok in ["02:00:00", "1-12:30:00", "100:00:00"] {
-            assert!(check_time(ok).is_ok(), "{ok}");
-        }
-        for bad in [
-            "2h",
-            "1:00",
-            "00:61:00",
-            "-01:00:00",
-            "a-01:00:00",
-            "01:00:00:00",
-        ] {
-            assert!(check_time(bad).is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn quoting() {
-        assert_eq!(sh_quote("a b"), "'a b'");
-        assert_eq!(sh_quote("it's"), r"'it'\''s'");
-    }
 }

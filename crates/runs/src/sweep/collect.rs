@@ -1,7 +1,9 @@
 //! Collecting a finished sweep into `collected.json`.
 
 use super::plan::{toml_to_json, Plan};
-use super::status::{read_summary, replica_dirs, replica_state, PointStatus, ReplicaState};
+use super::status::{
+    index_entry, point_status, read_summary, write_index_file, Failure, PointStatus,
+};
 use super::{files, COLLECTED_FORMAT};
 use anyhow::Result;
 use polytube_io::config::RunConfig;
@@ -43,42 +45,30 @@ pub fn collect(dir: &Path) -> Result<(PathBuf, usize)> {
     let specs = plan.points();
     let mut unfinished = Vec::new();
     let mut points = Vec::new();
-    let mut statuses = Vec::new();
+    let mut index_points = Vec::new();
     for spec in &specs {
         let pdir = dir.join(files::POINTS).join(&spec.dir_name);
         let cfg_path = pdir.join(names::CONFIG);
-        let config = if cfg_path.exists() {
-            Some(RunConfig::from_file(&cfg_path).map_err(InputError::from)?)
+        let (status, failure, done) = if cfg_path.exists() {
+            let config = RunConfig::from_file(&cfg_path).map_err(InputError::from)?;
+            point_status(&pdir, plan.replicas, config.dynamics.steps)?
         } else {
-            None
+            (PointStatus::Pending, None, Vec::new())
         };
-        let mut replicas = Vec::new();
-        let mut done = 0;
-        let mut started = false;
-        if let Some(c) = &config {
-            for (r, d) in replica_dirs(&pdir, plan.replicas).into_iter().enumerate() {
-                match replica_state(&d, c.dynamics.steps)? {
-                    ReplicaState::Done => {
-                        done += 1;
-                        replicas.push(replica_numbers(&d, r)?);
-                    }
-                    ReplicaState::Resume(_) => started = true,
-                    ReplicaState::Fresh => {}
-                }
-            }
-        }
-        let status = if done == plan.replicas {
-            PointStatus::Done
-        } else if done > 0 || started {
-            PointStatus::Partial
-        } else {
-            PointStatus::Pending
-        };
-        statuses.push(status);
+        index_points.push(index_entry(spec, status.name(), failure.as_ref()));
         if status != PointStatus::Done {
-            unfinished.push(format!("{} ({})", spec.index, status.name()));
+            unfinished.push(match &failure {
+                Some(Failure { log: Some(log), .. }) => {
+                    format!("{} ({}, log {log})", spec.index, status.name())
+                }
+                _ => format!("{} ({})", spec.index, status.name()),
+            });
             continue;
         }
+        let replicas = done
+            .iter()
+            .map(|(r, d)| replica_numbers(d, *r))
+            .collect::<Result<Vec<_>, _>>()?;
         points.push(json!({
             "index": spec.index,
             "dir": format!("{}/{}", files::POINTS, spec.dir_name),
@@ -88,33 +78,11 @@ pub fn collect(dir: &Path) -> Result<(PathBuf, usize)> {
         }));
     }
     // Refresh index.json from the files (under the sweep's lock, see Sweep::write_index).
-    let _lock = DirLock::acquire_wait(dir)?;
-    let index_points: Vec<Value> = specs
-        .iter()
-        .zip(&statuses)
-        .map(|(spec, st)| {
-            json!({
-                "index": spec.index,
-                "dir": format!("{}/{}", files::POINTS, spec.dir_name),
-                "parameters": spec.params_json(),
-                "seed": spec.seed,
-                "status": st.name(),
-            })
-        })
-        .collect();
+    {
+        let _lock = DirLock::acquire_wait(dir)?;
+        write_index_file(dir, &plan, index_points)?;
+    }
     let grid: Vec<String> = plan.grid.iter().map(|a| a.key.clone()).collect();
-    let index = json!({
-        "format": COLLECTED_FORMAT,
-        "name": plan.name,
-        "seed": plan.seed,
-        "replicas": plan.replicas,
-        "grid": grid,
-        "points": index_points,
-    });
-    write_atomic(
-        &dir.join(files::INDEX),
-        (serde_json::to_string_pretty(&index)? + "\n").as_bytes(),
-    )?;
     if !unfinished.is_empty() {
         let shown: Vec<&str> = unfinished.iter().take(10).map(String::as_str).collect();
         return Err(InputError::new(format!(

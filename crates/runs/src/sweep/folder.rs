@@ -1,16 +1,17 @@
 //! A plan bound to an output folder: the folder's setup (the plan copy, its checks and
 //! `index.json`), each point's folder and configuration file.
 
+use super::files;
 use super::plan::{Base, Plan, PointSpec};
-use super::status::{replica_dirs, replica_state, PointStatus, ReplicaState};
-use super::{files, COLLECTED_FORMAT};
+use super::status::{
+    index_entry, point_status, replica_dirs, write_index_file, Failure, PointStatus,
+};
 use anyhow::{Context, Result};
 use polytube_io::config::RunConfig;
 use polytube_io::error::InputError;
 use polytube_io::fsio::{write_atomic, DirLock, LOCK_FILE};
 use polytube_io::run_files::names;
 use serde_json::json;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// A plan bound to an output folder.
@@ -98,72 +99,48 @@ impl Sweep {
                 write_atomic(&dst, &bytes)?;
             }
         }
-        self.write_index(&BTreeMap::new())?;
+        self.write_index()?;
         Ok(())
     }
 
     /// The point's status, from its files.
     pub fn status(&self, index: usize) -> Result<PointStatus, InputError> {
-        let (_, config) = &self.points[index];
-        let dir = self.point_dir(index);
-        let mut done = 0;
-        let mut started = false;
-        for d in replica_dirs(&dir, self.plan.replicas) {
-            match replica_state(&d, config.dynamics.steps)? {
-                ReplicaState::Done => done += 1,
-                ReplicaState::Resume(_) => started = true,
-                ReplicaState::Fresh => {}
-            }
-        }
-        Ok(if done == self.plan.replicas {
-            PointStatus::Done
-        } else if done > 0 || started {
-            PointStatus::Partial
-        } else {
-            PointStatus::Pending
-        })
+        Ok(self.status_and_failure(index)?.0)
     }
 
-    /// Writes `index.json`: every point with its status from the files, or `failed` and
-    /// the message for those in `failed`.
-    pub fn write_index(&self, failed: &BTreeMap<usize, String>) -> Result<()> {
+    /// The point's status and the first failure recorded among its unfinished replicas.
+    pub fn status_and_failure(
+        &self,
+        index: usize,
+    ) -> Result<(PointStatus, Option<Failure>), InputError> {
+        let (_, config) = &self.points[index];
+        let (status, failure, _) = point_status(
+            &self.point_dir(index),
+            self.plan.replicas,
+            config.dynamics.steps,
+        )?;
+        Ok((status, failure))
+    }
+
+    /// Writes `index.json`: every point with its status from the files (a failed one with
+    /// its error and log).
+    pub fn write_index(&self) -> Result<()> {
         // Under the sweep's lock, so that the statuses read are those of the files when
         // it is written, and the last task to finish writes the last word.
         let _lock = DirLock::acquire_wait(&self.out)?;
-        let mut points = Vec::new();
-        for (spec, _) in &self.points {
-            let mut p = json!({
-                "index": spec.index,
-                "dir": format!("{}/{}", files::POINTS, spec.dir_name),
-                "parameters": spec.params_json(),
-                "seed": spec.seed,
-            });
-            let status = match failed.get(&spec.index) {
-                Some(msg) => {
-                    p["error"] = json!(msg);
-                    "failed".to_string()
+        let points: Vec<_> = self
+            .points
+            .iter()
+            .map(|(spec, _)| match self.status_and_failure(spec.index) {
+                Ok((status, failure)) => index_entry(spec, status.name(), failure.as_ref()),
+                Err(e) => {
+                    let mut p = index_entry(spec, "unreadable", None);
+                    p["error"] = json!(e.to_string());
+                    p
                 }
-                None => match self.status(spec.index) {
-                    Ok(s) => s.name().to_string(),
-                    Err(e) => {
-                        p["error"] = json!(e.to_string());
-                        "unreadable".to_string()
-                    }
-                },
-            };
-            p["status"] = json!(status);
-            points.push(p);
-        }
-        let doc = json!({
-            "format": COLLECTED_FORMAT,
-            "name": self.plan.name,
-            "seed": self.plan.seed,
-            "replicas": self.plan.replicas,
-            "grid": self.plan.grid.iter().map(|a| a.key.clone()).collect::<Vec<_>>(),
-            "points": points,
-        });
-        let text = serde_json::to_string_pretty(&doc)? + "\n";
-        write_atomic(&self.out.join(files::INDEX), text.as_bytes())
+            })
+            .collect();
+        write_index_file(&self.out, &self.plan, points)
     }
 
     /// Prepares a point's folder: writes its `config.toml`, or checks the one there

@@ -3,13 +3,14 @@
 
 use super::folder::Sweep;
 use super::plan::PointSpec;
-use super::status::{replica_dirs, replica_state, ReplicaState};
+use super::status::{replica_dirs, replica_state, Failure, ReplicaState};
 use crate::progress::ProgressFactory;
 use crate::rundir::Summary;
 use crate::schedule::{run_jobs, Job};
 use anyhow::Result;
 use polytube_io::error::InputError;
 use std::collections::BTreeMap;
+use std::ops::Range;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -38,6 +39,23 @@ impl Sweep {
         threads: Option<usize>,
         progress: &dyn ProgressFactory,
     ) -> Result<RunReport> {
+        let parts: Vec<(usize, Range<usize>)> =
+            tasks.iter().map(|&i| (i, 0..self.plan.replicas)).collect();
+        self.run_parts(&parts, threads, progress, None)
+    }
+
+    /// Runs the given replicas of points, `(point, replicas)`, as [`Sweep::run_tasks`]
+    /// runs whole points (a point's report counts the replicas given only). A replica that
+    /// fails leaves a `failure.json` in its run directory with the error and `log`, the
+    /// path of this process's log if it has one (`index.json` and [`super::collect`] show
+    /// the point as failed, with both, until it runs again).
+    pub fn run_parts(
+        &self,
+        parts: &[(usize, Range<usize>)],
+        threads: Option<usize>,
+        progress: &dyn ProgressFactory,
+        log: Option<&str>,
+    ) -> Result<RunReport> {
         struct Pending {
             point: usize,
             replica: usize,
@@ -47,7 +65,8 @@ impl Sweep {
         let mut report = RunReport::default();
         let mut pending = Vec::new();
         let mut pending_points = Vec::new();
-        for &i in tasks {
+        for (i, range) in parts {
+            let i = *i;
             if i >= self.points.len() {
                 return Err(InputError::new(format!(
                     "task {i} does not exist: the plan has {} (0 … {})",
@@ -62,9 +81,11 @@ impl Sweep {
             for (r, d) in replica_dirs(&self.point_dir(i), self.plan.replicas)
                 .into_iter()
                 .enumerate()
+                .filter(|(r, _)| range.contains(r))
             {
                 let state = replica_state(&d, target)?;
                 if state != ReplicaState::Done {
+                    Failure::clear(&d)?;
                     any = true;
                     pending.push(Pending {
                         point: i,
@@ -96,8 +117,24 @@ impl Sweep {
             progress.line(&format!(
                 "polytube sweep: {} of {} point{} already done",
                 report.skipped,
-                tasks.len(),
-                if tasks.len() == 1 { "" } else { "s" }
+                parts.len(),
+                if parts.len() == 1 { "" } else { "s" }
+            ));
+        }
+        let resumed: Vec<u64> = pending
+            .iter()
+            .filter_map(|j| match j.state {
+                ReplicaState::Resume(s) => Some(s),
+                _ => None,
+            })
+            .collect();
+        if let (Some(lo), Some(hi)) = (resumed.iter().min(), resumed.iter().max()) {
+            progress.line(&format!(
+                "polytube sweep: {} replica{} continue from {} checkpoint{} (steps {lo} … {hi})",
+                resumed.len(),
+                if resumed.len() == 1 { "" } else { "s" },
+                if resumed.len() == 1 { "its" } else { "their" },
+                if resumed.len() == 1 { "" } else { "s" },
             ));
         }
         let mut remaining: BTreeMap<usize, AtomicUsize> = BTreeMap::new();
@@ -144,17 +181,28 @@ impl Sweep {
         run_jobs(&jobs, threads, progress.as_ref(), &on_done)?;
         progress.finish();
         let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
-        let mut failed = BTreeMap::new();
         for (point, list) in &results {
             if list.iter().all(|(_, res)| res.is_ok()) {
                 report.finished += 1;
-            } else {
-                let msg = replica_errors(list);
-                failed.insert(*point, msg.clone());
-                report.failed.push((*point, msg));
+                continue;
+            }
+            report.failed.push((*point, replica_errors(list)));
+            if crate::rundir::stop_flag().requested().is_some() {
+                // Stopped on request (a signal: Slurm's scancel, a time limit), not failed.
+                continue;
+            }
+            let dirs = replica_dirs(&self.point_dir(*point), self.plan.replicas);
+            for (r, res) in list {
+                if let Err(e) = res {
+                    let failure = Failure {
+                        error: e.clone(),
+                        log: log.map(str::to_string),
+                    };
+                    failure.write(&dirs[*r])?;
+                }
             }
         }
-        self.write_index(&failed)?;
+        self.write_index()?;
         Ok(report)
     }
 }
