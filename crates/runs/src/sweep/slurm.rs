@@ -305,7 +305,7 @@ pub fn emit_slurm(sweep: &Sweep, plan_path: &Path, opts: &SlurmOptions) -> Resul
     if let Some((spec, config)) = sweep.points.first() {
         let lanes = lanes_for(config.dynamics.precision);
         let r = sweep.plan.replicas;
-        if r % lanes != 0 {
+        if !r.is_multiple_of(lanes) {
             notes.push(format!(
                 "note: replicas = {r} leave {} of the {lanes} lanes of a {} group empty (point {}'s last task); a multiple of {lanes} fills them",
                 lanes - r % lanes,

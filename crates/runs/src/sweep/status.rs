@@ -81,14 +81,17 @@ impl Failure {
     }
 }
 
+/// A point's status, the first failure recorded among its unfinished replicas, and its
+/// finished replicas (index, directory).
+pub(super) type PointFiles = (PointStatus, Option<Failure>, Vec<(usize, PathBuf)>);
+
 /// A point's status from the files of its replicas' run directories (runs of `target`
-/// steps), the first failure recorded among the unfinished ones, and the finished
-/// replicas (index, directory).
+/// steps), with its failure and finished replicas ([`PointFiles`]).
 pub(super) fn point_status(
     point_dir: &Path,
     replicas: usize,
     target: u64,
-) -> Result<(PointStatus, Option<Failure>, Vec<(usize, PathBuf)>), InputError> {
+) -> Result<PointFiles, InputError> {
     let mut done = Vec::new();
     let mut started = false;
     let mut failure = None;
