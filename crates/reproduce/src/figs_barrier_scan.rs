@@ -185,7 +185,8 @@ pub(crate) fn umbrella_point(
 ) -> Result<(Value, Option<UmbrellaReport>)> {
     let folder = ctx.runs.join(folder);
     std::fs::create_dir_all(&folder)?;
-    let plan = UmbrellaPlan::from_text(text, name, &folder, name)?;
+    let text = ctx.plan_text(text);
+    let plan = UmbrellaPlan::from_text(&text, name, &folder, name)?;
     let out = folder.join(name);
     let start = Instant::now();
     if run == Runs::ToTheEnd {
@@ -287,7 +288,13 @@ pub fn barrier_scan(ctx: &Ctx) -> Result<Value> {
         .join("barrier-scan")
         .join(format!("plain-N{n0}-T3"));
     let t0 = Instant::now();
-    ensure_run(&plain_dir, &plain_cfg, 1, ctx.threads, ctx.progress)?;
+    ensure_run(
+        &plain_dir,
+        &ctx.config(&plain_cfg),
+        1,
+        ctx.threads,
+        ctx.progress,
+    )?;
     let plain_wall = t0.elapsed().as_secs_f64();
 
     let mut t_rows = Vec::new();

@@ -500,7 +500,10 @@ fn mobility(ctx: &Ctx, run: Runs) -> Result<Vec<Mobility>> {
     std::fs::create_dir_all(&ctx.runs)
         .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
     let plan_path = ctx.runs.join(format!("{name}.toml"));
-    polytube_io::fsio::write_atomic(&plan_path, diffusion_plan(ctx.fidelity).as_bytes())?;
+    polytube_io::fsio::write_atomic(
+        &plan_path,
+        ctx.plan_text(&diffusion_plan(ctx.fidelity)).as_bytes(),
+    )?;
     let folder = ctx.runs.join(name);
     if run == Runs::AsTheyStand && !folder.is_dir() {
         return Ok(Vec::new());
@@ -508,11 +511,7 @@ fn mobility(ctx: &Ctx, run: Runs) -> Result<Vec<Mobility>> {
     let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&folder))?;
     let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
     if run == Runs::ToTheEnd {
-        sweep.setup()?;
-        let rep = sweep.run_tasks(&tasks, ctx.threads, ctx.progress)?;
-        if let Some((i, m)) = rep.failed.first() {
-            anyhow::bail!("point {i} of {name} failed: {m}");
-        }
+        ctx.run_sweep(&sweep, &plan_path)?;
     }
     let mut out = Vec::new();
     for i in tasks {
