@@ -2,12 +2,14 @@
 //! renamed over the target, so that a kill at any moment leaves either the old file or
 //! the new one, never a torn one. Appended files (trajectories, time series) are synced
 //! before each checkpoint, which records their lengths; a resumed run truncates them back
-//! to those lengths.
+//! to those lengths. No file is ever opened for writing through a symbolic link
+//! ([`open_no_follow`]; a rename replaces a link, never its target).
 
 use anyhow::{Context, Result};
 use std::collections::HashMap;
 use std::fs::{self, File, OpenOptions};
 use std::io::Write;
+use std::os::unix::fs::OpenOptionsExt;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock, Weak};
@@ -17,8 +19,8 @@ use std::sync::{Arc, Mutex, OnceLock, Weak};
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = tmp_path(path);
     let written = (|| -> Result<()> {
-        let mut f =
-            File::create(&tmp).with_context(|| format!("cannot create `{}`", path.display()))?;
+        let mut f = open_no_follow(OpenOptions::new().write(true).create_new(true), &tmp)
+            .with_context(|| format!("cannot create `{}`", path.display()))?;
         f.write_all(bytes)
             .and_then(|()| f.sync_all())
             .with_context(|| format!("cannot write `{}`", path.display()))?;
@@ -65,13 +67,42 @@ pub fn is_tmp_of(name: &str, target: &str) -> bool {
     digits(parts.next()) && digits(parts.next()) && parts.next().is_none()
 }
 
+/// Opens `path` with `options` without following a symbolic link in its place: a link
+/// there is an error naming it (an [`crate::error::InputError`]), so that a write never
+/// lands in the file the link points to.
+pub fn open_no_follow(options: &mut OpenOptions, path: &Path) -> Result<File> {
+    match options.custom_flags(libc::O_NOFOLLOW).open(path) {
+        Ok(f) => Ok(f),
+        Err(e) if e.raw_os_error() == Some(libc::ELOOP) => {
+            Err(crate::error::InputError::new(format!(
+                "`{}` is a symbolic link, which polytube never writes through: remove it or choose another directory",
+                path.display()
+            ))
+            .into())
+        }
+        Err(e) => Err(e).with_context(|| format!("cannot open `{}`", path.display())),
+    }
+}
+
+/// Creates (or truncates) `path` for writing, without following a symbolic link there
+/// ([`open_no_follow`]).
+pub fn create_no_follow(path: &Path) -> Result<File> {
+    open_no_follow(
+        OpenOptions::new().write(true).create(true).truncate(true),
+        path,
+    )
+}
+
 /// The name of the lock file of a directory held by a polytube process.
 pub const LOCK_FILE: &str = ".polytube.lock";
 
 /// An advisory lock on a directory: `DIR/.polytube.lock`, holding the pid of the process,
 /// locked with the operating system's file lock (flock) for as long as any clone of the
-/// guard lives. The operating system releases it when the process ends, however it ends
-/// (kill -9 included). Taking the lock of a directory this process already holds returns
+/// guard lives, and removed when the last clone is dropped (a taker that locked the file
+/// just before its removal sees that the path no longer names its file and takes the
+/// lock again). The operating system releases the lock when the process ends, however it
+/// ends (kill -9 included); the file a killed process leaves behind is harmless: the next
+/// taker locks it. Taking the lock of a directory this process already holds returns
 /// the same lock, so nested callers (a run inside a reproduction) do not lock themselves
 /// out.
 #[derive(Clone, Debug)]
@@ -91,6 +122,21 @@ impl Drop for LockInner {
         if held.get(&self.key).is_some_and(|w| w.strong_count() == 0) {
             held.remove(&self.key);
         }
+        // Still holding the lock: remove the file if the path names it.
+        let path = self.key.join(LOCK_FILE);
+        if same_file(&self._file, &path) {
+            let _ = fs::remove_file(&path);
+        }
+    }
+}
+
+/// Whether `path` names the open file `file` (the same device and inode), not following
+/// a symbolic link.
+fn same_file(file: &File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), fs::symlink_metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
     }
 }
 
@@ -131,34 +177,43 @@ impl DirLock {
             return Ok(DirLock { _inner: inner });
         }
         let path = dir.join(LOCK_FILE);
-        let mut file = OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .read(true)
-            .write(true)
-            .open(&path)
+        let mut file = loop {
+            let file = open_no_follow(
+                OpenOptions::new()
+                    .create(true)
+                    .truncate(false)
+                    .read(true)
+                    .write(true),
+                &path,
+            )
             .with_context(|| format!("cannot open the lock file `{}`", path.display()))?;
-        if wait {
-            drop(held);
-            file.lock()
-                .with_context(|| format!("cannot lock `{}`", path.display()))?;
-            held = held_locks().lock().unwrap_or_else(|p| p.into_inner());
-        } else {
-            match file.try_lock() {
-                Ok(()) => {}
-                Err(std::fs::TryLockError::WouldBlock) => {
-                    anyhow::bail!(crate::error::InputError::new(format!(
-                        "`{}` is in use by {} (its lock `{}` is held): wait for it to finish, or choose another directory",
-                        dir.display(),
-                        holder(&path),
-                        path.display()
-                    )));
-                }
-                Err(std::fs::TryLockError::Error(e)) => {
-                    return Err(e).with_context(|| format!("cannot lock `{}`", path.display()));
+            if wait {
+                drop(held);
+                file.lock()
+                    .with_context(|| format!("cannot lock `{}`", path.display()))?;
+                held = held_locks().lock().unwrap_or_else(|p| p.into_inner());
+            } else {
+                match file.try_lock() {
+                    Ok(()) => {}
+                    Err(std::fs::TryLockError::WouldBlock) => {
+                        anyhow::bail!(crate::error::InputError::new(format!(
+                            "`{}` is in use by {} (its lock `{}` is held): wait for it to finish, or choose another directory",
+                            dir.display(),
+                            holder(&path),
+                            path.display()
+                        )));
+                    }
+                    Err(std::fs::TryLockError::Error(e)) => {
+                        return Err(e).with_context(|| format!("cannot lock `{}`", path.display()));
+                    }
                 }
             }
-        }
+            // The holder before may have removed the file after this one opened it: then
+            // the lock is on a file no longer at the path, and is taken again.
+            if same_file(&file, &path) {
+                break file;
+            }
+        };
         file.set_len(0)
             .and_then(|()| file.write_all(format!("{}\n", std::process::id()).as_bytes()))
             .with_context(|| format!("cannot write `{}`", path.display()))?;
@@ -204,13 +259,14 @@ pub fn sync_dir(path: &Path) {
 /// and it does not exist). Errors if the file is shorter than `len`: then it was not the
 /// file the checkpoint saw.
 pub fn open_truncated(path: &Path, len: u64) -> Result<File> {
-    let f = OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .read(true)
-        .write(true)
-        .open(path)
-        .with_context(|| format!("cannot open `{}`", path.display()))?;
+    let f = open_no_follow(
+        OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .read(true)
+            .write(true),
+        path,
+    )?;
     let have = f
         .metadata()
         .with_context(|| format!("cannot read `{}`", path.display()))?
@@ -227,6 +283,34 @@ pub fn open_truncated(path: &Path, len: u64) -> Result<File> {
         .and_then(|()| f.seek(std::io::SeekFrom::End(0)).map(drop))
         .with_context(|| format!("cannot truncate `{}` to {len} bytes", path.display()))?;
     Ok(f)
+}
+
+/// The most bytes a configuration file, a sweep plan or an umbrella plan may have (4 MiB):
+/// [`read_text_limited`] refuses a longer file before reading more of it.
+pub const MAX_TEXT_BYTES: u64 = 4 << 20;
+
+/// Reads the text file `path`, refusing a file (or a device that never ends, such as
+/// `/dev/zero`) longer than `limit` bytes after reading `limit + 1` of it: the error's
+/// message names the limit ("larger than 4 MiB, the most this file may have").
+pub fn read_text_limited(path: &Path, limit: u64) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    File::open(path)?
+        .take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        let size = if limit % (1 << 20) == 0 {
+            format!("{} MiB", limit >> 20)
+        } else {
+            format!("{limit} bytes")
+        };
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than {size}, the most this file may have"),
+        ));
+    }
+    String::from_utf8(bytes)
+        .map_err(|_| std::io::Error::new(std::io::ErrorKind::InvalidData, "not UTF-8 text"))
 }
 
 /// 64-bit FNV-1a hash, to detect a corrupted checkpoint.

@@ -3,21 +3,29 @@
 //!
 //! A checkpoint file is the [`crate::checkpoint`] container of a [`RunState`]: an 8-byte
 //! magic that names its format, the payload and the FNV-1a hash of the payload (little
-//! endian), so a cut or altered file is refused. Written today: `PTUBECK2`, the payload in
-//! postcard 1's documented, stable wire format (f64 as their eight little-endian bytes, so
-//! a resumed run continues bit for bit). Still read: `PTUBECK1`, the payload in bincode 1
-//! (checkpoints of earlier versions resume). A golden test pins the bytes of a known
-//! state, so a dependency that changed the encoding would fail it.
+//! endian), so a cut or altered file is refused. Written: `PTUBECK2` for a run without a
+//! bias, the payload in postcard 1's documented, stable wire format (f64 as their eight
+//! little-endian bytes, so a resumed run continues bit for bit); `PTUBECK3` for a run
+//! under a `[bias]`, the same payload followed by the bias's `BiasParams` (its kind, k and
+//! φ0), so that `--resume` refuses a changed restraint. A `PTUBECK2` file reads as a run
+//! without a bias. Still read: `PTUBECK1`, the payload in bincode 1 (checkpoints of
+//! earlier versions resume, as runs without a bias). A golden test pins the bytes of a
+//! known state, so a dependency that changed the encoding would fail it.
 
 use crate::checkpoint::{self, OpenError, PayloadError};
 use anyhow::{anyhow, Context, Result};
+use polytube_core::bias::BiasParams;
 use polytube_core::dynamics::Checkpoint;
 use polytube_core::energy::EnergyTerms;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Magic bytes that open a checkpoint file of the format written today (postcard 1).
+/// Magic bytes that open a checkpoint file of a run without a bias (postcard 1).
 const MAGIC: &[u8; 8] = b"PTUBECK2";
+
+/// Magic bytes that open a checkpoint file of a run under a bias: the payload of
+/// [`MAGIC`] followed by the [`BiasParams`].
+const MAGIC_BIASED: &[u8; 8] = b"PTUBECK3";
 
 /// Magic bytes of the first format (bincode 1), still read.
 const MAGIC_V1: &[u8; 8] = b"PTUBECK1";
@@ -41,12 +49,22 @@ pub struct RunState {
     pub phi_first: Option<f64>,
     /// Sum and count of the kinetic temperatures of the rows written, for the summary.
     pub tkin: (f64, u64),
+    /// The bias the run is under (`None`: no `[bias]`, or `kind = "none"`). Not part of
+    /// the payload of a `PTUBECK2` file: [`RunState::encode`] writes it after the state,
+    /// behind `PTUBECK3`, so that a run without a bias keeps its bytes.
+    #[serde(skip)]
+    pub bias: Option<BiasParams>,
 }
 
 impl RunState {
-    /// Encodes as magic, postcard payload, FNV-1a hash of the payload.
+    /// Encodes as magic, postcard payload, FNV-1a hash of the payload: `PTUBECK2` and the
+    /// state without a bias, `PTUBECK3` and the state followed by its bias with one.
     pub fn encode(&self) -> Result<Vec<u8>> {
-        checkpoint::seal(MAGIC, self).context("cannot encode the checkpoint")
+        match &self.bias {
+            None => checkpoint::seal(MAGIC, self),
+            Some(b) => checkpoint::seal(MAGIC_BIASED, &(self, b)),
+        }
+        .context("cannot encode the checkpoint")
     }
 
     /// Decodes what [`RunState::encode`] wrote; an error names the file if it is not a
@@ -54,7 +72,7 @@ impl RunState {
     pub fn decode(bytes: &[u8], origin: &Path) -> Result<RunState> {
         let o = origin.display();
         let (magic, payload) =
-            checkpoint::open(bytes, &[MAGIC, MAGIC_V1]).map_err(|e| match e {
+            checkpoint::open(bytes, &[MAGIC, MAGIC_BIASED, MAGIC_V1]).map_err(|e| match e {
                 OpenError::NotACheckpoint => anyhow!("`{o}` is not a polytube checkpoint"),
                 OpenError::Checksum => anyhow!("`{o}` is corrupt (checksum mismatch)"),
             })?;
@@ -62,14 +80,21 @@ impl RunState {
             return bincode::deserialize(payload)
                 .with_context(|| format!("`{o}` cannot be decoded"));
         }
-        checkpoint::from_payload(payload).map_err(|e| match e {
+        let cannot = |e| match e {
             PayloadError::Decode(e) => {
                 anyhow::Error::new(e).context(format!("`{o}` cannot be decoded"))
             }
             PayloadError::Trailing(n) => {
                 anyhow!("`{o}` cannot be decoded: {n} bytes after the state")
             }
-        })
+        };
+        if &magic == MAGIC_BIASED {
+            let (mut state, bias): (RunState, BiasParams) =
+                checkpoint::from_payload(payload).map_err(cannot)?;
+            state.bias = Some(bias);
+            return Ok(state);
+        }
+        checkpoint::from_payload(payload).map_err(cannot)
     }
 
     /// Reads a checkpoint file.
@@ -143,6 +168,7 @@ mod tests {
             phi_last: Some(-0.25),
             phi_first: None,
             tkin: (29.5, 10),
+            bias: None,
         }
     }
 
@@ -210,6 +236,31 @@ mod tests {
         padded.extend_from_slice(&fnv1a(&payload).to_le_bytes());
         let e = RunState::decode(&padded, Path::new("c")).unwrap_err();
         assert!(e.to_string().contains("after the state"), "{e}");
+    }
+
+    #[test]
+    fn a_biased_run_keeps_its_bias_and_an_unbiased_one_its_bytes() {
+        let mut s = state();
+        let plain = s.encode().unwrap();
+        assert_eq!(&plain[..8], b"PTUBECK2");
+        assert!(RunState::decode(&plain, Path::new("c"))
+            .unwrap()
+            .bias
+            .is_none());
+        s.bias = Some(BiasParams {
+            k: 40.0,
+            phi0: 0.25,
+            ..BiasParams::default()
+        });
+        let biased = s.encode().unwrap();
+        assert_eq!(&biased[..8], b"PTUBECK3");
+        let back = RunState::decode(&biased, Path::new("c")).unwrap();
+        assert_eq!(back.bias, s.bias);
+        same(&back, &s);
+        // The state's bytes are those of the unbiased file, the bias after them.
+        assert_eq!(biased[8..plain.len() - 8], plain[8..plain.len() - 8]);
+        let e = RunState::decode(&biased[..biased.len() - 1], Path::new("c")).unwrap_err();
+        assert!(e.to_string().contains("corrupt"), "{e}");
     }
 
     /// The bytes of a known state, pinned: a change of the encoding (a dependency's

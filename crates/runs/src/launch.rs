@@ -39,6 +39,18 @@ pub fn check_threads(threads: Option<usize>) -> Result<Option<usize>, InputError
     Ok(Some(t))
 }
 
+/// Checks a `--replicas` value: from 1 to [`crate::sweep::MAX_REPLICAS`] (each replica is
+/// a folder, checked before any is made).
+pub fn check_replicas(replicas: usize) -> Result<usize, InputError> {
+    let max = crate::sweep::MAX_REPLICAS;
+    if replicas == 0 || replicas > max {
+        return Err(InputError::new(format!(
+            "--replicas {replicas}: expected an integer from 1 to {max}"
+        )));
+    }
+    Ok(replicas)
+}
+
 /// A replica of a planned run: its directory, index, and whether it resumes.
 pub type Planned = (PathBuf, u64, bool);
 
@@ -115,33 +127,119 @@ fn is_own_config(path: &Path) -> bool {
         .is_some_and(|t| t == text)
 }
 
+/// The first `limit` bytes of `path` (fewer if it is shorter), empty if it cannot be read.
+fn head(path: &Path, limit: u64) -> Vec<u8> {
+    use std::io::Read;
+    let mut buf = Vec::new();
+    let _ = std::fs::File::open(path).and_then(|f| f.take(limit).read_to_end(&mut buf));
+    buf
+}
+
+/// Whether the run file `name` at `path` (a regular file) holds what polytube writes there:
+/// a `config.toml` in the resolved form, the checkpoint's magic, the time series' header,
+/// XYZ frames of a run, a run's summary; trajectories and time series may be empty (a run
+/// stopped at once), and temporaries are polytube's by their names.
+fn is_own_content(path: &Path, name: &str) -> bool {
+    let first_lines = |text: &[u8], n: usize| -> Vec<String> {
+        String::from_utf8_lossy(text)
+            .lines()
+            .take(n)
+            .map(str::to_string)
+            .collect()
+    };
+    match name {
+        names::CONFIG => is_own_config(path),
+        names::CHECKPOINT => head(path, 8).starts_with(b"PTUBECK"),
+        names::TIMESERIES => {
+            let h = head(path, 4096);
+            let header = polytube_io::run_files::timeseries_header();
+            let first = first_lines(&h, 1);
+            h.is_empty()
+                || first.first().is_some_and(|l| {
+                    format!("{l}\n") == header
+                        || format!("{l}\n") == header.replace('\n', ",bias\n")
+                })
+        }
+        names::TRAJECTORY | names::FINAL => {
+            let h = head(path, 4096);
+            let lines = first_lines(&h, 2);
+            (h.is_empty() && name == names::TRAJECTORY)
+                || (lines.len() == 2
+                    && lines[0].trim().parse::<u64>().is_ok()
+                    && lines[1].contains("Properties=species:S:1:pos:R:3")
+                    && lines[1].contains("Step="))
+        }
+        names::SUMMARY => serde_json::from_slice::<serde_json::Value>(&head(path, 1 << 20))
+            .ok()
+            .is_some_and(|v| {
+                ["steps", "energy", "rings"]
+                    .iter()
+                    .all(|k| v.get(k).is_some())
+            }),
+        _ => RUN_FILES.iter().any(|f| is_tmp_of(name, f)),
+    }
+}
+
 /// Removes polytube's files from the folder `dir` (a run or replica folder) for
 /// `--force`, by name, and nothing else; replica folders inside are emptied the same way
-/// and removed when nothing else was in them. A `config.toml` that polytube did not write
-/// is refused, not removed.
+/// and removed when nothing else was in them. A run file that polytube did not write (its
+/// content is not what polytube writes there, [`is_own_content`]) or a symbolic link in
+/// a run file's place is refused, not removed, before anything is removed.
 fn remove_own_files(dir: &Path, top: bool) -> Result<()> {
-    let cfg = dir.join(names::CONFIG);
-    if cfg.exists() && !is_own_config(&cfg) {
-        return Err(InputError::new(format!(
-            "`{}` was not written by polytube: --force keeps it; move it away or choose another --out",
-            cfg.display()
-        ))
-        .into());
-    }
-    let entries =
-        std::fs::read_dir(dir).with_context(|| format!("cannot read `{}`", dir.display()))?;
-    for e in entries {
-        let e = e.with_context(|| format!("cannot read `{}`", dir.display()))?;
-        let name = e.file_name().to_string_lossy().into_owned();
+    refuse_foreign_files(dir, top)?;
+    remove_checked_files(dir, top)
+}
+
+/// The entries of the folder `dir`: name, path and type (of the entry itself, a symbolic
+/// link not followed).
+fn entries(dir: &Path) -> Result<Vec<(String, PathBuf, std::fs::FileType)>> {
+    let cannot = || format!("cannot read `{}`", dir.display());
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).with_context(cannot)? {
+        let e = e.with_context(cannot)?;
         let path = e.path();
         let kind = e
             .file_type()
             .with_context(|| format!("cannot read `{}`", path.display()))?;
+        out.push((e.file_name().to_string_lossy().into_owned(), path, kind));
+    }
+    Ok(out)
+}
+
+/// The refusal of `--force` in `dir` (and its replica folders when `top`): the first run
+/// file that polytube did not write, or a symbolic link in the place of one.
+fn refuse_foreign_files(dir: &Path, top: bool) -> Result<()> {
+    for (name, path, kind) in entries(dir)? {
+        if !is_own_file(&name) {
+            if top && kind.is_dir() && is_replica_name(&name) {
+                refuse_foreign_files(&path, false)?;
+            }
+            continue;
+        }
+        let why = if kind.is_symlink() {
+            "is a symbolic link, which polytube never writes through"
+        } else if kind.is_file() && (name == LOCK_FILE || is_own_content(&path, &name)) {
+            continue;
+        } else {
+            "was not written by polytube"
+        };
+        return Err(InputError::new(format!(
+            "`{}` {why}: --force keeps it; move it away or choose another --out",
+            path.display()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+/// [`remove_own_files`] once [`refuse_foreign_files`] found nothing to refuse.
+fn remove_checked_files(dir: &Path, top: bool) -> Result<()> {
+    for (name, path, kind) in entries(dir)? {
         if kind.is_file() && is_own_file(&name) && name != LOCK_FILE {
             std::fs::remove_file(&path)
                 .with_context(|| format!("cannot remove `{}`", path.display()))?;
         } else if top && kind.is_dir() && is_replica_name(&name) {
-            remove_own_files(&path, false)?;
+            remove_checked_files(&path, false)?;
             let rest = std::fs::read_dir(&path)
                 .with_context(|| format!("cannot read `{}`", path.display()))?
                 .filter_map(|e| e.ok())
@@ -320,7 +418,7 @@ pub fn plan_resume(dir: &Path, sets: &[String]) -> Result<(RunConfig, Vec<Planne
         let has = cp.exists();
         if has {
             let state = RunState::read(&cp).map_err(|e| InputError::new(format!("{e:#}")))?;
-            crate::rundir::check_checkpoint(&config, &state.sim, r as u64, &cp)?;
+            crate::rundir::check_checkpoint(&config, &state, r as u64, &cp)?;
             check_intervals(&d, &config, &state)?;
         }
         jobs.push((d, r as u64, has));

@@ -15,7 +15,8 @@
 //! writes exactly the frames and rows an uninterrupted run would have.
 
 use anyhow::{Context, Result};
-use polytube_core::dynamics::{Checkpoint, Simulation};
+use polytube_core::bias::BiasParams;
+use polytube_core::dynamics::Simulation;
 use polytube_core::energy::EnergyTerms;
 use polytube_core::ensemble::Ensemble;
 /// The stop request a run reads (the core's, one type for every layer).
@@ -23,7 +24,7 @@ pub use polytube_core::observe::StopFlag;
 use polytube_core::observe::{Flow, Frame, Observer, OnReplica};
 use polytube_io::config::RunConfig;
 use polytube_io::error::{InputError, Interrupted};
-use polytube_io::fsio::{open_truncated, write_atomic};
+use polytube_io::fsio::{create_no_follow, open_truncated, write_atomic};
 use polytube_io::run_files::{names, timeseries_header, RunState, PHI_MIN_RHO};
 use polytube_io::xyz::{format_frame, FrameOut, Precision, Species};
 use serde::Serialize;
@@ -115,7 +116,8 @@ impl Outputs {
     pub fn create(dir: &Path, config: &RunConfig) -> Result<Outputs> {
         let open = |name: &str| -> Result<BufWriter<File>> {
             let p = dir.join(name);
-            let f = File::create(&p).with_context(|| format!("cannot create `{}`", p.display()))?;
+            let f =
+                create_no_follow(&p).with_context(|| format!("cannot create `{}`", p.display()))?;
             Ok(BufWriter::new(f))
         };
         let mut out = Outputs {
@@ -249,6 +251,7 @@ impl Outputs {
             phi_last: self.phi_last,
             phi_first: self.phi_first,
             tkin: self.tkin,
+            bias: self.config.bias.clone(),
         };
         write_atomic(&self.dir.join(names::CHECKPOINT), &state.encode()?)?;
         self.last_checkpoint = Instant::now();
@@ -634,8 +637,8 @@ fn start(
     if resume {
         let path = dir.join(names::CHECKPOINT);
         let st = RunState::read(&path).map_err(|e| InputError::new(format!("{e:#}")))?;
+        check_checkpoint(config, &st, replica, &path)?;
         let mut cp = st.sim.clone();
-        check_checkpoint(config, &cp, replica, &path)?;
         cp.dynamics.steps = config.dynamics.steps;
         let sim = Simulation::from_checkpoint(cp)
             .and_then(|s| s.with_bias(bias))
@@ -695,15 +698,19 @@ pub fn run_replica(
     })
 }
 
+/// The refusal of a change on `--resume`: which values may change.
+const MAY_CHANGE: &str = "only dynamics.steps, output.checkpoint_every, output.checkpoint_seconds and output.progress may change on --resume";
+
 /// Checks that the checkpoint at `path` belongs to `config` (every model and dynamics
-/// value but `dynamics.steps`, which may grow but not fall below the steps done) and to
-/// replica `replica`; a difference is refused naming the key and both values.
+/// value but `dynamics.steps`, which may grow but not fall below the steps done, and the
+/// bias) and to replica `replica`; a difference is refused naming the key and both values.
 pub fn check_checkpoint(
     config: &RunConfig,
-    cp: &Checkpoint,
+    state: &RunState,
     replica: u64,
     path: &Path,
 ) -> Result<(), InputError> {
+    let cp = &state.sim;
     let origin = path.with_file_name(names::CONFIG);
     if cp.replica != replica {
         return Err(InputError::new(format!(
@@ -738,7 +745,7 @@ pub fn check_checkpoint(
             if a != b {
                 let show = |v: Option<&toml::Value>| v.map_or("nothing".into(), |v| v.to_string());
                 return Err(InputError::new(format!(
-                    "`{}` gives {section}.{key} = {}, but the run was made with {} (its checkpoint `{}`): only dynamics.steps, output.checkpoint_every, output.checkpoint_seconds and output.progress may change on --resume",
+                    "`{}` gives {section}.{key} = {}, but the run was made with {} (its checkpoint `{}`): {MAY_CHANGE}",
                     origin.display(),
                     show(b),
                     show(a),
@@ -747,6 +754,7 @@ pub fn check_checkpoint(
             }
         }
     }
+    check_bias(config, state, path)?;
     if cp.model != config.model {
         return Err(InputError::new(format!(
             "`{}` does not belong to the model of `{}`",
@@ -767,6 +775,75 @@ pub fn check_checkpoint(
     full.dynamics.steps = config.dynamics.steps;
     full.validate()
         .map_err(|e| InputError::new(format!("`{}`: {e}", path.display())))
+}
+
+/// A bias as the refusals name it: `kind = "umbrella", k = 40, phi0 = 0.25`, or "no bias".
+fn show_bias(b: Option<&BiasParams>) -> String {
+    b.map_or("no bias".into(), |b| {
+        format!(
+            "kind = \"{}\", k = {:?}, phi0 = {:?}",
+            b.kind.name(),
+            b.k,
+            b.phi0
+        )
+    })
+}
+
+/// Whether the time series of the run holds a `bias` column: its header, read within its
+/// first 4 KiB.
+fn has_bias_column(timeseries: &Path) -> bool {
+    use std::io::Read;
+    let mut head = Vec::new();
+    let read = File::open(timeseries).and_then(|f| f.take(4096).read_to_end(&mut head));
+    read.is_ok()
+        && head
+            .split(|&b| b == b'\n')
+            .next()
+            .is_some_and(|h| h.ends_with(b",bias"))
+}
+
+/// Checks that `config`'s `[bias]` is the one the run was made under, which the checkpoint
+/// records. A checkpoint of a version that did not record it reads as "no bias"; if the
+/// run's time series has a `bias` column all the same, the run was biased and the
+/// configuration's bias is taken as the run's (it cannot be checked).
+fn check_bias(config: &RunConfig, state: &RunState, path: &Path) -> Result<(), InputError> {
+    let (had, has) = (state.bias.as_ref(), config.bias.as_ref());
+    if had == has
+        || (had.is_none()
+            && has.is_some()
+            && has_bias_column(&path.with_file_name(names::TIMESERIES)))
+    {
+        return Ok(());
+    }
+    let what = match (had, has) {
+        (Some(a), Some(b)) => {
+            let (a, b) = (toml::Value::try_from(a).ok(), toml::Value::try_from(b).ok());
+            let key = ["kind", "k", "phi0"]
+                .into_iter()
+                .find(|k| a.as_ref().and_then(|t| t.get(k)) != b.as_ref().and_then(|t| t.get(k)))
+                .unwrap_or("k");
+            let show = |v: &Option<toml::Value>| {
+                v.as_ref()
+                    .and_then(|t| t.get(key))
+                    .map_or("nothing".into(), |v| v.to_string())
+            };
+            format!(
+                "gives bias.{key} = {}, but the run was made with {}",
+                show(&b),
+                show(&a)
+            )
+        }
+        _ => format!(
+            "gives {}, but the run was made with {}",
+            show_bias(has),
+            show_bias(had)
+        ),
+    };
+    Err(InputError::new(format!(
+        "`{}` {what} (its checkpoint `{}`): {MAY_CHANGE}",
+        path.with_file_name(names::CONFIG).display(),
+        path.display()
+    )))
 }
 
 #[cfg(test)]

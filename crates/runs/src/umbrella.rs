@@ -593,7 +593,7 @@ pub fn plain_estimate(dirs: &[PathBuf], discard: f64, bins: usize) -> Result<Pla
 /// `umbrella.toml`), with the plain histogram of the unbiased runs `plain`, if any.
 pub fn analyze(dir: &Path, plain: &[PathBuf]) -> Result<UmbrellaReport> {
     let plan_path = dir.join(files::PLAN);
-    let plan = std::fs::read_to_string(&plan_path)
+    let plan = polytube_io::fsio::read_text_limited(&plan_path, polytube_io::fsio::MAX_TEXT_BYTES)
         .map_err(|e| InputError::new(format!("cannot read `{}`: {e}", plan_path.display())))
         .and_then(|text| {
             UmbrellaPlan::parse(&text, &plan_path.display().to_string(), dir, "umbrella")

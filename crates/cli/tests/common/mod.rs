@@ -56,3 +56,49 @@ pub fn wobble_plan(name: &str, replicas: usize, seed: u64, steps: u64, grid: &[&
         grid.join("\n")
     )
 }
+
+/// `polytube run` of the default preset with N = 2 into `dir`: `steps` steps, a checkpoint
+/// every 100, a time-series row every 10 and a frame every 50 steps, and the `--set`
+/// assignments `extra`.
+pub fn small_run_with(dir: &Path, steps: u64, extra: &[&str]) -> Output {
+    let steps = format!("dynamics.steps={steps}");
+    let mut args = vec![
+        "run",
+        "--set",
+        "model.N=2",
+        "--set",
+        &steps,
+        "--set",
+        "output.checkpoint_every=100",
+        "--set",
+        "output.timeseries_every=10",
+        "--set",
+        "output.trajectory_every=50",
+    ];
+    for e in extra {
+        args.extend(["--set", e]);
+    }
+    let out = s(dir);
+    args.extend(["--out", &out]);
+    polytube(&args)
+}
+
+/// A run of the default preset with N = 3 under the umbrella bias k = 40, φ0 = 0.5, 200
+/// steps, into `dir` (asserted to succeed).
+pub fn biased_run(dir: &Path) {
+    ok(&polytube(&[
+        "run",
+        "--set",
+        "model.N=3",
+        "--set",
+        "dynamics.steps=200",
+        "--set",
+        "output.progress=false",
+        "--set",
+        "bias.k=40",
+        "--set",
+        "bias.phi0=0.5",
+        "--out",
+        &s(dir),
+    ]));
+}

@@ -33,15 +33,26 @@ impl RunConfig {
         preset: Option<&str>,
         sets: &[S],
     ) -> Result<RunConfig, ConfigError> {
+        RunConfig::resolve_named(file, preset, sets).map(|(config, _)| config)
+    }
+
+    /// [`RunConfig::resolve`], with the name of the preset the configuration starts from
+    /// (`None`: a file without a `preset` key, on the built-in defaults).
+    pub fn resolve_named<S: AsRef<str>>(
+        file: Option<&Path>,
+        preset: Option<&str>,
+        sets: &[S],
+    ) -> Result<(RunConfig, Option<String>), ConfigError> {
         match file {
-            None => RunConfig::resolve_text(None, preset, sets),
+            None => RunConfig::resolve_text_named(None, preset, sets),
             Some(path) => {
                 let name = path.display().to_string();
-                let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read {
-                    path: name.clone(),
-                    reason: io_reason(&e),
-                })?;
-                RunConfig::resolve_text(Some((&text, &name)), preset, sets)
+                let text = crate::fsio::read_text_limited(path, crate::fsio::MAX_TEXT_BYTES)
+                    .map_err(|e| ConfigError::Read {
+                        path: name.clone(),
+                        reason: io_reason(&e),
+                    })?;
+                RunConfig::resolve_text_named(Some((&text, &name)), preset, sets)
             }
         }
     }
@@ -52,6 +63,15 @@ impl RunConfig {
         preset: Option<&str>,
         sets: &[S],
     ) -> Result<RunConfig, ConfigError> {
+        RunConfig::resolve_text_named(file, preset, sets).map(|(config, _)| config)
+    }
+
+    /// [`RunConfig::resolve_text`], with the name of the preset it starts from.
+    fn resolve_text_named<S: AsRef<str>>(
+        file: Option<(&str, &str)>,
+        preset: Option<&str>,
+        sets: &[S],
+    ) -> Result<(RunConfig, Option<String>), ConfigError> {
         let parsed = match file {
             Some((text, origin)) => Some(parse_file(text, origin)?),
             None => None,
@@ -91,7 +111,7 @@ impl RunConfig {
         }
         config.bias_off_is_none();
         config.validate_with(&prov)?;
-        Ok(config)
+        Ok((config, base_preset.map(|(name, _)| name)))
     }
 
     /// Applies one `--set table.key=value` override. The value is read as TOML

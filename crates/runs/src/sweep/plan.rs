@@ -274,13 +274,14 @@ impl PlanFile {
     /// Reads `path`; `default_stem` names a plan whose path has no stem. The error is the
     /// reason alone (without the OS error number).
     pub(crate) fn read(path: &Path, default_stem: &str) -> Result<PlanFile, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            e.to_string()
-                .split(" (os error")
-                .next()
-                .unwrap_or("unreadable")
-                .to_string()
-        })?;
+        let text = polytube_io::fsio::read_text_limited(path, polytube_io::fsio::MAX_TEXT_BYTES)
+            .map_err(|e| {
+                e.to_string()
+                    .split(" (os error")
+                    .next()
+                    .unwrap_or("unreadable")
+                    .to_string()
+            })?;
         Ok(PlanFile {
             text,
             origin: path.display().to_string(),
