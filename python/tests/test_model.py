@@ -43,9 +43,9 @@ def test_defaults_are_the_core_defaults():
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"P": 4}, "`model.P` = 4: expected an integer ≥ 5"),
+        ({"P": 4}, "`model.P` = 4: expected an integer from 5 to 1000"),
         ({"P": -3}, "`model.P` = -3: expected an integer ≥ 0"),
-        ({"N": 0}, "`model.N` = 0: expected an integer ≥ 1"),
+        ({"N": 0}, "`model.N` = 0: expected an integer from 1 to 100000"),
         ({"mu_b3": -1.0}, "`model.mu_b3` = -1: expected a finite number ≥ 0"),
         ({"A": float("nan")}, "`model.A` = NaN: expected a finite number ≥ 0"),
         ({"B": float("inf")}, "`model.B` = inf: expected a finite number"),

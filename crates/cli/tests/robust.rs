@@ -260,21 +260,7 @@ fn a_second_writer_of_a_live_directory_is_refused_naming_the_holder() {
 }
 
 fn small_run(dir: &Path, steps: u64) -> Output {
-    polytube(&[
-        "run",
-        "--set",
-        "model.N=2",
-        "--set",
-        &format!("dynamics.steps={steps}"),
-        "--set",
-        "output.checkpoint_every=100",
-        "--set",
-        "output.timeseries_every=10",
-        "--set",
-        "output.trajectory_every=50",
-        "--out",
-        &s(dir),
-    ])
+    common::small_run_with(dir, steps, &[])
 }
 
 /// A run of 300 steps stopped at its checkpoint of step 200 (summary removed), as after a
@@ -481,7 +467,10 @@ fn oversized_and_non_finite_inputs_are_refused_at_once() {
             ],
             "from 0 to 9223372036854775807",
         ),
-        (vec!["run", "--set", "model.P=-1", "--out", &out], "≥ 5"),
+        (
+            vec!["run", "--set", "model.P=-1", "--out", &out],
+            "an integer from 5 to 1000",
+        ),
     ];
     for (a, needle) in cases {
         let o = polytube(&a);

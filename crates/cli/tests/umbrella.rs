@@ -86,22 +86,7 @@ fn bad_plans_are_one_line_input_errors() {
 fn energy_reports_the_bias_of_its_config_as_a_term_of_its_own() {
     let d = tempfile::tempdir().unwrap();
     let run = d.path().join("r");
-    let r = run.to_str().unwrap();
-    ok(&polytube(&[
-        "run",
-        "--set",
-        "model.N=3",
-        "--set",
-        "dynamics.steps=200",
-        "--set",
-        "output.progress=false",
-        "--set",
-        "bias.k=40",
-        "--set",
-        "bias.phi0=0.5",
-        "--out",
-        r,
-    ]));
+    common::biased_run(&run);
     let cfg = run.join("config.toml");
     let fin = run.join("final.xyz");
     let (c, f) = (cfg.to_str().unwrap(), fin.to_str().unwrap());

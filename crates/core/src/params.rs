@@ -126,19 +126,19 @@ fn finite_nonneg(x: f64, key: &str) -> Result<(), ParamError> {
     check(x.is_finite() && x >= 0.0, key, x, "a finite number ≥ 0")
 }
 
+/// The range of `model.P`, as every message states it.
+pub const P_RANGE: &str =
+    "an integer from 5 to 1000 (for P ≤ 4 the B3 reference angle 2π/P is 90° or more)";
+
+/// The range of `model.N`, as every message states it.
+pub const N_RANGE: &str = "an integer from 1 to 100000";
+
 impl ModelParams {
     /// Checks every range of docs/configuration.md: P ≥ 5, N ≥ 1, rigidities finite and ≥ 0,
     /// hinge coefficients finite, A ≥ 0 (s is a sine, so the energy is bounded whatever A).
     pub fn validate(&self) -> Result<(), ParamError> {
-        check(
-            self.p >= 5,
-            "model.P",
-            self.p,
-            "an integer ≥ 5 (for P ≤ 4 the B3 reference angle 2π/P is 90° or more)",
-        )?;
-        check(self.p <= 1000, "model.P", self.p, "an integer ≤ 1000")?;
-        check(self.n >= 1, "model.N", self.n, "an integer ≥ 1")?;
-        check(self.n <= 100_000, "model.N", self.n, "an integer ≤ 100000")?;
+        check((5..=1000).contains(&self.p), "model.P", self.p, P_RANGE)?;
+        check((1..=100_000).contains(&self.n), "model.N", self.n, N_RANGE)?;
         finite_nonneg(self.mu_s, "model.mu_s")?;
         finite_nonneg(self.mu_s4, "model.mu_s4")?;
         finite_nonneg(self.mu_b1, "model.mu_b1")?;

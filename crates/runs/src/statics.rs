@@ -25,9 +25,10 @@ pub fn energy_json(e: &EnergyTerms, forces: Option<&[[f64; 3]]>) -> Value {
 }
 
 /// The energy of the positions `x` (read from `file`) in the model of `config`, as a
-/// JSON object: the ten terms, with `forces` the forces in vertex order; with a `[bias]`
-/// in `config` its energy as `bias` (not in `total`, the lattice's energy) and its forces
-/// added to the forces. A frame the model cannot evaluate (a coordinate near the largest
+/// JSON object: the ten terms, with `forces` the forces −∇`total` in vertex order; with a
+/// `[bias]` in `config` its energy as `bias` (not in `total`, the lattice's energy) and,
+/// with `forces`, its forces −∇`bias` as `bias_forces`: each energy beside its own forces
+/// (the biased dynamics feels `forces` + `bias_forces`). A frame the model cannot evaluate (a coordinate near the largest
 /// float, vertices on top of each other) is bad input, not a result.
 pub fn frame_energy(
     config: &RunConfig,
@@ -36,7 +37,7 @@ pub fn frame_energy(
     file: &Path,
 ) -> Result<Value> {
     let ff = ForceField::new(&config.model).map_err(|e| InputError::new(e.to_string()))?;
-    let (e, mut f) = ff.energy_forces(x);
+    let (e, f) = ff.energy_forces(x);
     let bad_term = EnergyTerms::KEYS
         .iter()
         .zip(e.values())
@@ -55,15 +56,21 @@ pub fn frame_energy(
         .into());
     }
     let bias = match crate::umbrella::bias_of(config)? {
-        Some(b) => Some(
-            b.apply(x, &mut f)
-                .map_err(|e| InputError::new(format!("`{}`: {e}", file.display())))?,
-        ),
+        Some(b) => {
+            let mut bf = vec![[0.0; 3]; x.len()];
+            let energy = b
+                .apply(x, &mut bf)
+                .map_err(|e| InputError::new(format!("`{}`: {e}", file.display())))?;
+            Some((energy, bf))
+        }
         None => None,
     };
     let mut out = energy_json(&e, forces.then_some(&f[..]));
-    if let (Some(b), Value::Object(m)) = (bias, &mut out) {
+    if let (Some((b, bf)), Value::Object(m)) = (bias, &mut out) {
         m.insert("bias".into(), json!(b));
+        if forces {
+            m.insert("bias_forces".into(), json!(bf));
+        }
     }
     Ok(out)
 }

@@ -23,6 +23,10 @@ pub const MAX_BEADS: u64 = 2_000_000;
 pub const MAX_DEFLECTION_POINTS: u64 = 10_000_000;
 /// The most (kink, point) evaluations of `kink-deflection`.
 pub const MAX_DEFLECTION_WORK: u64 = 50_000_000;
+/// The most points of `kink`'s profile φ(s).
+pub const MAX_PROFILE_POINTS: u64 = 1_000_000;
+/// The most μs values of `three-circle`'s scan.
+pub const MAX_SCAN_STEPS: u64 = 100_000;
 
 /// A model's result as the command line prints it.
 pub trait Report {
@@ -129,7 +133,13 @@ impl Naming {
 
 /// What is wrong with a μs grid, if anything.
 fn grid_problem(from: f64, to: f64, steps: usize, log: bool) -> Option<GridProblem> {
-    if !(from.is_finite() && to.is_finite() && from >= 0.0 && to > from && steps >= 2) {
+    if !(from.is_finite()
+        && to.is_finite()
+        && from >= 0.0
+        && to > from
+        && steps >= 2
+        && steps as u64 <= MAX_SCAN_STEPS)
+    {
         Some(GridProblem::Range)
     } else if log && from <= 0.0 {
         Some(GridProblem::LogFrom)
@@ -168,7 +178,7 @@ impl Scan {
 fn parse_scan(s: &str, log: bool) -> Result<MuGrid> {
     let usage = || {
         ArgumentError(format!(
-            "--scan expects FROM:TO:STEPS with 0 ≤ FROM < TO and STEPS ≥ 2 (e.g. 100:100000:200), got '{s}'"
+            "--scan expects FROM:TO:STEPS with 0 ≤ FROM < TO and STEPS from 2 to {MAX_SCAN_STEPS} (e.g. 100:100000:200), got '{s}'"
         ))
     };
     let parts: Vec<&str> = s.split(':').collect();
@@ -198,7 +208,7 @@ fn parse_scan(s: &str, log: bool) -> Result<MuGrid> {
 fn scan_grid(from: f64, to: f64, steps: i64, log: bool) -> Result<MuGrid> {
     let usage = || {
         ArgumentError(format!(
-            "scan expects (from, to, steps) with 0 ≤ from < to and steps ≥ 2, got ({from}, {to}, {steps})"
+            "scan expects (from, to, steps) with 0 ≤ from < to and steps from 2 to {MAX_SCAN_STEPS}, got ({from}, {to}, {steps})"
         ))
     };
     let steps = usize::try_from(steps).map_err(|_| usage())?;
@@ -412,9 +422,12 @@ impl KinkRequest {
         naming.positive("w", self.w)?;
         naming.positive("length", self.length)?;
         let p = naming.protofilaments(self.p, 1)?;
-        if let Some(points) = self.profile.filter(|&n| n < 2) {
+        if let Some(points) = self
+            .profile
+            .filter(|&n| n < 2 || n as u64 > MAX_PROFILE_POINTS)
+        {
             return fail(format!(
-                "{} must be at least 2, got {points}",
+                "{} must be an integer from 2 to {MAX_PROFILE_POINTS}, got {points}",
                 naming.name("points")
             ));
         }
@@ -691,20 +704,19 @@ impl KinkDeflectionRequest {
         naming.nonnegative("kappa", self.kappa)?;
         let n = naming.sections("sections", self.sections)?;
         let p = naming.protofilaments(self.p, 1)?;
-        let ppd = u32::try_from(self.points_per_d)
-            .ok()
-            .filter(|&k| k >= 1)
-            .ok_or_else(|| {
-                ArgumentError(format!(
-                    "{} must be at least 1, got {}",
-                    naming.name("points_per_d"),
-                    self.points_per_d
-                ))
-            })?;
-        // N kinks, each evaluated at 2N·points_per_d + 1 points: O(N²) work.
-        let points = 2 * u64::from(n) * u64::from(ppd) + 1;
-        let work = u64::from(n) * points;
-        if points > MAX_DEFLECTION_POINTS || work > MAX_DEFLECTION_WORK {
+        if self.points_per_d < 1 {
+            return fail(format!(
+                "{} must be at least 1, got {}",
+                naming.name("points_per_d"),
+                self.points_per_d
+            ));
+        }
+        // N kinks, each evaluated at 2N·points_per_d + 1 points: O(N²) work (in u128, so
+        // that no product overflows before it is compared with the limits).
+        let ppd = self.points_per_d as u128;
+        let points = 2 * u128::from(n) * ppd + 1;
+        let work = u128::from(n) * points;
+        if points > u128::from(MAX_DEFLECTION_POINTS) || work > u128::from(MAX_DEFLECTION_WORK) {
             return fail(format!(
                 "{} with {}: {points} points × {n} kinks = {work} evaluations; at most {MAX_DEFLECTION_POINTS} points and {MAX_DEFLECTION_WORK} evaluations{}",
                 naming.with("sections", n),
@@ -712,6 +724,7 @@ impl KinkDeflectionRequest {
                 if naming == Naming::Flags { " (about a second)" } else { "" }
             ));
         }
+        let ppd = u32::try_from(ppd).expect("below the limit on points");
         Ok(kink_deflection::kink_deflection(self.kappa, n, p, ppd)?)
     }
 }

@@ -56,11 +56,12 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     } else {
         args.figures.clone()
     };
+    let threads = polytube_runs::launch::check_threads(args.threads)?;
     reproduce(
         &ids,
         fidelity,
         &args.out,
-        args.threads,
+        threads,
         args.overwrite,
         &Terminal::default(),
     )

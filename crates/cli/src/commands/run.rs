@@ -42,9 +42,7 @@ pub struct RunArgs {
 
 /// Runs `polytube run`.
 pub fn run(args: &RunArgs) -> Result<()> {
-    if args.replicas == 0 {
-        return Err(InputError::new("--replicas must be at least 1").into());
-    }
+    launch::check_replicas(args.replicas)?;
     let threads = launch::check_threads(args.threads)?;
     crate::signals::install()?;
     let (config, planned, out, _lock) = match &args.resume {
@@ -54,16 +52,21 @@ pub fn run(args: &RunArgs) -> Result<()> {
             (config, planned, dir.clone(), lock)
         }
         None => {
-            let config =
-                RunConfig::resolve(args.config.as_deref(), args.preset.as_deref(), &args.set)
+            let (config, preset) =
+                RunConfig::resolve_named(args.config.as_deref(), args.preset.as_deref(), &args.set)
                     .map_err(InputError::from)?;
             let out = match &args.out {
                 Some(d) => d.clone(),
                 None => launch::default_dir(&default_name(args))?,
             };
             let (planned, lock) = launch::new_run(&out, &config, args.replicas, args.force)?;
+            let clamp = match config.dynamics.clamp_rings {
+                0 => "clamp_rings = 0 (a free tube)".to_string(),
+                k => format!("clamp_rings = {k}"),
+            };
             eprintln!(
-                "polytube run: P = {}, N = {}, {} split, T = {}, {} steps of {} ({}), {} → {}",
+                "polytube run: {}, P = {}, N = {}, {} split, {clamp}, T = {}, {} steps of {} ({}), {} → {}",
+                preset.map_or("no preset (the built-in defaults)".to_string(), |p| format!("preset {p}")),
                 config.model.p,
                 config.model.n,
                 config.model.diagonals.name(),

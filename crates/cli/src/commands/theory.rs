@@ -175,8 +175,12 @@ pub struct KinkDeflectionArgs {
     #[arg(long = "P", default_value_t = 13)]
     pub p: u32,
     /// Grid points per d (1: the rings s = k d).
-    #[arg(long = "points-per-d", default_value_t = 1)]
-    pub points_per_d: u32,
+    #[arg(
+        long = "points-per-d",
+        default_value_t = 1,
+        allow_negative_numbers = true
+    )]
+    pub points_per_d: i64,
     /// Print one JSON object.
     #[arg(long = "json")]
     pub json: bool,
@@ -268,7 +272,7 @@ fn report(cmd: &TheoryCmd) -> Result<String> {
                 kappa: a.kappa,
                 sections: a.sections,
                 p: a.p.into(),
-                points_per_d: a.points_per_d.into(),
+                points_per_d: a.points_per_d,
             };
             (Box::new(request.evaluate(n)?), a.json)
         }

@@ -8,7 +8,6 @@
 use crate::progress::Terminal;
 use anyhow::Result;
 use clap::Args;
-use polytube_io::error::InputError;
 use polytube_runs::umbrella::{self, UmbrellaPlan};
 use std::path::PathBuf;
 
@@ -37,9 +36,7 @@ pub struct UmbrellaArgs {
 
 /// Runs `polytube umbrella`.
 pub fn run(args: &UmbrellaArgs) -> Result<()> {
-    if args.threads == Some(0) {
-        return Err(InputError::new("--threads must be at least 1").into());
-    }
+    let threads = polytube_runs::launch::check_threads(args.threads)?;
     let plan = UmbrellaPlan::from_file(&args.plan)?;
     let sweep = umbrella::setup(&plan, args.out.as_deref())?;
     let out = sweep.out.clone();
@@ -62,7 +59,7 @@ pub fn run(args: &UmbrellaArgs) -> Result<()> {
             if plan.replicas == 1 { "" } else { "s" },
             out.display()
         );
-        let report = umbrella::run_windows(&sweep, args.threads, &Terminal::default())?;
+        let report = umbrella::run_windows(&sweep, threads, &Terminal::default())?;
         if !report.failed.is_empty() {
             let list: Vec<String> = report
                 .failed

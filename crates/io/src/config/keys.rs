@@ -73,25 +73,47 @@ pub fn choices(table: &str, key: &str) -> Option<&'static [&'static str]> {
     }
 }
 
+/// The default value of `key` in `table` (the built-in defaults, with a default bias).
+fn default_value(table: Table, key: &str) -> Option<toml::Value> {
+    toml::Value::try_from(RunConfig {
+        bias: Some(BiasParams::default()),
+        ..RunConfig::default()
+    })
+    .ok()?
+    .get(table.name())?
+    .get(key)
+    .cloned()
+}
+
+/// The largest integer a float holds exactly with all the integers below it (2⁵³).
+const EXACT_FLOAT_INT: f64 = 9_007_199_254_740_992.0;
+
+/// An integer key's value written as a float (`1e5`, `2.0e6`), as the integer it is
+/// exactly; other values as given. A float with a fraction, or beyond 2⁵³, stays a float
+/// (and is refused, with the advice to write the integer in digits).
+pub(super) fn exact_integer(table: Table, key: &str, value: toml::Value) -> toml::Value {
+    match value {
+        toml::Value::Float(f)
+            if f.fract() == 0.0
+                && f.abs() <= EXACT_FLOAT_INT
+                && matches!(default_value(table, key), Some(toml::Value::Integer(_))) =>
+        {
+            toml::Value::Integer(f as i64)
+        }
+        v => v,
+    }
+}
+
 /// What a key's value must be, in words, taken from the type of its default.
 pub(super) fn expected_type(table: Table, key: &str) -> String {
     if let Some(names) = choices(table.name(), key) {
         return format!("one of {}", quoted_list(names));
     }
-    let defaults = toml::Value::try_from(RunConfig {
-        bias: Some(BiasParams::default()),
-        ..RunConfig::default()
-    })
-    .ok();
-    let default = defaults
-        .as_ref()
-        .and_then(|d| d.get(table.name()))
-        .and_then(|t| t.get(key));
-    match default {
+    match default_value(table, key) {
         Some(toml::Value::Float(_)) => "a number".to_string(),
         Some(toml::Value::Integer(_)) => match (table.name(), key) {
-            ("model", "P") => "an integer ≥ 5".to_string(),
-            ("model", "N") => "an integer ≥ 1".to_string(),
+            ("model", "P") => polytube_core::params::P_RANGE.to_string(),
+            ("model", "N") => polytube_core::params::N_RANGE.to_string(),
             _ => format!("an integer from 0 to {TOML_INT_MAX}"),
         },
         Some(toml::Value::Boolean(_)) => "true or false".to_string(),

@@ -1,7 +1,7 @@
 //! Reading configuration text and `--set` assignments into checked entries, every
 //! error one line located at `file:line:col` (or naming the `--set`).
 
-use super::keys::{expected_type, show_value, Table};
+use super::keys::{exact_integer, expected_type, show_value, Table};
 use super::{one_line, ConfigError, RunConfig, CONFIG_VERSION, TABLES};
 use crate::presets;
 use polytube_core::params::ParamError;
@@ -218,12 +218,19 @@ fn check_entry(
     if !table.keys().contains(&key.as_str()) {
         return Err(unknown_key(table, &key, origin));
     }
+    let value = exact_integer(table, &key, value);
     if !table.check_value(&key, &value) {
+        let mut expected = expected_type(table, &key);
+        if let toml::Value::Float(f) = value {
+            if expected.starts_with("an integer") && f.is_finite() && f.fract() == 0.0 {
+                expected.push_str(", written in digits (100000, not 1e5)");
+            }
+        }
         return Err(ConfigError::Invalid {
             origin,
             key: format!("{}.{key}", table.name()),
             value: show_value(&value),
-            expected: expected_type(table, &key),
+            expected,
         });
     }
     Ok(Entry {

@@ -90,7 +90,7 @@ fn errors_name_file_line_column_and_key() {
     );
     let e = err("[model]\nP = 4\n");
     assert!(
-        e.starts_with("config.toml:2:1: model.P = 4: expected an integer ≥ 5"),
+        e.starts_with("config.toml:2:1: model.P = 4: expected an integer from 5 to 1000"),
         "{e}"
     );
     let e = err("[model]\nmu_s = \"a\"\n");
@@ -248,7 +248,7 @@ fn set_ranges_are_checked_after_all_sets() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.starts_with("--set model.P=4: model.P = 4: expected an integer ≥ 5"),
+        e.starts_with("--set model.P=4: model.P = 4: expected an integer from 5 to 1000"),
         "{e}"
     );
     // A range error on a key the user did not set names the file.

@@ -11,6 +11,7 @@
 //!   ensemble ([`biased`]).
 
 use super::report::{ConformationReport, DiffusionReport, ReplicaReport};
+use super::summary::significant;
 use polytube_analysis::observables::stats::{block_means, mean_se, Measured};
 use polytube_core::bias::{BiasKind, BiasParams};
 
@@ -72,30 +73,54 @@ pub(super) fn few_crossings(crossings: usize, distinct: usize, p: usize) -> Opti
 }
 
 /// The warning for D_φ when the run is shorter than a few hops between wells: the MSD at
-/// its longest lag below [`PERIODS_SQUARED`]·(2π/P)², or the longest replica shorter than
-/// that many hop times (2π/P)²/(2D).
+/// its longest lag below [`PERIODS_SQUARED`]·(2π/P)², or the longest series (`longest`, τ,
+/// from its first analysed row to its last) shorter than that many hop times
+/// (2π/P)²/(2D). It names the reasons that hold, and asks for a length longer than the run.
 pub(super) fn short_for_diffusion(
     d: &DiffusionReport,
-    longest_replica: f64,
+    longest: f64,
     period: f64,
 ) -> Option<String> {
     let dphi = d.d_phi?.value;
     let msd_reached = d.curve.iter().map(|r| r.msd).fold(f64::NAN, f64::max);
     let p2 = period * period;
+    let msd_needed = PERIODS_SQUARED * p2;
     let hop = p2 / (2.0 * dphi);
-    let short_msd = msd_reached.is_finite() && msd_reached < PERIODS_SQUARED * p2;
-    let short_time = dphi > 0.0 && longest_replica < PERIODS_SQUARED * hop;
-    (short_msd || short_time).then(|| {
+    let time_needed = PERIODS_SQUARED * hop;
+    let short_msd = msd_reached.is_finite() && msd_reached < msd_needed;
+    let short_time = dphi > 0.0 && longest < time_needed;
+    if !(short_msd || short_time) {
+        return None;
+    }
+    let sig = |x: f64| significant(x, 3);
+    let mut why = Vec::new();
+    if short_msd {
+        why.push(format!(
+            "the MSD reaches {} rad^2 at its longest lag (needed: {PERIODS_SQUARED} (2 pi/P)^2 = {} rad^2)",
+            sig(msd_reached),
+            sig(msd_needed)
+        ));
+    }
+    if short_time {
+        why.push(format!(
+            "the longest replica spans {} tau, less than {PERIODS_SQUARED} hops of (2 pi/P)^2/(2 D_phi) = {} tau",
+            sig(longest),
+            sig(hop)
+        ));
+    }
+    let advice = if short_time {
+        format!("run at least {} tau", sig(time_needed))
+    } else {
         format!(
-            "D_phi comes from a run shorter than a few rotational hops: the MSD reaches \
-             {msd_reached:.3e} rad^2 (needed: {PERIODS_SQUARED} (2 pi/P)^2 = {:.3e} rad^2) \
-             and the longest replica lasts {longest_replica:.4} tau (a hop (2 pi/P)^2/(2 D_phi) \
-             takes {hop:.4} tau): the fit may measure the wobble inside one well, not the \
-             diffusion over the barriers; run at least {:.4} tau",
-            PERIODS_SQUARED * p2,
-            PERIODS_SQUARED * hop.max(0.0)
+            "run longer than the {} tau of the longest replica",
+            sig(longest)
         )
-    })
+    };
+    Some(format!(
+        "D_phi comes from a run shorter than a few rotational hops: {}: the fit may measure \
+         the wobble inside one well, not the diffusion over the barriers; {advice}",
+        why.join(", and ")
+    ))
 }
 
 /// The warning when (almost) no ring of any frame is a confoplex: below
@@ -229,8 +254,10 @@ pub(super) fn warnings(ev: &Evidence) -> Vec<String> {
         out.extend(few_crossings(c, d, ev.p));
     }
     if let Some(diff) = ev.diffusion {
-        let longest = ev.series.iter().map(|s| s.0.len()).max().unwrap_or(0) as f64;
-        out.extend(short_for_diffusion(diff, longest * ev.sample_dt, ev.period));
+        // A series of n rows spans n − 1 sampling intervals.
+        let longest = ev.series.iter().map(|s| s.0.len()).max().unwrap_or(0);
+        let span = longest.saturating_sub(1) as f64 * ev.sample_dt;
+        out.extend(short_for_diffusion(diff, span, ev.period));
     }
     if let Some(c) = ev.conformation {
         out.extend(no_confostack(c));
@@ -317,6 +344,25 @@ mod tests {
         let w = short_for_diffusion(&diffusion(0.01, 1.0 * p2), 10.0 * hop, period).unwrap();
         assert!(w.contains("MSD reaches"), "{w}");
         assert!(short_for_diffusion(&diffusion(0.01, 10.0 * p2), 2.0 * hop, period).is_some());
+    }
+
+    #[test]
+    fn the_short_run_warning_never_asks_for_less_than_the_run() {
+        let period = std::f64::consts::TAU / 13.0;
+        let p2 = period * period;
+        // An 80 τ run whose MSD stays in one well, though D = 0.01 makes a hop ≈ 11.7 τ.
+        let w = short_for_diffusion(&diffusion(0.01, 0.5 * p2), 80.0, period).unwrap();
+        assert!(w.contains("MSD reaches 0.117 rad^2"), "{w}");
+        assert!(
+            w.ends_with("run longer than the 80.0 tau of the longest replica"),
+            "{w}"
+        );
+        assert!(!w.contains("run at least"), "{w}");
+        // Too short in time: the length asked for is longer than the run, in 3 figures.
+        let w = short_for_diffusion(&diffusion(0.01, 10.0 * p2), 20.0, period).unwrap();
+        assert!(w.contains("spans 20.0 tau"), "{w}");
+        assert!(w.ends_with("run at least 35.0 tau"), "{w}");
+        assert!(!w.contains("MSD reaches"), "{w}");
     }
 
     fn conformation(cyl: f64, partial: f64, full: f64) -> ConformationReport {

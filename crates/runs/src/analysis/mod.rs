@@ -92,6 +92,9 @@ pub const KINK_TRACK_FRAMES: usize = 400;
 /// Largest number of time columns of the kymograph.
 const KYMOGRAPH_COLUMNS: usize = 600;
 
+/// The most histogram bins of V(φ) ([`AnalysisOptions::bins`]).
+pub const MAX_BINS: usize = 100_000;
+
 /// Options of the analysis (the flags of `polytube analyze`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AnalysisOptions {
@@ -102,7 +105,7 @@ pub struct AnalysisOptions {
     /// Fit range [t_min, t_max] of D_φ in τ; `None` for the library's default (1 % … 10 %
     /// of the block length, see [`polytube_analysis::observables::diffusion`]).
     pub fit_range: Option<(f64, f64)>,
-    /// Histogram bins of φ mod 2π/P (at least 7).
+    /// Histogram bins of φ mod 2π/P (from 7 to [`MAX_BINS`]).
     pub bins: usize,
     /// How far the confostack must move, in protofilament spacings, to make a counted
     /// kink (in (1/2, 1]; `polytube_analysis::observables::kinks`).
@@ -126,9 +129,9 @@ impl Default for AnalysisOptions {
 impl AnalysisOptions {
     /// Checks the option values; a bad one is an [`InputError`] naming the flag.
     pub fn validate(&self) -> Result<()> {
-        if self.bins < 7 {
+        if !(7..=MAX_BINS).contains(&self.bins) {
             return Err(InputError::new(format!(
-                "--bins must be at least 7 (the extremes of V are refined on 7 bins), got {}",
+                "--bins must be an integer from 7 to {MAX_BINS} (the extremes of V are refined on 7 bins), got {}",
                 self.bins
             ))
             .into());

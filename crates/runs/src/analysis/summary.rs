@@ -4,7 +4,7 @@ use super::report::{Measured, Report};
 
 /// `x` with `digits` significant digits: fixed notation between 10⁻³ and 10⁵, else
 /// scientific.
-fn significant(x: f64, digits: usize) -> String {
+pub(super) fn significant(x: f64, digits: usize) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
