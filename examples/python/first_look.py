@@ -92,7 +92,8 @@ def main(argv: list[str]) -> Path:
     fig.savefig(out / "barrier.png", dpi=120)
     plt.close(fig)
 
-    # The kymograph: hinge (n, j) against time; s2 < 0 is the curved state.
+    # The kymograph: hinge (n, j) against time; s2 < 0 is the curved state, blue in the
+    # blue-white-red map that `polytube analyze` and `render` use too (RdBu reversed).
     if a.kymograph is not None:
         k = a.kymograph.reshape(model.N * model.P, -1)
         t0, t1 = a.kymograph_t[0], a.kymograph_t[-1]
@@ -102,9 +103,9 @@ def main(argv: list[str]) -> Path:
             aspect="auto",
             origin="lower",
             extent=(t0, t1, -0.5, k.shape[0] - 0.5),
-            cmap="coolwarm_r",
+            cmap="RdBu_r",
             vmin=-0.7,
-            vmax=0.1,
+            vmax=0.7,
             interpolation="nearest",
         )
         ax.set_xlabel("t (τ)")
@@ -119,7 +120,7 @@ def main(argv: list[str]) -> Path:
     *_, (step, time, x, s2) = run.frames(s2=True)
     fig = plt.figure(figsize=(4, 6))
     ax = fig.add_subplot(projection="3d")
-    sc = ax.scatter(x[:, 0], x[:, 1], x[:, 2], c=s2, cmap="coolwarm_r", vmin=-0.7, vmax=0.1, s=12)
+    sc = ax.scatter(x[:, 0], x[:, 1], x[:, 2], c=s2, cmap="RdBu_r", vmin=-0.7, vmax=0.7, s=12)
     ax.set_box_aspect((np.ptp(x[:, 0]), np.ptp(x[:, 1]), np.ptp(x[:, 2])))
     ax.set_title(f"step {step}, t = {time:g} τ")
     fig.colorbar(sc, ax=ax, shrink=0.6, label="s2")

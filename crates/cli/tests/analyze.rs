@@ -165,6 +165,7 @@ const SECTION_KEYS: &[(&str, &[&str])] = &[
             "delta_e",
             "delta_e_kt",
             "per_ring",
+            "per_ring_transition",
         ],
     ),
     (
@@ -244,6 +245,46 @@ fn check_report(out: &Path) -> Value {
     v
 }
 
+/// The figures and the report share one φ origin, [−π/P, π/P) with 0 on a protofilament;
+/// labels write τ and φ; the kymograph says how its rows are laid out; `kinks` shows the
+/// transition states when there are any.
+fn check_figure_conventions(out: &Path, v: &Value) {
+    let svg = |stem: &str| std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+    let p = num(v, "inputs.model.P");
+    let half = std::f64::consts::PI / p;
+    let centres: Vec<f64> = get(v, "barrier.bin_centres")
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(centres.windows(2).all(|w| w[0] < w[1]), "{centres:?}");
+    assert!(
+        centres.iter().all(|&c| (-half..half).contains(&c)),
+        "{centres:?}"
+    );
+    for key in ["barrier.phase_min.value", "barrier.phase_max.value"] {
+        assert!((-half..half).contains(&num(v, key)), "{key}");
+    }
+    assert!(svg("barrier").contains("[−π/P, π/P)"));
+    let phi_t = svg("phi_t");
+    assert!(
+        phi_t.contains("φ(t)") && phi_t.contains("t (τ)"),
+        "phi_t.svg"
+    );
+    for stem in ["phi_t", "msd", "kymograph", "kinks", "deflection"] {
+        let s = svg(stem);
+        assert!(
+            !s.contains("tau") && !s.contains("phi"),
+            "{stem}.svg writes tau or phi"
+        );
+    }
+    assert!(svg("kymograph").contains("n·P + j"));
+    let with_ts = !get(v, "kinks.transition").is_null();
+    assert_eq!(get(v, "kinks.per_ring_transition").is_null(), !with_ts);
+    assert_eq!(svg("kinks").contains("transition states"), with_ts);
+}
+
 #[test]
 fn analyze_a_short_run_and_two_replicas() {
     let d = tempfile::tempdir().unwrap();
@@ -281,6 +322,7 @@ fn analyze_a_short_run_and_two_replicas() {
     assert!((sum - 1.0).abs() < 1e-9, "{sum}");
     let t_frames = num(&v, "transitions.frames");
     assert!(t_frames <= frames);
+    check_figure_conventions(&run.join("analysis"), &v);
     // Counted kinks: per-ring counts add up to ⟨K⟩, P ≤ ⟨K⟩, P₁ ∈ [0, 1], and ΔE is the
     // two-state formula's.
     let mean_k = num(&v, "kinks.all.mean_kinks.value");

@@ -223,8 +223,9 @@ fn movie_replaces_an_earlier_movie_and_says_when_count_leaves_frames_out() {
     assert_eq!(names(&out).len(), 4);
     std::fs::write(out.join("frame-notes.txt"), "mine").unwrap();
     std::fs::write(out.join("frame-1.png.bak"), "mine").unwrap();
-    // Two of the four: the earlier movie's frames 2 and 3 go, the user's files stay.
-    let text = movie(&["--count", "2"]);
+    // Two of the four, every frame from the first: the earlier movie's frames 2 and 3 go,
+    // the user's files stay. (Without --every, two pictures spread over all four.)
+    let text = movie(&["--count", "2", "--every", "1"]);
     assert!(
         text.contains("drew 2 of 4 frames; --count to draw more"),
         "{text}"

@@ -56,6 +56,12 @@ fn check_files(dir: &Path) {
                     "{}",
                     p.display()
                 );
+                // A --quick figure says in its title that it only checks the pipeline.
+                assert!(
+                    t.contains("pipeline check (--quick), not a result"),
+                    "{}: no --quick note in the title",
+                    p.display()
+                );
                 svgs += 1;
             }
             Some("csv") => {

@@ -504,6 +504,27 @@ fn movie_draws_the_chosen_frames_with_one_framing() {
     let union = a.union(&b).count() as f64;
     assert!(common / union > 0.8, "base overlap {}", common / union);
 
+    // Without --every, --count pictures spread over the whole trajectory: 2 of frames
+    // 0 … 3 are frames 0 and 2, not the first two.
+    let spread = d.path().join("spread");
+    let text = ok(&polytube(&[
+        "movie",
+        &s(&traj),
+        "--out",
+        &s(&spread),
+        "--count",
+        "2",
+        "--width",
+        "100",
+        "--height",
+        "150",
+    ]));
+    assert!(
+        text.contains("2 pictures") && text.contains("frames 0 … 2"),
+        "{text}"
+    );
+    assert!(!text.contains("--count to draw more"), "{text}");
+
     // Bad input: one line, status 2, nothing half-written.
     for args in [
         vec!["--every", "0"],

@@ -21,10 +21,10 @@ use std::time::Instant;
 pub fn plot_profile(report: &UmbrellaReport, dir: &Path, stem: &str, title: &str) -> Result<()> {
     let w = &report.wham;
     let xs = w.bin_centres.clone();
-    let mut fig = Figure::new(title, "phi (rad)", "V (kB T0)").with(
+    let mut fig = Figure::new(title, "φ (rad)", "V (kB T0)").with(
         Series::line(
             &format!(
-                "windows (WHAM): dE = {:.3} +- {:.3}",
+                "windows (WHAM): ΔE = {:.3} ± {:.3}",
                 report.delta_e.value,
                 report.delta_e.se_or_nan()
             ),
@@ -58,7 +58,7 @@ pub fn plot_profile(report: &UmbrellaReport, dir: &Path, stem: &str, title: &str
         let (px, py): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
         fig = fig.with(Series::dashed(
             &format!(
-                "plain histogram: dE = {:.3} +- {:.3}",
+                "plain histogram: ΔE = {:.3} ± {:.3}",
                 de.value,
                 de.se_or_nan()
             ),
@@ -275,13 +275,13 @@ pub fn barrier_scan(ctx: &Ctx) -> Result<Value> {
             &t_points,
             "T",
             "barrier_vs_T",
-            "Barrier of V(phi) by umbrella sampling against T",
+            "Barrier of V(φ) by umbrella sampling against T",
         ),
         (
             &n_points,
             "N",
             "barrier_vs_N",
-            "Barrier of V(phi) by umbrella sampling against N, T = 3",
+            "Barrier of V(φ) by umbrella sampling against N, T = 3",
         ),
     ] {
         let ok: Vec<&Value> = pts.iter().filter(|v| v["delta_e"].is_number()).collect();
@@ -289,9 +289,9 @@ pub fn barrier_scan(ctx: &Ctx) -> Result<Value> {
         let ys: Vec<f64> = ok.iter().map(|v| get(v, "delta_e")).collect();
         let es: Vec<f64> = ok.iter().map(|v| get(v, "delta_e_se")).collect();
         let x_label = if key == "T" { "T (T0)" } else { "N" };
-        Figure::new(title, x_label, "dE (kB T0)")
-            .with(Series::points("umbrella + WHAM", xs, ys).with_errors(es))
-            .save(&ctx.dir, stem)?;
+        let fig = Figure::new(title, x_label, "ΔE (kB T0)")
+            .with(Series::points("umbrella + WHAM", xs, ys).with_errors(es));
+        ctx.save(&fig, stem)?;
     }
     let mut comparison = Value::Null;
     if let Some(r) = &compare {
@@ -299,7 +299,9 @@ pub fn barrier_scan(ctx: &Ctx) -> Result<Value> {
             r,
             &ctx.dir,
             "profile",
-            &format!("V(phi) at N = {n0}, T = 3: umbrella windows and plain histogram"),
+            &ctx.title(&format!(
+                "V(φ) at N = {n0}, T = 3: umbrella windows and plain histogram"
+            )),
         )?;
         let p = r.plain.as_ref();
         let pe = p.and_then(|p| p.estimate.as_ref());

@@ -91,19 +91,19 @@ pub fn fig3a(ctx: &Ctx) -> Result<Value> {
         &last,
         0,
         &format!(
-            "mu_b1 = 300, mu_c = 0, T = 3: zigzag order {}",
+            "μb1 = 300, μc = 0, T = 3: zigzag order {}",
             fmt_pm(s.zigzag)
         ),
         side_view(),
     )?;
     let mut fig = Figure::new(
-        "Orientation correlation of partial confoplexes (mu_b1 = 300, mu_c = 0)",
+        "Orientation correlation of partial confoplexes (μb1 = 300, μc = 0)",
         "ring separation dn",
         "C(dn) = <cos(psi_n+dn - psi_n)>",
     )
     .with(correlation_series("C(dn)", &s));
     fig.y_range = Some((-1.05, 1.05));
-    fig.save(&ctx.dir, "fig3a_correlation")?;
+    ctx.save(&fig, "fig3a_correlation")?;
     write_correlation_csv(&ctx.dir.join("fig3a_correlation.csv"), &s)?;
     Ok(json!({
         "zigzag_order": s.zigzag.map(|m| m.value),
@@ -154,7 +154,7 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
         .map(|((name, _, _), cfg)| ensure_run(&ctx.runs.join(name), cfg, 1, Some(1), ctx.progress))
         .collect::<Result<Vec<()>>>()?;
     let mut fig = Figure::new(
-        "Confostack orientation correlation, mu_c = 50, N = 40, T = 3",
+        "Confostack orientation correlation, μc = 50, N = 40, T = 3",
         "ring separation dn",
         "C(dn)",
     );
@@ -192,14 +192,14 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
             &last,
             0,
             &format!(
-                "mu_b1 = {mu_b1}: l_c = {} rings, |twist| = {} rad/ring",
+                "μb1 = {mu_b1}: l_c = {} rings, |twist| = {} rad/ring",
                 fmt_pm(s.coherence_length),
                 fmt_pm(s.mean_abs_slope)
             ),
             side_view(),
         )?;
         write_correlation_csv(&ctx.dir.join(format!("fig3{panel}_correlation.csv")), &s)?;
-        fig = fig.with(correlation_series(&format!("mu_b1 = {mu_b1}"), &s));
+        fig = fig.with(correlation_series(&format!("μb1 = {mu_b1}"), &s));
         out.push(json!({
             "panel": panel,
             "mu_b1": mu_b1,
@@ -218,7 +218,7 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
             "frames": s.frames,
         }));
     }
-    fig.save(&ctx.dir, "fig3bcd_correlation")?;
+    ctx.save(&fig, "fig3bcd_correlation")?;
     Ok(json!({
         "panels": out,
         "steps": steps,

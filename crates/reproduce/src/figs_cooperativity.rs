@@ -93,7 +93,7 @@ pub fn cooperativity(ctx: &Ctx) -> Result<Value> {
     let paper = |name: &str, y: f64| paper_line(name, &mus, y);
     let mut f = Figure::new(
         "Confostack-kinks against the cooperativity (N = 20, T = 3)",
-        "mu_c (kB T0)",
+        "μc (kB T0)",
         "P1 per step between rings",
     );
     f.x_log = true;
@@ -102,33 +102,33 @@ pub fn cooperativity(ctx: &Ctx) -> Result<Value> {
     f = f
         .with(Series::points("counted", mus.clone(), p1s).with_errors(p1e))
         .with(paper("paper: P1 = 0.018", PAPER_P1));
-    f.save(&ctx.dir, "cooperativity_kinks")?;
+    ctx.save(&f, "cooperativity_kinks")?;
     let mut f = Figure::new(
         "The barrier against the cooperativity (N = 20, T = 3)",
-        "mu_c (kB T0)",
-        "Delta E (kB T0)",
+        "μc (kB T0)",
+        "ΔE (kB T0)",
     );
     f.x_log = true;
     f.legend = LegendPosition::UpperLeft;
     f = f
-        .with(Series::points("V(phi)", mus.clone(), dv).with_errors(dve))
+        .with(Series::points("V(φ)", mus.clone(), dv).with_errors(dve))
         .with(
             Series::points("from the deflection (paper's route)", mus.clone(), dd)
                 .with_errors(dde)
                 .with_color([214, 39, 40]),
         )
         .with(paper("paper: 12.5", PAPER_BARRIER));
-    f.save(&ctx.dir, "cooperativity_barrier")?;
+    ctx.save(&f, "cooperativity_barrier")?;
     let mut f = Figure::new(
         "Kinks at the transition states over all frames (N = 20, T = 3)",
-        "mu_c (kB T0)",
+        "μc (kB T0)",
         "<K> transition / <K> all",
     );
     f.x_log = true;
     f = f
         .with(Series::points("counted", mus.clone(), ratio).with_errors(ratio_e))
         .with(paper("paper: about 3", PAPER_RATIO));
-    f.save(&ctx.dir, "cooperativity_transition")?;
+    ctx.save(&f, "cooperativity_transition")?;
     write_csv(
         &ctx.dir.join("cooperativity.csv"),
         &[

@@ -204,7 +204,7 @@ pub fn fig8(ctx: &Ctx) -> Result<Value> {
         ],
         &rows,
     )?;
-    fig.save(&ctx.dir, "fig8_mobility")?;
+    ctx.save(&fig, "fig8_mobility")?;
     Ok(json!({
         "fits": fits,
         "points": rows.len(),
@@ -228,7 +228,7 @@ pub fn fig10(ctx: &Ctx) -> Result<Value> {
     let de = if sw > 0.0 { swx / sw } else { f64::NAN };
     let de_se = if sw > 0.0 { sw.powf(-0.5) } else { f64::NAN };
     let mut fig = Figure::new(
-        &format!("Scaled mobility D_phi/kT * I0(dE/2kT)^2, dE = {de:.2}"),
+        &format!("Scaled mobility D_φ/kT * I0(ΔE/2kT)^2, ΔE = {de:.2}"),
         "N (sections)",
         "scaled D̃ (rad² τ⁻¹ (kB·T0)⁻¹)",
     );
@@ -277,12 +277,12 @@ pub fn fig10(ctx: &Ctx) -> Result<Value> {
     }
     if !rotor.is_empty() {
         fig = fig.with(Series::dashed(
-            "rigid rotor D_phi0/kT (measured kappa)",
+            "rigid rotor D_φ0/kT (measured kappa)",
             rotor.iter().map(|r| r.0).collect(),
             rotor.iter().map(|r| r.1).collect(),
         ));
     }
-    fig.save(&ctx.dir, "fig10_scaled")?;
+    ctx.save(&fig, "fig10_scaled")?;
     write_csv(
         &ctx.dir.join("fig10_scaled.csv"),
         &["N", "T", "D_scaled", "se"],
@@ -443,8 +443,8 @@ pub fn kinks(ctx: &Ctx) -> Result<Value> {
         ],
         &rows,
     )?;
-    p1_fig.save(&ctx.dir, "kinks_p1")?;
-    ratio_fig.save(&ctx.dir, "kinks_transition_ratio")?;
+    ctx.save(&p1_fig, "kinks_p1")?;
+    ctx.save(&ratio_fig, "kinks_transition_ratio")?;
     Ok(json!({
         "threshold_spacings": polytube_analysis::observables::KINK_THRESHOLD,
         "per_temperature": per_t,

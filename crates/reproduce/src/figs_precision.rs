@@ -135,7 +135,7 @@ pub fn mixed_precision(ctx: &Ctx) -> Result<Value> {
         .with(Series::points("z", xs, zs).with_color(PALETTE[0]))
         .with(Series::dashed("+2 SE", span.clone(), vec![2.0, 2.0]).with_color([20, 20, 20]))
         .with(Series::dashed("-2 SE", span, vec![-2.0, -2.0]).with_color([20, 20, 20]));
-    fig.save(&ctx.dir, "mixed_precision")?;
+    ctx.save(&fig, "mixed_precision")?;
     Ok(json!({
         "plan": "examples/mixed-precision.toml",
         "N": f64_run.inputs.model.n,

@@ -16,7 +16,7 @@ use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
 use polytube_runs::sweep::{Plan, Sweep};
-use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
+use polytube_viz::plot::{Figure, LegendPosition, Marker, Series, PALETTE};
 use serde_json::{json, Value};
 
 /// The fit ranges of D_φ (τ) at the standard and full fidelities: beyond the time the free
@@ -106,13 +106,13 @@ struct Family {
 impl Family {
     fn label(&self) -> String {
         let mut l = format!(
-            "mu_s = {:.0}, {} ring{}",
+            "μs = {:.0}, {} ring{}",
             self.mu_s,
             self.clamp,
             if self.clamp == 1 { "" } else { "s" }
         );
         if self.mu_b1 != 0.0 {
-            l.push_str(&format!(", mu_b1 = {:.0}", self.mu_b1));
+            l.push_str(&format!(", μb1 = {:.0}", self.mu_b1));
         }
         if self.n != 12 || self.t != 3.0 {
             l.push_str(&format!(", N = {}, T = {}", self.n, self.t));
@@ -187,11 +187,13 @@ fn points(ctx: &Ctx) -> Result<Vec<Point>> {
 /// fixed, the paper's assumption of one ΔE.
 fn collapse(pts: &[Point]) -> Result<Figure> {
     let mut fig = Figure::new(
-        "Mobility against T: the barrier factor with one Delta E or with Delta E(T)",
+        "Mobility against T: the barrier factor with one ΔE or with ΔE(T)",
         "T (kB T0)",
-        "D_phi / D_phi0",
+        "D_φ / D_φ0",
     );
-    fig.legend = LegendPosition::UpperLeft;
+    // The legend beside the plot, where it covers no curve.
+    fig.legend = LegendPosition::Outside;
+    fig.size = (1500, 700);
     let same = |a: &Point, b: &Point| {
         let (fa, fb) = (&a.0, &b.0);
         fa.n == fb.n
@@ -212,7 +214,7 @@ fn collapse(pts: &[Point]) -> Result<Figure> {
         if set.len() < 2 {
             continue;
         }
-        let color = PALETTE[k % PALETTE.len()];
+        let (color, marker) = (PALETTE[k % PALETTE.len()], Marker::nth(k));
         k += 1;
         let (mut ts, mut mob, mut mob_se, mut own) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -236,18 +238,18 @@ fn collapse(pts: &[Point]) -> Result<Figure> {
         }
         let f0 = &pts[set[0]].0;
         let name = format!(
-            "N = {}, mu_s = {:.0}, mu_c = {:.0}, {} rings",
+            "N = {}, μs = {:.0}, μc = {:.0}, {} rings",
             f0.n, f0.mu_s, pts[set[0]].1, f0.clamp
         );
         fig = fig.with(
             Series::points(&format!("{name}: measured"), ts.clone(), mob)
                 .with_errors(mob_se)
-                .with_color(color),
+                .with_color(color)
+                .with_marker(marker),
         );
         let (ot, ov): (Vec<f64>, Vec<f64>) = own.into_iter().unzip();
         fig = fig.with(
-            Series::line("I0(Delta E_V(T) / 2kT)^-2, each T its own barrier", ot, ov)
-                .with_color(color),
+            Series::line("I0(ΔE_V(T) / 2kT)^-2, each T its own barrier", ot, ov).with_color(color),
         );
         if de_low.is_finite() {
             let (t0, t1) = (f0.t, pts[*set.last().expect("two points")].0.t);
@@ -279,43 +281,45 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
         }
     }
     let mut barrier = Figure::new(
-        "The barrier of V(phi) in the explored box",
-        "mu_c (kB T0)",
-        "Delta E of V(phi) (kB T0)",
+        "The barrier of V(φ) in the explored box",
+        "μc (kB T0)",
+        "ΔE of V(φ) (kB T0)",
     );
     let mut p1_fig = Figure::new(
         "Confostack-kinks counted on the lattice",
-        "mu_c (kB T0)",
+        "μc (kB T0)",
         "P1 per step between rings",
     );
     let mut ratio_fig = Figure::new(
         "Kinks at the transition states over all frames",
-        "mu_c (kB T0)",
+        "μc (kB T0)",
         "<K> transition / <K> all",
     );
     let mut mob_fig = Figure::new(
         "Mobility over the rigid rotor's",
-        "mu_c (kB T0)",
-        "D_phi / D_phi0",
+        "μc (kB T0)",
+        "D_φ / D_φ0",
     );
     let mut routes = Figure::new(
         "Three routes to the barrier",
-        "Delta E of V(phi) (kB T0)",
-        "Delta E by another route (kB T0)",
+        "ΔE of V(φ) (kB T0)",
+        "ΔE by another route (kB T0)",
     );
+    // One series per family, told apart by colour and marker, with the legend beside the
+    // plot, where it hides no point.
     for f in [&mut barrier, &mut p1_fig, &mut ratio_fig, &mut mob_fig] {
         f.x_log = true;
-        f.legend = LegendPosition::UpperLeft;
+        f.legend = LegendPosition::Outside;
+        f.size = (1500, 700);
     }
     p1_fig.y_log = true;
-    p1_fig.legend = LegendPosition::UpperRight;
     let (mut rv, mut rd, mut rde) = (Vec::new(), Vec::new(), Vec::new());
     let (mut rv_k, mut rk, mut rke) = (Vec::new(), Vec::new(), Vec::new());
     // Families side by side around each μc (by a few per cent on the log axis), so that
     // their error bars do not hide each other; the CSV has the exact values.
     let shift = |fi: usize| 1.0 + 0.04 * (fi as f64 - (families.len() as f64 - 1.0) / 2.0);
     for (fi, family) in families.iter().enumerate() {
-        let color = PALETTE[fi % PALETTE.len()];
+        let (color, marker) = (PALETTE[fi % PALETTE.len()], Marker::nth(fi));
         let label = family.label();
         let (mu_s, clamp) = (&family.mu_s, &family.clamp);
         let mut s: [(Vec<f64>, Vec<f64>, Vec<f64>); 4] = Default::default();
@@ -409,22 +413,26 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
         barrier = barrier.with(
             Series::points(&label, b.0, b.1)
                 .with_errors(b.2)
-                .with_color(color),
+                .with_color(color)
+                .with_marker(marker),
         );
         p1_fig = p1_fig.with(
             Series::points(&label, p.0, p.1)
                 .with_errors(p.2)
-                .with_color(color),
+                .with_color(color)
+                .with_marker(marker),
         );
         ratio_fig = ratio_fig.with(
             Series::points(&label, t.0, t.1)
                 .with_errors(t.2)
-                .with_color(color),
+                .with_color(color)
+                .with_marker(marker),
         );
         mob_fig = mob_fig.with(
             Series::points(&label, m.0, m.1)
                 .with_errors(m.2)
-                .with_color(color),
+                .with_color(color)
+                .with_marker(marker),
         );
     }
     let mus: Vec<f64> = pts.iter().map(|p| p.1).collect();
@@ -459,12 +467,12 @@ pub fn regime(ctx: &Ctx) -> Result<Value> {
             Series::points("paper", vec![PAPER_BARRIER], vec![PAPER_BARRIER])
                 .with_color([20, 20, 20]),
         );
-    collapse(&pts)?.save(&ctx.dir, "regime_collapse")?;
-    barrier.save(&ctx.dir, "regime_barrier")?;
-    p1_fig.save(&ctx.dir, "regime_kinks")?;
-    ratio_fig.save(&ctx.dir, "regime_transition")?;
-    mob_fig.save(&ctx.dir, "regime_mobility")?;
-    routes.save(&ctx.dir, "regime_routes")?;
+    ctx.save(&collapse(&pts)?, "regime_collapse")?;
+    ctx.save(&barrier, "regime_barrier")?;
+    ctx.save(&p1_fig, "regime_kinks")?;
+    ctx.save(&ratio_fig, "regime_transition")?;
+    ctx.save(&mob_fig, "regime_mobility")?;
+    ctx.save(&routes, "regime_routes")?;
     write_csv(
         &ctx.dir.join("regime.csv"),
         &[

@@ -138,7 +138,7 @@ pub fn fig1(ctx: &Ctx) -> Result<Value> {
         vec![-counted.depth, counted.barrier],
     ));
     fig.legend = LegendPosition::LowerRight;
-    fig.save(&ctx.dir, "fig1b_hinge_potential")?;
+    ctx.save(&fig, "fig1b_hinge_potential")?;
     Ok(json!({
         "hinge_once": once,
         "hinge_as_counted": counted,
@@ -219,7 +219,7 @@ pub fn fig2(ctx: &Ctx) -> Result<Value> {
             &r.positions,
             0,
             &format!(
-                "mu_s = {mu_s:e}: {} ({} curved), E = {:.2}",
+                "μs = {mu_s:e}: {} ({} curved), E = {:.2}",
                 state_name(r.state),
                 r.curved,
                 r.energy
@@ -302,7 +302,7 @@ pub fn fig2(ctx: &Ctx) -> Result<Value> {
     }
     let mut fig = Figure::new(
         "Single ring: lowest energy of each state",
-        "mu_s (kT0/d^2)",
+        "μs (kT0/d^2)",
         "energy (kT0)",
     );
     fig.x_log = true;
@@ -312,7 +312,7 @@ pub fn fig2(ctx: &Ctx) -> Result<Value> {
     {
         fig = fig.with(Series::line(name, grid.clone(), curves[k].clone()));
     }
-    fig.save(&ctx.dir, "fig2_scan")?;
+    ctx.save(&fig, "fig2_scan")?;
     Ok(json!({
         "ground_states": states,
         "transitions": transitions,
@@ -365,7 +365,7 @@ pub fn fig4(ctx: &Ctx) -> Result<Value> {
         ],
         &rows,
     )?;
-    let mut fig = Figure::new("Three-circle model", "mu_s (kT0/d^2)", "energy (kT0)")
+    let mut fig = Figure::new("Three-circle model", "μs (kT0/d^2)", "energy (kT0)")
         .with(Series::line(
             "cylinder",
             sc.mu_s.clone(),
@@ -383,16 +383,16 @@ pub fn fig4(ctx: &Ctx) -> Result<Value> {
         ));
     fig.x_log = true;
     fig.legend = LegendPosition::LowerRight;
-    fig.save(&ctx.dir, "fig4_energy")?;
+    ctx.save(&fig, "fig4_energy")?;
     let mut fig = Figure::new(
         "Three-circle model: the middle circle",
-        "mu_s (kT0/d^2)",
+        "μs (kT0/d^2)",
         "shift (d)",
     )
     .with(Series::line("dR", sc.mu_s.clone(), sc.delta_r.clone()))
     .with(Series::line("dX", sc.mu_s.clone(), sc.delta_x.clone()));
     fig.x_log = true;
-    fig.save(&ctx.dir, "fig4_shape")?;
+    ctx.save(&fig, "fig4_shape")?;
     let regimes: Vec<&str> = [
         SectionState::Full,
         SectionState::Partial,

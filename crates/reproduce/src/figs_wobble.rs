@@ -12,7 +12,7 @@ use polytube_io::xyz::{ExpectedCount, FrameReader};
 use polytube_runs::analysis::{analyze, discover, Analysis, AnalysisOptions, Measured};
 use polytube_runs::launch::ensure_run;
 use polytube_viz::analysis_plots::write_outputs;
-use polytube_viz::plot::{Figure, LegendPosition, Series};
+use polytube_viz::plot::{Figure, LegendPosition, Marker, Series, PALETTE};
 use polytube_viz::render::View;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -123,7 +123,7 @@ impl WobbleRun {
             ff,
             x,
             self.config.dynamics.clamp_rings,
-            &format!("{what}, t = {t:.0} tau"),
+            &format!("{what}, t = {t:.0} τ"),
             View {
                 azimuth_deg,
                 elevation_deg,
@@ -144,13 +144,21 @@ pub fn fig6(ctx: &Ctx) -> Result<Value> {
     // The end point at both temperatures in one figure (the paper's Fig. 6b).
     let mut fig = Figure::new("End point of the centerline, N = 20", "X (d)", "Y (d)");
     fig.equal_aspect = true;
-    for (name, a) in [("T = 3", &a3), ("T = 10", &a10)] {
+    // T = 10's wider cloud first, so that T = 3's points are drawn on top of it.
+    for (name, a, color, marker) in [
+        ("T = 10", &a10, PALETTE[1], Marker::Triangle),
+        ("T = 3", &a3, PALETTE[0], Marker::Circle),
+    ] {
         if let Some(pts) = a.plots.endpoint.first() {
             let (xs, ys): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
-            fig = fig.with(Series::points(name, xs, ys));
+            fig = fig.with(
+                Series::points(name, xs, ys)
+                    .with_color(color)
+                    .with_marker(marker),
+            );
         }
     }
-    fig.save(&ctx.dir, "fig6b_endpoint")?;
+    ctx.save(&fig, "fig6b_endpoint")?;
     // φ(t) at T = 3 with the transition states circled (Fig. 6c).
     if let Some(pts) = a3.plots.phi_t.first() {
         let (ts, ps): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
@@ -164,10 +172,10 @@ pub fn fig6(ctx: &Ctx) -> Result<Value> {
             .collect();
         let mut fig = Figure::new(
             "Azimuth of the end, T = 3, N = 20 (first replica)",
-            "t (tau)",
-            "phi (rad)",
+            "t (τ)",
+            "φ (rad)",
         )
-        .with(Series::line("phi(t)", ts, ps));
+        .with(Series::line("φ(t)", ts, ps));
         if !tr.is_empty() {
             fig = fig.with(
                 Series::circles(
@@ -179,7 +187,7 @@ pub fn fig6(ctx: &Ctx) -> Result<Value> {
             );
         }
         fig.legend = LegendPosition::UpperLeft;
-        fig.save(&ctx.dir, "fig6c_phi_t")?;
+        ctx.save(&fig, "fig6c_phi_t")?;
     }
     // Snapshots of the rotating arc (Fig. 6a): three frames of the first replica.
     let first = &run_dirs(&cold)[0];
@@ -250,12 +258,12 @@ pub fn fig7(ctx: &Ctx) -> Result<Value> {
         )?;
         let mut fig = Figure::new(
             "Angular distribution, T = 3, N = 20 (too few samples for V)",
-            "phi mod 2 pi/13 (rad)",
+            "φ mod 2π/13 (rad)",
             "-ln p",
         )
         .with(Series::histogram("-ln p", xs, ys));
         fig.legend = LegendPosition::None;
-        fig.save(&ctx.dir, "fig7_barrier")?;
+        ctx.save(&fig, "fig7_barrier")?;
         return Ok(json!({
             "delta_e": null,
             "reason": a.report.unavailable.get("barrier"),
@@ -284,13 +292,13 @@ pub fn fig7(ctx: &Ctx) -> Result<Value> {
         .collect();
     let (xs, ys): (Vec<f64>, Vec<f64>) = finite.into_iter().unzip();
     let mut fig = Figure::new(
-        "Structural barrier V(phi) from the angular distribution, T = 3, N = 20",
-        "phi mod 2 pi/13 (rad)",
+        "Structural barrier V(φ) from the angular distribution, T = 3, N = 20",
+        "φ mod 2π/13 (rad)",
         "V / kT",
     )
     .with(Series::histogram("-ln p", xs, ys));
     fig.legend = LegendPosition::None;
-    fig.save(&ctx.dir, "fig7_barrier")?;
+    ctx.save(&fig, "fig7_barrier")?;
     Ok(json!({
         "delta_e": m(&b.delta_e),
         "delta_e_kt": m(&b.delta_e_kt),
@@ -359,7 +367,7 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
         );
     }
     fig.legend = LegendPosition::UpperLeft;
-    fig.save(&ctx.dir, "fig9b_deflection")?;
+    ctx.save(&fig, "fig9b_deflection")?;
     // A transition-state snapshot in the co-moving frame (Fig. 9a).
     let every = cold.config.output.trajectory_every;
     let first = &run_dirs(&cold)[0];

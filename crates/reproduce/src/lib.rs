@@ -77,6 +77,30 @@ pub struct Ctx<'a> {
     pub progress: &'a dyn ProgressFactory,
 }
 
+/// What a `--quick` figure's title says first: it checks the pipeline, and its numbers
+/// (from runs far too short) mean nothing.
+pub const QUICK_NOTE: &str = "pipeline check (--quick), not a result";
+
+impl Ctx<'_> {
+    /// `title` as a figure of this fidelity carries it: after [`QUICK_NOTE`] at `--quick`.
+    pub fn title(&self, title: &str) -> String {
+        match self.fidelity {
+            Fidelity::Quick if title.is_empty() => QUICK_NOTE.to_string(),
+            Fidelity::Quick => format!("{QUICK_NOTE}: {title}"),
+            Fidelity::Standard | Fidelity::Full => title.to_string(),
+        }
+    }
+
+    /// Writes `fig` as `STEM.png` and `STEM.svg` into the figure's folder, its title as
+    /// [`Ctx::title`] gives it.
+    pub fn save(&self, fig: &polytube_viz::plot::Figure, stem: &str) -> Result<()> {
+        let mut fig = fig.clone();
+        fig.title = self.title(&fig.title);
+        fig.save(&self.dir, stem)?;
+        Ok(())
+    }
+}
+
 /// One figure of the paper.
 pub struct FigureDef {
     /// Its id, e.g. `fig2`.

@@ -4,7 +4,10 @@
 
 use crate::plot::{ColorRange, Colormap, Figure, Heatmap, LegendPosition, PlotError, Series};
 use anyhow::Result;
-use polytube_runs::analysis::{prepare_out, write_report, Analysis, MsdRow, PlotData, Report};
+use polytube_analysis::observables::stats::wrap_period;
+use polytube_runs::analysis::{
+    prepare_out, write_report, Analysis, KinkCounts, MsdRow, PlotData, Report,
+};
 use std::path::{Path, PathBuf};
 
 /// Writes the figures (PNG and SVG) and `analysis.json` into `out` (created if needed), and
@@ -55,9 +58,9 @@ fn plot_phi_t(report: &Report, data: &PlotData, out: &Path) -> Result<Option<Vec
         return Ok(None);
     }
     let mut fig = Figure::new(
-        "End azimuth phi(t), transition states circled",
-        "t (tau)",
-        "phi (rad, unwrapped)",
+        "End azimuth φ(t), transition states circled",
+        "t (τ)",
+        "φ (rad, unwrapped)",
     );
     fig.legend = LegendPosition::UpperLeft;
     let many = data.phi_t.len() > 1;
@@ -65,7 +68,7 @@ fn plot_phi_t(report: &Report, data: &PlotData, out: &Path) -> Result<Option<Vec
         let name = if many {
             format!("replica {i}")
         } else {
-            "phi".into()
+            "φ".into()
         };
         fig = fig.with(Series::line(
             &name,
@@ -185,19 +188,6 @@ fn plot_msd(report: &Report, data: &PlotData, out: &Path) -> Result<Option<Vec<P
     saved(fig.save(out, "msd"))
 }
 
-/// The start of a window of one period in which the phases `a` and `b` both lie at least
-/// a quarter period from the edges: the edge goes in the middle of the larger gap between
-/// them on the circle.
-pub fn barrier_window(a: f64, b: f64, period: f64) -> f64 {
-    let (a, b) = (a.rem_euclid(period), b.rem_euclid(period));
-    let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
-    if hi - lo >= period / 2.0 {
-        (lo + hi) / 2.0 - period
-    } else {
-        (hi + lo + period) / 2.0 - period
-    }
-}
-
 fn plot_barrier(report: &Report, data: &PlotData, out: &Path) -> Result<Option<Vec<PathBuf>>> {
     let bins = data.histogram.len();
     let cmax = data.histogram.iter().copied().max().unwrap_or(0);
@@ -206,27 +196,10 @@ fn plot_barrier(report: &Report, data: &PlotData, out: &Path) -> Result<Option<V
     }
     let period = std::f64::consts::TAU / report.inputs.model.p as f64;
     let h = period / bins as f64;
-    let extremes = report
-        .barrier
-        .as_ref()
-        .and_then(|b| Some((b.phase_min?.value, b.phase_max?.value)));
-    // The window of one period shown: [0, 2π/P) unless an extreme of V would sit on its
-    // frame.
-    let w0 = match extremes {
-        Some((a, b)) => {
-            let near_edge = |x: f64| {
-                let u = x.rem_euclid(period);
-                u.min(period - u) < 0.1 * period
-            };
-            if near_edge(a) || near_edge(b) {
-                barrier_window(a, b, period)
-            } else {
-                0.0
-            }
-        }
-        None => 0.0,
-    };
-    let place = |x: f64| w0 + (x - w0).rem_euclid(period);
+    // One convention for every phase: φ mod 2π/P in [−π/P, π/P), 0 = a protofilament
+    // direction (as the report's phases and bin centres).
+    let half = period / 2.0;
+    let place = |x: f64| wrap_period(x, period);
     let mut pts: Vec<(f64, f64, f64)> = Vec::new();
     for (i, &c) in data.histogram.iter().enumerate() {
         if c > 0 {
@@ -243,10 +216,12 @@ fn plot_barrier(report: &Report, data: &PlotData, out: &Path) -> Result<Option<V
     let es: Vec<f64> = pts.iter().map(|p| p.2).collect();
     let mut fig = Figure::new(
         "Barrier V(φ) over one period (0 = a protofilament direction)",
-        "φ mod 2π/P (rad)",
+        "φ mod 2π/P (rad), in [−π/P, π/P)",
         "V/kT",
     );
-    fig.x_range = Some((w0, w0 + period));
+    fig.x_range = Some((-half, half));
+    // The legend beside the plot: the profile fills the period from edge to edge.
+    fig.legend = LegendPosition::Outside;
     fig = fig.with(Series::line("−ln p(φ)", xs, ys.clone()).with_errors(es));
     if let Some(b) = &report.barrier {
         let top = ys.iter().copied().fold(0.0, f64::max).max(1e-3);
@@ -270,7 +245,7 @@ fn plot_deflection(report: &Report, out: &Path) -> Result<Option<Vec<PathBuf>>> 
     let mut fig = Figure::new(
         "Out-of-plane deflection in the co-moving frame",
         "s (d)",
-        "sqrt<y^2(s)> (d)",
+        "√⟨y²(s)⟩ (d)",
     );
     fig.legend = LegendPosition::UpperLeft;
     let mut all = Series::line(
@@ -310,18 +285,34 @@ fn plot_kinks(report: &Report, out: &Path) -> Result<Option<Vec<PathBuf>>> {
         return Ok(None);
     }
     let rings: Vec<f64> = (0..k.per_ring.len()).map(|n| n as f64).collect();
-    let fig = Figure::new(
+    let mean = |c: &KinkCounts| {
+        c.mean_kinks
+            .map_or("n/a".into(), |m| format!("{:.3}", m.value))
+    };
+    let mut fig = Figure::new(
         &format!(
-            "Confostack-kinks counted on the lattice ({} frames, <K> = {})",
+            "Confostack-kinks counted on the lattice ({} frames, ⟨K⟩ = {})",
             k.all.frames,
-            k.all
-                .mean_kinks
-                .map_or("n/a".into(), |m| format!("{:.3}", m.value))
+            mean(&k.all)
         ),
         "ring n (upper ring of the kink's step)",
         "kinks per frame",
     )
-    .with(Series::line("all frames", rings, k.per_ring.clone()));
+    .with(Series::line(
+        "all frames",
+        rings.clone(),
+        k.per_ring.clone(),
+    ));
+    if let (Some(t), Some(per_ring)) = (&k.transition, &k.per_ring_transition) {
+        fig = fig.with(
+            Series::line(
+                &format!("transition states ({} frames, ⟨K⟩ = {})", t.frames, mean(t)),
+                rings,
+                per_ring.clone(),
+            )
+            .with_color(RED),
+        );
+    }
     saved(fig.save(out, "kinks"))
 }
 
@@ -368,7 +359,7 @@ fn plot_kymograph(report: &Report, data: &PlotData, out: &Path) -> Result<Option
     let n = report.inputs.model.n as f64;
     let map = Heatmap {
         title: format!(
-            "Hinge sines of {} (row = ring + column/P; {} frame(s) per column)",
+            "Hinge sines of {} (hinge n·P + j at height n + j/P; {} frame(s) per column)",
             report
                 .inputs
                 .replicas
@@ -378,7 +369,7 @@ fn plot_kymograph(report: &Report, data: &PlotData, out: &Path) -> Result<Option
             k.frames_per_column
         ),
         x_label: "t (τ)".into(),
-        y_label: "ring n + column j / P".into(),
+        y_label: "hinge n·P + j, at ring n + column j/P".into(),
         colorbar_label: match report.inputs.s_curved {
             Some(sc) => format!("hinge sine s₂ (straight 0, curved {sc:.2})"),
             None => "hinge sine s₂ (straight 0)".into(),
@@ -397,30 +388,4 @@ fn plot_kymograph(report: &Report, data: &PlotData, out: &Path) -> Result<Option
         ..Heatmap::default()
     };
     saved(map.save(out, "kymograph"))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::barrier_window;
-
-    #[test]
-    fn the_barrier_window_keeps_both_extremes_off_the_frame() {
-        let p = 0.48;
-        for (a, b) in [
-            (0.4802, 0.08),
-            (-0.003, 0.2),
-            (0.1, 0.34),
-            (0.0, 0.24),
-            (0.3, 0.31),
-        ] {
-            let w0 = barrier_window(a, b, p);
-            for x in [a, b] {
-                let u = (x - w0).rem_euclid(p);
-                assert!(
-                    u >= p / 4.0 - 1e-12 && u <= 3.0 * p / 4.0 + 1e-12,
-                    "{a} {b}: {x} at {u} of {p}"
-                );
-            }
-        }
-    }
 }

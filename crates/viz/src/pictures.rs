@@ -179,8 +179,10 @@ pub fn render_frame(
 pub struct MovieOptions {
     /// The first frame (from 0).
     pub first: usize,
-    /// Every `every`-th frame from the first.
-    pub every: NonZeroUsize,
+    /// Every `every`-th frame from the first; `None`: the stride that spreads `count`
+    /// pictures over the whole trajectory (every frame if it has no more than `count`
+    /// from the first on).
+    pub every: Option<NonZeroUsize>,
     /// At most this many pictures.
     pub count: NonZeroUsize,
     /// The camera of the first picture, kept for all.
@@ -219,12 +221,27 @@ pub fn movie(
     let reader = FrameReader::open(trajectory, Some(ExpectedCount::for_model(&config.model)))
         .map_err(InputError::from)?;
     let vertices = ExpectedCount::for_model(&config.model).vertices;
+    let every = match opts.every {
+        Some(e) => e.get(),
+        None => {
+            // A first pass counts the frames from the first on (a bad one ends the count;
+            // the drawing pass reports it).
+            let counter =
+                FrameReader::open(trajectory, Some(ExpectedCount::for_model(&config.model)))
+                    .map_err(InputError::from)?;
+            let n = counter
+                .take_while(Result::is_ok)
+                .count()
+                .saturating_sub(opts.first);
+            n.div_ceil(opts.count.get()).max(1)
+        }
+    };
     let mut frames = Vec::new();
     // Frames selected by --first and --every, drawn or not (past --count).
     let mut selected = 0usize;
     let mut cut = None;
     for (k, frame) in reader.enumerate() {
-        let selects = k >= opts.first && (k - opts.first).is_multiple_of(opts.every.get());
+        let selects = k >= opts.first && (k - opts.first).is_multiple_of(every);
         let frame = match frame {
             Ok(f) => f,
             Err(e) if k > 0 && is_cut_tail(&e, trajectory, vertices) => {

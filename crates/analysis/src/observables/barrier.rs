@@ -2,9 +2,11 @@
 //! histogram of φ mod 2π/P gives V(φ)/k_BT = −ln p(φ) + const, and ΔE = max V − min V.
 //!
 //! Method, stated once:
-//! - φ (wrapped or unwrapped, any branch) is reduced to the phase u = φ mod 2π/P in
-//!   [0, 2π/P); u = 0 is the direction θ_j of a protofilament. `bins` equal bins
-//!   (default 50); V_i = −ln(count_i) shifted so that min V = 0. V is **not smoothed**;
+//! - φ (wrapped or unwrapped, any branch) is reduced to the phase u = φ mod 2π/P, binned
+//!   in `bins` equal bins of [0, 2π/P) (default 50); u = 0 is the direction θ_j of a
+//!   protofilament. V_i = −ln(count_i) shifted so that min V = 0. V is **not smoothed**;
+//! - every phase the estimate gives (the bin centres, in increasing order, and the
+//!   extremes) lies in [−π/P, π/P), the one convention of the analysis and its figures;
 //! - the extremes are refined: a parabola is fitted (weights = counts, since
 //!   var(ln count) ≈ 1/count) to V on the 2w + 1 bins (w = 3 by default) around the raw
 //!   extreme bin, and its vertex gives the value and the position of the extreme. This
@@ -70,7 +72,7 @@ impl BarrierOptions {
 pub struct BarrierEstimate {
     /// The period 2π/P.
     pub period: f64,
-    /// Bin centres (phase in [0, 2π/P), 0 = a protofilament direction θ_j).
+    /// Bin centres, increasing (phase in [−π/P, π/P), 0 = a protofilament direction θ_j).
     pub bin_centres: Vec<f64>,
     /// Samples per bin.
     pub counts: Vec<u64>,
@@ -245,11 +247,15 @@ impl BarrierAccumulator {
         }
         let (delta_e_kt_se, phase_min_se, phase_max_se) = spread.se()?;
         let delta_e_kt = Measured::new(ext.v_max - ext.v_min, delta_e_kt_se);
+        // The bins in the order of their centres in [−π/P, π/P).
+        let centre = |i: usize| wrap_period((i as f64 + 0.5) * h, self.period);
+        let mut order: Vec<usize> = (0..bins).collect();
+        order.sort_by(|&a, &b| centre(a).total_cmp(&centre(b)));
         Ok(BarrierEstimate {
             period: self.period,
-            bin_centres: (0..bins).map(|i| (i as f64 + 0.5) * h).collect(),
-            counts: counts.clone(),
-            v_kt,
+            bin_centres: order.iter().map(|&i| centre(i)).collect(),
+            counts: order.iter().map(|&i| counts[i]).collect(),
+            v_kt: order.iter().map(|&i| v_kt[i]).collect(),
             delta_e_kt,
             delta_e: delta_e_kt.times(self.opts.kt),
             phase_min: Measured::new(wrap_period(ext.u_min, self.period), phase_min_se),
@@ -523,6 +529,16 @@ mod tests {
             wrap_period(est.phase_min.value - min_truth, period).abs()
                 < 4.0 * est.phase_min.se.unwrap()
         );
+        // The bins in increasing order of their centres, all in [−π/P, π/P), as the
+        // extremes.
+        assert!(est.bin_centres.windows(2).all(|w| w[0] < w[1]));
+        let half = -0.5 * period..0.5 * period;
+        assert!(
+            est.bin_centres.iter().all(|u| half.contains(u)),
+            "{:?}",
+            est.bin_centres
+        );
+        assert!(half.contains(&est.phase_min.value) && half.contains(&est.phase_max.value));
         // The profile itself follows the cosine within the counting noise of each bin.
         for ((u, vk), c) in est.bin_centres.iter().zip(&est.v_kt).zip(&est.counts) {
             let truth = v(*u, de, phi0) + 0.5 * de;

@@ -82,9 +82,10 @@ pub struct MovieArgs {
     /// First frame (from 0).
     #[arg(long, default_value_t = 0, value_name = "K")]
     pub first: usize,
-    /// Take every K-th frame from the first.
-    #[arg(long, default_value_t = 1, value_name = "K")]
-    pub every: usize,
+    /// Take every K-th frame from the first (default: the stride that spreads --count
+    /// pictures over the whole trajectory).
+    #[arg(long, value_name = "K")]
+    pub every: Option<usize>,
     /// Largest number of pictures (the printout says how many selected frames were left
     /// out). The `frame-*.png` of an earlier movie in the folder are removed first.
     #[arg(long, default_value_t = 300, value_name = "N")]
@@ -167,7 +168,7 @@ pub fn render(args: &RenderArgs) -> Result<()> {
 
 /// Runs `polytube movie`.
 pub fn movie(args: &MovieArgs) -> Result<()> {
-    let every = at_least_one("--every", args.every)?;
+    let every = args.every.map(|e| at_least_one("--every", e)).transpose()?;
     let count = at_least_one("--count", args.count)?;
     if args.out.exists() && !args.out.is_dir() {
         return Err(InputError::new(format!(

@@ -400,6 +400,8 @@ pub struct KinkReport {
     pub delta_e_kt: Option<Measured>,
     /// Kinks per frame at each ring (the upper ring of their step), all frames.
     pub per_ring: Vec<f64>,
+    /// Kinks per frame at each ring over the transition states (`None` without any).
+    pub per_ring_transition: Option<Vec<f64>>,
 }
 
 /// The rigid rotor for the measured κ.

@@ -210,6 +210,16 @@ pub(super) fn counted_kinks_report(
         }
     };
     let frames = s.frames.max(1) as f64;
+    let per_ring_transition = transition.as_ref().map(|(_, ts)| {
+        let n = ts.frames.max(1) as f64;
+        ts.positions.iter().map(|&c| c as f64 / n).collect()
+    });
+    if per_ring_transition.is_none() {
+        notes.miss(
+            "kinks.per_ring_transition",
+            "no kinks counted at the transition states (kinks.transition says why)",
+        );
+    }
     Some(KinkReport {
         threshold: opts.kink_threshold,
         orientation: opts.kink_orientation,
@@ -219,6 +229,7 @@ pub(super) fn counted_kinks_report(
         delta_e,
         delta_e_kt,
         per_ring: s.positions.iter().map(|&c| c as f64 / frames).collect(),
+        per_ring_transition,
     })
 }
 

@@ -188,7 +188,12 @@ impl Figure {
             // plotters' `titled` reserves the text height plus a small gap.
             TITLE_SIZE * 1.4
         };
-        let w = self.size.0 as f64 - 2.0 * MARGIN as f64 - Y_LABEL_AREA as f64;
+        let legend = if self.legend == LegendPosition::Outside {
+            outside_legend_width(self) as f64
+        } else {
+            0.0
+        };
+        let w = self.size.0 as f64 - 2.0 * MARGIN as f64 - Y_LABEL_AREA as f64 - legend;
         let h = self.size.1 as f64 - 2.0 * MARGIN as f64 - X_LABEL_AREA as f64 - title;
         (w.max(1.0), h.max(1.0))
     }
@@ -237,11 +242,16 @@ pub(super) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
 /// boxed elements would tie the legend to `'static` backends.
 pub(super) fn set_legend_mark<DB: DrawingBackend>(
     ann: &mut SeriesAnno<'_, DB>,
-    kind: SeriesKind,
+    s: &Series,
     color: RGBColor,
 ) {
     let line = color.stroke_width(3);
-    match kind {
+    if s.kind == SeriesKind::Points && s.marker != Marker::Circle {
+        let marker = s.marker;
+        ann.legend(move |(x, y)| marker_element((x + 12, y), marker, color));
+        return;
+    }
+    match s.kind {
         SeriesKind::Line => {
             ann.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], line));
         }
@@ -260,6 +270,64 @@ pub(super) fn set_legend_mark<DB: DrawingBackend>(
             });
         }
     }
+}
+
+/// A marker of `marker`'s shape centred on the pixel `at`, about 9 pixels across (the
+/// disc is drawn by [`Circle`] elsewhere; here as a polygon of 12 sides like the others).
+pub(super) fn marker_element(
+    at: (i32, i32),
+    marker: Marker,
+    color: RGBColor,
+) -> Polygon<(i32, i32)> {
+    let (x, y) = at;
+    let r = 5.0f64;
+    let pts: Vec<(f64, f64)> = match marker {
+        Marker::Circle => (0..12)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 12.0;
+                (0.9 * r * a.cos(), 0.9 * r * a.sin())
+            })
+            .collect(),
+        Marker::Square => vec![(-4.0, -4.0), (4.0, -4.0), (4.0, 4.0), (-4.0, 4.0)],
+        Marker::Triangle => vec![(0.0, -r - 1.0), (r + 0.5, r - 1.0), (-r - 0.5, r - 1.0)],
+        Marker::Diamond => vec![(0.0, -r - 1.0), (r, 0.0), (0.0, r + 1.0), (-r, 0.0)],
+        Marker::Cross => {
+            let (a, b) = (1.6, r);
+            vec![
+                (-a, -b),
+                (a, -b),
+                (a, -a),
+                (b, -a),
+                (b, a),
+                (a, a),
+                (a, b),
+                (-a, b),
+                (-a, a),
+                (-b, a),
+                (-b, -a),
+                (-a, -a),
+            ]
+        }
+    };
+    Polygon::new(
+        pts.into_iter()
+            .map(|(dx, dy)| (x + dx.round() as i32, y + dy.round() as i32))
+            .collect::<Vec<_>>(),
+        color.filled(),
+    )
+}
+
+/// The width in pixels of a legend drawn [`LegendPosition::Outside`]: its longest label
+/// (at about 0.55 of the font size a character) and its mark, at most half the figure.
+pub(super) fn outside_legend_width(fig: &Figure) -> u32 {
+    let chars = fig
+        .series
+        .iter()
+        .map(|s| s.name.chars().count())
+        .max()
+        .unwrap_or(0);
+    let w = 48.0 + 0.55 * LEGEND_SIZE * chars as f64;
+    (w.ceil() as u32).min(fig.size.0 / 2)
 }
 
 /// Draws a thin box around the plotting area (plotters draws only the left and bottom axes).
@@ -288,6 +356,16 @@ impl Drawable for PreparedFigure<'_> {
         let fig = self.fig;
         root.fill(&WHITE).map_err(draw_err)?;
         let area = split_title(root, &fig.title)?;
+        let outside =
+            fig.legend == LegendPosition::Outside && fig.series.iter().any(|s| !s.name.is_empty());
+        let (area, legend_area) = if outside {
+            let w = area.dim_in_pixel().0;
+            let (plot, legend) =
+                area.split_horizontally(w.saturating_sub(outside_legend_width(fig)));
+            (plot, Some(legend))
+        } else {
+            (area, None)
+        };
         let mut chart = ChartBuilder::on(&area)
             .margin(MARGIN)
             .x_label_area_size(X_LABEL_AREA)
@@ -307,22 +385,27 @@ impl Drawable for PreparedFigure<'_> {
             .draw()
             .map_err(draw_err)?;
         let mut any_label = false;
+        let mut labelled = Vec::new();
         for (s, color) in fig.series.iter().zip(&self.colors) {
             let color = rgb(*color);
             let drawn = self.draw_series(&mut chart, s, color)?;
             if let (Some(ann), false) = (drawn, s.name.is_empty()) {
                 ann.label(s.name.as_str());
-                set_legend_mark(ann, s.kind, color);
+                set_legend_mark(ann, s, color);
                 any_label = true;
+                labelled.push((s, color));
             }
         }
         draw_frame(&chart)?;
+        if let Some(legend) = legend_area {
+            draw_outside_legend(&legend, &labelled)?;
+        }
         let position = match fig.legend {
             LegendPosition::UpperRight => Some(SeriesLabelPosition::UpperRight),
             LegendPosition::UpperLeft => Some(SeriesLabelPosition::UpperLeft),
             LegendPosition::LowerRight => Some(SeriesLabelPosition::LowerRight),
             LegendPosition::LowerLeft => Some(SeriesLabelPosition::LowerLeft),
-            LegendPosition::None => None,
+            LegendPosition::Outside | LegendPosition::None => None,
         };
         if let (Some(position), true) = (position, any_label) {
             chart
@@ -338,6 +421,47 @@ impl Drawable for PreparedFigure<'_> {
         }
         root.present().map_err(draw_err)
     }
+}
+
+/// The legend beside the plot ([`LegendPosition::Outside`]): one row per labelled series,
+/// its mark and its name, from the top of `area`.
+fn draw_outside_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    labelled: &[(&Series, RGBColor)],
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let row = (1.5 * LEGEND_SIZE).round() as i32;
+    let top = MARGIN as i32 + row / 2;
+    for (i, (s, color)) in labelled.iter().enumerate() {
+        let y = top + i as i32 * row;
+        let (x, c) = (8, *color);
+        let line = c.stroke_width(3);
+        match s.kind {
+            SeriesKind::Points => area.draw(&marker_element((x + 12, y), s.marker, c)),
+            SeriesKind::Circles => area.draw(&Circle::new((x + 12, y), 7, c.stroke_width(2))),
+            SeriesKind::Line => area.draw(&PathElement::new(vec![(x, y), (x + 24, y)], line)),
+            SeriesKind::DashedLine => area.draw(&DashedPathElement::new(
+                vec![(x, y), (x + 24, y)],
+                8,
+                5,
+                line,
+            )),
+            SeriesKind::Histogram => area.draw(&Rectangle::new(
+                [(x + 2, y - 6), (x + 22, y + 6)],
+                c.mix(0.5).filled(),
+            )),
+        }
+        .map_err(draw_err)?;
+        let style = font(LEGEND_SIZE).pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Left,
+            plotters::style::text_anchor::VPos::Center,
+        ));
+        area.draw(&Text::new(s.name.as_str(), (x + 34, y), style))
+            .map_err(draw_err)?;
+    }
+    Ok(())
 }
 
 /// Draws one polyline of a line series, solid or dashed.
@@ -547,9 +671,17 @@ impl PreparedFigure<'_> {
                         .map(|p| Circle::new(p, 7, color.stroke_width(2))),
                 )
                 .map_err(draw_err)?
-        } else {
+        } else if s.marker == Marker::Circle {
             chart
                 .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, color.filled())))
+                .map_err(draw_err)?
+        } else {
+            let marker = s.marker;
+            chart
+                .draw_series(
+                    pts.into_iter()
+                        .map(|p| EmptyElement::at(p) + marker_element((0, 0), marker, color)),
+                )
                 .map_err(draw_err)?
         };
         Ok(Some(anno))

@@ -45,7 +45,7 @@ pub use color::{diverging_color, Colormap, Rgb, MISSING_COLOR, PALETTE};
 pub(crate) use files::png_dimensions;
 pub use files::{temporary_path, write_atomic, write_png_atomic};
 pub use model::{
-    ColorRange, Figure, Heatmap, LegendPosition, Series, SeriesKind, MAX_HEATMAP_CELLS,
+    ColorRange, Figure, Heatmap, LegendPosition, Marker, Series, SeriesKind, MAX_HEATMAP_CELLS,
     MAX_IMAGE_SIDE,
 };
 

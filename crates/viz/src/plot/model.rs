@@ -26,6 +26,41 @@ pub enum SeriesKind {
     Histogram,
 }
 
+/// The shape of a [`SeriesKind::Points`] series' markers, so that series stay apart where
+/// their colours come close (more series than the palette has colours, or colour-blind
+/// readers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Marker {
+    /// A filled disc.
+    #[default]
+    Circle,
+    /// A filled square.
+    Square,
+    /// A filled triangle, apex up.
+    Triangle,
+    /// A filled diamond.
+    Diamond,
+    /// An upright cross.
+    Cross,
+}
+
+impl Marker {
+    /// Every marker, in the order [`Marker::nth`] cycles through.
+    pub const ALL: [Marker; 5] = [
+        Marker::Circle,
+        Marker::Square,
+        Marker::Triangle,
+        Marker::Diamond,
+        Marker::Cross,
+    ];
+
+    /// The `i`-th marker of a cycle that, beside the 10 colours of [`PALETTE`], gives the
+    /// first 20 series distinct (colour, marker) pairs.
+    pub fn nth(i: usize) -> Marker {
+        Marker::ALL[(i + i / PALETTE.len()) % Marker::ALL.len()]
+    }
+}
+
 /// One named data series of a [`Figure`].
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Series {
@@ -42,6 +77,8 @@ pub struct Series {
     pub yerr: Option<Vec<f64>>,
     /// Colour; `None` takes the next colour of [`PALETTE`].
     pub color: Option<Rgb>,
+    /// The markers' shape (points only).
+    pub marker: Marker,
 }
 
 impl Series {
@@ -53,6 +90,7 @@ impl Series {
             ys,
             yerr: None,
             color: None,
+            marker: Marker::Circle,
         }
     }
 
@@ -92,6 +130,12 @@ impl Series {
         self.color = Some(color);
         self
     }
+
+    /// The same series with markers of another shape.
+    pub fn with_marker(mut self, marker: Marker) -> Self {
+        self.marker = marker;
+        self
+    }
 }
 
 /// Where the legend sits inside the plotting area.
@@ -106,6 +150,9 @@ pub enum LegendPosition {
     LowerRight,
     /// Bottom left corner.
     LowerLeft,
+    /// To the right of the plotting area, outside the data (the plot narrows to make
+    /// room).
+    Outside,
     /// No legend.
     None,
 }

@@ -262,3 +262,52 @@ fn png_encoder_round_trips_size() {
     assert!(write_png_atomic(&path, 7, 5, &[0u8; 3]).is_err());
     assert!(!temporary_path(&path).exists());
 }
+
+/// The x attribute of the SVG `<text>` element that holds `label`.
+fn text_x(svg: &str, label: &str) -> Option<f64> {
+    // plotters writes the text on its own line inside the element.
+    let end = svg
+        .find(&format!(">\n{label}\n<"))
+        .or_else(|| svg.find(&format!(">{label}<")))?;
+    let start = svg[..end].rfind("<text")?;
+    let tag = &svg[start..end];
+    let x = tag.split(" x=\"").nth(1)?.split('"').next()?;
+    x.parse().ok()
+}
+
+#[test]
+fn an_outside_legend_sits_right_of_the_data_and_markers_keep_series_apart() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut fig = Figure::new("eleven families", "μc (kB T0)", "ΔE (kB T0)");
+    for i in 0..11 {
+        let x: Vec<f64> = (0..5).map(|k| k as f64).collect();
+        let y: Vec<f64> = x.iter().map(|v| v + i as f64).collect();
+        fig = fig.with(
+            Series::points(&format!("family {i}"), x, y)
+                .with_color(PALETTE[i % PALETTE.len()])
+                .with_marker(Marker::nth(i)),
+        );
+    }
+    // The first and the eleventh share a colour, not a marker; the first 20 pairs differ.
+    let pairs: std::collections::BTreeSet<(usize, usize)> = (0..20)
+        .map(|i| (i % PALETTE.len(), Marker::nth(i) as usize))
+        .collect();
+    assert_eq!(pairs.len(), 20);
+    fig.legend = LegendPosition::Outside;
+    fig.save(dir.path(), "out").unwrap();
+    let svg = fs::read_to_string(dir.path().join("out.svg")).unwrap();
+    let plot_right = fig.size.0 as f64 - outside_legend_width(&fig) as f64;
+    for i in 0..11 {
+        let x = text_x(&svg, &format!("family {i}")).expect("a legend entry");
+        assert!(
+            x > plot_right,
+            "family {i} at x = {x}, the plot ends at {plot_right}"
+        );
+    }
+    // Squares, triangles, diamonds and crosses are polygons; discs are circles.
+    assert!(
+        svg.matches("<polygon").count() >= 4 * 5,
+        "markers drawn as polygons"
+    );
+    assert!(svg.contains("<circle"));
+}
