@@ -32,7 +32,7 @@ use polytube_analysis::observables::stats::{fit_line, Measured};
 use polytube_analysis::theory::kink::{solve_kink, KinkParams};
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
 use polytube_runs::sweep::{Plan, Sweep};
-use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
+use polytube_viz::plot::{Figure, LegendPosition, Marker, Series, PALETTE};
 use serde_json::{json, Value};
 use std::f64::consts::{PI, TAU};
 
@@ -687,7 +687,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
         )
         .with_errors(pts.iter().map(|(_, d)| d.se_or_nan()).collect()),
     );
-    fig.legend = LegendPosition::UpperLeft;
+    fig.legend = LegendPosition::Outside;
     if let (Some(k), false) = (fit, xs.is_empty()) {
         let hi = xs.iter().copied().fold(0.0, f64::max) * 1.5;
         let gx: Vec<f64> = (1..=120).map(|i| hi * i as f64 / 120.0).collect();
@@ -750,7 +750,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
             .with_color(PALETTE[(3 + i) % PALETTE.len()]),
         );
     }
-    fig.save(&ctx.dir, "nscan_barrier")?;
+    ctx.save(&fig, "nscan_barrier")?;
 
     // The mobility against N (Fig. 8 at this point) and the scaled D̃ (Fig. 10).
     let mut mob_fit = Value::Null;
@@ -810,7 +810,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
                 .with_errors(d_pts.iter().map(|p| p.4).collect())
                 .with_color(PALETTE[1]),
             );
-        fig.save(&ctx.dir, "nscan_mobility")?;
+        ctx.save(&fig, "nscan_mobility")?;
 
         // D_φ/D_φ0 against the rotor's I0(ΔE/2kT)⁻² with the umbrella ΔE(N).
         let pred: Vec<f64> = d_pts.iter().map(|p| barrier_slowdown(p.7, T)).collect();
@@ -829,7 +829,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
         )
         .with(Series::dashed("y = x", vec![0.0, 1.0], vec![0.0, 1.0]).with_color([20, 20, 20]));
         fig.legend = LegendPosition::UpperLeft;
-        fig.save(&ctx.dir, "nscan_collapse")?;
+        ctx.save(&fig, "nscan_collapse")?;
     }
 
     // The screen: ΔE at the larger N against ΔE at the smaller, with the target box.
@@ -841,22 +841,19 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
         &format!("ΔE(N = {}) (kB T0)", s.n_pair.0),
         &format!("ΔE(N = {}) (kB T0)", s.n_pair.1),
     );
-    fig.legend = LegendPosition::UpperLeft;
+    fig.legend = LegendPosition::Outside;
     let mut srows = Vec::new();
     let mut hi = 1.0f64;
     for (i, c) in search.iter().enumerate() {
         let d = |k: usize, j: usize| c["delta_e"][k][j].as_f64().unwrap_or(f64::NAN);
         let (a, b) = (d(0, 0), d(1, 0));
         hi = hi.max(a).max(b);
-        let mut series = Series::points(c["label"].as_str().unwrap_or(""), vec![a], vec![b])
-            .with_errors(vec![d(1, 1)])
-            .with_color(PALETTE[i % PALETTE.len()]);
-        if i >= PALETTE.len() / 2 {
-            series = Series::circles(c["label"].as_str().unwrap_or(""), vec![a], vec![b])
+        fig = fig.with(
+            Series::points(c["label"].as_str().unwrap_or(""), vec![a], vec![b])
                 .with_errors(vec![d(1, 1)])
-                .with_color(PALETTE[i % PALETTE.len()]);
-        }
-        fig = fig.with(series);
+                .with_color(PALETTE[i % PALETTE.len()])
+                .with_marker(Marker::nth(i)),
+        );
         srows.push(vec![
             c["label"].as_str().unwrap_or("").replace(',', ";"),
             num(a),
@@ -892,7 +889,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
             .with_color([20, 20, 20]),
         );
     }
-    fig.save(&ctx.dir, "nscan_search")?;
+    ctx.save(&fig, "nscan_search")?;
     write_csv(
         &ctx.dir.join("search.csv"),
         &[

@@ -77,7 +77,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         } else {
             Precision::F64
         },
-        threads: args.threads,
+        threads: polytube_runs::launch::check_threads(args.threads)?,
         overwrite: args.overwrite,
         cluster: if args.emit_slurm {
             Some(args.slurm.options()?)
