@@ -675,7 +675,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
     // The barrier against N with the kink theory's fit.
     let xs: Vec<f64> = pts.iter().map(|(n, _)| *n as f64).collect();
     let mut fig = Figure::new(
-        &format!("Barrier of V(φ) against N at {BASE} (umbrella windows), T = 3"),
+        &format!("ΔE(N) at {BASE}, T = 3 (umbrella windows)"),
         "N (sections)",
         "ΔE (kB T0)",
     )
@@ -708,14 +708,18 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
             )
             .with_color(PALETTE[1]),
         );
-        fig = fig.with(
-            Series::dashed(
-                "W L (block)",
-                gx.clone(),
-                gx.iter().map(|x| k.w().value * 2.0 * x).collect(),
-            )
-            .with_color(PALETTE[2]),
-        );
+        // The block's W·L, up to twice the largest barrier measured.
+        let top = 2.0
+            * pts
+                .iter()
+                .map(|(_, d)| d.value)
+                .fold(PAPER_BARRIER, f64::max);
+        let (bx, by): (Vec<f64>, Vec<f64>) = gx
+            .iter()
+            .map(|&x| (x, k.w().value * 2.0 * x))
+            .filter(|&(_, y)| y <= top)
+            .unzip();
+        fig = fig.with(Series::dashed("W L (block)", bx, by).with_color(PALETTE[2]));
         fig = fig.with(paper_line("the paper's 12.5", &gx, PAPER_BARRIER));
     }
     // The candidates confirmed over more N, beside the scan.
@@ -770,7 +774,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
             "exponent_D_tilde": xt.map(|f| [f.slope.value, f.slope.se_or_nan()]),
         });
         let mut fig = Figure::new(
-            &format!("Mobility against N at {BASE}, T = 3"),
+            &format!("D_φ(N) at {BASE}, T = 3"),
             "N (sections)",
             "D_φ/kT, D̃ (rad²/τ/kB T0)",
         );
@@ -815,7 +819,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
         // D_φ/D_φ0 against the rotor's I0(ΔE/2kT)⁻² with the umbrella ΔE(N).
         let pred: Vec<f64> = d_pts.iter().map(|p| barrier_slowdown(p.7, T)).collect();
         let mut fig = Figure::new(
-            &format!("Slowing against the barrier's prediction at {BASE}, N = 8 … 20"),
+            &format!("D_φ/D_φ0 against I0(ΔE/2kT)⁻² at {BASE}"),
             "I0(ΔE(N)/2kT)^-2",
             "D_φ/D_φ0",
         )
