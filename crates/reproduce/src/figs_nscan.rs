@@ -617,8 +617,8 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
         let (dv_hist, dv_hist_se) = val(&cp.as_ref().and_then(|c| c.delta_e_v));
         let (tr, tr_se) = val(&r.and_then(deflection_ratio));
         let (mr, _) = val(&r.and_then(model_ratio));
-        let d_tilde = scaled_mobility(d / T, de_v, T);
-        let d_tilde_se = scaled_mobility(d_se / T, de_v, T);
+        let d_tilde = scaled_mobility(d, de_v, T);
+        let d_tilde_se = scaled_mobility(d_se, de_v, T);
         if d.is_finite() && d > 0.0 {
             d_pts.push((*n as f64, d, d_se, d_tilde, d_tilde_se, mo, mo_se, de_v));
         }
