@@ -8,7 +8,7 @@ import numpy.typing as npt
 
 __version__: str
 ENERGY_KEYS: list[str]
-"""The ten keys of an energy breakdown: the nine terms, then ``total``."""
+"""The keys of an energy breakdown: every term's, then ``total``."""
 CHECKPOINT_VERSION: int
 """The version of the bytes ``checkpoint()`` writes: 2, polytube-io's checkpoint container
 (the first version, 1, is still read)."""
@@ -126,7 +126,7 @@ class Model:
     def reference_positions(self) -> F64:
         """The straight cylinder, ``(n_vertices, 3)``."""
     def energy(self, x: ArrayLike) -> dict[str, float]:
-        """The energy at ``x`` by term: the ten ``ENERGY_KEYS``."""
+        """The energy at ``x`` by term: the ``ENERGY_KEYS``."""
     def forces(self, x: ArrayLike) -> F64:
         """−∇E at ``x``, ``(n_vertices, 3)``."""
     def energy_forces(self, x: ArrayLike) -> tuple[dict[str, float], F64]:
@@ -285,7 +285,7 @@ class Ensemble:
     @property
     def forces(self) -> F64: ...
     def energies(self) -> dict[str, F64]:
-        """The ten keys, each an ``(R,)`` array."""
+        """The ``ENERGY_KEYS``, each an ``(R,)`` array."""
     def hinge_sines(self) -> F64:
         """``(R, N, P)``."""
     def kinetic_temperatures(self) -> F64: ...

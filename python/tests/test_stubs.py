@@ -17,6 +17,9 @@ def test_stub_names_exist_at_run_time():
     assert {c.name for c in classes} >= {"Model", "Simulation", "Ensemble"}
     for c in classes:
         runtime = getattr(_polytube, c.name)
+        if c.name == "Model":
+            # Its real parameters are looked up in the core's table by `__getattr__`.
+            runtime = runtime()
         for item in c.body:
             if isinstance(item, ast.FunctionDef) and item.name != "__init__":
                 assert hasattr(runtime, item.name), f"{c.name}.{item.name}"
@@ -41,3 +44,19 @@ def test_stub_names_exist_at_run_time():
         assert runtime <= stubbed, (cls, runtime - stubbed)
     for name in polytube.__all__:
         assert hasattr(polytube, name)
+
+
+def test_model_stub_keywords_are_the_model_table():
+    tree = ast.parse(STUB.read_text())
+    model = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Model")
+    keys = list(_polytube.Model().to_dict())
+    for name in ["__init__", "replace"]:
+        f = next(i for i in model.body if isinstance(i, ast.FunctionDef) and i.name == name)
+        assert [a.arg for a in f.args.kwonlyargs] == keys, name
+    props = [
+        i.name
+        for i in model.body
+        if isinstance(i, ast.FunctionDef)
+        and any(isinstance(d, ast.Name) and d.id == "property" for d in i.decorator_list)
+    ]
+    assert props[: len(keys)] == keys

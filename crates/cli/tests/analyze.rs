@@ -628,7 +628,7 @@ fn synthetic_run_recovers_d_and_kappa_within_their_errors() {
         phi.push(x);
         x += (2.0 * d_true * dt_s).sqrt() * rng.normal();
     }
-    let mut ts = polytube_io::run_files::timeseries_header();
+    let mut ts = polytube_io::run_files::timeseries_header(&polytube_core::ModelParams::default());
     let length = 2.0 * n as f64;
     let reach = (1.0 - (kappa0 * length).cos()) / kappa0;
     for (i, &f) in phi.iter().enumerate() {

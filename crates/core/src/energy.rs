@@ -19,157 +19,219 @@
 //! into forces. The scalar laws live in [`laws`]; the kernel evaluates the hinge's law
 //! itself ([`laws::Hinge`], generic over the lane type) and the harmonic ones in fused form
 //! (sums of squares scaled once per list). [`crate::reference`] keeps the
-//! straightforward term-by-term implementation that tests check the kernel against. To
-//! add a term: give it a [`Term`], a field in [`EnergyTerms`], a law, a loop over the
-//! edges it acts on in the kernel and in the reference.
+//! straightforward term-by-term implementation that tests check the kernel against.
+//!
+//! The terms are one table ([`TERMS`], written once in `energy_terms!`: the [`Term`], its
+//! key, the `[model]` parameters that switch it on, where it is listed). To add a term:
+//! its row there (and its parameters' rows in [`crate::params::REAL_PARAMS`]), its law in
+//! [`laws`], its loop in the kernel and in the reference.
 
 use crate::kernel::{self, Coeffs, Topology, Work};
 use crate::lanes::Real;
 use crate::lattice::Lattice;
+use crate::params::RealParam;
 use crate::params::{ModelParams, ParamError};
 use crate::reference;
 use crate::vec3::{cross, norm2, sub, V3};
 use serde::{Deserialize, Serialize};
 
-/// The energy terms, for masks and breakdowns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Term {
+/// What a term is: its key, the parameters that switch it on, and where it is listed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TermInfo {
+    /// The term.
+    pub term: Term,
+    /// Its key in breakdowns, time series and Python's dicts (`stretch_b1`, …).
+    pub key: &'static str,
+    /// What it is, in a few words.
+    pub what: &'static str,
+    /// The `[model]` keys of its coefficients: the term is evaluated when one is not 0.
+    pub params: &'static [&'static str],
+    /// Where the term is a column of the run's time series and summary.
+    pub listed: Listed,
+}
+
+/// Where a term is a column of `timeseries.csv` and `summary.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Listed {
+    /// In every run.
+    Always,
+    /// In the runs whose model switches it on (a coefficient not 0): a term that came
+    /// after the time series' columns were fixed, so that the files of models without it
+    /// stay as they were.
+    WhenOn,
+}
+
+macro_rules! energy_terms {
+    ($($(#[$doc:meta])* $variant:ident $key:ident [$($param:literal),*] $listed:ident $what:literal),* $(,)?) => {
+        /// The energy terms, for masks and breakdowns, in breakdown order.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum Term {
+            $($(#[$doc])* $variant),*
+        }
+
+        impl Term {
+            /// How many terms there are.
+            pub const COUNT: usize = [$(Term::$variant),*].len();
+            /// Every term, in breakdown order.
+            pub const ALL: [Term; Term::COUNT] = [$(Term::$variant),*];
+        }
+
+        /// The table of terms, in [`Term`] order.
+        pub const TERMS: [TermInfo; Term::COUNT] = [$(TermInfo {
+            term: Term::$variant,
+            key: stringify!($key),
+            what: $what,
+            params: &[$($param),*],
+            listed: Listed::$listed,
+        }),*];
+
+        impl EnergyTerms {
+            /// The keys, in order: every term's, then `total`.
+            pub const KEYS: [&'static str; Term::COUNT + 1] = [$(stringify!($key),)* "total"];
+
+            $(
+                #[doc = concat!("The energy of ", $what, ".")]
+                pub fn $key(&self) -> f64 {
+                    self.terms[Term::$variant as usize]
+                }
+            )*
+        }
+    };
+}
+
+energy_terms! {
     /// Stretching of B1 edges.
-    StretchB1,
+    StretchB1 stretch_b1 ["mu_s"] Always "the stretching of the B1 edges",
     /// Stretching of B2 edges.
-    StretchB2,
+    StretchB2 stretch_b2 ["mu_s"] Always "the stretching of the B2 edges",
     /// Stretching of B3 edges.
-    StretchB3,
+    StretchB3 stretch_b3 ["mu_s"] Always "the stretching of the B3 edges",
     /// Stretching of B4 edges.
-    StretchB4,
+    StretchB4 stretch_b4 ["mu_s4"] Always "the stretching of the B4 edges",
     /// Harmonic bending across B1 edges.
-    BendB1,
+    BendB1 bend_b1 ["mu_b1"] Always "the harmonic bending across the B1 edges",
     /// Harmonic bending across B3 edges.
-    BendB3,
+    BendB3 bend_b3 ["mu_b3"] Always "the harmonic bending across the B3 edges",
     /// Harmonic bending across B4 edges.
-    BendB4,
+    BendB4 bend_b4 ["mu_b4"] Always "the harmonic bending across the B4 edges",
     /// The hinge double well on B2 edges.
-    Hinge,
-    /// Cooperativity between consecutive hinges.
-    Coop,
+    Hinge hinge ["A", "B", "C"] Always "the hinge double well",
+    /// Cooperativity between consecutive hinges of a protofilament.
+    Coop coop ["mu_c"] Always "the cooperativity along the protofilaments",
 }
 
 impl Term {
-    /// Every term, in breakdown order.
-    pub const ALL: [Term; 9] = [
-        Term::StretchB1,
-        Term::StretchB2,
-        Term::StretchB3,
-        Term::StretchB4,
-        Term::BendB1,
-        Term::BendB3,
-        Term::BendB4,
-        Term::Hinge,
-        Term::Coop,
-    ];
+    /// The term's row of [`TERMS`].
+    pub fn info(self) -> &'static TermInfo {
+        &TERMS[self as usize]
+    }
 
-    /// The term's key in breakdowns (`stretch_b1`, …, `coop`).
+    /// The term's key in breakdowns (`stretch_b1`, …, `lateral`).
     pub fn key(self) -> &'static str {
-        EnergyTerms::KEYS[self as usize]
+        self.info().key
+    }
+
+    /// Whether the term contributes under `m`: one of its coefficients is not 0.
+    pub fn is_on(self, m: &ModelParams) -> bool {
+        self.info().params.iter().any(|k| {
+            let r = RealParam::of(k).expect("a term's parameters are model parameters");
+            (r.get)(m) != 0.0
+        })
+    }
+
+    /// Whether the term is a column of the time series and summary of a run of `m`.
+    pub fn is_listed(self, m: &ModelParams) -> bool {
+        match self.info().listed {
+            Listed::Always => true,
+            Listed::WhenOn => self.is_on(m),
+        }
     }
 }
 
-/// The energy broken down by term; `total` is their sum. In kB·T0.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+/// The energy broken down by term ([`Term`] indexes it; every term has a named accessor);
+/// `total` is their sum. In kB·T0.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EnergyTerms {
-    /// Stretching of B1 edges.
-    pub stretch_b1: f64,
-    /// Stretching of B2 edges.
-    pub stretch_b2: f64,
-    /// Stretching of B3 edges.
-    pub stretch_b3: f64,
-    /// Stretching of B4 edges.
-    pub stretch_b4: f64,
-    /// Bending across B1 edges.
-    pub bend_b1: f64,
-    /// Bending across B3 edges.
-    pub bend_b3: f64,
-    /// Bending across B4 edges.
-    pub bend_b4: f64,
-    /// Hinge double well.
-    pub hinge: f64,
-    /// Cooperativity.
-    pub coop: f64,
-    /// Sum of the nine terms.
+    terms: [f64; Term::COUNT],
+    /// The sum of the terms.
     pub total: f64,
 }
 
-impl EnergyTerms {
-    /// The ten keys, in order: the nine terms, then `total`.
-    pub const KEYS: [&'static str; 10] = [
-        "stretch_b1",
-        "stretch_b2",
-        "stretch_b3",
-        "stretch_b4",
-        "bend_b1",
-        "bend_b3",
-        "bend_b4",
-        "hinge",
-        "coop",
-        "total",
-    ];
+impl std::ops::Index<Term> for EnergyTerms {
+    type Output = f64;
+    fn index(&self, t: Term) -> &f64 {
+        &self.terms[t as usize]
+    }
+}
 
-    /// The ten values in the order of [`EnergyTerms::KEYS`].
-    pub fn values(&self) -> [f64; 10] {
-        [
-            self.stretch_b1,
-            self.stretch_b2,
-            self.stretch_b3,
-            self.stretch_b4,
-            self.bend_b1,
-            self.bend_b3,
-            self.bend_b4,
-            self.hinge,
-            self.coop,
-            self.total,
-        ]
+impl EnergyTerms {
+    /// The values in the order of [`EnergyTerms::KEYS`].
+    pub fn values(&self) -> [f64; Term::COUNT + 1] {
+        std::array::from_fn(|i| self.terms.get(i).copied().unwrap_or(self.total))
     }
 
     /// The value of one term.
     pub fn get(&self, term: Term) -> f64 {
-        self.values()[term as usize]
+        self[term]
     }
 
-    /// The breakdown of nine per-term energies (in [`Term`] order), with their total.
-    pub fn from_terms(e: [f64; 9]) -> EnergyTerms {
-        let mut en = EnergyTerms {
-            stretch_b1: e[0],
-            stretch_b2: e[1],
-            stretch_b3: e[2],
-            stretch_b4: e[3],
-            bend_b1: e[4],
-            bend_b3: e[5],
-            bend_b4: e[6],
-            hinge: e[7],
-            coop: e[8],
-            total: 0.0,
-        };
+    /// The (key, value) pairs of the terms listed for a run of `m` ([`Term::is_listed`]),
+    /// then `total`: the energy columns of its time series and summary.
+    pub fn listed(&self, m: &ModelParams) -> Vec<(&'static str, f64)> {
+        Term::ALL
+            .iter()
+            .filter(|t| t.is_listed(m))
+            .map(|&t| (t.key(), self[t]))
+            .chain([("total", self.total)])
+            .collect()
+    }
+
+    /// The keys of [`EnergyTerms::listed`] for a run of `m`.
+    pub fn listed_keys(m: &ModelParams) -> Vec<&'static str> {
+        EnergyTerms::default()
+            .listed(m)
+            .into_iter()
+            .map(|(k, _)| k)
+            .collect()
+    }
+
+    /// The breakdown of per-term energies (in [`Term`] order), with their total.
+    pub fn from_terms(terms: [f64; Term::COUNT]) -> EnergyTerms {
+        let mut en = EnergyTerms { terms, total: 0.0 };
         en.finish();
         en
     }
 
     pub(crate) fn add(&mut self, term: Term, e: f64) {
-        let slot = match term {
-            Term::StretchB1 => &mut self.stretch_b1,
-            Term::StretchB2 => &mut self.stretch_b2,
-            Term::StretchB3 => &mut self.stretch_b3,
-            Term::StretchB4 => &mut self.stretch_b4,
-            Term::BendB1 => &mut self.bend_b1,
-            Term::BendB3 => &mut self.bend_b3,
-            Term::BendB4 => &mut self.bend_b4,
-            Term::Hinge => &mut self.hinge,
-            Term::Coop => &mut self.coop,
-        };
-        *slot += e;
+        self.terms[term as usize] += e;
     }
 
     pub(crate) fn finish(&mut self) {
-        self.total = self.values()[..9].iter().sum();
+        self.total = self.terms.iter().sum();
+    }
+}
+
+/// As a map of [`EnergyTerms::KEYS`] to the values.
+impl Serialize for EnergyTerms {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(EnergyTerms::KEYS.len()))?;
+        for (k, v) in EnergyTerms::KEYS.iter().zip(self.values()) {
+            m.serialize_entry(k, &v)?;
+        }
+        m.end()
+    }
+}
+
+/// From a map of [`EnergyTerms::KEYS`] to values; a term missing from it is 0.
+impl<'de> Deserialize<'de> for EnergyTerms {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<EnergyTerms, D::Error> {
+        let map = std::collections::HashMap::<String, f64>::deserialize(d)?;
+        let at = |k: &str| map.get(k).copied().unwrap_or(0.0);
+        Ok(EnergyTerms {
+            terms: Term::ALL.map(|t| at(t.key())),
+            total: at("total"),
+        })
     }
 }
 
@@ -305,18 +367,7 @@ impl ForceField {
         params.validate()?;
         let lattice = Lattice::new(params.p, params.n, params.diagonals);
         // A term whose coefficients are all zero contributes nothing: skip its loop.
-        let p = params;
-        let enabled = [
-            p.mu_s != 0.0,
-            p.mu_s != 0.0,
-            p.mu_s != 0.0,
-            p.mu_s4 != 0.0,
-            p.mu_b1 != 0.0,
-            p.mu_b3 != 0.0,
-            p.mu_b4 != 0.0,
-            p.a != 0.0 || p.b != 0.0 || p.c != 0.0,
-            p.mu_c != 0.0,
-        ];
+        let enabled = Term::ALL.map(|t| t.is_on(params));
         let s30 = (2.0 * std::f64::consts::PI / params.p as f64).sin();
         let nv = lattice.reference.len() as f64;
         let centroid = lattice
@@ -337,7 +388,7 @@ impl ForceField {
     /// The same energy restricted to the given terms (for tests and breakdowns); a term
     /// listed here is evaluated even if its coefficients are zero.
     pub fn with_terms(mut self, terms: &[Term]) -> ForceField {
-        let mut on = [false; 9];
+        let mut on = [false; Term::COUNT];
         for &t in terms {
             on[t as usize] = true;
         }
@@ -389,7 +440,7 @@ impl ForceField {
         forces: &mut [[R; 3]],
         work: &mut Work<R>,
         hinge_s: &mut Vec<R>,
-    ) -> [R::Wide; 9] {
+    ) -> [R::Wide; Term::COUNT] {
         kernel::compute(&self.topo, &self.coeffs, x, forces, work, hinge_s)
     }
 

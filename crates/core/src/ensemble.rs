@@ -27,7 +27,7 @@
 
 use crate::bias::{BiasError, Umbrella};
 use crate::dynamics::{kinetic_temperature, overstretched, Checkpoint, DynamicsError};
-use crate::energy::{mean_over_meshes, EnergyTerms, ForceField};
+use crate::energy::{mean_over_meshes, EnergyTerms, ForceField, Term};
 use crate::integrate::{self, StepConsts};
 use crate::kernel::Work;
 use crate::lanes::Pack;
@@ -75,7 +75,7 @@ trait LaneForces<W>: Clone + std::fmt::Debug + Default + Send + Sync + 'static {
         x: &[[W; 3]],
         f: &mut [[W; 3]],
         hs: &mut Vec<W>,
-    ) -> [W; 9];
+    ) -> [W; Term::COUNT];
 }
 
 impl<const L: usize> LaneForces<Pack<L>> for Work<Pack<L>> {
@@ -86,7 +86,7 @@ impl<const L: usize> LaneForces<Pack<L>> for Work<Pack<L>> {
         x: &[[Pack<L>; 3]],
         f: &mut [[Pack<L>; 3]],
         hs: &mut Vec<Pack<L>>,
-    ) -> [Pack<L>; 9] {
+    ) -> [Pack<L>; Term::COUNT] {
         ff.compute_lanes(x, f, self, hs)
     }
 }
@@ -99,7 +99,7 @@ impl<const L: usize> LaneForces<Pack<L>> for Mixed<Pack<L>> {
         x: &[[Pack<L>; 3]],
         f: &mut [[Pack<L>; 3]],
         hs: &mut Vec<Pack<L>>,
-    ) -> [Pack<L>; 9] {
+    ) -> [Pack<L>; Term::COUNT] {
         Mixed::compute(self, ff, x, f, hs)
     }
 }
@@ -797,6 +797,6 @@ fn advance_avx512<const L: usize, K: LaneForces<Pack<L>>>(cx: &StepCx, g: &mut G
     advance(cx, g)
 }
 
-fn lane_energies<const L: usize>(e: [Pack<L>; 9]) -> [EnergyTerms; L] {
+fn lane_energies<const L: usize>(e: [Pack<L>; Term::COUNT]) -> [EnergyTerms; L] {
     std::array::from_fn(|l| EnergyTerms::from_terms(std::array::from_fn(|t| e[t].0[l])))
 }

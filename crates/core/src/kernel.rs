@@ -27,6 +27,7 @@
 //! bit for bit and independent of how replicas are grouped into lanes.
 
 use crate::energy::laws::Hinge;
+use crate::energy::Term;
 use crate::lanes::v::{add, add_to, cross, dot, scale, sub, sub_from};
 use crate::lanes::Real;
 use crate::lattice::{BendEdge, Lattice};
@@ -120,6 +121,17 @@ impl Topology {
     }
 }
 
+/// The stretching terms of the B1 … B4 edge lists.
+const STRETCH: [Term; 4] = [
+    Term::StretchB1,
+    Term::StretchB2,
+    Term::StretchB3,
+    Term::StretchB4,
+];
+
+/// The harmonic bending terms of a mesh's B1, B3, B4 edge lists.
+const BEND: [Term; 3] = [Term::BendB1, Term::BendB3, Term::BendB4];
+
 /// The coefficients of the terms, and which terms are evaluated.
 #[derive(Debug, Clone)]
 pub(crate) struct Coeffs {
@@ -133,12 +145,12 @@ pub(crate) struct Coeffs {
     b: f64,
     c: f64,
     mu_c: f64,
-    /// Evaluated terms, indexed by [`crate::Term`].
-    pub(crate) on: [bool; 9],
+    /// Evaluated terms, indexed by [`Term`].
+    pub(crate) on: [bool; Term::COUNT],
 }
 
 impl Coeffs {
-    pub(crate) fn new(p: &ModelParams, s30: f64, on: [bool; 9]) -> Coeffs {
+    pub(crate) fn new(p: &ModelParams, s30: f64, on: [bool; Term::COUNT]) -> Coeffs {
         let sqrt2 = std::f64::consts::SQRT_2;
         Coeffs {
             mu_s: [p.mu_s, p.mu_s, p.mu_s, p.mu_s4],
@@ -177,7 +189,7 @@ pub(crate) struct Work<R> {
     hinge: Vec<Geom<R>>,
 }
 
-/// Energy (per term, in [`crate::Term`] order) and forces (overwriting `f`) at `x`; the
+/// Energy (per term, in [`Term`] order) and forces (overwriting `f`) at `x`; the
 /// hinge sines, mesh after mesh, into `hinge_s`. Always inlined, so that the ensemble's
 /// step compiles it for the instruction set it is dispatched to.
 #[inline(always)]
@@ -188,22 +200,22 @@ pub(crate) fn compute<R: Real>(
     f: &mut [[R; 3]],
     w: &mut Work<R>,
     hinge_s: &mut Vec<R>,
-) -> [R::Wide; 9] {
+) -> [R::Wide; Term::COUNT] {
     assert_eq!(x.len(), t.nv, "position count");
     assert_eq!(f.len(), t.nv, "force count");
     let z = R::splat(0.0);
     let zw = <R::Wide as Real>::splat(0.0);
     f.fill([z; 3]);
-    let mut en = [zw; 9];
+    let mut en = [zw; Term::COUNT];
 
     // 1. Stretching, and every edge's length for the bending terms.
     w.el.resize(t.edges.len(), [z; 2]);
     let mut start = 0;
-    for c in 0..4 {
+    for (c, term) in STRETCH.into_iter().enumerate() {
         let end = t.class_end[c];
         let (edges, el) = (&t.edges[start..end], &mut w.el[start..end]);
-        if k.on[c] {
-            en[c] = stretch::<R, true>(x, f, edges, el, k.mu_s[c], k.l0[c]);
+        if k.on[term as usize] {
+            en[term as usize] = stretch::<R, true>(x, f, edges, el, k.mu_s[c], k.l0[c]);
         } else {
             stretch::<R, false>(x, f, edges, el, k.mu_s[c], k.l0[c]);
         }
@@ -234,7 +246,8 @@ pub(crate) fn compute<R: Real>(
     );
     for (m, mesh) in t.meshes.iter().enumerate() {
         // 3. Harmonic bending.
-        for (term, list, i) in [(4, &mesh.b1, 0), (5, &mesh.b3, 1), (6, &mesh.b4, 2)] {
+        for (i, list) in [&mesh.b1, &mesh.b3, &mesh.b4].into_iter().enumerate() {
+            let term = BEND[i] as usize;
             if k.on[term] {
                 let e = bend_harmonic(x, f, &w.tri, &w.el, list, k.mu_b[i], k.s0[i]);
                 en[term] += e;
@@ -246,7 +259,7 @@ pub(crate) fn compute<R: Real>(
             *g = geom(x, &w.tri, &w.el, e).0;
             *s = g.s;
         }
-        let (hinge_on, coop_on) = (k.on[7], k.on[8]);
+        let (hinge_on, coop_on) = (k.on[Term::Hinge as usize], k.on[Term::Coop as usize]);
         if !(hinge_on || coop_on) {
             continue;
         }
@@ -278,10 +291,10 @@ pub(crate) fn compute<R: Real>(
             scatter(f, e, na, nb, g, de);
         }
         if hinge_on {
-            en[7] += e_h;
+            en[Term::Hinge as usize] += e_h;
         }
         if coop_on {
-            en[8] += <R::Wide as Real>::splat(k.mu_c) * e_c;
+            en[Term::Coop as usize] += <R::Wide as Real>::splat(k.mu_c) * e_c;
         }
     }
     en

@@ -39,7 +39,7 @@ pub mod vec3;
 
 pub use bias::{BiasParams, Umbrella};
 pub use dynamics::{Checkpoint, DynamicsError, Simulation};
-pub use energy::{EnergyTerms, ForceField, Term};
+pub use energy::{EnergyTerms, ForceField, Term, TermInfo, TERMS};
 pub use ensemble::{Ensemble, Simd};
 pub use lattice::Lattice;
 pub use observe::{Flow, Frame, Observer, RunEnd};

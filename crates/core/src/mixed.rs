@@ -25,7 +25,7 @@
 //! performs the same IEEE operations as one [`crate::Simulation`] in mixed precision, so
 //! it gives the same bits whatever the grouping, the threads or the instruction set.
 
-use crate::energy::ForceField;
+use crate::energy::{ForceField, Term};
 use crate::kernel::Work;
 use crate::lanes::{Narrowing, Real};
 
@@ -59,7 +59,7 @@ impl<W: Narrowing> Mixed<W> {
         x: &[[W; 3]],
         f: &mut [[W; 3]],
         hinge_s: &mut Vec<W>,
-    ) -> [W; 9] {
+    ) -> [W; Term::COUNT] {
         let o = ff.centroid();
         let z = <W::Narrow as Real>::splat(0.0);
         self.x.resize(x.len(), [z; 3]);

@@ -3,8 +3,10 @@
 //! Every field is in the units of docs/model.md: lengths in d, energies in kB·T0, masses in m,
 //! time in τ. The structs derive serde with `deny_unknown_fields`, so any format the
 //! caller chooses (the CLI reads TOML) rejects misspelt keys; every field has a default,
-//! so an empty table is valid. To add a parameter: add the field with its doc, its default
-//! in `Default`, and its range check in `validate`.
+//! so an empty table is valid. The real-valued parameters of the model are listed once, in
+//! [`REAL_PARAMS`] (key, range, field), from which `validate`, the configuration's keys and
+//! Python's keywords are derived. To add one: the field with its doc and default, and its
+//! row in [`REAL_PARAMS`].
 
 use serde::{Deserialize, Serialize};
 
@@ -97,6 +99,69 @@ impl Default for ModelParams {
     }
 }
 
+/// The range a real-valued parameter must lie in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Range {
+    /// A finite number ≥ 0.
+    NonNegative,
+    /// Any finite number.
+    Finite,
+}
+
+/// One real-valued parameter of `[model]`: its key, its range and its field.
+#[derive(Debug, Clone, Copy)]
+pub struct RealParam {
+    /// The key in the `[model]` table (and Python's keyword).
+    pub key: &'static str,
+    /// What the value must be.
+    pub range: Range,
+    /// The value in a parameter set.
+    pub get: fn(&ModelParams) -> f64,
+    /// The field in a parameter set.
+    pub field: fn(&mut ModelParams) -> &mut f64,
+}
+
+impl RealParam {
+    /// Checks `m`'s value against the range; the error names `model.KEY`.
+    pub fn check(&self, m: &ModelParams) -> Result<(), ParamError> {
+        let x = (self.get)(m);
+        let key = format!("model.{}", self.key);
+        match self.range {
+            Range::NonNegative => finite_nonneg(x, &key),
+            Range::Finite => check(x.is_finite(), &key, x, "a finite number"),
+        }
+    }
+
+    /// The parameter of key `key`.
+    pub fn of(key: &str) -> Option<&'static RealParam> {
+        REAL_PARAMS.iter().find(|r| r.key == key)
+    }
+}
+
+macro_rules! real_params {
+    ($($key:literal $field:ident $range:ident),* $(,)?) => {
+        /// The real-valued parameters of `[model]`, in the order of docs/configuration.md.
+        pub const REAL_PARAMS: &[RealParam] = &[$(RealParam {
+            key: $key,
+            range: Range::$range,
+            get: |m| m.$field,
+            field: |m| &mut m.$field,
+        }),*];
+    };
+}
+
+real_params! {
+    "mu_s" mu_s NonNegative,
+    "mu_s4" mu_s4 NonNegative,
+    "mu_b1" mu_b1 NonNegative,
+    "mu_b3" mu_b3 NonNegative,
+    "mu_b4" mu_b4 NonNegative,
+    "A" a NonNegative,
+    "B" b Finite,
+    "C" c Finite,
+    "mu_c" mu_c NonNegative,
+}
+
 /// A parameter outside its range: the key (as written in the configuration) and what was
 /// expected.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -139,21 +204,18 @@ impl ModelParams {
         check(self.p <= 1000, "model.P", self.p, "an integer ≤ 1000")?;
         check(self.n >= 1, "model.N", self.n, "an integer ≥ 1")?;
         check(self.n <= 100_000, "model.N", self.n, "an integer ≤ 100000")?;
-        finite_nonneg(self.mu_s, "model.mu_s")?;
-        finite_nonneg(self.mu_s4, "model.mu_s4")?;
-        finite_nonneg(self.mu_b1, "model.mu_b1")?;
-        finite_nonneg(self.mu_b3, "model.mu_b3")?;
-        finite_nonneg(self.mu_b4, "model.mu_b4")?;
-        finite_nonneg(self.mu_c, "model.mu_c")?;
-        check(
-            self.a.is_finite() && self.a >= 0.0,
-            "model.A",
-            self.a,
-            "a finite number ≥ 0",
-        )?;
-        check(self.b.is_finite(), "model.B", self.b, "a finite number")?;
-        check(self.c.is_finite(), "model.C", self.c, "a finite number")?;
+        for r in REAL_PARAMS {
+            r.check(self)?;
+        }
         Ok(())
+    }
+
+    /// The keys of the `[model]` table, in the order of docs/configuration.md: `P`, `N`,
+    /// `diagonals`, then [`REAL_PARAMS`].
+    pub fn keys() -> impl Iterator<Item = &'static str> {
+        ["P", "N", "diagonals"]
+            .into_iter()
+            .chain(REAL_PARAMS.iter().map(|r| r.key))
     }
 
     /// Number of vertices, (2N+1)·P.

@@ -187,7 +187,7 @@ fn a_single_folded_hinge_has_the_double_well_energy_of_its_sine() {
             x[hi] = rotate_about(x[hi], u, axis, -sense * alpha / 2.0);
             let s = -alpha.sin();
             let want = laws::Hinge::new(mp.a, mp.b, mp.c).energy(s);
-            let got = ff.energy(&x).hinge;
+            let got = ff.energy(&x).hinge();
             assert!(
                 (got - want).abs() < 1e-10 * want.abs(),
                 "{d:?} α={alpha}: {got} vs {want}"

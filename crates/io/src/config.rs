@@ -43,21 +43,9 @@ use serde::{Deserialize, Serialize};
 /// The only configuration format version this program reads and writes.
 pub const CONFIG_VERSION: u32 = 1;
 
-/// The keys of `[model]`, in the order of docs/configuration.md.
-pub const MODEL_KEYS: [&str; 12] = [
-    "P",
-    "N",
-    "diagonals",
-    "mu_s",
-    "mu_s4",
-    "mu_b1",
-    "mu_b3",
-    "mu_b4",
-    "A",
-    "B",
-    "C",
-    "mu_c",
-];
+/// The keys of `[model]`, in the order of docs/configuration.md ([`ModelParams::keys`]).
+pub static MODEL_KEYS: std::sync::LazyLock<Vec<&'static str>> =
+    std::sync::LazyLock::new(|| ModelParams::keys().collect());
 
 /// The keys of `[dynamics]`.
 pub const DYNAMICS_KEYS: [&str; 10] = [

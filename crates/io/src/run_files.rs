@@ -13,6 +13,7 @@ use crate::checkpoint::{self, OpenError, PayloadError};
 use anyhow::{anyhow, Context, Result};
 use polytube_core::dynamics::Checkpoint;
 use polytube_core::energy::EnergyTerms;
+use polytube_core::ModelParams;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -104,10 +105,11 @@ pub mod names {
 /// (unwrapped through them all), so it is meaningless while ρ is below this.
 pub const PHI_MIN_RHO: f64 = 1e-6;
 
-/// The header of `timeseries.csv`.
-pub fn timeseries_header() -> String {
+/// The header of `timeseries.csv` of a run of `model`: the energy columns are the terms
+/// listed for it ([`EnergyTerms::listed`]) and `total`.
+pub fn timeseries_header(model: &ModelParams) -> String {
     let mut h = String::from("step,time");
-    for k in EnergyTerms::KEYS {
+    for k in EnergyTerms::listed_keys(model) {
         h.push(',');
         h.push_str(k);
     }

@@ -106,7 +106,7 @@ pub fn indices_out(py: Python<'_>, idx: Vec<i64>) -> Bound<'_, PyArray<i64, nump
     PyArray::from_vec(py, idx)
 }
 
-/// The ten energy keys ([`crate::ENERGY_KEYS`]) and their values, as a dict.
+/// The energy keys ([`crate::ENERGY_KEYS`]) and their values, as a dict.
 pub fn energy_dict<'py>(py: Python<'py>, e: &EnergyTerms) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (k, v) in EnergyTerms::KEYS.iter().zip(e.values()) {
@@ -115,7 +115,7 @@ pub fn energy_dict<'py>(py: Python<'py>, e: &EnergyTerms) -> PyResult<Bound<'py,
     Ok(d)
 }
 
-/// The ten energy keys with one value per replica each, as a dict of `(R,)` arrays.
+/// The energy keys with one value per replica each, as a dict of `(R,)` arrays.
 pub fn energy_dict_lanes<'py>(py: Python<'py>, es: &[EnergyTerms]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (t, k) in EnergyTerms::KEYS.iter().enumerate() {

@@ -278,7 +278,7 @@ impl Ensemble {
         stack(py, self.per(|r| self.ens.forces(r)))
     }
 
-    /// The energies by term: a dict of the ten keys, each an `(R,)` array.
+    /// The energies by term: a dict of the keys of `ENERGY_KEYS`, each an `(R,)` array.
     fn energies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         energy_dict_lanes(py, &self.per(|r| self.ens.energy(r)))
     }

@@ -52,8 +52,8 @@ pyo3::create_exception!(
      the simulation stays at the step where it was detected."
 );
 
-/// The ten keys of an energy breakdown, in order: the nine terms, then `total`.
-pub const ENERGY_KEYS: [&str; 10] = polytube_core::EnergyTerms::KEYS;
+/// The keys of an energy breakdown, in order: every term's, then `total`.
+pub const ENERGY_KEYS: &[&str] = &polytube_core::EnergyTerms::KEYS;
 
 #[pymodule]
 fn _polytube(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -14,7 +14,7 @@ use crate::convert::{self, bad, energy_dict, indices_out, param_err, vectors_in,
 use numpy::{PyArray1, PyArray2, PyArray3};
 use polytube_core::energy::{ForceField, Scratch};
 use polytube_core::lattice::EdgeKind;
-use polytube_core::params::ModelParams;
+use polytube_core::params::{ModelParams, REAL_PARAMS};
 use polytube_core::vec3::V3;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -28,50 +28,37 @@ pub struct Model {
     ff: ForceField,
 }
 
-/// The optional keyword arguments of `Model(...)` and `Model.replace(...)`.
-#[derive(Default)]
-pub struct Overrides<'a> {
-    /// `P`.
-    pub p: Option<i64>,
-    /// `N`.
-    pub n: Option<i64>,
-    /// `diagonals`.
-    pub diagonals: Option<&'a str>,
-    /// `mu_s`, `mu_s4`, `mu_b1`, `mu_b3`, `mu_b4`, `A`, `B`, `C`, `mu_c`, in that order.
-    pub floats: [Option<f64>; 9],
-}
-
-impl Overrides<'_> {
-    /// `base` with these values laid over it (not validated).
-    pub fn apply(&self, base: &ModelParams) -> PyResult<ModelParams> {
-        let mut m = base.clone();
-        if let Some(p) = self.p {
-            m.p = convert::count("model.P", p)?;
+/// `base` with the keyword arguments `kwargs` of `Model(...)` laid over it (not
+/// validated): the keys of the `[model]` table ([`ModelParams::keys`]: `P`, `N`,
+/// `diagonals` and the real parameters of [`REAL_PARAMS`]); `None` leaves a value as it is.
+pub fn overrides(base: &ModelParams, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<ModelParams> {
+    let mut m = base.clone();
+    for (k, v) in kwargs.into_iter().flat_map(|d| d.iter()) {
+        let key: String = k.extract()?;
+        if v.is_none() {
+            if !ModelParams::keys().any(|known| known == key) {
+                return Err(unexpected(&key));
+            }
+            continue;
         }
-        if let Some(n) = self.n {
-            m.n = convert::count("model.N", n)?;
-        }
-        if let Some(d) = self.diagonals {
-            m.diagonals = convert::diagonals(d)?;
-        }
-        let slots = [
-            &mut m.mu_s,
-            &mut m.mu_s4,
-            &mut m.mu_b1,
-            &mut m.mu_b3,
-            &mut m.mu_b4,
-            &mut m.a,
-            &mut m.b,
-            &mut m.c,
-            &mut m.mu_c,
-        ];
-        for (slot, v) in slots.into_iter().zip(self.floats) {
-            if let Some(v) = v {
-                *slot = v;
+        match key.as_str() {
+            "P" => m.p = convert::count("model.P", v.extract()?)?,
+            "N" => m.n = convert::count("model.N", v.extract()?)?,
+            "diagonals" => m.diagonals = convert::diagonals(&v.extract::<String>()?)?,
+            other => {
+                let r =
+                    polytube_core::params::RealParam::of(other).ok_or_else(|| unexpected(other))?;
+                *(r.field)(&mut m) = v.extract()?;
             }
         }
-        Ok(m)
     }
+    Ok(m)
+}
+
+fn unexpected(key: &str) -> PyErr {
+    pyo3::exceptions::PyTypeError::new_err(format!(
+        "Model() got an unexpected keyword argument '{key}'"
+    ))
 }
 
 impl Model {
@@ -125,30 +112,9 @@ impl Model {
 #[pymethods]
 impl Model {
     #[new]
-    #[pyo3(signature = (*, P=None, N=None, diagonals=None, mu_s=None, mu_s4=None, mu_b1=None,
-        mu_b3=None, mu_b4=None, A=None, B=None, C=None, mu_c=None))]
-    #[allow(non_snake_case)]
-    fn new(
-        P: Option<i64>,
-        N: Option<i64>,
-        diagonals: Option<&str>,
-        mu_s: Option<f64>,
-        mu_s4: Option<f64>,
-        mu_b1: Option<f64>,
-        mu_b3: Option<f64>,
-        mu_b4: Option<f64>,
-        A: Option<f64>,
-        B: Option<f64>,
-        C: Option<f64>,
-        mu_c: Option<f64>,
-    ) -> PyResult<Model> {
-        let o = Overrides {
-            p: P,
-            n: N,
-            diagonals,
-            floats: [mu_s, mu_s4, mu_b1, mu_b3, mu_b4, A, B, C, mu_c],
-        };
-        Model::from_params(&o.apply(&ModelParams::default())?)
+    #[pyo3(signature = (**kwargs))]
+    fn new(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Model> {
+        Model::from_params(&overrides(&ModelParams::default(), kwargs)?)
     }
 
     /// A copy with the given parameters changed (the same keywords as `Model`; `None`
@@ -156,7 +122,7 @@ impl Model {
     /// conversions and checks are `Model`'s.
     #[pyo3(
         signature = (**changes),
-        text_signature = "($self, *, P=None, N=None, diagonals=None, mu_s=None, mu_s4=None, mu_b1=None, mu_b3=None, mu_b4=None, A=None, B=None, C=None, mu_c=None)"
+        text_signature = "($self, **changes)"
     )]
     fn replace<'py>(
         slf: &Bound<'py, Self>,
@@ -206,18 +172,8 @@ impl Model {
         d.set_item("P", m.p)?;
         d.set_item("N", m.n)?;
         d.set_item("diagonals", m.diagonals.name())?;
-        for (k, v) in [
-            ("mu_s", m.mu_s),
-            ("mu_s4", m.mu_s4),
-            ("mu_b1", m.mu_b1),
-            ("mu_b3", m.mu_b3),
-            ("mu_b4", m.mu_b4),
-            ("A", m.a),
-            ("B", m.b),
-            ("C", m.c),
-            ("mu_c", m.mu_c),
-        ] {
-            d.set_item(k, v)?;
+        for r in REAL_PARAMS {
+            d.set_item(r.key, (r.get)(m))?;
         }
         Ok(d)
     }
@@ -263,58 +219,15 @@ impl Model {
         self.params().diagonals.name()
     }
 
-    /// Stretching rigidity μs of B1, B2, B3 edges.
-    #[getter]
-    fn mu_s(&self) -> f64 {
-        self.params().mu_s
-    }
-
-    /// Stretching rigidity μs4 of B4 diagonals.
-    #[getter]
-    fn mu_s4(&self) -> f64 {
-        self.params().mu_s4
-    }
-
-    /// Bending rigidity μb1.
-    #[getter]
-    fn mu_b1(&self) -> f64 {
-        self.params().mu_b1
-    }
-
-    /// Bending rigidity μb3.
-    #[getter]
-    fn mu_b3(&self) -> f64 {
-        self.params().mu_b3
-    }
-
-    /// Bending rigidity μb4.
-    #[getter]
-    fn mu_b4(&self) -> f64 {
-        self.params().mu_b4
-    }
-
-    /// Hinge coefficient A (s⁴).
-    #[getter(A)]
-    fn a(&self) -> f64 {
-        self.params().a
-    }
-
-    /// Hinge coefficient B (s³).
-    #[getter(B)]
-    fn b(&self) -> f64 {
-        self.params().b
-    }
-
-    /// Hinge coefficient C (s²).
-    #[getter(C)]
-    fn c(&self) -> f64 {
-        self.params().c
-    }
-
-    /// Cooperativity μc.
-    #[getter]
-    fn mu_c(&self) -> f64 {
-        self.params().mu_c
+    /// A real parameter of the `[model]` table by its key (`model.mu_c`, `model.A`, …).
+    fn __getattr__(&self, name: &str) -> PyResult<f64> {
+        polytube_core::params::RealParam::of(name)
+            .map(|r| (r.get)(self.params()))
+            .ok_or_else(|| {
+                pyo3::exceptions::PyAttributeError::new_err(format!(
+                    "'Model' object has no attribute '{name}'"
+                ))
+            })
     }
 
     /// Number of vertices, (2N+1)·P.
@@ -352,7 +265,7 @@ impl Model {
         vectors_out(py, &self.ff.lattice().reference)
     }
 
-    /// The energy at positions `x` (`(n_vertices, 3)`), by term: a dict of the ten keys
+    /// The energy at positions `x` (`(n_vertices, 3)`), by term: a dict of the keys
     /// of `ENERGY_KEYS` (as `polytube energy` prints them), in kB·T0.
     fn energy<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         let x = self.positions_in(x)?;

@@ -315,7 +315,7 @@ impl Simulation {
         vectors_out(py, self.sim.forces())
     }
 
-    /// The energy at the current positions, by term (the ten keys of `ENERGY_KEYS`).
+    /// The energy at the current positions, by term (the keys of `ENERGY_KEYS`).
     fn energies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         energy_dict(py, self.sim.energy())
     }

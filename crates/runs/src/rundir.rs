@@ -131,7 +131,7 @@ impl Outputs {
             phi_first: None,
             fresh: true,
         };
-        let mut header = timeseries_header();
+        let mut header = timeseries_header(&config.model);
         if config.bias.is_some() {
             crate::umbrella::add_bias_column(&mut header);
         }
@@ -204,7 +204,7 @@ impl Outputs {
         self.tkin.0 += tk;
         self.tkin.1 += 1;
         let mut row = format!("{},{:?}", sim.step(), sim.time());
-        for v in sim.energy().values() {
+        for (_, v) in sim.energy().listed(sim.force_field().params()) {
             let _ = write!(row, ",{v:?}");
         }
         let _ = write!(
@@ -364,10 +364,10 @@ impl Summary {
             self.steps_per_second,
             dir.display(),
             e.total,
-            e.stretch_b1 + e.stretch_b2 + e.stretch_b3 + e.stretch_b4,
-            e.bend_b1 + e.bend_b3 + e.bend_b4,
-            e.hinge,
-            e.coop,
+            e.stretch_b1() + e.stretch_b2() + e.stretch_b3() + e.stretch_b4(),
+            e.bend_b1() + e.bend_b3() + e.bend_b4(),
+            e.hinge(),
+            e.coop(),
             self.mean_kinetic_temperature
                 .map(|t| format!("{t:.4}"))
                 .unwrap_or_else(|| "–".into()),
