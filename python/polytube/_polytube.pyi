@@ -54,6 +54,7 @@ class Model:
         B: float = 2960.0,
         C: float = 290.0,
         mu_c: float = 50.0,
+        mu_l: float = 0.0,
     ) -> None: ...
     def replace(
         self,
@@ -70,6 +71,7 @@ class Model:
         B: float = ...,
         C: float = ...,
         mu_c: float = ...,
+        mu_l: float = ...,
     ) -> Model:
         """A copy with the given parameters changed."""
     @staticmethod
@@ -108,6 +110,8 @@ class Model:
     def C(self) -> float: ...
     @property
     def mu_c(self) -> float: ...
+    @property
+    def mu_l(self) -> float: ...
     @property
     def n_vertices(self) -> int:
         """(2N+1)·P."""

@@ -27,6 +27,7 @@ def test_defaults_are_the_core_defaults():
         "B": 2960.0,
         "C": 290.0,
         "mu_c": 50.0,
+        "mu_l": 0.0,
     }
     assert (m.P, m.N, m.diagonals, m.mu_c, m.A) == (13, 20, "crossed", 50.0, 3350.0)
     assert m.n_vertices == 41 * 13
@@ -50,6 +51,7 @@ def test_defaults_are_the_core_defaults():
         ({"A": float("nan")}, "`model.A` = NaN: expected a finite number ≥ 0"),
         ({"B": float("inf")}, "`model.B` = inf: expected a finite number"),
         ({"diagonals": "diagonal"}, '`model.diagonals` = "diagonal": expected one of'),
+        ({"mu_l": -2.0}, "`model.mu_l` = -2: expected a finite number ≥ 0"),
     ],
 )
 def test_bad_parameters_raise_the_core_message(kwargs, message):
@@ -178,3 +180,19 @@ def test_bad_arrays_name_expected_and_got():
     y = x.copy()
     y[3, 0] = np.nan
     assert np.isnan(m.energy(y)["total"])
+
+
+def test_the_lateral_coupling_is_its_own_term():
+    m = Model(N=3, mu_l=40.0)
+    assert m.mu_l == 40.0 and m.replace(mu_l=0.0).mu_l == 0.0
+    rng = np.random.default_rng(4)
+    x = m.reference_positions() + 0.05 * rng.standard_normal((m.n_vertices, 3))
+    e = m.energy(x)
+    assert e["lateral"] > 0.0
+    assert Model(N=3).energy(x)["lateral"] == 0.0
+    assert e["total"] == pytest.approx(Model(N=3).energy(x)["total"] + e["lateral"])
+
+
+def test_an_unknown_keyword_is_a_type_error():
+    with pytest.raises(TypeError, match="unexpected keyword argument 'mu_x'"):
+        Model(mu_x=1.0)

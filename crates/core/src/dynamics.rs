@@ -29,7 +29,9 @@ use crate::mixed::Mixed;
 use crate::noise::fill_normal;
 use crate::noise::NoiseRng;
 use crate::observe::{self, Frame, Observer, RunEnd};
-use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError, Precision};
+use crate::params::{
+    DynamicsParams, IntegratorKind, ModelParams, ParamError, Precision, RealParam,
+};
 use crate::seeding;
 use crate::vec3::{norm2, sub, V3};
 use rand::SeedableRng;
@@ -80,12 +82,18 @@ pub enum DynamicsError {
 }
 
 /// Everything needed to continue a run bit for bit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(from = "CheckpointWire")]
+///
+/// Its binary encoding is the fields in order; with a format that has later parameters
+/// ([`CHECKPOINT_FORMAT_LATER`], [`CHECKPOINT_FORMAT_MIXED_LATER`]) they are followed by
+/// the model's later parameters that are not 0 ([`ModelParams::later_values`]: key and
+/// value), which the binary encoding of [`ModelParams`] leaves out.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Checkpoint {
-    /// Format version of this struct: [`CHECKPOINT_FORMAT`], or [`CHECKPOINT_FORMAT_MIXED`]
-    /// for a run in mixed precision (the same fields; the binary encoding of
-    /// [`DynamicsParams`] leaves its precision out, so the format number carries it).
+    /// Format version of this struct ([`checkpoint_format`]): [`CHECKPOINT_FORMAT`], or
+    /// [`CHECKPOINT_FORMAT_MIXED`] for a run in mixed precision (the same fields; the
+    /// binary encoding of [`DynamicsParams`] leaves its precision out, so the format number
+    /// carries it); [`CHECKPOINT_FORMAT_LATER`] or [`CHECKPOINT_FORMAT_MIXED_LATER`] when
+    /// the model has a later parameter that is not 0.
     pub format: u32,
     /// The model.
     pub model: ModelParams,
@@ -105,46 +113,105 @@ pub struct Checkpoint {
     pub rng: NoiseRng,
 }
 
-/// A checkpoint as its bytes hold it: the fields of [`Checkpoint`], whose precision is
-/// read from the format number.
-#[derive(Deserialize)]
-struct CheckpointWire {
-    format: u32,
-    model: ModelParams,
-    dynamics: DynamicsParams,
-    replica: u64,
-    step: u64,
-    x: Vec<V3>,
-    v: Vec<V3>,
-    pending: Vec<V3>,
-    rng: NoiseRng,
+/// The names of [`Checkpoint`]'s fields in its encoding, the later parameters last.
+const CHECKPOINT_FIELDS: [&str; 10] = [
+    "format", "model", "dynamics", "replica", "step", "x", "v", "pending", "rng", "later",
+];
+
+/// Whether a checkpoint of format `format` carries the list of later parameters.
+fn has_later(format: u32) -> bool {
+    matches!(
+        format,
+        CHECKPOINT_FORMAT_LATER | CHECKPOINT_FORMAT_MIXED_LATER
+    )
 }
 
-impl From<CheckpointWire> for Checkpoint {
-    fn from(w: CheckpointWire) -> Checkpoint {
-        let mut dynamics = w.dynamics;
-        if w.format == CHECKPOINT_FORMAT_MIXED {
-            dynamics.precision = Precision::Mixed;
+impl Serialize for Checkpoint {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let later = has_later(self.format);
+        let mut st = s.serialize_struct("Checkpoint", 9 + usize::from(later))?;
+        st.serialize_field("format", &self.format)?;
+        st.serialize_field("model", &self.model)?;
+        st.serialize_field("dynamics", &self.dynamics)?;
+        st.serialize_field("replica", &self.replica)?;
+        st.serialize_field("step", &self.step)?;
+        st.serialize_field("x", &self.x)?;
+        st.serialize_field("v", &self.v)?;
+        st.serialize_field("pending", &self.pending)?;
+        st.serialize_field("rng", &self.rng)?;
+        if later {
+            st.serialize_field("later", &self.model.later_values())?;
         }
-        Checkpoint {
-            format: w.format,
-            model: w.model,
-            dynamics,
-            replica: w.replica,
-            step: w.step,
-            x: w.x,
-            v: w.v,
-            pending: w.pending,
-            rng: w.rng,
-        }
+        st.end()
     }
 }
 
-/// The format number a checkpoint of a run in `precision` carries.
-pub(crate) fn checkpoint_format(precision: Precision) -> u32 {
-    match precision {
-        Precision::F64 => CHECKPOINT_FORMAT,
-        Precision::Mixed => CHECKPOINT_FORMAT_MIXED,
+impl<'de> Deserialize<'de> for Checkpoint {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Checkpoint, D::Error> {
+        d.deserialize_struct("Checkpoint", &CHECKPOINT_FIELDS, CheckpointVisitor)
+    }
+}
+
+struct CheckpointVisitor;
+
+impl<'de> serde::de::Visitor<'de> for CheckpointVisitor {
+    type Value = Checkpoint;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a checkpoint")
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Checkpoint, A::Error> {
+        fn next<'de, A: serde::de::SeqAccess<'de>, T: Deserialize<'de>>(
+            seq: &mut A,
+            i: usize,
+        ) -> Result<T, A::Error> {
+            seq.next_element()?
+                .ok_or_else(|| serde::de::Error::invalid_length(i, &"a checkpoint"))
+        }
+        let format: u32 = next(&mut seq, 0)?;
+        let mut model: ModelParams = next(&mut seq, 1)?;
+        let mut dynamics: DynamicsParams = next(&mut seq, 2)?;
+        let (replica, step) = (next(&mut seq, 3)?, next(&mut seq, 4)?);
+        let (x, v, pending) = (next(&mut seq, 5)?, next(&mut seq, 6)?, next(&mut seq, 7)?);
+        let rng = next(&mut seq, 8)?;
+        if has_later(format) {
+            let later: Vec<(String, f64)> = next(&mut seq, 9)?;
+            for (key, value) in later {
+                let r = RealParam::of(&key).filter(|r| r.later).ok_or_else(|| {
+                    serde::de::Error::custom(format!("unknown later parameter `{key}`"))
+                })?;
+                *(r.field)(&mut model) = value;
+            }
+        }
+        if matches!(
+            format,
+            CHECKPOINT_FORMAT_MIXED | CHECKPOINT_FORMAT_MIXED_LATER
+        ) {
+            dynamics.precision = Precision::Mixed;
+        }
+        Ok(Checkpoint {
+            format,
+            model,
+            dynamics,
+            replica,
+            step,
+            x,
+            v,
+            pending,
+            rng,
+        })
+    }
+}
+
+/// The format number a checkpoint of a run of `model` in `precision` carries.
+pub fn checkpoint_format(precision: Precision, model: &ModelParams) -> u32 {
+    match (precision, model.later_values().is_empty()) {
+        (Precision::F64, true) => CHECKPOINT_FORMAT,
+        (Precision::Mixed, true) => CHECKPOINT_FORMAT_MIXED,
+        (Precision::F64, false) => CHECKPOINT_FORMAT_LATER,
+        (Precision::Mixed, false) => CHECKPOINT_FORMAT_MIXED_LATER,
     }
 }
 
@@ -156,10 +223,11 @@ impl Checkpoint {
     /// empty otherwise), finite numbers, a noise stream that is not the all-zero state
     /// (which xoshiro never leaves) and `step ≤ dynamics.steps`.
     pub fn validate(&self) -> Result<(), DynamicsError> {
-        if self.format != checkpoint_format(self.dynamics.precision) {
+        let expected = checkpoint_format(self.dynamics.precision, &self.model);
+        if self.format != expected {
             return Err(DynamicsError::Format {
                 found: self.format,
-                expected: checkpoint_format(self.dynamics.precision),
+                expected,
             });
         }
         self.model.validate()?;
@@ -214,6 +282,13 @@ pub const CHECKPOINT_FORMAT: u32 = 1;
 /// The format of a checkpoint of a run in mixed precision: [`CHECKPOINT_FORMAT`]'s fields.
 pub const CHECKPOINT_FORMAT_MIXED: u32 = 2;
 
+/// The format of a checkpoint in double precision whose model has a later parameter that is
+/// not 0: [`CHECKPOINT_FORMAT`]'s fields, then the list of later parameters.
+pub const CHECKPOINT_FORMAT_LATER: u32 = 3;
+
+/// [`CHECKPOINT_FORMAT_LATER`] for a run in mixed precision.
+pub const CHECKPOINT_FORMAT_MIXED_LATER: u32 = 4;
+
 /// The noise stream of replica `replica` of a run with seed `seed`: seeded by SplitMix64 of
 /// the pair ([`crate::seeding::mix`]), so that streams of different replicas are unrelated.
 pub fn noise_stream(seed: u64, replica: u64) -> NoiseRng {
@@ -267,20 +342,20 @@ impl Simulation {
             }
             Some(mut x) => {
                 // Clamped rings sit at their reference positions, whatever was given.
-                let c = dynamics.clamp_rings * model.p;
+                let c = ff.lattice().clamped(dynamics.clamp_rings);
                 x[..c].copy_from_slice(&ff.lattice().reference[..c]);
                 x
             }
             None => {
                 let mut x =
                     crate::ground_state::initial_shape(&ff, dynamics.initial, dynamics.seed);
-                let c = dynamics.clamp_rings * model.p;
+                let c = ff.lattice().clamped(dynamics.clamp_rings);
                 x[..c].copy_from_slice(&ff.lattice().reference[..c]);
                 x
             }
         };
         let mut sim = Simulation {
-            free_start: dynamics.clamp_rings * model.p,
+            free_start: ff.lattice().clamped(dynamics.clamp_rings),
             v: vec![[0.0; 3]; nv],
             f: vec![[0.0; 3]; nv],
             pending: Vec::new(),
@@ -323,7 +398,7 @@ impl Simulation {
         let ff = ForceField::new(model)?;
         dynamics.validate(model)?;
         let mut x = crate::ground_state::initial_shape(&ff, dynamics.initial, dynamics.seed);
-        let c = dynamics.clamp_rings * model.p;
+        let c = ff.lattice().clamped(dynamics.clamp_rings);
         x[..c].copy_from_slice(&ff.lattice().reference[..c]);
         crate::bias::bend_towards(&mut x, model.p, model.n, dynamics.clamp_rings, b.phi0);
         Simulation::new(model, dynamics, replica, Some(x))?.with_bias(Some(b))
@@ -400,7 +475,7 @@ impl Simulation {
     /// The state as a checkpoint.
     pub fn checkpoint(&self) -> Checkpoint {
         Checkpoint {
-            format: checkpoint_format(self.dynamics.precision),
+            format: checkpoint_format(self.dynamics.precision, self.ff.params()),
             model: self.ff.params().clone(),
             dynamics: self.dynamics.clone(),
             replica: self.replica,
@@ -555,7 +630,7 @@ impl Simulation {
     /// One hinge sine per hinge `n·P + j`: the mean over meshes.
     pub fn hinge_sines(&self) -> Vec<f64> {
         let lat = self.ff.lattice();
-        crate::energy::mean_over_meshes(&self.scratch.hinge_s, lat.n * lat.p)
+        crate::energy::mean_over_meshes(&self.scratch.hinge_s, lat.hinge_count())
     }
 
     /// Index of the first free vertex (clamp_rings·P).

@@ -1,15 +1,18 @@
 //! The energy of the polymorphic tube and its exact forces (docs/model.md, paper Sec. II).
 //!
-//! E = Σ stretching + Σ harmonic bending + Σ hinge + Σ cooperativity:
+//! E = Σ stretching + Σ harmonic bending + Σ hinge + Σ cooperativity + Σ lateral:
 //! - stretching of every edge of type i: ½ μsi (|d| − di0)² (paper eq. 1), with
 //!   μs1 = μs2 = μs3 = `mu_s`, μs4 = `mu_s4`, d10 = d20 = d30 = d, d40 = √2 d;
 //! - harmonic bending of every interior B1, B3, B4 edge: ½ μbi (s − si0)² (paper eq. 2),
 //!   s10 = s40 = 0, s30 = sin(2π/P);
 //! - the hinge double well of every B2 edge: A s⁴ + B s³ + C s² (paper eq. 3);
 //! - cooperativity of consecutive hinges of a protofilament: μc (s2(n, j) − s2(n+1, j))²
-//!   (paper eq. 4, every pair once).
+//!   (paper eq. 4, every pair once);
+//! - lateral coupling of the hinges of neighbouring protofilaments in a hinge ring:
+//!   μl (s2(n, j) − s2(n, j+1))², j + 1 taken around the tube, every pair once (not in the
+//!   paper; μl = 0 by default).
 //!
-//! Each bending term, hinge and cooperativity term is applied once per mesh (twice with
+//! Each bending, hinge, cooperativity and lateral term is applied once per mesh (twice with
 //! the `crossed` split). s is the bending sine (docs/model.md), s = (na × nb)·(v − u)/|v − u|.
 //!
 //! [`ForceField::compute`] runs the fast kernel (`kernel.rs`, generic over the lane type so
@@ -118,6 +121,8 @@ energy_terms! {
     Hinge hinge ["A", "B", "C"] Always "the hinge double well",
     /// Cooperativity between consecutive hinges of a protofilament.
     Coop coop ["mu_c"] Always "the cooperativity along the protofilaments",
+    /// Lateral coupling between the hinges of neighbouring protofilaments in a ring.
+    Lateral lateral ["mu_l"] WhenOn "the lateral coupling of the hinges in a ring",
 }
 
 impl Term {
@@ -338,6 +343,14 @@ pub mod laws {
         let ds = s1 - s2;
         (mu_c * ds * ds, 2.0 * mu_c * ds)
     }
+
+    /// Lateral coupling μl (s1 − s2)² of two hinges of one ring: returns (energy, dE/ds1);
+    /// dE/ds2 is its negative.
+    #[inline(always)]
+    pub fn lateral(mu_l: f64, s1: f64, s2: f64) -> (f64, f64) {
+        let ds = s1 - s2;
+        (mu_l * ds * ds, 2.0 * mu_l * ds)
+    }
 }
 
 /// Reusable buffers of [`ForceField::compute`]; after a call they hold that
@@ -489,26 +502,31 @@ impl ForceField {
 
     /// One sine per hinge, `n·P + j`: the mean over the meshes (docs/model.md).
     pub fn hinge_sines(&self, x: &[V3]) -> Vec<f64> {
-        let np = self.lattice.n * self.lattice.p;
         let all = &self.sines(x)[1];
-        mean_over_meshes(all, np)
+        mean_over_meshes(all, self.lattice.hinge_count())
     }
 
     /// A hinge sine per vertex, for trajectories and pictures: on a hinge ring the mean
     /// of the two hinges that meet at the vertex; on a boundary ring the mean of the
     /// values of the same column on the neighbouring hinge rings.
     pub fn vertex_hinge_sines(&self, hinge_s: &[f64]) -> Vec<f64> {
-        let (p, n) = (self.lattice.p, self.lattice.n);
-        let mut out = vec![0.0; self.lattice.vertex_count()];
-        let at =
-            |nn: usize, j: usize| 0.5 * (hinge_s[nn * p + j] + hinge_s[nn * p + (j + p - 1) % p]);
-        for k in 0..=2 * n {
-            for j in 0..p {
-                out[k * p + j] = if k % 2 == 1 {
-                    at(k / 2, j)
+        let lat = &self.lattice;
+        let mut out = vec![0.0; lat.vertex_count()];
+        // The mean of the hinge of column j and its left neighbour's, in ring n.
+        let at = |h: u32| {
+            let left = lat.hinge_neighbours[h as usize]
+                .left
+                .expect("a hinge ring closes around the tube");
+            0.5 * (hinge_s[h as usize] + hinge_s[left as usize])
+        };
+        for (k, ring) in lat.rings_iter().enumerate() {
+            for (j, &v) in ring.iter().enumerate() {
+                let hinge_at = |nn: usize| at(lat.hinge_ring(nn)[j]);
+                out[v as usize] = if k % 2 == 1 {
+                    hinge_at(k / 2)
                 } else {
-                    let below = (k >= 2).then(|| at(k / 2 - 1, j));
-                    let above = (k / 2 < n).then(|| at(k / 2, j));
+                    let below = (k >= 2).then(|| hinge_at(k / 2 - 1));
+                    let above = (k / 2 < lat.n).then(|| hinge_at(k / 2));
                     match (below, above) {
                         (Some(a), Some(b)) => 0.5 * (a + b),
                         (Some(a), None) | (None, Some(a)) => a,

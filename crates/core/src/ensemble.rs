@@ -412,7 +412,7 @@ impl Ensemble {
         };
         Ok(Ensemble {
             consts: StepConsts::new(dynamics),
-            free_start: dynamics.clamp_rings * model.p,
+            free_start: ff.lattice().clamped(dynamics.clamp_rings),
             step: first.steps_done(),
             replicas: sims.iter().map(|s| s.replica()).collect(),
             lanes: lanes_for(dynamics.precision),
@@ -624,7 +624,10 @@ impl Ensemble {
     pub fn checkpoint(&self, r: usize) -> Checkpoint {
         let (g, l) = self.at(r);
         Checkpoint {
-            format: crate::dynamics::checkpoint_format(self.dynamics[r].precision),
+            format: crate::dynamics::checkpoint_format(
+                self.dynamics[r].precision,
+                self.ff.params(),
+            ),
             model: self.ff.params().clone(),
             dynamics: self.dynamics[r].clone(),
             replica: self.replicas[r],

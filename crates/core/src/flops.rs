@@ -119,7 +119,7 @@ pub fn step_flops(model: &ModelParams, dynamics: &DynamicsParams) -> Result<Step
         ff.compute_lanes(&x, &mut f, &mut work, &mut hinge_s);
     });
     let k = StepConsts::new(dynamics);
-    let fs = (dynamics.clamp_rings * model.p).min(nv);
+    let fs = ff.lattice().clamped(dynamics.clamp_rings);
     let (mut xs, mut vs) = (x[fs..].to_vec(), vec![[Counted(0.0); 3]; nv - fs]);
     let (fr, zr) = (&f[fs..], vec![[Counted(0.0); 3]; nv - fs]);
     let integrator = count(|| match dynamics.integrator {
@@ -170,5 +170,21 @@ mod tests {
         };
         let b = step_flops(&m(20, Diagonals::Zigzag), &bbk).unwrap();
         assert_eq!(b.integrator, free * 3 * (7 + 4));
+        // The lateral coupling, per hinge of each mesh: s − s_right, its square, the sum,
+        // 2μl·ds, into dE/ds; s_left − s, 2μl·it, out of dE/ds (8); per mesh μl·sum and
+        // its addition to the term (2).
+        let l = |d| ModelParams {
+            mu_l: 10.0,
+            ..m(20, d)
+        };
+        for (split, base) in [(Diagonals::Zigzag, z20), (Diagonals::Crossed, c20)] {
+            let with = step_flops(&l(split), &d).unwrap();
+            let meshes = split.meshes() as u64;
+            assert_eq!(
+                with.forces - base.forces,
+                meshes * (8 * 20 * 13 + 2),
+                "{split:?}"
+            );
+        }
     }
 }

@@ -237,7 +237,7 @@ pub fn start_shapes(ff: &ForceField, opts: &SearchOptions) -> Vec<(String, Vec<V
         }
         out.push((format!("random-{r}"), x));
     }
-    let c = opts.clamp_rings * p;
+    let c = ff.lattice().clamped(opts.clamp_rings);
     for (_, x) in out.iter_mut() {
         x[..c].copy_from_slice(&reference[..c]);
     }
@@ -248,7 +248,7 @@ pub fn start_shapes(ff: &ForceField, opts: &SearchOptions) -> Vec<(String, Vec<V
 pub fn search(model: &ModelParams, opts: &SearchOptions) -> Result<GroundState, ParamError> {
     let ff = ForceField::new(model)?;
     let s_curved = curved_minimum(model.a, model.b, model.c);
-    let fixed = opts.clamp_rings.min(2 * model.n + 1) * model.p;
+    let fixed = ff.lattice().clamped(opts.clamp_rings);
     let mut candidates = Vec::new();
     for (name, mut x) in start_shapes(&ff, opts) {
         let rep = minimize(&ff, &mut x, fixed, &opts.minimize);

@@ -12,8 +12,9 @@
 //! 3. harmonic bending of the B1, B3, B4 edges of each mesh: the sine
 //!    s = (n̂a × n̂b)·ê, its gradient and the scatter of −dE/ds ∂s/∂x in one go;
 //! 4. hinges of each mesh: first the sine and the gradient factors of every hinge
-//!    (cooperativity couples consecutive hinges of a protofilament), then dE/ds of the
-//!    double well plus the cooperativity and the scatter.
+//!    (cooperativity couples consecutive hinges of a protofilament, the lateral coupling
+//!    neighbouring hinges of a ring), then dE/ds of the double well plus the couplings,
+//!    and the scatter.
 //!
 //! The gradient of s (docs/model.md): with θ the dihedral angle, s = sin θ, c = cos θ = n̂a·n̂b,
 //! ∂θ/∂wa = −ℓ N̂a/|Na| for the wing vertex wa (and likewise wb); the edge ends take the
@@ -30,7 +31,7 @@ use crate::energy::laws::Hinge;
 use crate::energy::Term;
 use crate::lanes::v::{add, add_to, cross, dot, scale, sub, sub_from};
 use crate::lanes::Real;
-use crate::lattice::{BendEdge, Lattice};
+use crate::lattice::{BendEdge, HingeNeighbours, Lattice};
 use crate::params::ModelParams;
 use std::collections::HashMap;
 
@@ -60,9 +61,10 @@ struct MeshIdx {
 #[derive(Debug, Clone)]
 pub(crate) struct Topology {
     nv: usize,
-    p: usize,
     /// Hinges per mesh, N·P.
     np: usize,
+    /// The neighbours of every hinge (indices within a mesh's hinges).
+    hinge_nb: Vec<HingeNeighbours>,
     /// Every stretching edge: B1, B2, B3, B4 lists one after the other.
     edges: Vec<[u32; 2]>,
     /// End of each type's run in `edges`.
@@ -111,8 +113,8 @@ impl Topology {
         }
         Topology {
             nv: lat.vertex_count(),
-            p: lat.p,
-            np: lat.n * lat.p,
+            np: lat.hinge_count(),
+            hinge_nb: lat.hinge_neighbours.clone(),
             edges,
             class_end,
             tris,
@@ -145,6 +147,7 @@ pub(crate) struct Coeffs {
     b: f64,
     c: f64,
     mu_c: f64,
+    mu_l: f64,
     /// Evaluated terms, indexed by [`Term`].
     pub(crate) on: [bool; Term::COUNT],
 }
@@ -161,6 +164,7 @@ impl Coeffs {
             b: p.b,
             c: p.c,
             mu_c: p.mu_c,
+            mu_l: p.mu_l,
             on,
         }
     }
@@ -259,17 +263,22 @@ pub(crate) fn compute<R: Real>(
             *g = geom(x, &w.tri, &w.el, e).0;
             *s = g.s;
         }
-        let (hinge_on, coop_on) = (k.on[Term::Hinge as usize], k.on[Term::Coop as usize]);
-        if !(hinge_on || coop_on) {
+        let on = |t: Term| k.on[t as usize];
+        let (hinge_on, coop_on, lateral_on) = (on(Term::Hinge), on(Term::Coop), on(Term::Lateral));
+        if !(hinge_on || coop_on || lateral_on) {
             continue;
         }
         let hs = &hinge_s[m * np..(m + 1) * np];
         let law = Hinge::<R>::new(k.a, k.b, k.c);
         let mu2 = R::splat(2.0 * k.mu_c);
-        let (mut e_h, mut e_c) = (zw, zw);
-        let p = t.p;
-        for (i, (e, g)) in mesh.b2.iter().zip(&w.hinge[..np]).enumerate() {
-            let s = hs[i];
+        let mu2l = R::splat(2.0 * k.mu_l);
+        let (mut e_h, mut e_c, mut e_l) = (zw, zw, zw);
+        for ((e, g), (&s, nbr)) in mesh
+            .b2
+            .iter()
+            .zip(&w.hinge[..np])
+            .zip(hs.iter().zip(&t.hinge_nb))
+        {
             let mut de = z;
             if hinge_on {
                 let (eh, dh) = law.eval(s);
@@ -277,14 +286,25 @@ pub(crate) fn compute<R: Real>(
                 de += dh;
             }
             if coop_on {
-                // Pair (i, i+P) counted once, from its lower hinge.
-                if i + p < np {
-                    let ds = s - hs[i + p];
+                // Pair (hinge, above) counted once, from its lower hinge.
+                if let Some(a) = nbr.above {
+                    let ds = s - hs[a as usize];
                     e_c += (ds * ds).widen();
                     de += mu2 * ds;
                 }
-                if i >= p {
-                    de -= mu2 * (hs[i - p] - s);
+                if let Some(b) = nbr.below {
+                    de -= mu2 * (hs[b as usize] - s);
+                }
+            }
+            if lateral_on {
+                // Pair (hinge, right) counted once, from its left hinge.
+                if let Some(r) = nbr.right {
+                    let ds = s - hs[r as usize];
+                    e_l += (ds * ds).widen();
+                    de += mu2l * ds;
+                }
+                if let Some(l) = nbr.left {
+                    de -= mu2l * (hs[l as usize] - s);
                 }
             }
             let (na, nb) = (normal(&w.tri, e.ta), normal(&w.tri, e.tb));
@@ -295,6 +315,9 @@ pub(crate) fn compute<R: Real>(
         }
         if coop_on {
             en[Term::Coop as usize] += <R::Wide as Real>::splat(k.mu_c) * e_c;
+        }
+        if lateral_on {
+            en[Term::Lateral as usize] += <R::Wide as Real>::splat(k.mu_l) * e_l;
         }
     }
     en

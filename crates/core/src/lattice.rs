@@ -8,9 +8,9 @@
 //!
 //! A [`Mesh`] is one triangulation of the whole tube. Its interior edges are stored as
 //! [`BendEdge`]s with their two wing vertices, oriented as docs/model.md requires (u → v in
-//! the cyclic order of triangle a), grouped by type. Hinges (B2) are indexed `n·P + j`,
-//! so that the cooperativity term finds a hinge's neighbour along its protofilament at
-//! `(n+1)·P + j`. To add a new split: build its triangle list in [`Lattice::new`]; the
+//! the cyclic order of triangle a), grouped by type. Hinges (B2) are indexed `n·P + j`;
+//! their neighbours along the protofilament and across the ring, which the cooperativity
+//! and the lateral coupling couple, are a table ([`HingeNeighbours`]). To add a new split: build its triangle list in [`Lattice::new`]; the
 //! interior edges and their orientation follow from the triangles.
 
 use crate::params::Diagonals;
@@ -45,6 +45,22 @@ pub struct BendEdge {
     pub ta: u32,
     /// Index of triangle b in the mesh.
     pub tb: u32,
+}
+
+/// The hinges next to a hinge, by hinge index: along its protofilament (the hinge of the
+/// dimer above and below) and across to the neighbouring protofilaments of its hinge ring
+/// (right: the next column, the tube's last closing onto its first; left: the previous).
+/// `None` where there is none (the ends of a protofilament).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HingeNeighbours {
+    /// The hinge of the next dimer of the protofilament.
+    pub above: Option<u32>,
+    /// The hinge of the previous dimer of the protofilament.
+    pub below: Option<u32>,
+    /// The hinge of the next protofilament in the same hinge ring.
+    pub right: Option<u32>,
+    /// The hinge of the previous protofilament in the same hinge ring.
+    pub left: Option<u32>,
 }
 
 /// One triangulation of the tube, with its interior edges by type.
@@ -85,6 +101,12 @@ pub struct Lattice {
     pub b4: Vec<[u32; 2]>,
     /// One mesh (zigzag, uniform) or two (crossed: rising, then falling).
     pub meshes: Vec<Mesh>,
+    /// The neighbours of every hinge, by hinge index (the same in every mesh).
+    pub hinge_neighbours: Vec<HingeNeighbours>,
+    /// The vertices of every vertex ring k = 0…2N, in column order, ring after ring.
+    ring_vertices: Vec<Vec<u32>>,
+    /// The hinges of every hinge ring n = 0…N−1, in column order.
+    ring_hinges: Vec<Vec<u32>>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -197,6 +219,23 @@ impl Lattice {
             b4.extend_from_slice(&diag);
             meshes.push(mesh);
         }
+        let hinge = |nn: usize, j: usize| (nn * p + j % p) as u32;
+        let hinge_neighbours = (0..n)
+            .flat_map(|nn| {
+                (0..p).map(move |j| HingeNeighbours {
+                    above: (nn + 1 < n).then(|| hinge(nn + 1, j)),
+                    below: (nn > 0).then(|| hinge(nn - 1, j)),
+                    right: Some(hinge(nn, j + 1)),
+                    left: Some(hinge(nn, j + p - 1)),
+                })
+            })
+            .collect();
+        let ring_vertices = (0..rings)
+            .map(|k| (0..p).map(|j| idx(k, j)).collect())
+            .collect();
+        let ring_hinges = (0..n)
+            .map(|nn| (0..p).map(|j| hinge(nn, j)).collect())
+            .collect();
         Lattice {
             p,
             n,
@@ -208,7 +247,46 @@ impl Lattice {
             b3,
             b4,
             meshes,
+            hinge_neighbours,
+            ring_vertices,
+            ring_hinges,
         }
+    }
+
+    /// The vertices of vertex ring k (k = 0…2N), in column order j = 0…P−1.
+    pub fn ring(&self, k: usize) -> &[u32] {
+        &self.ring_vertices[k]
+    }
+
+    /// The vertex rings k = 0…2N, each its vertices in column order.
+    pub fn rings_iter(&self) -> impl ExactSizeIterator<Item = &[u32]> + '_ {
+        self.ring_vertices.iter().map(Vec::as_slice)
+    }
+
+    /// The vertices of the free end, ring 2N, in column order.
+    pub fn end_ring(&self) -> &[u32] {
+        self.ring(2 * self.n)
+    }
+
+    /// The hinges of hinge ring n (n = 0…N−1), in column order.
+    pub fn hinge_ring(&self, n: usize) -> &[u32] {
+        &self.ring_hinges[n]
+    }
+
+    /// The hinge rings n = 0…N−1, each its hinges in column order.
+    pub fn hinge_rings(&self) -> impl ExactSizeIterator<Item = &[u32]> + '_ {
+        self.ring_hinges.iter().map(Vec::as_slice)
+    }
+
+    /// How many vertices the first `rings` vertex rings hold (at most all of them): they
+    /// are the first in vertex order, the clamped vertices of `clamp_rings = rings`.
+    pub fn clamped(&self, rings: usize) -> usize {
+        self.ring_vertices.iter().take(rings).map(Vec::len).sum()
+    }
+
+    /// Number of hinges (per mesh), N·P.
+    pub fn hinge_count(&self) -> usize {
+        self.hinge_neighbours.len()
     }
 
     /// Number of vertex rings, 2N+1.
@@ -303,6 +381,43 @@ mod tests {
                 let nrm = cross(sub(b, a), sub(c, a));
                 let centre = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0];
                 assert!(nrm[0] * centre[0] + nrm[1] * centre[1] > 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn hinge_neighbours_are_the_protofilament_and_the_ring() {
+        let l = Lattice::new(5, 3, Diagonals::Zigzag);
+        let nb = &l.hinge_neighbours;
+        assert_eq!(l.hinge_count(), 15);
+        // Hinge (1, 4): above (2, 4), below (0, 4), right (1, 0) across the tube, left (1, 3).
+        let h = nb[5 + 4];
+        assert_eq!(h.above, Some(14));
+        assert_eq!(h.below, Some(4));
+        assert_eq!(h.right, Some(5));
+        assert_eq!(h.left, Some(8));
+        assert_eq!((nb[2].below, nb[12].above), (None, None));
+        for (i, h) in nb.iter().enumerate() {
+            let i = i as u32;
+            assert_eq!(nb[h.right.unwrap() as usize].left, Some(i));
+            if let Some(a) = h.above {
+                assert_eq!(nb[a as usize].below, Some(i));
+            }
+        }
+    }
+
+    #[test]
+    fn rings_and_clamped_vertices_come_from_the_tables() {
+        let l = Lattice::new(5, 2, Diagonals::Crossed);
+        assert_eq!(l.rings_iter().len(), 5);
+        assert_eq!(l.ring(3), &[15, 16, 17, 18, 19]);
+        assert_eq!(l.end_ring(), &[20, 21, 22, 23, 24]);
+        assert_eq!(l.hinge_ring(1), &[5, 6, 7, 8, 9]);
+        assert_eq!((l.clamped(0), l.clamped(2), l.clamped(9)), (0, 10, 25));
+        for (k, ring) in l.rings_iter().enumerate() {
+            for (j, &v) in ring.iter().enumerate() {
+                assert_eq!(l.reference[v as usize][2], k as f64);
+                assert_eq!(l.vertex(k, j), v as usize);
             }
         }
     }

@@ -6,7 +6,9 @@
 //! so an empty table is valid. The real-valued parameters of the model are listed once, in
 //! [`REAL_PARAMS`] (key, range, field), from which `validate`, the configuration's keys and
 //! Python's keywords are derived. To add one: the field with its doc and default, and its
-//! row in [`REAL_PARAMS`].
+//! row in [`REAL_PARAMS`]; a parameter added after the checkpoint layout was fixed is
+//! marked `later` there, kept out of that layout (`#[serde(with = "later")]`) and carried
+//! by the checkpoint's list of later parameters.
 
 use serde::{Deserialize, Serialize};
 
@@ -78,6 +80,11 @@ pub struct ModelParams {
     pub c: f64,
     /// Cooperativity μc between consecutive hinges of a protofilament, in kB·T0.
     pub mu_c: f64,
+    /// Lateral coupling μl between the hinges of neighbouring protofilaments in one hinge
+    /// ring, in kB·T0. Written to a configuration only when it is not 0, so that the
+    /// files of a model without it stay as they were.
+    #[serde(with = "later", skip_serializing_if = "later::is_zero")]
+    pub mu_l: f64,
 }
 
 impl Default for ModelParams {
@@ -95,6 +102,7 @@ impl Default for ModelParams {
             b: 2960.0,
             c: 290.0,
             mu_c: 50.0,
+            mu_l: 0.0,
         }
     }
 }
@@ -115,6 +123,11 @@ pub struct RealParam {
     pub key: &'static str,
     /// What the value must be.
     pub range: Range,
+    /// Its symbol, meaning and unit, in a few words.
+    pub note: &'static str,
+    /// Whether the parameter came after the checkpoint layout was fixed: kept out of that
+    /// layout and written in the checkpoint's list of later parameters when it is not 0.
+    pub later: bool,
     /// The value in a parameter set.
     pub get: fn(&ModelParams) -> f64,
     /// The field in a parameter set.
@@ -139,11 +152,13 @@ impl RealParam {
 }
 
 macro_rules! real_params {
-    ($($key:literal $field:ident $range:ident),* $(,)?) => {
+    ($($key:literal $field:ident $range:ident $later:literal $note:literal),* $(,)?) => {
         /// The real-valued parameters of `[model]`, in the order of docs/configuration.md.
         pub const REAL_PARAMS: &[RealParam] = &[$(RealParam {
             key: $key,
             range: Range::$range,
+            note: $note,
+            later: $later,
             get: |m| m.$field,
             field: |m| &mut m.$field,
         }),*];
@@ -151,15 +166,26 @@ macro_rules! real_params {
 }
 
 real_params! {
-    "mu_s" mu_s NonNegative,
-    "mu_s4" mu_s4 NonNegative,
-    "mu_b1" mu_b1 NonNegative,
-    "mu_b3" mu_b3 NonNegative,
-    "mu_b4" mu_b4 NonNegative,
-    "A" a NonNegative,
-    "B" b Finite,
-    "C" c Finite,
-    "mu_c" mu_c NonNegative,
+    "mu_s" mu_s NonNegative false
+        "μs, stretching rigidity of B1–B3 edges, kB·T0/d²",
+    "mu_s4" mu_s4 NonNegative false
+        "μs4, stretching rigidity of the B4 diagonals, kB·T0/d²",
+    "mu_b1" mu_b1 NonNegative false
+        "μb1, bending rigidity across B1 edges, kB·T0",
+    "mu_b3" mu_b3 NonNegative false
+        "μb3, bending rigidity across B3 edges, kB·T0",
+    "mu_b4" mu_b4 NonNegative false
+        "μb4, bending rigidity across B4 diagonals, kB·T0",
+    "A" a NonNegative false
+        "A, quartic coefficient of the hinge potential A s⁴ + B s³ + C s², kB·T0",
+    "B" b Finite false
+        "B, cubic coefficient of the hinge potential, kB·T0",
+    "C" c Finite false
+        "C, quadratic coefficient of the hinge potential, kB·T0",
+    "mu_c" mu_c NonNegative false
+        "μc, cooperativity of consecutive hinges of a protofilament, kB·T0",
+    "mu_l" mu_l NonNegative true
+        "μl, lateral coupling of the hinges of neighbouring protofilaments in a ring, kB·T0",
 }
 
 /// A parameter outside its range: the key (as written in the configuration) and what was
@@ -218,9 +244,48 @@ impl ModelParams {
             .chain(REAL_PARAMS.iter().map(|r| r.key))
     }
 
+    /// The later parameters ([`RealParam::later`]) whose value is not 0, with their values.
+    pub fn later_values(&self) -> Vec<(String, f64)> {
+        REAL_PARAMS
+            .iter()
+            .filter(|r| r.later && (r.get)(self) != 0.0)
+            .map(|r| (r.key.to_string(), (r.get)(self)))
+            .collect()
+    }
+
     /// Number of vertices, (2N+1)·P.
     pub fn vertex_count(&self) -> usize {
         (2 * self.n + 1) * self.p
+    }
+}
+
+/// The binary encoding of a later parameter ([`RealParam::later`]): nothing, so that the
+/// checkpoint layout of the parameters before it stays as it was (the checkpoint carries
+/// the value in its list of later parameters); in a configuration file, the number.
+pub(crate) mod later {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    /// Whether the value is 0, and so left out of a configuration (in the binary encoding
+    /// the parameter takes no bytes either way).
+    pub(crate) fn is_zero(x: &f64) -> bool {
+        *x == 0.0
+    }
+
+    pub(crate) fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if s.is_human_readable() {
+            s.serialize_f64(*x)
+        } else {
+            s.serialize_unit()
+        }
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        if d.is_human_readable() {
+            f64::deserialize(d)
+        } else {
+            <()>::deserialize(d)?;
+            Ok(0.0)
+        }
     }
 }
 
@@ -430,6 +495,13 @@ mod tests {
             ..ModelParams::default()
         };
         assert_eq!(m.validate().unwrap_err().key, "model.mu_b3");
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            let m = ModelParams {
+                mu_l: bad,
+                ..ModelParams::default()
+            };
+            assert_eq!(m.validate().unwrap_err().key, "model.mu_l");
+        }
         let d = DynamicsParams {
             clamp_rings: 41,
             ..DynamicsParams::default()

@@ -106,7 +106,7 @@ pub fn compute(ff: &ForceField, x: &[V3], forces: &mut [V3]) -> EnergyTerms {
         en.add(term, sum);
     }
 
-    let np = lat.n * lat.p;
+    let np = lat.hinge_count();
     let mut hinge_s = vec![0.0; np * lat.meshes.len()];
     let mut tri_n: Vec<V3> = Vec::new();
     let mut tri_inv2: Vec<f64> = Vec::new();
@@ -148,9 +148,11 @@ pub fn compute(ff: &ForceField, x: &[V3], forces: &mut [V3]) -> EnergyTerms {
         }
         let hs = &hinge_s[m * np..(m + 1) * np];
         let (hinge_on, coop_on) = (ff.is_on(Term::Hinge), ff.is_on(Term::Coop));
-        let (mut e_h, mut e_c) = (0.0, 0.0);
+        let lateral_on = ff.is_on(Term::Lateral);
+        let (mut e_h, mut e_c, mut e_l) = (0.0, 0.0, 0.0);
         for (i, e) in mesh.b2.iter().enumerate() {
             let s = hs[i];
+            let nb = lat.hinge_neighbours[i];
             let mut de = 0.0;
             if hinge_on {
                 let (eh, dh) = hinge_law.eval(s);
@@ -158,18 +160,30 @@ pub fn compute(ff: &ForceField, x: &[V3], forces: &mut [V3]) -> EnergyTerms {
                 de += dh;
             }
             if coop_on {
-                // Pair (i, i+P) counted once, from its lower hinge.
-                if i + lat.p < np {
-                    let (ec, dc) = laws::coop(p.mu_c, s, hs[i + lat.p]);
+                // Pair (hinge, above) counted once, from its lower hinge.
+                if let Some(a) = nb.above {
+                    let (ec, dc) = laws::coop(p.mu_c, s, hs[a as usize]);
                     e_c += ec;
                     de += dc;
                 }
-                if i >= lat.p {
-                    let (_, dc) = laws::coop(p.mu_c, hs[i - lat.p], s);
+                if let Some(b) = nb.below {
+                    let (_, dc) = laws::coop(p.mu_c, hs[b as usize], s);
                     de -= dc;
                 }
             }
-            if hinge_on || coop_on {
+            if lateral_on {
+                // Pair (hinge, right) counted once, from its left hinge.
+                if let Some(r) = nb.right {
+                    let (el, dl) = laws::lateral(p.mu_l, s, hs[r as usize]);
+                    e_l += el;
+                    de += dl;
+                }
+                if let Some(l) = nb.left {
+                    let (_, dl) = laws::lateral(p.mu_l, hs[l as usize], s);
+                    de -= dl;
+                }
+            }
+            if hinge_on || coop_on || lateral_on {
                 scatter(forces, e, &hinge[i], de);
             }
         }
@@ -178,6 +192,9 @@ pub fn compute(ff: &ForceField, x: &[V3], forces: &mut [V3]) -> EnergyTerms {
         }
         if coop_on {
             en.add(Term::Coop, e_c);
+        }
+        if lateral_on {
+            en.add(Term::Lateral, e_l);
         }
     }
     en.finish();

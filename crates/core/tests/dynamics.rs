@@ -80,6 +80,7 @@ fn energy_is_conserved_in_mixed_precision_within_the_work_of_its_force_error() {
 fn conserves(precision: Precision) {
     let model = ModelParams {
         n: 2,
+        mu_l: 100.0,
         ..ModelParams::default()
     };
     let dynamics = DynamicsParams {

@@ -62,21 +62,37 @@ fn every_lane_reproduces_its_simulation_bit_for_bit() {
         let replicas: Vec<u64> = (0..width as u64 + 3).map(|r| 3 * r + 1).collect();
         for d in [Diagonals::Zigzag, Diagonals::Crossed] {
             for integ in integrators {
-                lanes_match(&replicas, precision, d, integ, &levels);
+                lanes_match(&model(d), &replicas, precision, integ, &levels);
             }
         }
     }
 }
 
+#[test]
+fn the_lateral_coupling_in_lanes_is_the_simulation_bit_for_bit() {
+    let levels: Vec<Simd> = Simd::ALL.into_iter().filter(|s| s.available()).collect();
+    for precision in [Precision::F64, Precision::Mixed] {
+        let replicas: Vec<u64> = (0..lanes_for(precision) as u64 + 3).collect();
+        for d in [Diagonals::Zigzag, Diagonals::Crossed] {
+            let m = ModelParams {
+                mu_l: 200.0,
+                ..model(d)
+            };
+            lanes_match(&m, &replicas, precision, IntegratorKind::Bbk, &levels);
+        }
+    }
+}
+
 fn lanes_match(
+    m: &ModelParams,
     replicas: &[u64],
     precision: Precision,
-    d: Diagonals,
     integ: IntegratorKind,
     levels: &[Simd],
 ) {
+    let d = m.diagonals;
     for &simd in levels {
-        let m = model(d);
+        let m = m.clone();
         let dy = DynamicsParams {
             precision,
             ..dynamics(integ)

@@ -10,12 +10,14 @@ use polytube_core::{Diagonals, ModelParams};
 const SPLITS: [Diagonals; 3] = [Diagonals::Crossed, Diagonals::Zigzag, Diagonals::Uniform];
 
 fn params(p: usize, n: usize, d: Diagonals) -> ModelParams {
-    // Every rigidity non-zero, so that each term is exercised (the default μb1 is 0).
+    // Every rigidity non-zero, so that each term is exercised (the default μb1 and μl
+    // are 0).
     ModelParams {
         p,
         n,
         diagonals: d,
         mu_b1: 300.0,
+        mu_l: 40.0,
         ..ModelParams::default()
     }
 }
@@ -196,5 +198,35 @@ fn a_single_folded_hinge_has_the_double_well_energy_of_its_sine() {
             assert!((hs[0] - s).abs() < 1e-12, "{d:?} α={alpha}: s = {}", hs[0]);
             assert!(hs[1..].iter().all(|t| t.abs() < 1e-12));
         }
+    }
+}
+
+#[test]
+fn the_lateral_coupling_sums_every_pair_of_a_ring_once_per_mesh() {
+    // μl Σ_mesh Σ_n Σ_j (s2(n, j) − s2(n, j+1 mod P))², each mesh with its own sines.
+    for d in SPLITS {
+        let (p, n) = (7, 3);
+        let ff = ForceField::new(&params(p, n, d))
+            .unwrap()
+            .with_terms(&[Term::Lateral]);
+        let x = partly_folded(ff.lattice(), 0.25, 0.03, 5);
+        let b2 = &ff.sines(&x)[1];
+        let mut want = 0.0;
+        for mesh in b2.chunks(n * p) {
+            for ring in mesh.chunks(p) {
+                for j in 0..p {
+                    let ds = ring[j] - ring[(j + 1) % p];
+                    want += 40.0 * ds * ds;
+                }
+            }
+        }
+        let e = ff.energy(&x);
+        assert!(want > 1e-3, "{d:?}: {want}");
+        assert!(
+            (e.lateral() - want).abs() < 1e-12 * want,
+            "{d:?}: {} vs {want}",
+            e.lateral()
+        );
+        assert_eq!(e.total, e.lateral());
     }
 }

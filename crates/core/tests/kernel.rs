@@ -65,6 +65,7 @@ fn fast_kernel_matches_the_reference_implementation() {
                 n,
                 diagonals: d,
                 mu_b1: 300.0,
+                mu_l: 40.0,
                 ..ModelParams::default()
             };
             let base = ForceField::new(&mp).unwrap();

@@ -9,6 +9,7 @@
 //! and that the names are unique.
 
 use crate::config::{ConfigError, OutputParams, RunConfig};
+use polytube_core::params::RealParam;
 use polytube_core::InitialShape;
 
 /// The preset a run starts from when it names neither a configuration file nor a preset.
@@ -139,7 +140,8 @@ pub fn lookup(name: &str, origin: &str) -> Result<RunConfig, ConfigError> {
 }
 
 /// The unit and meaning of every key of a configuration, `(table, key, comment)`, for
-/// [`annotated_toml`].
+/// [`annotated_toml`]; the real parameters of `[model]` have theirs in the core's table
+/// ([`polytube_core::params::REAL_PARAMS`]).
 pub const KEY_NOTES: &[(&str, &str, &str)] = &[
     ("", "version", "configuration format version"),
     ("model", "P", "P, protofilaments (vertices per ring)"),
@@ -152,51 +154,6 @@ pub const KEY_NOTES: &[(&str, &str, &str)] = &[
         "model",
         "diagonals",
         "how squares are split into triangles: crossed, zigzag or uniform",
-    ),
-    (
-        "model",
-        "mu_s",
-        "μs, stretching rigidity of B1–B3 edges, kB·T0/d²",
-    ),
-    (
-        "model",
-        "mu_s4",
-        "μs4, stretching rigidity of the B4 diagonals, kB·T0/d²",
-    ),
-    (
-        "model",
-        "mu_b1",
-        "μb1, bending rigidity across B1 edges, kB·T0",
-    ),
-    (
-        "model",
-        "mu_b3",
-        "μb3, bending rigidity across B3 edges, kB·T0",
-    ),
-    (
-        "model",
-        "mu_b4",
-        "μb4, bending rigidity across B4 diagonals, kB·T0",
-    ),
-    (
-        "model",
-        "A",
-        "A, quartic coefficient of the hinge potential A s⁴ + B s³ + C s², kB·T0",
-    ),
-    (
-        "model",
-        "B",
-        "B, cubic coefficient of the hinge potential, kB·T0",
-    ),
-    (
-        "model",
-        "C",
-        "C, quadratic coefficient of the hinge potential, kB·T0",
-    ),
-    (
-        "model",
-        "mu_c",
-        "μc, cooperativity of consecutive hinges of a protofilament, kB·T0",
     ),
     (
         "dynamics",
@@ -270,12 +227,19 @@ pub fn annotate_toml(text: &str) -> String {
             .split_once(" = ")
             .filter(|_| !trimmed.starts_with('#'))
             .and_then(|(key, _)| {
+                let key = key.trim();
                 KEY_NOTES
                     .iter()
-                    .find(|(t, k, _)| *t == table && *k == key.trim())
+                    .find(|(t, k, _)| *t == table && *k == key)
+                    .map(|(_, _, n)| *n)
+                    .or_else(|| {
+                        (table == "model")
+                            .then(|| RealParam::of(key).map(|r| r.note))
+                            .flatten()
+                    })
             });
         match note {
-            Some((_, _, n)) => {
+            Some(n) => {
                 let pad = width + 3 - line.chars().count();
                 out.push_str(&format!("{line}{}# {n}\n", " ".repeat(pad)));
             }

@@ -156,6 +156,52 @@ mod tests {
     }
 
     #[test]
+    fn a_later_parameter_is_carried_by_the_checkpoint_and_only_when_not_zero() {
+        use polytube_core::dynamics::{
+            CHECKPOINT_FORMAT, CHECKPOINT_FORMAT_LATER, CHECKPOINT_FORMAT_MIXED_LATER,
+        };
+        let base = state();
+        assert_eq!(base.sim.format, CHECKPOINT_FORMAT);
+        for (precision, format) in [
+            (polytube_core::Precision::F64, CHECKPOINT_FORMAT_LATER),
+            (
+                polytube_core::Precision::Mixed,
+                CHECKPOINT_FORMAT_MIXED_LATER,
+            ),
+        ] {
+            let model = ModelParams {
+                mu_l: 12.5,
+                ..base.sim.model.clone()
+            };
+            let mut d = base.sim.dynamics.clone();
+            d.precision = precision;
+            let mut sim = Simulation::new(&model, &d, 2, None).unwrap();
+            sim.run(5).unwrap();
+            let s = RunState {
+                sim: sim.checkpoint(),
+                ..base.clone()
+            };
+            assert_eq!(s.sim.format, format);
+            let back = RunState::decode(&s.encode().unwrap(), Path::new("c")).unwrap();
+            assert_eq!(back.sim, s.sim);
+            assert_eq!(back.sim.model.mu_l, 12.5);
+            back.sim.validate().unwrap();
+            // Continued from the checkpoint, the run is the uninterrupted one.
+            let mut resumed = Simulation::from_checkpoint(back.sim).unwrap();
+            resumed.run(5).unwrap();
+            sim.run(5).unwrap();
+            assert_eq!(resumed.positions(), sim.positions());
+        }
+        // The time series has the term's column only where it is on.
+        let on = ModelParams {
+            mu_l: 1.0,
+            ..ModelParams::default()
+        };
+        assert!(!timeseries_header(&ModelParams::default()).contains("lateral"));
+        assert!(timeseries_header(&on).contains(",coop,lateral,total,"));
+    }
+
+    #[test]
     fn a_mixed_precision_checkpoint_keeps_its_precision_in_the_format_number() {
         let mut s = state();
         let mut d = s.sim.dynamics.clone();

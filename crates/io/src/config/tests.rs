@@ -15,7 +15,16 @@ fn err(text: &str) -> String {
 
 #[test]
 fn key_lists_match_the_structs() {
-    let d = toml::Value::try_from(RunConfig::default()).unwrap();
+    // A later parameter at 0 is left out of the file: give it a value.
+    let mut c = RunConfig::default();
+    c.model.mu_l = 1.0;
+    let d = toml::Value::try_from(c).unwrap();
+    assert!(
+        !toml::Value::try_from(RunConfig::default()).unwrap()["model"]
+            .as_table()
+            .unwrap()
+            .contains_key("mu_l")
+    );
     for t in TABLES {
         let table = Table::from_name(t).unwrap();
         let mut have: Vec<&str> = d[t]
@@ -214,7 +223,7 @@ fn set_overrides() {
     let e = c.apply_set("model.mu_x=1").unwrap_err().to_string();
     assert_eq!(
         e,
-        "--set model.mu_x=1: unknown key `mu_x` in [model]; expected one of P, N, diagonals, mu_s, mu_s4, mu_b1, mu_b3, mu_b4, A, B, C, mu_c"
+        "--set model.mu_x=1: unknown key `mu_x` in [model]; expected one of P, N, diagonals, mu_s, mu_s4, mu_b1, mu_b3, mu_b4, A, B, C, mu_c, mu_l"
     );
     let e = c.apply_set("modl.P=1").unwrap_err().to_string();
     assert!(e.starts_with("--set modl.P=1: unknown table `modl`"), "{e}");
@@ -273,6 +282,7 @@ fn resolved_config_round_trips() {
     c.dynamics.seed = TOML_INT_MAX;
     c.dynamics.integrator = IntegratorKind::Gjf;
     c.model.diagonals = Diagonals::Zigzag;
+    c.model.mu_l = 2.5;
     c.output.progress = false;
     let text = c.to_toml_string().unwrap();
     assert!(
