@@ -169,9 +169,9 @@ pub const START_BEND: f64 = 0.05;
 /// ρ_end = [`START_BEND`]·(2N − k₀) d and k₀ = max(`clamp_rings`, 1) − 1; rings below k₀
 /// stay. The start shape of a biased run (the initial shapes all keep the end ring on the
 /// axis, where the bias is undefined).
-pub fn bend_towards(x: &mut [V3], p: usize, n: usize, clamp_rings: usize, phi: f64) {
+pub fn bend_towards(x: &mut [V3], lattice: &Lattice, clamp_rings: usize, phi: f64) {
     let k0 = clamp_rings.max(1) - 1;
-    let kmax = 2 * n;
+    let kmax = lattice.rings() - 1;
     if kmax <= k0 {
         return;
     }
@@ -180,7 +180,8 @@ pub fn bend_towards(x: &mut [V3], p: usize, n: usize, clamp_rings: usize, phi: f
     let (c, s) = (phi.cos(), phi.sin());
     for k in k0..=kmax {
         let d = rho_end * ((k - k0) as f64 / span).powi(2);
-        for v in &mut x[k * p..(k + 1) * p] {
+        for &v in lattice.ring(k) {
+            let v = &mut x[v as usize];
             v[0] += d * c;
             v[1] += d * s;
         }
@@ -194,9 +195,9 @@ pub struct Umbrella {
     pub k: f64,
     /// Centre φ₀, rad.
     pub phi0: f64,
-    /// Vertices per ring, P.
+    /// Vertices of the end ring, P.
     p: usize,
-    /// Index 2N·P of the first vertex of the last ring.
+    /// Index of the first vertex of the end ring (its vertices follow it in order).
     start: usize,
 }
 
@@ -221,11 +222,13 @@ impl Umbrella {
         if !params.is_on() {
             return Ok(None);
         }
+        let end = lattice.end_ring();
+        debug_assert!(end.windows(2).all(|w| w[1] == w[0] + 1));
         Ok(Some(Umbrella {
             k: params.k,
             phi0: params.phi0,
-            p: lattice.p,
-            start: 2 * lattice.n * lattice.p,
+            p: end.len(),
+            start: end[0] as usize,
         }))
     }
 

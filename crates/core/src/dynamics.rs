@@ -400,7 +400,7 @@ impl Simulation {
         let mut x = crate::ground_state::initial_shape(&ff, dynamics.initial, dynamics.seed);
         let c = ff.lattice().clamped(dynamics.clamp_rings);
         x[..c].copy_from_slice(&ff.lattice().reference[..c]);
-        crate::bias::bend_towards(&mut x, model.p, model.n, dynamics.clamp_rings, b.phi0);
+        crate::bias::bend_towards(&mut x, ff.lattice(), dynamics.clamp_rings, b.phi0);
         Simulation::new(model, dynamics, replica, Some(x))?.with_bias(Some(b))
     }
 

@@ -133,7 +133,7 @@ fn a_zero_stiffness_bias_is_the_unbiased_run_and_a_stiff_one_holds_phi() {
     let u = Umbrella::new(&BiasParams::umbrella(0.0, 1.0), &lat).unwrap();
     // The start shape is on the axis: bend it as a biased run does, for both runs.
     let mut x = plain.positions().to_vec();
-    polytube_core::bias::bend_towards(&mut x, lat.p, lat.n, d.clamp_rings, 1.0);
+    polytube_core::bias::bend_towards(&mut x, &lat, d.clamp_rings, 1.0);
     let mut plain = Simulation::new(&m, &d, 0, Some(x.clone())).unwrap();
     let mut zero = Simulation::new(&m, &d, 0, Some(x))
         .unwrap()
@@ -157,7 +157,7 @@ fn a_zero_stiffness_bias_is_the_unbiased_run_and_a_stiff_one_holds_phi() {
         .unwrap()
         .positions()
         .to_vec();
-    polytube_core::bias::bend_towards(&mut x, lat.p, lat.n, d.clamp_rings, target + 0.6);
+    polytube_core::bias::bend_towards(&mut x, &lat, d.clamp_rings, target + 0.6);
     let stiff = Umbrella::new(&BiasParams::umbrella(300.0, target), &lat).unwrap();
     let mut held = Simulation::new(&m, &d, 1, Some(x))
         .unwrap()
