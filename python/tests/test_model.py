@@ -27,8 +27,8 @@ def test_defaults_are_the_core_defaults():
         "B": 2960.0,
         "C": 290.0,
         "mu_c": 50.0,
-        "mu_l": 0.0,
     }
+    assert m.mu_l == 0.0 and Model(mu_l=2.0).to_dict()["mu_l"] == 2.0
     assert (m.P, m.N, m.diagonals, m.mu_c, m.A) == (13, 20, "crossed", 50.0, 3350.0)
     assert m.n_vertices == 41 * 13
     assert (m.n_rings, m.n_hinges, m.n_meshes) == (41, 260, 2)

@@ -130,7 +130,8 @@ impl Model {
     ) -> PyResult<Bound<'py, PyAny>> {
         let kwargs = slf.get().to_dict(slf.py())?;
         for (k, v) in changes.into_iter().flat_map(|c| c.iter()) {
-            if !kwargs.contains(&k)? {
+            let key: String = k.extract()?;
+            if !ModelParams::keys().any(|known| known == key) {
                 return Err(pyo3::exceptions::PyTypeError::new_err(format!(
                     "Model.replace() got an unexpected keyword argument {}",
                     k.repr()?
@@ -165,14 +166,19 @@ impl Model {
         Model::from_params(&cfg.model)
     }
 
-    /// The parameters as a dict with the keys of the `[model]` table.
+    /// The parameters as a dict with the keys of the `[model]` table, as a run's
+    /// `config.toml` writes it (a later parameter, `mu_l`, only when it is not 0).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = self.params();
         let d = PyDict::new(py);
         d.set_item("P", m.p)?;
         d.set_item("N", m.n)?;
         d.set_item("diagonals", m.diagonals.name())?;
+        // As in a configuration file: a later parameter only when it is not 0.
         for r in REAL_PARAMS {
+            if r.later && (r.get)(m) == 0.0 {
+                continue;
+            }
             d.set_item(r.key, (r.get)(m))?;
         }
         Ok(d)
