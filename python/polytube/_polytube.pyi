@@ -8,7 +8,7 @@ import numpy.typing as npt
 
 __version__: str
 ENERGY_KEYS: list[str]
-"""The ten keys of an energy breakdown: the nine terms, then ``total``."""
+"""The keys of an energy breakdown: every term's, then ``total``."""
 CHECKPOINT_VERSION: int
 """The version of the bytes ``checkpoint()`` writes: 2, polytube-io's checkpoint container
 (the first version, 1, is still read)."""
@@ -54,6 +54,7 @@ class Model:
         B: float = 2960.0,
         C: float = 290.0,
         mu_c: float = 50.0,
+        mu_l: float = 0.0,
     ) -> None: ...
     def replace(
         self,
@@ -70,6 +71,7 @@ class Model:
         B: float = ...,
         C: float = ...,
         mu_c: float = ...,
+        mu_l: float = ...,
     ) -> Model:
         """A copy with the given parameters changed."""
     @staticmethod
@@ -109,6 +111,8 @@ class Model:
     @property
     def mu_c(self) -> float: ...
     @property
+    def mu_l(self) -> float: ...
+    @property
     def n_vertices(self) -> int:
         """(2N+1)·P."""
     @property
@@ -126,7 +130,7 @@ class Model:
     def reference_positions(self) -> F64:
         """The straight cylinder, ``(n_vertices, 3)``."""
     def energy(self, x: ArrayLike) -> dict[str, float]:
-        """The energy at ``x`` by term: the ten ``ENERGY_KEYS``."""
+        """The energy at ``x`` by term: the ``ENERGY_KEYS``."""
     def forces(self, x: ArrayLike) -> F64:
         """−∇E at ``x``, ``(n_vertices, 3)``."""
     def energy_forces(self, x: ArrayLike) -> tuple[dict[str, float], F64]:
@@ -285,7 +289,7 @@ class Ensemble:
     @property
     def forces(self) -> F64: ...
     def energies(self) -> dict[str, F64]:
-        """The ten keys, each an ``(R,)`` array."""
+        """The ``ENERGY_KEYS``, each an ``(R,)`` array."""
     def hinge_sines(self) -> F64:
         """``(R, N, P)``."""
     def kinetic_temperatures(self) -> F64: ...

@@ -12,8 +12,9 @@
 //! 3. harmonic bending of the B1, B3, B4 edges of each mesh: the sine
 //!    s = (n̂a × n̂b)·ê, its gradient and the scatter of −dE/ds ∂s/∂x in one go;
 //! 4. hinges of each mesh: first the sine and the gradient factors of every hinge
-//!    (cooperativity couples consecutive hinges of a protofilament), then dE/ds of the
-//!    double well plus the cooperativity and the scatter.
+//!    (cooperativity couples consecutive hinges of a protofilament, the lateral coupling
+//!    neighbouring hinges of a ring), then dE/ds of the double well plus the couplings,
+//!    and the scatter.
 //!
 //! The gradient of s (docs/model.md): with θ the dihedral angle, s = sin θ, c = cos θ = n̂a·n̂b,
 //! ∂θ/∂wa = −ℓ N̂a/|Na| for the wing vertex wa (and likewise wb); the edge ends take the
@@ -27,9 +28,10 @@
 //! bit for bit and independent of how replicas are grouped into lanes.
 
 use crate::energy::laws::Hinge;
+use crate::energy::Term;
 use crate::lanes::v::{add, add_to, cross, dot, scale, sub, sub_from};
 use crate::lanes::Real;
-use crate::lattice::{BendEdge, Lattice};
+use crate::lattice::{BendEdge, HingeNeighbours, Lattice};
 use crate::params::ModelParams;
 use std::collections::HashMap;
 
@@ -59,9 +61,10 @@ struct MeshIdx {
 #[derive(Debug, Clone)]
 pub(crate) struct Topology {
     nv: usize,
-    p: usize,
     /// Hinges per mesh, N·P.
     np: usize,
+    /// The neighbours of every hinge (indices within a mesh's hinges).
+    hinge_nb: Vec<HingeNeighbours>,
     /// Every stretching edge: B1, B2, B3, B4 lists one after the other.
     edges: Vec<[u32; 2]>,
     /// End of each type's run in `edges`.
@@ -110,8 +113,8 @@ impl Topology {
         }
         Topology {
             nv: lat.vertex_count(),
-            p: lat.p,
-            np: lat.n * lat.p,
+            np: lat.hinge_count(),
+            hinge_nb: lat.hinge_neighbours.clone(),
             edges,
             class_end,
             tris,
@@ -119,6 +122,17 @@ impl Topology {
         }
     }
 }
+
+/// The stretching terms of the B1 … B4 edge lists.
+const STRETCH: [Term; 4] = [
+    Term::StretchB1,
+    Term::StretchB2,
+    Term::StretchB3,
+    Term::StretchB4,
+];
+
+/// The harmonic bending terms of a mesh's B1, B3, B4 edge lists.
+const BEND: [Term; 3] = [Term::BendB1, Term::BendB3, Term::BendB4];
 
 /// The coefficients of the terms, and which terms are evaluated.
 #[derive(Debug, Clone)]
@@ -133,12 +147,13 @@ pub(crate) struct Coeffs {
     b: f64,
     c: f64,
     mu_c: f64,
-    /// Evaluated terms, indexed by [`crate::Term`].
-    pub(crate) on: [bool; 9],
+    mu_l: f64,
+    /// Evaluated terms, indexed by [`Term`].
+    pub(crate) on: [bool; Term::COUNT],
 }
 
 impl Coeffs {
-    pub(crate) fn new(p: &ModelParams, s30: f64, on: [bool; 9]) -> Coeffs {
+    pub(crate) fn new(p: &ModelParams, s30: f64, on: [bool; Term::COUNT]) -> Coeffs {
         let sqrt2 = std::f64::consts::SQRT_2;
         Coeffs {
             mu_s: [p.mu_s, p.mu_s, p.mu_s, p.mu_s4],
@@ -149,6 +164,7 @@ impl Coeffs {
             b: p.b,
             c: p.c,
             mu_c: p.mu_c,
+            mu_l: p.mu_l,
             on,
         }
     }
@@ -177,7 +193,7 @@ pub(crate) struct Work<R> {
     hinge: Vec<Geom<R>>,
 }
 
-/// Energy (per term, in [`crate::Term`] order) and forces (overwriting `f`) at `x`; the
+/// Energy (per term, in [`Term`] order) and forces (overwriting `f`) at `x`; the
 /// hinge sines, mesh after mesh, into `hinge_s`. Always inlined, so that the ensemble's
 /// step compiles it for the instruction set it is dispatched to.
 #[inline(always)]
@@ -188,22 +204,22 @@ pub(crate) fn compute<R: Real>(
     f: &mut [[R; 3]],
     w: &mut Work<R>,
     hinge_s: &mut Vec<R>,
-) -> [R::Wide; 9] {
+) -> [R::Wide; Term::COUNT] {
     assert_eq!(x.len(), t.nv, "position count");
     assert_eq!(f.len(), t.nv, "force count");
     let z = R::splat(0.0);
     let zw = <R::Wide as Real>::splat(0.0);
     f.fill([z; 3]);
-    let mut en = [zw; 9];
+    let mut en = [zw; Term::COUNT];
 
     // 1. Stretching, and every edge's length for the bending terms.
     w.el.resize(t.edges.len(), [z; 2]);
     let mut start = 0;
-    for c in 0..4 {
+    for (c, term) in STRETCH.into_iter().enumerate() {
         let end = t.class_end[c];
         let (edges, el) = (&t.edges[start..end], &mut w.el[start..end]);
-        if k.on[c] {
-            en[c] = stretch::<R, true>(x, f, edges, el, k.mu_s[c], k.l0[c]);
+        if k.on[term as usize] {
+            en[term as usize] = stretch::<R, true>(x, f, edges, el, k.mu_s[c], k.l0[c]);
         } else {
             stretch::<R, false>(x, f, edges, el, k.mu_s[c], k.l0[c]);
         }
@@ -234,7 +250,8 @@ pub(crate) fn compute<R: Real>(
     );
     for (m, mesh) in t.meshes.iter().enumerate() {
         // 3. Harmonic bending.
-        for (term, list, i) in [(4, &mesh.b1, 0), (5, &mesh.b3, 1), (6, &mesh.b4, 2)] {
+        for (i, list) in [&mesh.b1, &mesh.b3, &mesh.b4].into_iter().enumerate() {
+            let term = BEND[i] as usize;
             if k.on[term] {
                 let e = bend_harmonic(x, f, &w.tri, &w.el, list, k.mu_b[i], k.s0[i]);
                 en[term] += e;
@@ -246,17 +263,22 @@ pub(crate) fn compute<R: Real>(
             *g = geom(x, &w.tri, &w.el, e).0;
             *s = g.s;
         }
-        let (hinge_on, coop_on) = (k.on[7], k.on[8]);
-        if !(hinge_on || coop_on) {
+        let on = |t: Term| k.on[t as usize];
+        let (hinge_on, coop_on, lateral_on) = (on(Term::Hinge), on(Term::Coop), on(Term::Lateral));
+        if !(hinge_on || coop_on || lateral_on) {
             continue;
         }
         let hs = &hinge_s[m * np..(m + 1) * np];
         let law = Hinge::<R>::new(k.a, k.b, k.c);
         let mu2 = R::splat(2.0 * k.mu_c);
-        let (mut e_h, mut e_c) = (zw, zw);
-        let p = t.p;
-        for (i, (e, g)) in mesh.b2.iter().zip(&w.hinge[..np]).enumerate() {
-            let s = hs[i];
+        let mu2l = R::splat(2.0 * k.mu_l);
+        let (mut e_h, mut e_c, mut e_l) = (zw, zw, zw);
+        for ((e, g), (&s, nbr)) in mesh
+            .b2
+            .iter()
+            .zip(&w.hinge[..np])
+            .zip(hs.iter().zip(&t.hinge_nb))
+        {
             let mut de = z;
             if hinge_on {
                 let (eh, dh) = law.eval(s);
@@ -264,24 +286,38 @@ pub(crate) fn compute<R: Real>(
                 de += dh;
             }
             if coop_on {
-                // Pair (i, i+P) counted once, from its lower hinge.
-                if i + p < np {
-                    let ds = s - hs[i + p];
+                // Pair (hinge, above) counted once, from its lower hinge.
+                if let Some(a) = nbr.above {
+                    let ds = s - hs[a as usize];
                     e_c += (ds * ds).widen();
                     de += mu2 * ds;
                 }
-                if i >= p {
-                    de -= mu2 * (hs[i - p] - s);
+                if let Some(b) = nbr.below {
+                    de -= mu2 * (hs[b as usize] - s);
+                }
+            }
+            if lateral_on {
+                // Pair (hinge, right) counted once, from its left hinge.
+                if let Some(r) = nbr.right {
+                    let ds = s - hs[r as usize];
+                    e_l += (ds * ds).widen();
+                    de += mu2l * ds;
+                }
+                if let Some(l) = nbr.left {
+                    de -= mu2l * (hs[l as usize] - s);
                 }
             }
             let (na, nb) = (normal(&w.tri, e.ta), normal(&w.tri, e.tb));
             scatter(f, e, na, nb, g, de);
         }
         if hinge_on {
-            en[7] += e_h;
+            en[Term::Hinge as usize] += e_h;
         }
         if coop_on {
-            en[8] += <R::Wide as Real>::splat(k.mu_c) * e_c;
+            en[Term::Coop as usize] += <R::Wide as Real>::splat(k.mu_c) * e_c;
+        }
+        if lateral_on {
+            en[Term::Lateral as usize] += <R::Wide as Real>::splat(k.mu_l) * e_l;
         }
     }
     en

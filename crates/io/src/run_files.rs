@@ -17,6 +17,7 @@ use anyhow::{anyhow, Context, Result};
 use polytube_core::bias::BiasParams;
 use polytube_core::dynamics::Checkpoint;
 use polytube_core::energy::EnergyTerms;
+use polytube_core::ModelParams;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -129,10 +130,11 @@ pub mod names {
 /// (unwrapped through them all), so it is meaningless while ρ is below this.
 pub const PHI_MIN_RHO: f64 = 1e-6;
 
-/// The header of `timeseries.csv`.
-pub fn timeseries_header() -> String {
+/// The header of `timeseries.csv` of a run of `model`: the energy columns are the terms
+/// listed for it ([`EnergyTerms::listed`]) and `total`.
+pub fn timeseries_header(model: &ModelParams) -> String {
     let mut h = String::from("step,time");
-    for k in EnergyTerms::KEYS {
+    for k in EnergyTerms::listed_keys(model) {
         h.push(',');
         h.push_str(k);
     }
@@ -177,6 +179,52 @@ mod tests {
             postcard::to_stdvec(a).unwrap(),
             postcard::to_stdvec(b).unwrap()
         );
+    }
+
+    #[test]
+    fn a_later_parameter_is_carried_by_the_checkpoint_and_only_when_not_zero() {
+        use polytube_core::dynamics::{
+            CHECKPOINT_FORMAT, CHECKPOINT_FORMAT_LATER, CHECKPOINT_FORMAT_MIXED_LATER,
+        };
+        let base = state();
+        assert_eq!(base.sim.format, CHECKPOINT_FORMAT);
+        for (precision, format) in [
+            (polytube_core::Precision::F64, CHECKPOINT_FORMAT_LATER),
+            (
+                polytube_core::Precision::Mixed,
+                CHECKPOINT_FORMAT_MIXED_LATER,
+            ),
+        ] {
+            let model = ModelParams {
+                mu_l: 12.5,
+                ..base.sim.model.clone()
+            };
+            let mut d = base.sim.dynamics.clone();
+            d.precision = precision;
+            let mut sim = Simulation::new(&model, &d, 2, None).unwrap();
+            sim.run(5).unwrap();
+            let s = RunState {
+                sim: sim.checkpoint(),
+                ..base.clone()
+            };
+            assert_eq!(s.sim.format, format);
+            let back = RunState::decode(&s.encode().unwrap(), Path::new("c")).unwrap();
+            assert_eq!(back.sim, s.sim);
+            assert_eq!(back.sim.model.mu_l, 12.5);
+            back.sim.validate().unwrap();
+            // Continued from the checkpoint, the run is the uninterrupted one.
+            let mut resumed = Simulation::from_checkpoint(back.sim).unwrap();
+            resumed.run(5).unwrap();
+            sim.run(5).unwrap();
+            assert_eq!(resumed.positions(), sim.positions());
+        }
+        // The time series has the term's column only where it is on.
+        let on = ModelParams {
+            mu_l: 1.0,
+            ..ModelParams::default()
+        };
+        assert!(!timeseries_header(&ModelParams::default()).contains("lateral"));
+        assert!(timeseries_header(&on).contains(",coop,lateral,total,"));
     }
 
     #[test]
