@@ -142,6 +142,31 @@ pub fn timeseries_header(model: &ModelParams) -> String {
     h
 }
 
+/// Whether `line` (without its newline) is a header [`timeseries_header`] writes for some
+/// model, with or without the `bias` column: every term listed always, each term listed
+/// only when on present or not, in the table's order.
+pub fn is_timeseries_header(line: &str) -> bool {
+    let line = line.strip_suffix(",bias").unwrap_or(line);
+    let Some(energies) = line
+        .strip_prefix("step,time,")
+        .and_then(|l| l.strip_suffix(",T_kin,X,Y,Z,phi,rho"))
+    else {
+        return false;
+    };
+    let mut cols = energies.split(',').peekable();
+    for t in polytube_core::Term::ALL {
+        let here = cols.peek() == Some(&t.key());
+        match t.info().listed {
+            polytube_core::energy::Listed::Always if !here => return false,
+            _ if here => {
+                cols.next();
+            }
+            _ => {}
+        }
+    }
+    cols.next() == Some("total") && cols.next().is_none()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -224,6 +249,16 @@ mod tests {
             ..ModelParams::default()
         };
         assert!(!timeseries_header(&ModelParams::default()).contains("lateral"));
+        for m in [&ModelParams::default(), &on] {
+            let h = timeseries_header(m);
+            assert!(is_timeseries_header(h.trim_end()), "{h}");
+            assert!(is_timeseries_header(&h.replace('\n', ",bias")), "{h}");
+            assert!(!is_timeseries_header(&h.replace(",coop", "")), "{h}");
+            assert!(
+                !is_timeseries_header(&h.replace(",total", ",total,x")),
+                "{h}"
+            );
+        }
         assert!(timeseries_header(&on).contains(",coop,lateral,total,"));
     }
 

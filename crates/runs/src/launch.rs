@@ -152,23 +152,11 @@ fn is_own_content(path: &Path, name: &str) -> bool {
         names::CHECKPOINT => head(path, 8).starts_with(b"PTUBECK"),
         names::TIMESERIES => {
             let h = head(path, 4096);
-            // Its header is one of polytube's: with or without the columns of the terms
-            // that are columns only when on (a model with every parameter switched on has
-            // them all), with or without the bias.
-            let plain = polytube_core::ModelParams::default();
-            let all_on = polytube_core::ModelParams {
-                mu_l: 1.0,
-                ..plain.clone()
-            };
             let first = first_lines(&h, 1);
             h.is_empty()
-                || first.first().is_some_and(|l| {
-                    [&plain, &all_on].iter().any(|m| {
-                        let header = polytube_io::run_files::timeseries_header(m);
-                        format!("{l}\n") == header
-                            || format!("{l}\n") == header.replace('\n', ",bias\n")
-                    })
-                })
+                || first
+                    .first()
+                    .is_some_and(|l| polytube_io::run_files::is_timeseries_header(l))
         }
         names::TRAJECTORY | names::FINAL => {
             let h = head(path, 4096);

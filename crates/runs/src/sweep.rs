@@ -112,7 +112,7 @@ mod tasks;
 #[cfg(test)]
 mod tests;
 
-pub use collect::collect;
+pub use collect::{collect, folder_plan};
 pub use folder::Sweep;
 pub use grid::point_seed;
 pub(crate) use plan::PlanFile;

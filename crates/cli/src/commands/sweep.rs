@@ -7,7 +7,7 @@ use crate::progress::Terminal;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use polytube_io::error::InputError;
-use polytube_runs::sweep::{self, files, Plan, Sweep};
+use polytube_runs::sweep::{self, Plan, Sweep};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `polytube sweep`.
@@ -261,16 +261,7 @@ fn collect(dir: &Path) -> Result<()> {
 }
 
 fn status(dir: &Path) -> Result<()> {
-    let plan_path = dir.join(files::PLAN);
-    if !plan_path.exists() {
-        return Err(InputError::new(format!(
-            "`{}` is not a sweep folder: it has no {}",
-            dir.display(),
-            files::PLAN
-        ))
-        .into());
-    }
-    let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(dir))?;
+    let sweep = Sweep::new(sweep::folder_plan(dir)?, Some(dir))?;
     sweep.write_index()?;
     let mut counts = std::collections::BTreeMap::new();
     for (spec, _) in &sweep.points {

@@ -28,10 +28,9 @@ fn replica_numbers(dir: &Path, replica: usize) -> Result<Value, InputError> {
     }))
 }
 
-/// Checks that every replica of every point in the sweep folder `dir` finished, and
-/// writes `DIR/collected.json` (also refreshing `index.json`); returns its path and the
-/// number of points. Reads only `DIR`: the plan copy and the run directories.
-pub fn collect(dir: &Path) -> Result<(PathBuf, usize)> {
+/// The plan copy of the sweep folder `dir` (`DIR/plan.toml`); an [`InputError`] naming the
+/// folder when it has none.
+pub fn folder_plan(dir: &Path) -> Result<Plan> {
     let plan_path = dir.join(files::PLAN);
     if !plan_path.exists() {
         return Err(InputError::new(format!(
@@ -41,7 +40,14 @@ pub fn collect(dir: &Path) -> Result<(PathBuf, usize)> {
         ))
         .into());
     }
-    let plan = Plan::from_file(&plan_path)?;
+    Ok(Plan::from_file(&plan_path)?)
+}
+
+/// Checks that every replica of every point in the sweep folder `dir` finished, and
+/// writes `DIR/collected.json` (also refreshing `index.json`); returns its path and the
+/// number of points. Reads only `DIR`: the plan copy and the run directories.
+pub fn collect(dir: &Path) -> Result<(PathBuf, usize)> {
+    let plan = folder_plan(dir)?;
     let specs = plan.points();
     let mut unfinished = Vec::new();
     let mut points = Vec::new();
