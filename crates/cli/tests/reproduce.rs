@@ -180,6 +180,55 @@ fn quick_reproduction_of_every_figure() {
     assert_eq!(res["search"].as_array().map(Vec::len), Some(1));
     assert_eq!(res["mobility"].as_array().map(Vec::len), Some(2));
     assert!(dir.join("nscan_barrier.png").is_file() && dir.join("nscan_search.png").is_file());
+    // Figs. 7, 9 and 10 beside `wobble` at `wobble-barrier`, on the longest tube that the
+    // scan and its unbiased replicas share (N = 5 at --quick): V(φ) by the windows and by
+    // the replicas' histogram, the transition states' deflection, D̃ with ΔE(N).
+    let results = |id: &str| -> serde_json::Value {
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(id).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        s["results"]["wobble_barrier"].clone()
+    };
+    let f7 = results("fig7");
+    assert_eq!(f7["N"], 5, "{f7}");
+    for key in ["delta_e_umbrella", "delta_e_histogram"] {
+        assert!(
+            f7[key]["value"].as_f64().is_some_and(f64::is_finite),
+            "{key}: {f7}"
+        );
+    }
+    assert!(out
+        .join("fig7")
+        .join("fig7_barrier_wobble_barrier.png")
+        .is_file());
+    let f9 = results("fig9");
+    assert_eq!(f9["N"], 5, "{f9}");
+    assert_eq!(f9["steps_reached"], 4000, "{f9}");
+    assert!(
+        f9["max_rms_y_all"]["value"]
+            .as_f64()
+            .is_some_and(|x| x > 0.0),
+        "{f9}"
+    );
+    assert!(out
+        .join("fig9")
+        .join("fig9b_deflection_wobble_barrier.png")
+        .is_file());
+    let f10 = results("fig10");
+    let pts = f10["points"]
+        .as_array()
+        .expect("fig10 wobble_barrier points");
+    assert_eq!(
+        pts.iter()
+            .map(|p| p["N"].as_u64().unwrap())
+            .collect::<Vec<_>>(),
+        [4, 5],
+        "{f10}"
+    );
+    for p in pts {
+        assert!(p["D_scaled"].as_f64().is_some_and(|x| x > 0.0), "{p}");
+    }
     // Done figures are not recomputed.
     let o = polytube(&["reproduce", "all", "--quick", "--out", &out_s]);
     assert!(o.status.success());

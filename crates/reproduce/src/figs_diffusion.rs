@@ -2,9 +2,11 @@
 //! N × T run with [`polytube_runs::sweep`] (so that it scales out to a cluster with
 //! `polytube sweep PLAN --task I`), each point analysed with [`polytube_runs::analysis`].
 
+use super::figs_nscan::barrier_scaled_mobility;
 use super::measured::{scaled_mobility, val};
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
+use polytube_analysis::observables::stats::fit_line;
 use polytube_analysis::theory::rotor::{rotor_diffusion, RotorParams};
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Measured, Report};
 use polytube_runs::sweep::{Plan, Sweep};
@@ -280,7 +282,37 @@ pub fn fig10(ctx: &Ctx) -> Result<Value> {
             rotor.iter().map(|r| r.1).collect(),
         ));
     }
+    // Beside them, the preset that carries the paper's barrier, each N scaled with its
+    // own ΔE(N) from umbrella windows (the runs of `nscan`).
+    let wb = barrier_scaled_mobility(ctx)?;
+    let wb_fit = if wb.len() >= 2 {
+        let xs: Vec<f64> = wb.iter().map(|w| (w.0 as f64).ln()).collect();
+        let ys: Vec<f64> = wb.iter().map(|w| w.1.ln()).collect();
+        fit_line(&xs, &ys).ok()
+    } else {
+        None
+    };
+    if !wb.is_empty() {
+        fig = fig.with(
+            Series::circles(
+                "wobble-barrier, T = 3, ΔE(N) by umbrella windows",
+                wb.iter().map(|w| w.0 as f64).collect(),
+                wb.iter().map(|w| w.1).collect(),
+            )
+            .with_errors(wb.iter().map(|w| w.2).collect())
+            .with_color([20, 20, 20]),
+        );
+    }
     ctx.save(&fig, "fig10_scaled")?;
+    let wb_rows: Vec<Vec<String>> = wb
+        .iter()
+        .map(|w| vec![w.0.to_string(), num(w.1), num(w.2), num(w.3)])
+        .collect();
+    write_csv(
+        &ctx.dir.join("fig10_wobble_barrier.csv"),
+        &["N", "D_scaled", "se", "delta_e_umbrella"],
+        &wb_rows,
+    )?;
     write_csv(
         &ctx.dir.join("fig10_scaled.csv"),
         &["N", "T", "D_scaled", "se"],
@@ -323,6 +355,11 @@ pub fn fig10(ctx: &Ctx) -> Result<Value> {
         })
         .collect();
     Ok(json!({
+        "wobble_barrier": {
+            "T": 3.0,
+            "points": wb.iter().map(|w| json!({"N": w.0, "D_scaled": w.1, "se": w.2, "delta_e_umbrella": w.3})).collect::<Vec<_>>(),
+            "exponent": wb_fit.map(|f| [f.slope.value, f.slope.se_or_nan()]),
+        },
         "delta_e_used": de,
         "delta_e_used_se": de_se,
         "delta_e_source": "error-weighted mean of the barriers measured at every point",

@@ -30,11 +30,13 @@ use super::{num, write_csv, Ctx, Fidelity};
 use anyhow::{Context, Result};
 use polytube_analysis::observables::stats::{fit_line, Measured};
 use polytube_analysis::theory::kink::{solve_kink, KinkParams};
-use polytube_runs::analysis::{analyze, discover, AnalysisOptions, Report};
+use polytube_runs::analysis::{analyze, discover, Analysis, AnalysisOptions, Report, RunSet};
 use polytube_runs::sweep::{Plan, Sweep};
+use polytube_runs::umbrella::UmbrellaReport;
 use polytube_viz::plot::{Figure, LegendPosition, Marker, Series, PALETTE};
 use serde_json::{json, Value};
 use std::f64::consts::{PI, TAU};
+use std::path::PathBuf;
 
 /// The preset whose barrier is measured against N.
 const BASE: &str = "wobble-barrier";
@@ -181,19 +183,30 @@ fn window_lines(every: u64) -> Vec<(&'static str, String)> {
     ]
 }
 
+/// One point of the scan at [`BASE`]: its JSON and its report (None where the join
+/// failed or the windows are not there), with `plain`'s histogram beside the windows'.
+fn scan_point(
+    ctx: &Ctx,
+    s: &Settings,
+    n: usize,
+    plain: &[PathBuf],
+) -> Result<(Value, Option<UmbrellaReport>)> {
+    let name = format!("umbrella-N{n}-T3");
+    let text = umbrella_plan_text(&name, BASE, n, T, s.scan, &window_lines(s.every));
+    let run = if n == s.n_pair.0 || n == s.n_pair.1 {
+        Runs::ToTheEnd
+    } else {
+        s.rest
+    };
+    umbrella_point(ctx, "nscan", &name, &text, (n, T), plain, run)
+}
+
 /// ΔE(N) of the scan at [`BASE`]: each point's JSON and its ΔE (None where the join
 /// failed).
 fn scan(ctx: &Ctx, s: &Settings) -> Result<Vec<(usize, Value, Option<Measured>)>> {
     let mut out = Vec::new();
     for &n in &s.n_scan {
-        let name = format!("umbrella-N{n}-T3");
-        let text = umbrella_plan_text(&name, BASE, n, T, s.scan, &window_lines(s.every));
-        let run = if n == s.n_pair.0 || n == s.n_pair.1 {
-            Runs::ToTheEnd
-        } else {
-            s.rest
-        };
-        let (v, r) = umbrella_point(ctx, "nscan", &name, &text, (n, T), &[], run)?;
+        let (v, r) = scan_point(ctx, s, n, &[])?;
         out.push((n, v, r.map(|r| r.delta_e)));
     }
     Ok(out)
@@ -492,10 +505,9 @@ struct Mobility {
     t0: Option<f64>,
 }
 
-/// Runs (or resumes) the unbiased replicas and analyses each N twice: once to get the
-/// rotor's D_φ0 (so t0), then with D_φ fitted over [t0, 3 t0], cut to at most half a
-/// block of the SE (a tenth of the run) so that every block holds two such lags.
-fn mobility(ctx: &Ctx, run: Runs) -> Result<Vec<Mobility>> {
+/// The sweep of the unbiased replicas, run (or resumed) to its end or as it stands, and
+/// the run set of each of its points that has started, in the plan's order.
+fn diffusion_sets(ctx: &Ctx, run: Runs) -> Result<Vec<RunSet>> {
     let (name, _) = DIFFUSION_PLAN;
     std::fs::create_dir_all(&ctx.runs)
         .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
@@ -509,18 +521,27 @@ fn mobility(ctx: &Ctx, run: Runs) -> Result<Vec<Mobility>> {
         return Ok(Vec::new());
     }
     let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&folder))?;
-    let tasks: Vec<usize> = (0..sweep.plan.point_count()).collect();
     if run == Runs::ToTheEnd {
         ctx.run_sweep(&sweep, &plan_path)?;
     }
     let mut out = Vec::new();
-    for i in tasks {
-        let set = match discover(&[sweep.point_dir(i)]) {
-            Ok(set) => set,
+    for i in 0..sweep.plan.point_count() {
+        match discover(&[sweep.point_dir(i)]) {
+            Ok(set) => out.push(set),
             // A point not started yet.
             Err(_) if run == Runs::AsTheyStand => continue,
             Err(e) => return Err(e),
-        };
+        }
+    }
+    Ok(out)
+}
+
+/// Runs (or resumes) the unbiased replicas and analyses each N twice: once to get the
+/// rotor's D_φ0 (so t0), then with D_φ fitted over [t0, 3 t0], cut to at most half a
+/// block of the SE (a tenth of the run) so that every block holds two such lags.
+fn mobility(ctx: &Ctx, run: Runs) -> Result<Vec<Mobility>> {
+    let mut out = Vec::new();
+    for set in diffusion_sets(ctx, run)? {
         let n = set.config.model.n;
         let first = analyze(&set, &AnalysisOptions::default())
             .with_context(|| format!("analysing N = {n}"))?
@@ -558,7 +579,7 @@ fn mobility(ctx: &Ctx, run: Runs) -> Result<Vec<Mobility>> {
 }
 
 /// √⟨y²⟩ at its maximum over the transition states over that of all frames.
-fn deflection_ratio(r: &Report) -> Option<Measured> {
+pub(crate) fn deflection_ratio(r: &Report) -> Option<Measured> {
     let d = r.deflection.as_ref()?;
     Some(quotient(d.transition.as_ref()?.max?, d.all.max?))
 }
@@ -568,6 +589,79 @@ fn deflection_ratio(r: &Report) -> Option<Measured> {
 fn model_ratio(r: &Report) -> Option<Measured> {
     let d = r.deflection.as_ref()?;
     Some(quotient(d.model.as_ref()?.max?, d.all.max?))
+}
+
+/// The point where Figs. 7 and 9 are re-made beside `wobble`: [`BASE`] at T = 3 and the
+/// longest tube that both the scan and the unbiased replicas have (N = 20 at
+/// `--standard`), with the scan's policy for its runs.
+pub(crate) struct BarrierPoint {
+    /// Sections.
+    pub n: usize,
+    /// The unbiased replicas (None where they have not started).
+    pub set: Option<RunSet>,
+    /// Their analysis.
+    pub analysis: Option<Analysis>,
+    /// The umbrella windows' JSON and report (V(φ) by WHAM, the replicas' histogram
+    /// beside it).
+    pub umbrella: (Value, Option<UmbrellaReport>),
+}
+
+/// The [`BarrierPoint`] of this fidelity.
+pub(crate) fn barrier_point(ctx: &Ctx) -> Result<BarrierPoint> {
+    let s = settings(ctx.fidelity);
+    let (name, _) = DIFFUSION_PLAN;
+    let plan = Plan::from_text(&diffusion_plan(ctx.fidelity), name, &ctx.runs, name)?;
+    let n = plan
+        .points()
+        .iter()
+        .flat_map(|p| p.params.iter())
+        .filter(|(key, _)| key == "model.N")
+        .filter_map(|(_, v)| v.as_integer())
+        .filter_map(|n| usize::try_from(n).ok())
+        .filter(|n| s.n_scan.contains(n))
+        .max()
+        .context("the unbiased replicas' plan shares no N with the scan")?;
+    let set = diffusion_sets(ctx, s.rest)?
+        .into_iter()
+        .find(|set| set.config.model.n == n);
+    let analysis = match &set {
+        Some(set) => Some(
+            analyze(set, &AnalysisOptions::default())
+                .with_context(|| format!("analysing {BASE} at N = {n}"))?,
+        ),
+        None => None,
+    };
+    let plain: Vec<PathBuf> = set.iter().flat_map(|set| set.given.clone()).collect();
+    let umbrella = scan_point(ctx, &s, n, &plain)?;
+    Ok(BarrierPoint {
+        n,
+        set,
+        analysis,
+        umbrella,
+    })
+}
+
+/// D̃ = D_φ/kT · I0(ΔE(N)/2kT)² at [`BASE`], T = 3, with the scan's ΔE(N), for each N
+/// where both are measured: (N, D̃, its SE, ΔE).
+pub(crate) fn barrier_scaled_mobility(ctx: &Ctx) -> Result<Vec<(usize, f64, f64, f64)>> {
+    let s = settings(ctx.fidelity);
+    let scanned = scan(ctx, &s)?;
+    let mut out = Vec::new();
+    for m in mobility(ctx, s.rest)? {
+        let Some(de) = scanned.iter().find(|x| x.0 == m.n).and_then(|x| x.2) else {
+            continue;
+        };
+        let (d, d_se) = val(&m.report.diffusion.as_ref().and_then(|d| d.d_phi));
+        if d.is_finite() && d > 0.0 {
+            out.push((
+                m.n,
+                scaled_mobility(d, de.value, T),
+                scaled_mobility(d_se, de.value, T),
+                de.value,
+            ));
+        }
+    }
+    Ok(out)
 }
 
 /// The figure.

@@ -1,7 +1,9 @@
 //! The clamped wobbling tube (Figs. 6, 7, 9): runs at N = 20 and T = 3, 10, shared by the
 //! three figures, analysed with [`polytube_runs::analysis`].
 
+use super::figs_barrier_scan::plot_profile;
 use super::figs_conformation::sized;
+use super::figs_nscan::{barrier_point, deflection_ratio};
 use super::figs_static::{centerline, snapshot};
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
@@ -107,30 +109,43 @@ fn frames_at(dir: &Path, cfg: &RunConfig, steps: &[u64]) -> Result<Vec<(u64, Vec
 }
 
 impl WobbleRun {
-    /// Renders positions `x` of this run's lattice, recorded at `step`, to `path`, titled
-    /// `what, t = … tau` and seen from (azimuth, elevation) in degrees.
+    /// Renders positions `x` of this run's lattice, recorded at `step`, to `path` (see
+    /// [`snapshot_at`]).
     fn snapshot(
         &self,
         ff: &ForceField,
         path: &Path,
-        (step, x): (u64, &[[f64; 3]]),
+        frame: (u64, &[[f64; 3]]),
         what: &str,
-        (azimuth_deg, elevation_deg): (f64, f64),
+        view: (f64, f64),
     ) -> Result<()> {
-        let t = step as f64 * self.config.dynamics.dt;
-        snapshot(
-            path,
-            ff,
-            x,
-            self.config.dynamics.clamp_rings,
-            &format!("{what}, t = {t:.0} τ"),
-            View {
-                azimuth_deg,
-                elevation_deg,
-                zoom: 1.0,
-            },
-        )
+        snapshot_at(&self.config, ff, path, frame, what, view)
     }
+}
+
+/// Renders positions `x` of a run of configuration `cfg`, recorded at `step`, to `path`,
+/// titled `what, t = … tau` and seen from (azimuth, elevation) in degrees.
+fn snapshot_at(
+    cfg: &RunConfig,
+    ff: &ForceField,
+    path: &Path,
+    (step, x): (u64, &[[f64; 3]]),
+    what: &str,
+    (azimuth_deg, elevation_deg): (f64, f64),
+) -> Result<()> {
+    let t = step as f64 * cfg.dynamics.dt;
+    snapshot(
+        path,
+        ff,
+        x,
+        cfg.dynamics.clamp_rings,
+        &format!("{what}, t = {t:.0} τ"),
+        View {
+            azimuth_deg,
+            elevation_deg,
+            zoom: 1.0,
+        },
+    )
 }
 
 /// Fig. 6: the rotating arc, the end point in the ρφ plane at T = 3 and 10, φ(t).
@@ -225,8 +240,49 @@ pub fn fig6(ctx: &Ctx) -> Result<Value> {
     }))
 }
 
-/// Fig. 7: V(φ) at T = 3, N = 20, and ΔE.
+/// Fig. 7: V(φ) at T = 3, N = 20, and ΔE, at `wobble` and beside it at `wobble-barrier`
+/// (the preset that carries the paper's barrier, from the runs of `nscan`).
 pub fn fig7(ctx: &Ctx) -> Result<Value> {
+    let mut v = fig7_wobble(ctx)?;
+    v["wobble_barrier"] = fig7_barrier(ctx)?;
+    Ok(v)
+}
+
+/// Fig. 7 at `wobble-barrier`: V(φ) by umbrella windows joined by WHAM, beside the
+/// histogram of the unbiased replicas, where each has been run.
+fn fig7_barrier(ctx: &Ctx) -> Result<Value> {
+    let bp = barrier_point(ctx)?;
+    let (v, report) = &bp.umbrella;
+    let n = bp.n;
+    let Some(r) = report else {
+        return Ok(json!({"N": n, "umbrella": v}));
+    };
+    plot_profile(
+        r,
+        &ctx.dir,
+        "fig7_barrier_wobble_barrier",
+        &ctx.title(&format!(
+            "V(φ) at wobble-barrier, T = 3, N = {n}: umbrella windows and unbiased replicas"
+        )),
+    )?;
+    let plain = r.plain.as_ref();
+    let pe = plain.and_then(|p| p.estimate.as_ref());
+    Ok(json!({
+        "N": n,
+        "T": 3.0,
+        "delta_e_umbrella": m(&Some(r.delta_e)),
+        "umbrella_steps": r.steps_total,
+        "phase_min_umbrella": m(&Some(r.wham.phase_min)),
+        "phase_max_umbrella": m(&Some(r.wham.phase_max)),
+        "delta_e_histogram": pe.map(|e| m(&Some(e.delta_e))),
+        "histogram_steps": plain.map(|p| p.steps),
+        "histogram_unavailable": plain.and_then(|p| p.unavailable.clone()),
+        "paper": {"delta_e": 12.5},
+    }))
+}
+
+/// Fig. 7 at `wobble`: the histogram of the shared N = 20 run.
+fn fig7_wobble(ctx: &Ctx) -> Result<Value> {
     let cold = wobble_run(ctx, 3.0, 20)?;
     let a = wobble_analysis(ctx, &cold)?;
     let period = std::f64::consts::TAU / cold.config.model.p as f64;
@@ -323,10 +379,59 @@ fn comoving_positions(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
 }
 
 /// Fig. 9: a transition state in the co-moving frame; √⟨y²(s)⟩ all, transition, model;
-/// the kink density and the ΔE it implies.
+/// the kink density and the ΔE it implies — at `wobble`, and beside it at
+/// `wobble-barrier` (the unbiased replicas of `nscan` at its longest tube).
 pub fn fig9(ctx: &Ctx) -> Result<Value> {
     let cold = wobble_run(ctx, 3.0, 20)?;
     let a = wobble_analysis(ctx, &cold)?;
+    let mut v = transition_panel(
+        ctx,
+        &a,
+        &cold.config,
+        &run_dirs(&cold)[0],
+        ("T = 3, N = 20", ""),
+    )?;
+    let bp = barrier_point(ctx)?;
+    v["wobble_barrier"] = match (&bp.analysis, &bp.set) {
+        (Some(a), Some(set)) => {
+            let what = format!("wobble-barrier, T = 3, N = {}", bp.n);
+            let mut w = transition_panel(
+                ctx,
+                a,
+                &set.config,
+                &set.runs[0].dir,
+                (&what, "_wobble_barrier"),
+            )?;
+            w["N"] = json!(bp.n);
+            w["steps_reached"] = json!(a
+                .report
+                .inputs
+                .replicas
+                .iter()
+                .filter_map(|x| x.last_step)
+                .min());
+            w["replicas"] = json!(set.runs.len());
+            w
+        }
+        _ => json!({
+            "N": bp.n,
+            "unavailable": "the unbiased replicas at wobble-barrier have not been run (polytube reproduce nscan)",
+        }),
+    };
+    Ok(v)
+}
+
+/// One column of Fig. 9 for the analysis `a` of a run set of configuration `cfg` whose
+/// first replica is `first`: the deflection profiles (`fig9b_deflection{suffix}`), a
+/// transition state's snapshot (`fig9a_transition_state{suffix}.png`) and the numbers,
+/// titled `what`.
+fn transition_panel(
+    ctx: &Ctx,
+    a: &Analysis,
+    cfg: &RunConfig,
+    first: &Path,
+    (what, suffix): (&str, &str),
+) -> Result<Value> {
     let r = &a.report;
     let d = r
         .deflection
@@ -345,12 +450,12 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
         ]);
     }
     write_csv(
-        &ctx.dir.join("fig9b_deflection.csv"),
+        &ctx.dir.join(format!("fig9b_deflection{suffix}.csv")),
         &["s", "rms_y_all", "rms_y_transition", "rms_y_model"],
         &rows,
     )?;
     let mut fig = Figure::new(
-        "Deflection out of the co-moving plane, T = 3, N = 20",
+        &format!("Deflection out of the co-moving plane, {what}"),
         "s (d)",
         "sqrt<y^2> (d)",
     )
@@ -367,25 +472,25 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
         );
     }
     fig.legend = LegendPosition::UpperLeft;
-    ctx.save(&fig, "fig9b_deflection")?;
+    ctx.save(&fig, &format!("fig9b_deflection{suffix}"))?;
     // A transition-state snapshot in the co-moving frame (Fig. 9a).
-    let every = cold.config.output.trajectory_every;
-    let first = &run_dirs(&cold)[0];
+    let every = cfg.output.trajectory_every.max(1);
     let pick = a
         .plots
         .transitions
         .iter()
         .filter(|t| t.replica == 0)
-        .map(|t| ((t.t / cold.config.dynamics.dt).round() as u64 / every) * every)
+        .map(|t| ((t.t / cfg.dynamics.dt).round() as u64 / every) * every)
         .next();
     let mut snapshot_step = None;
     if let Some(step) = pick {
-        if let Some((s, x)) = frames_at(first, &cold.config, &[step])?.into_iter().next() {
-            let ff = ForceField::new(&cold.config.model)?;
-            let y = comoving_positions(&x, cold.config.model.p);
-            cold.snapshot(
+        if let Some((s, x)) = frames_at(first, cfg, &[step])?.into_iter().next() {
+            let ff = ForceField::new(&cfg.model)?;
+            let y = comoving_positions(&x, cfg.model.p);
+            snapshot_at(
+                cfg,
                 &ff,
-                &ctx.dir.join("fig9a_transition_state.png"),
+                &ctx.dir.join(format!("fig9a_transition_state{suffix}.png")),
                 (s, &y),
                 "transition state, co-moving frame (xz plane)",
                 (-90.0, 0.0),
@@ -398,6 +503,7 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
         "max_rms_y_all": m(&d.all.max),
         "max_rms_y_transition": d.transition.as_ref().map(|t| m(&t.max)),
         "max_rms_y_model": d.model.as_ref().map(|t| m(&t.max)),
+        "transition_over_all": m(&deflection_ratio(r)),
         "kappa": r.curvature.as_ref().map(|c| m(&c.kappa)),
         "kink_density_p": k.map(|k| m(&k.p)),
         "p1": k.map(|k| m(&k.p1)),
