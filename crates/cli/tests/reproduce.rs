@@ -180,6 +180,9 @@ fn quick_reproduction_of_every_figure() {
     assert_eq!(res["search"].as_array().map(Vec::len), Some(1));
     assert_eq!(res["mobility"].as_array().map(Vec::len), Some(2));
     assert!(dir.join("nscan_barrier.png").is_file() && dir.join("nscan_search.png").is_file());
+    // nscan holds Figs. 7 and 9 at its point too, the same as fig7's and fig9's sides.
+    assert_eq!(res["fig7"]["N"], 5, "{}", res["fig7"]);
+    assert!(dir.join("fig9b_deflection_wobble_barrier.png").is_file());
     // Figs. 7, 9 and 10 beside `wobble` at `wobble-barrier`, on the longest tube that the
     // scan and its unbiased replicas share (N = 5 at --quick): V(φ) by the windows and by
     // the replicas' histogram, the transition states' deflection, D̃ with ΔE(N).
@@ -191,7 +194,7 @@ fn quick_reproduction_of_every_figure() {
         s["results"]["wobble_barrier"].clone()
     };
     let f7 = results("fig7");
-    assert_eq!(f7["N"], 5, "{f7}");
+    assert_eq!(f7, res["fig7"]);
     for key in ["delta_e_umbrella", "delta_e_histogram"] {
         assert!(
             f7[key]["value"].as_f64().is_some_and(f64::is_finite),

@@ -18,12 +18,17 @@
 //!   D_φ/D_φ0 against I0(ΔE/2kT)⁻², and √⟨y²(s)⟩ of the transition states over all
 //!   frames' (the paper's transition states are kinks, about 2.7 times all frames);
 //! - a screen of other points at N = 8 and 16 (the target of the paper's regime:
-//!   ΔE(16)/ΔE(8) in [0.8, 1.25] with ΔE(16) in [10, 15] kB·T0).
+//!   ΔE(16)/ΔE(8) in [0.8, 1.25] with ΔE(16) in [10, 15] kB·T0);
+//! - Figs. 7 and 9 at this point, on the longest tube that the scan and the unbiased
+//!   replicas share (N = 20): V(φ) by the windows beside the replicas' histogram, and the
+//!   transition states' deflection (the same panels that `fig7` and `fig9` draw beside
+//!   `wobble`'s).
 //!
 //! Everything is in `nscan.csv`, `search.csv` and `summary.json`.
 
 use super::clamped::{paper_line, ClampedPoint, PAPER_BARRIER};
 use super::figs_barrier_scan::{umbrella_plan_text, umbrella_point};
+use super::figs_wobble::{fig7_barrier, fig9_barrier};
 use super::measured::{barrier_slowdown, scaled_mobility, val};
 use super::Runs;
 use super::{num, write_csv, Ctx, Fidelity};
@@ -63,9 +68,10 @@ struct Candidate {
     confirm: &'static [usize],
 }
 
-/// The screen: the knobs of the model (μc, μs, clamping) and the literal reading of the
+/// The screen: the knobs of the model (μc, μs, clamping), the literal reading of the
 /// paper's hinge, one mesh (the zigzag split) with A, B, C doubled so that the one mesh
-/// has the quoted ΔG = 200 and δG = 1. (`wobble-barrier` itself is the scan's.)
+/// has the quoted ΔG = 200 and δG = 1, and the lateral coupling μl beside the μc = 400
+/// point. (`wobble-barrier` itself is the scan's.)
 const SEARCH: &[Candidate] = &[
     Candidate {
         label: "mu_c = 800",
@@ -118,6 +124,11 @@ const SEARCH: &[Candidate] = &[
             ("model.mu_c", "200.0"),
         ],
         confirm: &[12, 20, 25],
+    },
+    Candidate {
+        label: "mu_c = 400, mu_l = 100",
+        set: &[("model.mu_c", "400.0"), ("model.mu_l", "100.0")],
+        confirm: &[],
     },
 ];
 
@@ -1006,8 +1017,14 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
         &srows,
     )?;
 
+    // Figs. 7 and 9 at this point (Figs. 8 and 10 are the mobility above).
+    let fig7 = fig7_barrier(ctx)?;
+    let fig9 = fig9_barrier(ctx)?;
+
     let m = |x: Measured| json!([x.value, x.se_or_nan()]);
     Ok(json!({
+        "fig7": fig7,
+        "fig9": fig9,
         "base": BASE,
         "T": T,
         "windows_scan": s.scan.0,

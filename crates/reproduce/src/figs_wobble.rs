@@ -250,7 +250,7 @@ pub fn fig7(ctx: &Ctx) -> Result<Value> {
 
 /// Fig. 7 at `wobble-barrier`: V(φ) by umbrella windows joined by WHAM, beside the
 /// histogram of the unbiased replicas, where each has been run.
-fn fig7_barrier(ctx: &Ctx) -> Result<Value> {
+pub(crate) fn fig7_barrier(ctx: &Ctx) -> Result<Value> {
     let bp = barrier_point(ctx)?;
     let (v, report) = &bp.umbrella;
     let n = bp.n;
@@ -391,8 +391,15 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
         &run_dirs(&cold)[0],
         ("T = 3, N = 20", ""),
     )?;
+    v["wobble_barrier"] = fig9_barrier(ctx)?;
+    Ok(v)
+}
+
+/// Fig. 9 at `wobble-barrier` (the unbiased replicas of `nscan` at its longest tube),
+/// where they have been run.
+pub(crate) fn fig9_barrier(ctx: &Ctx) -> Result<Value> {
     let bp = barrier_point(ctx)?;
-    v["wobble_barrier"] = match (&bp.analysis, &bp.set) {
+    Ok(match (&bp.analysis, &bp.set) {
         (Some(a), Some(set)) => {
             let what = format!("wobble-barrier, T = 3, N = {}", bp.n);
             let mut w = transition_panel(
@@ -417,8 +424,7 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
             "N": bp.n,
             "unavailable": "the unbiased replicas at wobble-barrier have not been run (polytube reproduce nscan)",
         }),
-    };
-    Ok(v)
+    })
 }
 
 /// One column of Fig. 9 for the analysis `a` of a run set of configuration `cfg` whose
