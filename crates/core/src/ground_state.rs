@@ -12,6 +12,7 @@
 
 use crate::energy::laws::Hinge;
 use crate::energy::{EnergyTerms, ForceField};
+use crate::lattice::Lattice;
 use crate::minimize::{minimize, MinimizeOptions, MinimizeReport};
 use crate::params::{InitialShape, ModelParams, ParamError};
 use crate::vec3::V3;
@@ -67,9 +68,19 @@ pub fn classify_ring(s2: &[f64], s_curved: Option<f64>) -> RingState {
     RingState::of_count(curved, s2.len())
 }
 
-/// Classifies every ring of a tube from its hinge sines `n·P + j`.
-pub fn classify_rings(s2: &[f64], p: usize, s_curved: Option<f64>) -> Vec<RingState> {
-    s2.chunks(p).map(|r| classify_ring(r, s_curved)).collect()
+/// Classifies every hinge ring n = 0…N−1 of `lattice` from its hinge sines (by hinge
+/// index, as [`ForceField::hinge_sines`] gives them).
+pub fn classify_rings(s2: &[f64], lattice: &Lattice, s_curved: Option<f64>) -> Vec<RingState> {
+    lattice
+        .hinge_rings()
+        .map(|ring| {
+            let curved = ring
+                .iter()
+                .filter(|&&h| is_curved(s2[h as usize], s_curved))
+                .count();
+            RingState::of_count(curved, ring.len())
+        })
+        .collect()
 }
 
 /// How far a start pulls a hinge-ring vertex towards the axis: the depth that folds each
@@ -264,7 +275,7 @@ pub fn search(model: &ModelParams, opts: &SearchOptions) -> Result<GroundState, 
         candidates.push(Candidate {
             start: name,
             energy: rep.energy,
-            rings: classify_rings(&s2, model.p, s_curved),
+            rings: classify_rings(&s2, ff.lattice(), s_curved),
             pattern,
             minimize: rep,
             positions: x,

@@ -432,3 +432,84 @@ mod tests {
         assert!(lower.contains(&hinge_right) && upper.contains(&hinge_right));
     }
 }
+
+/// The tables the consumers of the lattice (analysis, exports, pictures) read, written in
+/// terms of the ones above.
+impl Lattice {
+    /// The lattice of a model: its P, N and split. Every consumer that has a model and no
+    /// [`ForceField`](crate::ForceField) builds its lattice here.
+    pub fn of(model: &crate::params::ModelParams) -> Lattice {
+        Lattice::new(model.p, model.n, model.diagonals)
+    }
+
+    /// The hinge of every display triangle ([`Lattice::display_triangles`]), by hinge
+    /// index: the hinge of the dimer whose square the triangle lies in, which is that
+    /// square's top edge (the lower square of the dimer) or its bottom edge (the upper
+    /// one). Read off the first mesh: a hinge's two triangles, and the triangle that
+    /// shares each one's square (across its diagonal).
+    pub fn display_triangle_hinges(&self) -> Vec<usize> {
+        let mesh = &self.meshes[0];
+        let mut across = vec![0u32; mesh.triangles.len()];
+        for e in &mesh.b4 {
+            across[e.ta as usize] = e.tb;
+            across[e.tb as usize] = e.ta;
+        }
+        let mut hinge = vec![usize::MAX; mesh.triangles.len()];
+        for (h, e) in mesh.b2.iter().enumerate() {
+            for t in [e.ta, e.tb] {
+                hinge[t as usize] = h;
+                hinge[across[t as usize] as usize] = h;
+            }
+        }
+        debug_assert!(hinge.iter().all(|&h| h < self.hinge_count()));
+        hinge
+    }
+}
+
+#[cfg(test)]
+mod consumer_table_tests {
+    use super::*;
+
+    /// Each display triangle's hinge is an edge of its square: every vertex of the
+    /// triangle off the hinge is joined to one of the hinge's vertices by a B3 edge, all
+    /// above it or all below, and every hinge has the four triangles of its dimer's squares.
+    #[test]
+    fn each_display_triangle_has_the_hinge_of_its_square() {
+        for d in [Diagonals::Crossed, Diagonals::Zigzag, Diagonals::Uniform] {
+            let l = Lattice::new(5, 3, d);
+            let tris = l.display_triangles();
+            let hinges = l.display_triangle_hinges();
+            assert_eq!(hinges.len(), tris.len());
+            let vertical: std::collections::HashSet<[usize; 2]> =
+                l.b3.iter().map(|e| e.map(|v| v as usize)).collect();
+            let mut per_hinge = vec![0; l.hinge_count()];
+            for (t, &h) in tris.iter().zip(&hinges) {
+                per_hinge[h] += 1;
+                let [u, v] = l.b2[h].map(|v| v as usize);
+                let off: Vec<usize> = t.iter().copied().filter(|&w| w != u && w != v).collect();
+                assert!(off.len() == 1 || off.len() == 2, "{d:?}: {t:?}, hinge {h}");
+                let above = off
+                    .iter()
+                    .all(|&w| [u, v].iter().any(|&x| vertical.contains(&[x, w])));
+                let below = off
+                    .iter()
+                    .all(|&w| [u, v].iter().any(|&x| vertical.contains(&[w, x])));
+                assert!(above != below, "{d:?}: triangle {t:?}, hinge {h}");
+            }
+            assert!(per_hinge.iter().all(|&c| c == 4), "{d:?}: {per_hinge:?}");
+        }
+    }
+
+    #[test]
+    fn a_model_s_lattice_has_its_sizes_and_split() {
+        let model = crate::params::ModelParams {
+            p: 7,
+            n: 2,
+            diagonals: Diagonals::Uniform,
+            ..Default::default()
+        };
+        let l = Lattice::of(&model);
+        assert_eq!((l.p, l.n, l.diagonals), (7, 2, Diagonals::Uniform));
+        assert_eq!(l.vertex_count(), model.vertex_count());
+    }
+}

@@ -60,7 +60,7 @@ fn initial_shapes_fold_the_hinges_they_say() {
     let sc = curved_minimum(model.a, model.b, model.c);
     let states = |shape| {
         let x = initial_shape(&ff, shape, 1);
-        polytube_core::ground_state::classify_rings(&ff.hinge_sines(&x), model.p, sc)
+        polytube_core::ground_state::classify_rings(&ff.hinge_sines(&x), ff.lattice(), sc)
     };
     assert!(states(InitialShape::Cylinder)
         .iter()

@@ -4,9 +4,10 @@
 use super::figs_static::snapshot;
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
-use polytube_analysis::observables::conformation::{ConfostackAccumulator, ConfostackSummary};
+use polytube_analysis::observables::conformation::{
+    classify_rings, ConfostackAccumulator, ConfostackSummary,
+};
 use polytube_analysis::observables::stats::Measured;
-use polytube_analysis::observables::LatticeShape;
 use polytube_core::ground_state::curved_minimum;
 use polytube_core::ForceField;
 use polytube_io::config::RunConfig;
@@ -44,18 +45,21 @@ pub fn conformation_of(
 ) -> Result<(ConfostackSummary, Vec<[f64; 3]>)> {
     let model = &cfg.model;
     let ff = ForceField::new(model)?;
-    let shape = LatticeShape::new(model.p, model.n)?;
     let sc = curved_minimum(model.a, model.b, model.c).context("the hinge has no curved state")?;
     let path = dir.join(names::TRAJECTORY);
     let total = cfg.dynamics.steps / cfg.output.trajectory_every.max(1) + 1;
     let skip = (skip_fraction * total as f64) as usize;
     // Blocks of 10 frames for the errors: frames 1/200 of the run apart are correlated.
-    let mut acc = ConfostackAccumulator::new(shape, sc, 10)?;
+    let mut acc = ConfostackAccumulator::new(ff.lattice(), 10)?;
     let mut last = Vec::new();
     for (i, frame) in FrameReader::open(&path, Some(ExpectedCount::for_model(model)))?.enumerate() {
         let frame = frame?;
         if i >= skip {
-            acc.push(&ff.hinge_sines(&frame.positions))?;
+            acc.push(&classify_rings(
+                &ff.hinge_sines(&frame.positions),
+                ff.lattice(),
+                sc,
+            )?)?;
         }
         last = frame.positions;
     }

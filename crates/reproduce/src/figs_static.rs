@@ -8,7 +8,6 @@ use polytube_analysis::theory::three_circle::{scan, MuGrid, SectionState, ThreeC
 use polytube_core::ground_state::{search, RingState, SearchOptions};
 use polytube_core::lattice::Lattice;
 use polytube_core::{Diagonals, ForceField, ModelParams};
-pub use polytube_runs::rundir::centerline;
 use polytube_viz::plot::{Figure, LegendPosition, Series};
 use polytube_viz::render::{render_png, LatticeDrawing, RenderOptions, Scene, View};
 use serde_json::{json, Value};
@@ -62,9 +61,10 @@ pub fn snapshot(
 pub fn fig1(ctx: &Ctx) -> Result<Value> {
     let model = ModelParams {
         n: 3,
+        diagonals: Diagonals::Zigzag,
         ..ModelParams::default()
     };
-    let lat = Lattice::new(model.p, model.n, Diagonals::Zigzag);
+    let lat = Lattice::of(&model);
     let x = lat.reference.clone();
     let tris = lat.display_triangles();
     // B1 red, B2 (hinges) blue, B3 black, B4 (the zigzag split's diagonals) grey.

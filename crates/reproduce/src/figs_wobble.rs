@@ -2,10 +2,11 @@
 //! three figures, analysed with [`polytube_runs::analysis`].
 
 use super::figs_conformation::sized;
-use super::figs_static::{centerline, snapshot};
+use super::figs_static::snapshot;
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
-use polytube_core::ForceField;
+use polytube_analysis::observables::{centerline, end_point};
+use polytube_core::{ForceField, Lattice};
 use polytube_io::config::RunConfig;
 use polytube_io::run_files::names;
 use polytube_io::xyz::{ExpectedCount, FrameReader};
@@ -312,14 +313,12 @@ pub fn fig7(ctx: &Ctx) -> Result<Value> {
 
 /// Rotates positions about Z by −Φ, Φ the azimuth of the end, so that the end lies in the
 /// xz plane (the co-moving frame).
-fn comoving_positions(x: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
-    let c = centerline(x, p);
-    let end = c[c.len() - 1];
-    let phi = end[1].atan2(end[0]);
-    let (s, co) = (-phi).sin_cos();
-    x.iter()
+fn comoving_positions(x: &[[f64; 3]], lattice: &Lattice) -> Result<Vec<[f64; 3]>> {
+    let end = end_point(&centerline(x, lattice)?)?;
+    let (s, co) = (-end.phi).sin_cos();
+    Ok(x.iter()
         .map(|v| [co * v[0] - s * v[1], s * v[0] + co * v[1], v[2]])
-        .collect()
+        .collect())
 }
 
 /// Fig. 9: a transition state in the co-moving frame; √⟨y²(s)⟩ all, transition, model;
@@ -382,7 +381,7 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
     if let Some(step) = pick {
         if let Some((s, x)) = frames_at(first, &cold.config, &[step])?.into_iter().next() {
             let ff = ForceField::new(&cold.config.model)?;
-            let y = comoving_positions(&x, cold.config.model.p);
+            let y = comoving_positions(&x, ff.lattice())?;
             cold.snapshot(
                 &ff,
                 &ctx.dir.join("fig9a_transition_state.png"),

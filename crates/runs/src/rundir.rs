@@ -15,6 +15,7 @@
 //! writes exactly the frames and rows an uninterrupted run would have.
 
 use anyhow::{Context, Result};
+use polytube_analysis::observables::centerline;
 use polytube_core::bias::BiasParams;
 use polytube_core::dynamics::Simulation;
 use polytube_core::energy::EnergyTerms;
@@ -65,9 +66,6 @@ fn not_started(reason: usize, dirs: &str) -> anyhow::Error {
         message: format!("not started in {dirs} (stopped before it began; nothing changed)"),
     })
 }
-
-/// The centerline: the ring means c_k, k = 0 … 2N (docs/model.md, *Observables*).
-pub use polytube_analysis::observables::geometry::ring_means as centerline;
 
 /// Unwraps an azimuth against the previous unwrapped value.
 pub use polytube_analysis::observables::geometry::unwrap_next;
@@ -192,10 +190,9 @@ impl Outputs {
 
     fn timeseries_row(&mut self, sim: &Frame) -> String {
         use std::fmt::Write as _;
-        let p = sim.force_field().lattice().p;
-        let e = *centerline(&sim.positions(), p)
-            .last()
-            .expect("a tube has rings");
+        let c = centerline(&sim.positions(), sim.force_field().lattice())
+            .expect("a simulation's positions are its lattice's vertices");
+        let e = *c.last().expect("a tube has rings");
         let phi = unwrap_next(self.phi_last, e[1].atan2(e[0]));
         self.phi_last = Some(phi);
         let rho = (e[0] * e[0] + e[1] * e[1]).sqrt();
@@ -339,7 +336,7 @@ pub fn ring_counts(sim: &Frame) -> RingCounts {
     let p = sim.force_field().params();
     let sc = curved_minimum(p.a, p.b, p.c);
     let mut c = RingCounts::default();
-    for r in classify_rings(&sim.hinge_sines(), p.p, sc) {
+    for r in classify_rings(&sim.hinge_sines(), sim.force_field().lattice(), sc) {
         match r {
             RingState::Cylinder => c.cylinder += 1,
             RingState::Partial => c.partial += 1,

@@ -85,7 +85,7 @@ pub fn minimize_json(
 ) -> Value {
     let m = &config.model;
     let sc = curved_minimum(m.a, m.b, m.c);
-    let rings = classify_rings(&ff.hinge_sines(x), m.p, sc);
+    let rings = classify_rings(&ff.hinge_sines(x), ff.lattice(), sc);
     json!({
         "converged": rep.converged,
         "steps": rep.steps,

@@ -20,12 +20,12 @@
 
 use crate::render::{self, Framing, LatticeDrawing, RenderError, RenderOptions, View};
 use anyhow::{Context, Result};
+use polytube_analysis::observables::centerline;
 use polytube_core::energy::ForceField;
 use polytube_core::ground_state::curved_minimum;
 use polytube_io::config::RunConfig;
 use polytube_io::error::InputError;
 use polytube_io::xyz::{is_cut_tail, read_frame, ExpectedCount, FrameReader, Which};
-use polytube_runs::rundir::centerline;
 use std::num::NonZeroUsize;
 use std::path::Path;
 
@@ -277,10 +277,11 @@ pub fn movie(
         frame_title(Some(*k0), f0, config),
     );
     // One framing for every picture: what fits every selected frame (and centerline).
-    let lines: Vec<Vec<[f64; 3]>> = frames
+    let lines = frames
         .iter()
-        .map(|(_, f)| centerline(&f.positions, config.model.p))
-        .collect();
+        .map(|(_, f)| centerline(&f.positions, ff.lattice()))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| InputError::new(format!("`{}`: {e}", trajectory.display())))?;
     base.framing = render::framing_around(
         frames
             .iter()

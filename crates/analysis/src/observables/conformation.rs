@@ -28,9 +28,10 @@
 //! that the jackknife covers it.
 
 use polytube_core::ground_state::{is_curved, RingState as CoreRing};
+use polytube_core::Lattice;
 use serde::Serialize;
 
-use super::geometry::{LatticeShape, PhaseUnwrapper};
+use super::geometry::{column_angle, PhaseUnwrapper};
 use super::stats::{circular_mean, fit_line, fit_through_origin, jackknife_se, se_keys, Measured};
 use super::{ObservablesError, Result};
 
@@ -86,29 +87,23 @@ pub struct RingState {
     pub orientation: Option<f64>,
 }
 
-/// States of the N dimer rings from the hinge sines `s2[n·P + j]`.
-pub fn classify_rings(s2: &[f64], shape: &LatticeShape, s_curved: f64) -> Result<Vec<RingState>> {
-    if s2.len() != shape.hinges() {
-        return Err(ObservablesError::WrongLength {
-            what: "s2",
-            expected: shape.hinges(),
-            got: s2.len(),
-        });
-    }
+/// States of the N dimer rings of `lattice`, hinge ring n = 0 … N−1 its hinges
+/// [`Lattice::hinge_ring`] at columns j = 0 … P−1, from the hinge sines `s2` by hinge
+/// index (as the force field gives them).
+pub fn classify_rings(s2: &[f64], lattice: &Lattice, s_curved: f64) -> Result<Vec<RingState>> {
+    check_hinge_sines(s2, lattice)?;
     check_s_curved(s_curved)?;
-    if s2.iter().any(|v| !v.is_finite()) {
-        return Err(ObservablesError::NonFinite { what: "s2" });
-    }
-    let p = shape.p();
-    Ok(s2
-        .chunks_exact(p)
+    Ok(lattice
+        .hinge_rings()
         .map(|ring| {
-            let curved: Vec<usize> = (0..p)
-                .filter(|&j| classify_hinge(ring[j], s_curved) == HingeState::Curved)
+            let curved: Vec<usize> = (0..ring.len())
+                .filter(|&j| classify_hinge(s2[ring[j] as usize], s_curved) == HingeState::Curved)
                 .collect();
-            let kind = ConfoplexKind::from(CoreRing::of_count(curved.len(), p));
+            let kind = ConfoplexKind::from(CoreRing::of_count(curved.len(), ring.len()));
             let orientation = match kind {
-                ConfoplexKind::Partial => circular_mean(curved.iter().map(|&j| shape.theta(j))),
+                ConfoplexKind::Partial => {
+                    circular_mean(curved.iter().map(|&j| column_angle(lattice.p, j)))
+                }
                 _ => None,
             };
             RingState {
@@ -120,7 +115,22 @@ pub fn classify_rings(s2: &[f64], shape: &LatticeShape, s_curved: f64) -> Result
         .collect())
 }
 
-fn check_s_curved(s_curved: f64) -> Result<()> {
+/// Checks that `s2` holds one finite sine per hinge of `lattice`.
+pub(crate) fn check_hinge_sines(s2: &[f64], lattice: &Lattice) -> Result<()> {
+    if s2.len() != lattice.hinge_count() {
+        return Err(ObservablesError::WrongLength {
+            what: "s2",
+            expected: lattice.hinge_count(),
+            got: s2.len(),
+        });
+    }
+    if s2.iter().any(|v| !v.is_finite()) {
+        return Err(ObservablesError::NonFinite { what: "s2" });
+    }
+    Ok(())
+}
+
+pub(crate) fn check_s_curved(s_curved: f64) -> Result<()> {
     if !(s_curved.is_finite() && s_curved != 0.0) {
         return Err(ObservablesError::InvalidParameter {
             name: "s_curved",
@@ -301,8 +311,8 @@ pub struct ConfostackSummary {
 /// Accumulates the conformational state over a trajectory, one frame at a time.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct ConfostackAccumulator {
-    shape: LatticeShape,
-    s_curved: f64,
+    /// Dimer rings N.
+    rings: usize,
     block_len: usize,
     blocks: Vec<Sums>,
     current: Sums,
@@ -312,10 +322,9 @@ pub struct ConfostackAccumulator {
 const COHERENCE_FIT_FLOOR: f64 = 0.2;
 
 impl ConfostackAccumulator {
-    /// An accumulator whose SEs come from blocks of `block_len` consecutive frames
-    /// (1 for independent frames).
-    pub fn new(shape: LatticeShape, s_curved: f64, block_len: usize) -> Result<Self> {
-        check_s_curved(s_curved)?;
+    /// An accumulator of the ring states ([`classify_rings`]) of `lattice`, whose SEs come
+    /// from blocks of `block_len` consecutive frames (1 for independent frames).
+    pub fn new(lattice: &Lattice, block_len: usize) -> Result<Self> {
         if block_len == 0 {
             return Err(ObservablesError::InvalidParameter {
                 name: "block_len",
@@ -323,24 +332,16 @@ impl ConfostackAccumulator {
             });
         }
         Ok(Self {
-            shape,
-            s_curved,
+            rings: lattice.n,
             block_len,
             blocks: Vec::new(),
-            current: Sums::new(shape.n_sections()),
+            current: Sums::new(lattice.n),
         })
     }
 
-    /// Adds one frame's hinge sines; returns its ring states.
-    pub fn push(&mut self, s2: &[f64]) -> Result<Vec<RingState>> {
-        let rings = classify_rings(s2, &self.shape, self.s_curved)?;
-        self.push_rings(&rings)?;
-        Ok(rings)
-    }
-
-    /// Adds one frame's ring states (N of them), e.g. from [`classify_rings`].
-    pub fn push_rings(&mut self, rings: &[RingState]) -> Result<()> {
-        let n = self.shape.n_sections();
+    /// Adds one frame's ring states (N of them, from [`classify_rings`]).
+    pub fn push(&mut self, rings: &[RingState]) -> Result<()> {
+        let n = self.rings;
         if rings.len() != n {
             return Err(ObservablesError::WrongLength {
                 what: "ring states",
@@ -389,7 +390,7 @@ impl ConfostackAccumulator {
 
     /// The averages; `coherence_max_dn` fixes the last Δn of the coherence fit.
     pub fn summary_with(&self, coherence_max_dn: Option<usize>) -> Result<ConfostackSummary> {
-        let n = self.shape.n_sections();
+        let n = self.rings;
         let mut blocks: Vec<&Sums> = self.blocks.iter().collect();
         if self.current.frames > 0 {
             blocks.push(&self.current);
@@ -494,6 +495,7 @@ impl ConfostackAccumulator {
 mod tests {
     use super::*;
     use crate::observables::stats::wrap_angle;
+    use crate::observables::test_support::{lattice, lattices, uniforms};
     use rand::SeedableRng;
     use rand_distr::{Distribution, Normal};
     use rand_xoshiro::Xoshiro256PlusPlus;
@@ -502,26 +504,65 @@ mod tests {
     const S_CURVED: f64 = -0.589;
 
     /// s2 of one frame: in ring n, `m(n)` consecutive curved columns from `j0(n)`.
-    fn clusters(shape: &LatticeShape, cl: impl Fn(usize) -> (usize, usize)) -> Vec<f64> {
-        let p = shape.p();
-        let mut s2 = vec![0.0; shape.hinges()];
-        for n in 0..shape.n_sections() {
+    fn clusters(lattice: &Lattice, cl: impl Fn(usize) -> (usize, usize)) -> Vec<f64> {
+        let p = lattice.p;
+        let mut s2 = vec![0.0; lattice.hinge_count()];
+        for (n, ring) in lattice.hinge_rings().enumerate() {
             let (j0, m) = cl(n);
-            for i in 0..p {
+            for (i, &h) in ring.iter().enumerate() {
                 // Straight hinges near 0, curved near the minimum, deterministic jitter.
                 let jitter = 0.02 * ((n * 31 + i * 7) % 11) as f64 / 11.0 - 0.01;
-                s2[n * p + i] = jitter;
+                s2[h as usize] = jitter;
             }
             for d in 0..m {
-                s2[n * p + (j0 + d) % p] = S_CURVED + 0.05 * ((n + d) % 3) as f64 - 0.05;
+                s2[ring[(j0 + d) % p] as usize] = S_CURVED + 0.05 * ((n + d) % 3) as f64 - 0.05;
             }
         }
         s2
     }
 
+    /// Every ring's state is that of the sines of its own hinges, the lattice's
+    /// `hinge_ring(n)` in column order, whatever the other rings hold.
+    #[test]
+    fn ring_states_are_those_of_each_hinge_ring_of_the_lattice() {
+        for (i, lattice) in lattices().iter().enumerate() {
+            let s2 = uniforms(lattice.hinge_count(), -0.8, 0.2, 10 + i as u64);
+            let rings = classify_rings(&s2, lattice, S_CURVED).unwrap();
+            assert_eq!(rings.len(), lattice.n);
+            for (n, r) in rings.iter().enumerate() {
+                let ring = lattice.hinge_ring(n);
+                assert_eq!(ring.len(), lattice.p);
+                let curved: Vec<usize> = (0..ring.len())
+                    .filter(|&j| {
+                        (s2[ring[j] as usize] - S_CURVED).abs() < s2[ring[j] as usize].abs()
+                    })
+                    .collect();
+                assert_eq!(r.n_curved, curved.len(), "ring {n}");
+                if r.kind == ConfoplexKind::Partial {
+                    let (y, x) = curved.iter().fold((0.0, 0.0), |(y, x), &j| {
+                        let a = TAU * j as f64 / lattice.p as f64;
+                        (y + a.sin(), x + a.cos())
+                    });
+                    assert!(wrap_angle(r.orientation.unwrap() - y.atan2(x)).abs() < 1e-12);
+                }
+                // Bending every hinge of this ring, and only those, makes it full and
+                // leaves the others as they were.
+                let mut bent = s2.clone();
+                for &h in ring {
+                    bent[h as usize] = S_CURVED;
+                }
+                let again = classify_rings(&bent, lattice, S_CURVED).unwrap();
+                assert_eq!(again[n].kind, ConfoplexKind::Full);
+                for (m, (a, b)) in again.iter().zip(&rings).enumerate() {
+                    assert!(m == n || a == b);
+                }
+            }
+        }
+    }
+
     #[test]
     fn classification_of_constructed_rings() {
-        let shape = LatticeShape::new(13, 3).unwrap();
+        let lat = lattice(13, 3);
         assert_eq!(classify_hinge(0.0, S_CURVED), HingeState::Straight);
         assert_eq!(
             classify_hinge(S_CURVED / 2.0 + 1e-9, S_CURVED),
@@ -534,40 +575,40 @@ mod tests {
         assert_eq!(classify_hinge(-1.0, S_CURVED), HingeState::Curved);
         assert_eq!(classify_hinge(0.3, S_CURVED), HingeState::Straight);
 
-        let straight = classify_rings(&vec![0.01; 39], &shape, S_CURVED).unwrap();
+        let straight = classify_rings(&vec![0.01; 39], &lat, S_CURVED).unwrap();
         assert!(straight
             .iter()
             .all(|r| r.kind == ConfoplexKind::None && r.n_curved == 0 && r.orientation.is_none()));
-        let full = classify_rings(&vec![-0.6; 39], &shape, S_CURVED).unwrap();
+        let full = classify_rings(&vec![-0.6; 39], &lat, S_CURVED).unwrap();
         assert!(full
             .iter()
             .all(|r| r.kind == ConfoplexKind::Full && r.n_curved == 13 && r.orientation.is_none()));
         // A cluster of 4 columns 11, 12, 0, 1 (across the seam j = 0): mean direction
         // between 12 and 0, i.e. θ = −π/13.
-        let s2 = clusters(&shape, |_| (11, 4));
-        let rings = classify_rings(&s2, &shape, S_CURVED).unwrap();
+        let s2 = clusters(&lat, |_| (11, 4));
+        let rings = classify_rings(&s2, &lat, S_CURVED).unwrap();
         for r in &rings {
             assert_eq!(r.kind, ConfoplexKind::Partial);
             assert_eq!(r.n_curved, 4);
             assert!(wrap_angle(r.orientation.unwrap() + PI / 13.0).abs() < 1e-12);
         }
-        assert!(classify_rings(&s2[1..], &shape, S_CURVED).is_err());
-        assert!(classify_rings(&s2, &shape, 0.0).is_err());
+        assert!(classify_rings(&s2[1..], &lat, S_CURVED).is_err());
+        assert!(classify_rings(&s2, &lat, 0.0).is_err());
         let mut bad = s2.clone();
         bad[5] = f64::NAN;
-        assert!(classify_rings(&bad, &shape, S_CURVED).is_err());
+        assert!(classify_rings(&bad, &lat, S_CURVED).is_err());
     }
 
     #[test]
     fn helices_give_pitch_and_handedness() {
         let p = 13;
-        let shape = LatticeShape::new(p, 30).unwrap();
+        let lat = lattice(p, 30);
         // One column per ring: slope ±2π/13 exactly, pitch 13 rings.
         for (step, hand) in [(1isize, Handedness::Right), (-1, Handedness::Left)] {
-            let s2 = clusters(&shape, |n| {
+            let s2 = clusters(&lat, |n| {
                 (((5 + step * n as isize).rem_euclid(p as isize)) as usize, 3)
             });
-            let rings = classify_rings(&s2, &shape, S_CURVED).unwrap();
+            let rings = classify_rings(&s2, &lat, S_CURVED).unwrap();
             let t = twist(&rings).unwrap();
             assert_eq!(t.handedness, hand);
             assert!(
@@ -579,10 +620,10 @@ mod tests {
         }
         // A pitch of 20 rings: columns quantise ψ (±π/13), the fit sees that as noise.
         let pitch = 20.0;
-        let s2 = clusters(&shape, |n| {
+        let s2 = clusters(&lat, |n| {
             (((n as f64 * p as f64 / pitch).round() as usize) % p, 4)
         });
-        let t = twist(&classify_rings(&s2, &shape, S_CURVED).unwrap()).unwrap();
+        let t = twist(&classify_rings(&s2, &lat, S_CURVED).unwrap()).unwrap();
         eprintln!(
             "helix pitch 20: slope truth {:.5}, est {:.5} ± {:.5}, pitch {:.3}",
             TAU / pitch,
@@ -593,25 +634,25 @@ mod tests {
         assert_eq!(t.handedness, Handedness::Right);
         assert!((t.slope.value - TAU / pitch).abs() < 4.0 * t.slope.se.unwrap());
         // An untwisted arc: the same cluster on every ring.
-        let s2 = clusters(&shape, |_| (2, 5));
-        let t = twist(&classify_rings(&s2, &shape, S_CURVED).unwrap()).unwrap();
+        let s2 = clusters(&lat, |_| (2, 5));
+        let t = twist(&classify_rings(&s2, &lat, S_CURVED).unwrap()).unwrap();
         assert_eq!(t.handedness, Handedness::Untwisted);
         assert!(t.pitch.is_infinite());
         // Too few partial rings.
-        let s2 = vec![0.0; shape.hinges()];
-        assert!(twist(&classify_rings(&s2, &shape, S_CURVED).unwrap()).is_err());
+        let s2 = vec![0.0; lat.hinge_count()];
+        assert!(twist(&classify_rings(&s2, &lat, S_CURVED).unwrap()).is_err());
     }
 
     #[test]
     fn perfect_zigzag_has_order_minus_one() {
         // P = 13 is odd: 4 columns from 0 (centre 3π/13) against 5 from 6 (centre 16π/13).
-        let shape = LatticeShape::new(13, 12).unwrap();
-        let s2 = clusters(&shape, |n| if n % 2 == 0 { (0, 4) } else { (6, 5) });
-        let rings = classify_rings(&s2, &shape, S_CURVED).unwrap();
+        let lat = lattice(13, 12);
+        let s2 = clusters(&lat, |n| if n % 2 == 0 { (0, 4) } else { (6, 5) });
+        let rings = classify_rings(&s2, &lat, S_CURVED).unwrap();
         assert!((zigzag_order(&rings).unwrap() + 1.0).abs() < 1e-12);
-        let mut acc = ConfostackAccumulator::new(shape, S_CURVED, 1).unwrap();
+        let mut acc = ConfostackAccumulator::new(&lat, 1).unwrap();
         for _ in 0..3 {
-            acc.push(&s2).unwrap();
+            acc.push(&rings).unwrap();
         }
         let s = acc.summary().unwrap();
         let zz = s.zigzag.unwrap();
@@ -623,9 +664,9 @@ mod tests {
         // C(1) = −1: no positive decay to fit.
         assert!(s.coherence_length.is_none());
         // Aligned confoplexes: order +1.
-        let s2 = clusters(&shape, |_| (3, 4));
+        let s2 = clusters(&lat, |_| (3, 4));
         assert!(
-            (zigzag_order(&classify_rings(&s2, &shape, S_CURVED).unwrap()).unwrap() - 1.0).abs()
+            (zigzag_order(&classify_rings(&s2, &lat, S_CURVED).unwrap()).unwrap() - 1.0).abs()
                 < 1e-12
         );
     }
@@ -634,8 +675,8 @@ mod tests {
     fn ar1_orientations_give_the_coherence_length() {
         let (n, frames, sigma2) = (40, 2000, 0.4);
         let lc_true = 2.0 / sigma2;
-        let shape = LatticeShape::new(13, n).unwrap();
-        let mut acc = ConfostackAccumulator::new(shape, S_CURVED, 100).unwrap();
+        let lat = lattice(13, n);
+        let mut acc = ConfostackAccumulator::new(&lat, 100).unwrap();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(42);
         let normal = Normal::new(0.0, f64::sqrt(sigma2)).unwrap();
         for _ in 0..frames {
@@ -650,7 +691,7 @@ mod tests {
                     }
                 })
                 .collect();
-            acc.push_rings(&rings).unwrap();
+            acc.push(&rings).unwrap();
         }
         let s = acc.summary().unwrap();
         let (lc, zz) = (s.coherence_length.unwrap(), s.zigzag.unwrap());
@@ -676,6 +717,7 @@ mod tests {
         // Random walks of both signs: the mean slope is consistent with 0.
         let slope = s.mean_slope.unwrap();
         assert!(slope.value.abs() < 4.0 * slope.se.unwrap());
-        assert!(acc.push_rings(&[]).is_err());
+        assert!(acc.push(&[]).is_err());
+        assert!(ConfostackAccumulator::new(&lat, 0).is_err());
     }
 }

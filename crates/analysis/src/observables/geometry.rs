@@ -11,108 +11,40 @@
 //! function of the centerline (or of the co-moving centerline from [`comoving`]), and, if
 //! it is averaged over frames, an accumulator built on [`BlockedStats`].
 
+use polytube_core::Lattice;
 use serde::Serialize;
 
 use super::stats::{fit_through_origin, se_keys, BlockedStats, Measured};
 use super::{ObservablesError, Result};
 
-/// Dimensions of the lattice: P protofilaments, N sections (docs/model.md, *The lattice*).
-#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq)]
-pub struct LatticeShape {
-    p: usize,
-    n_sections: usize,
-}
-
-impl LatticeShape {
-    /// A lattice of `p` protofilaments and `n_sections` dimer rings; P ≥ 5 and N ≥ 1
-    /// (the model refuses P ≤ 4).
-    pub fn new(p: usize, n_sections: usize) -> Result<Self> {
-        if p < 5 || n_sections < 1 {
-            return Err(ObservablesError::InvalidLattice { p, n_sections });
-        }
-        Ok(Self { p, n_sections })
+/// Centerline c_k, the mean of vertex ring k of `lattice` ([`Lattice::ring`]), k = 0 … 2N,
+/// at arc length s_k = k, of a frame of the lattice's vertices.
+pub fn centerline(frame: &[[f64; 3]], lattice: &Lattice) -> Result<Vec<[f64; 3]>> {
+    if frame.len() != lattice.vertex_count() {
+        return Err(ObservablesError::WrongLength {
+            what: "frame",
+            expected: lattice.vertex_count(),
+            got: frame.len(),
+        });
     }
-
-    /// Number of protofilaments P.
-    pub fn p(&self) -> usize {
-        self.p
-    }
-
-    /// Number of sections (dimer rings) N.
-    pub fn n_sections(&self) -> usize {
-        self.n_sections
-    }
-
-    /// Number of vertex rings 2N + 1.
-    pub fn rings(&self) -> usize {
-        2 * self.n_sections + 1
-    }
-
-    /// Number of vertices (2N + 1)·P.
-    pub fn vertices(&self) -> usize {
-        self.rings() * self.p
-    }
-
-    /// Number of hinges N·P (length of an `s2` slice).
-    pub fn hinges(&self) -> usize {
-        self.n_sections * self.p
-    }
-
-    /// Angle θ_j = 2πj/P of column j (the direction of protofilament j).
-    pub fn theta(&self, j: usize) -> f64 {
-        std::f64::consts::TAU * j as f64 / self.p as f64
-    }
-
-    /// Reference radius R = 1/(2 sin(π/P)) (every horizontal chord has length d = 1).
-    pub fn radius(&self) -> f64 {
-        0.5 / (std::f64::consts::PI / self.p as f64).sin()
-    }
-
-    /// Period 2π/P of the lattice in the azimuth.
-    pub fn period(&self) -> f64 {
-        std::f64::consts::TAU / self.p as f64
-    }
-
-    /// Reference (straight cylinder) position of vertex (k, j): (R cos θj, R sin θj, k).
-    pub fn reference_position(&self, k: usize, j: usize) -> [f64; 3] {
-        let (r, t) = (self.radius(), self.theta(j));
-        [r * t.cos(), r * t.sin(), k as f64]
-    }
-
-    fn check_frame(&self, frame: &[[f64; 3]]) -> Result<()> {
-        if frame.len() != self.vertices() {
-            return Err(ObservablesError::WrongLength {
-                what: "frame",
-                expected: self.vertices(),
-                got: frame.len(),
-            });
-        }
-        Ok(())
-    }
-}
-
-/// Centerline c_k = (1/P) Σ_j r(k, j), k = 0 … 2N, at arc length s_k = k.
-pub fn centerline(frame: &[[f64; 3]], shape: &LatticeShape) -> Result<Vec<[f64; 3]>> {
-    shape.check_frame(frame)?;
-    Ok(ring_means(frame, shape.p()))
-}
-
-/// The mean of every `p` consecutive vertices (a ring's), in their order: the centerline
-/// of a frame whose length is a multiple of `p` ([`centerline`] checks it against a
-/// lattice; the run directory's writer calls this directly on a simulation's positions).
-pub fn ring_means(frame: &[[f64; 3]], p: usize) -> Vec<[f64; 3]> {
-    frame
-        .chunks_exact(p)
+    Ok(lattice
+        .rings_iter()
         .map(|ring| {
             let mut c = [0.0; 3];
-            for v in ring {
+            for &v in ring {
                 for a in 0..3 {
-                    c[a] += v[a];
+                    c[a] += frame[v as usize][a];
                 }
             }
-            c.map(|x| x / p as f64)
+            c.map(|x| x / ring.len() as f64)
         })
-        .collect()
+        .collect())
+}
+
+/// Angle θ_j = 2πj/P of vertex column j (the direction of protofilament j, and of the
+/// hinge at place j of a hinge ring).
+pub(crate) fn column_angle(p: usize, j: usize) -> f64 {
+    std::f64::consts::TAU * j as f64 / p as f64
 }
 
 /// The end of the centerline, c_2N, with its azimuth and distance from the axis.
@@ -296,11 +228,11 @@ pub fn arc_curvature(centerline: &[[f64; 3]]) -> Result<ArcFit> {
     })
 }
 
-fn check_centerline(centerline: &[[f64; 3]], shape: &LatticeShape) -> Result<()> {
-    if centerline.len() != shape.rings() {
+fn check_centerline(centerline: &[[f64; 3]], rings: usize) -> Result<()> {
+    if centerline.len() != rings {
         return Err(ObservablesError::WrongLength {
             what: "centerline",
-            expected: shape.rings(),
+            expected: rings,
             got: centerline.len(),
         });
     }
@@ -310,7 +242,7 @@ fn check_centerline(centerline: &[[f64; 3]], shape: &LatticeShape) -> Result<()>
 /// Trajectory average of the arc curvature, fed one frame at a time.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct CurvatureAccumulator {
-    shape: LatticeShape,
+    rings: usize,
     kappa: BlockedStats,
     kappa_quadratic: BlockedStats,
 }
@@ -331,11 +263,12 @@ pub struct CurvatureSummary {
 }
 
 impl CurvatureAccumulator {
-    /// An accumulator whose SE comes from blocks of `block_len` consecutive frames
-    /// (choose it longer than the correlation time of κ; 1 for independent frames).
-    pub fn new(shape: LatticeShape, block_len: usize) -> Result<Self> {
+    /// An accumulator of centerlines of `lattice` whose SE comes from blocks of
+    /// `block_len` consecutive frames (choose it longer than the correlation time of κ; 1
+    /// for independent frames).
+    pub fn new(lattice: &Lattice, block_len: usize) -> Result<Self> {
         Ok(Self {
-            shape,
+            rings: lattice.rings(),
             kappa: BlockedStats::new(block_len)?,
             kappa_quadratic: BlockedStats::new(block_len)?,
         })
@@ -343,17 +276,11 @@ impl CurvatureAccumulator {
 
     /// Adds one frame given by its centerline; returns that frame's fit.
     pub fn push(&mut self, centerline: &[[f64; 3]]) -> Result<ArcFit> {
-        check_centerline(centerline, &self.shape)?;
+        check_centerline(centerline, self.rings)?;
         let fit = arc_curvature(centerline)?;
         self.kappa.push(fit.kappa);
         self.kappa_quadratic.push(fit.kappa_quadratic);
         Ok(fit)
-    }
-
-    /// Adds one frame given by its vertex positions.
-    pub fn push_frame(&mut self, frame: &[[f64; 3]]) -> Result<ArcFit> {
-        let c = centerline(frame, &self.shape)?;
-        self.push(&c)
     }
 
     /// The averages so far (needs one frame).
@@ -379,7 +306,7 @@ impl CurvatureAccumulator {
 /// states (see [`crate::observables::barrier::BarrierEstimate::is_transition`]).
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct DeflectionAccumulator {
-    shape: LatticeShape,
+    /// One per vertex ring.
     y2: Vec<BlockedStats>,
 }
 
@@ -398,27 +325,21 @@ pub struct DeflectionProfile {
 }
 
 impl DeflectionAccumulator {
-    /// An accumulator whose SE comes from blocks of `block_len` consecutive frames.
-    pub fn new(shape: LatticeShape, block_len: usize) -> Result<Self> {
+    /// An accumulator of centerlines of `lattice` whose SE comes from blocks of
+    /// `block_len` consecutive frames.
+    pub fn new(lattice: &Lattice, block_len: usize) -> Result<Self> {
         Ok(Self {
-            shape,
-            y2: vec![BlockedStats::new(block_len)?; shape.rings()],
+            y2: vec![BlockedStats::new(block_len)?; lattice.rings()],
         })
     }
 
     /// Adds one frame given by its (lab-frame) centerline.
     pub fn push(&mut self, centerline: &[[f64; 3]]) -> Result<()> {
-        check_centerline(centerline, &self.shape)?;
+        check_centerline(centerline, self.y2.len())?;
         for (acc, c) in self.y2.iter_mut().zip(comoving(centerline)?) {
             acc.push(c[1] * c[1]);
         }
         Ok(())
-    }
-
-    /// Adds one frame given by its vertex positions.
-    pub fn push_frame(&mut self, frame: &[[f64; 3]]) -> Result<()> {
-        let c = centerline(frame, &self.shape)?;
-        self.push(&c)
     }
 
     /// Number of frames pushed.
@@ -449,7 +370,7 @@ impl DeflectionAccumulator {
             })
             .collect();
         Ok(DeflectionProfile {
-            s: (0..self.shape.rings()).map(|k| k as f64).collect(),
+            s: (0..self.y2.len()).map(|k| k as f64).collect(),
             rms,
             rms_se,
             frames,
@@ -459,38 +380,70 @@ impl DeflectionAccumulator {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_support::arc_frame;
+    use super::super::test_support::{arc_frame, lattice, lattices, uniforms};
     use super::*;
     use crate::observables::stats::wrap_angle;
     use std::f64::consts::PI;
 
     #[test]
     fn reference_cylinder_has_axis_centerline_and_unit_chords() {
-        let shape = LatticeShape::new(13, 4).unwrap();
-        let frame: Vec<[f64; 3]> = (0..shape.rings())
-            .flat_map(|k| (0..13).map(move |j| (k, j)))
-            .map(|(k, j)| shape.reference_position(k, j))
-            .collect();
-        let a = frame[0];
-        let b = frame[1];
+        let lattice = lattice(13, 4);
+        let frame = &lattice.reference;
+        let [a, b] = [0, 1].map(|j| frame[lattice.ring(0)[j] as usize]);
         let chord = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
         assert!((chord - 1.0).abs() < 1e-14);
-        let c = centerline(&frame, &shape).unwrap();
+        let c = centerline(frame, &lattice).unwrap();
+        assert_eq!(c.len(), 9);
         for (k, ck) in c.iter().enumerate() {
             assert!(ck[0].abs() < 1e-14 && ck[1].abs() < 1e-14);
             assert!((ck[2] - k as f64).abs() < 1e-14);
         }
-        assert!(LatticeShape::new(4, 3).is_err());
-        assert!(LatticeShape::new(13, 0).is_err());
-        assert!(centerline(&frame[1..], &shape).is_err());
+        assert!(centerline(&frame[1..], &lattice).is_err());
+    }
+
+    /// The centerline of any frame is the mean of each vertex ring, the lattice's
+    /// `ring(k)`, and no other vertex moves it.
+    #[test]
+    fn the_centerline_is_the_mean_of_each_ring_of_the_lattice() {
+        for (i, lattice) in lattices().iter().enumerate() {
+            let nv = lattice.vertex_count();
+            let u = uniforms(3 * nv, -5.0, 5.0, i as u64);
+            let frame: Vec<[f64; 3]> = u.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+            let c = centerline(&frame, lattice).unwrap();
+            assert_eq!(c.len(), lattice.rings());
+            let mut in_a_ring = vec![false; nv];
+            for (k, ck) in c.iter().enumerate() {
+                let ring = lattice.ring(k);
+                assert_eq!(ring.len(), lattice.p);
+                for a in 0..3 {
+                    let mean =
+                        ring.iter().map(|&v| frame[v as usize][a]).sum::<f64>() / ring.len() as f64;
+                    assert!((ck[a] - mean).abs() < 1e-14, "ring {k}");
+                }
+                for &v in ring {
+                    in_a_ring[v as usize] = true;
+                }
+            }
+            let mut moved = frame.clone();
+            for (v, x) in moved.iter_mut().enumerate() {
+                if !in_a_ring[v] {
+                    *x = [1e3; 3];
+                }
+            }
+            assert_eq!(centerline(&moved, lattice).unwrap(), c);
+            let end = lattice.end_ring();
+            let e = end_point(&c).unwrap();
+            let ex = end.iter().map(|&v| frame[v as usize][0]).sum::<f64>() / end.len() as f64;
+            assert!((e.x - ex).abs() < 1e-14);
+        }
     }
 
     #[test]
     fn exact_arc_gives_kappa_phi_and_zero_out_of_plane_deflection() {
-        let shape = LatticeShape::new(13, 10).unwrap();
+        let lattice = lattice(13, 10);
         for &(kappa, big_phi) in &[(0.02, 0.7), (0.05, -2.9), (0.001, 3.1), (0.06, PI)] {
-            let frame = arc_frame(&shape, kappa, big_phi, |_| 0.0);
-            let c = centerline(&frame, &shape).unwrap();
+            let frame = arc_frame(&lattice, kappa, big_phi, |_| 0.0);
+            let c = centerline(&frame, &lattice).unwrap();
             let fit = arc_curvature(&c).unwrap();
             assert!(
                 (fit.kappa - kappa).abs() < 1e-12 * kappa.max(1.0),
@@ -499,7 +452,7 @@ mod tests {
             );
             assert!(fit.rms_residual < 1e-12);
             // The paper's quadratic fit is low by O((κL)²) on an exact arc.
-            let l = 2.0 * shape.n_sections() as f64;
+            let l = 2.0 * lattice.n as f64;
             assert!(fit.kappa_quadratic < kappa);
             assert!((fit.kappa_quadratic - kappa).abs() < 0.2 * kappa * (kappa * l).powi(2));
             let e = end_point(&c).unwrap();
@@ -515,17 +468,18 @@ mod tests {
     #[test]
     fn deflection_profile_of_known_out_of_plane_modes() {
         // y(s) = ±a sin(πs/L) keeps both ends in the xz plane, so √⟨y²⟩ = a sin(πs/L).
-        let shape = LatticeShape::new(13, 6).unwrap();
-        let l = 2.0 * shape.n_sections() as f64;
+        let lattice = lattice(13, 6);
+        let l = 2.0 * lattice.n as f64;
         let a = 0.3;
-        let mut acc = DeflectionAccumulator::new(shape, 1).unwrap();
-        let mut curv = CurvatureAccumulator::new(shape, 1).unwrap();
+        let mut acc = DeflectionAccumulator::new(&lattice, 1).unwrap();
+        let mut curv = CurvatureAccumulator::new(&lattice, 1).unwrap();
         for i in 0..8 {
             let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
             let phi = 0.4 * i as f64 - 1.3;
-            let frame = arc_frame(&shape, 0.03, phi, |s| sign * a * (PI * s / l).sin());
-            acc.push_frame(&frame).unwrap();
-            curv.push_frame(&frame).unwrap();
+            let frame = arc_frame(&lattice, 0.03, phi, |s| sign * a * (PI * s / l).sin());
+            let c = centerline(&frame, &lattice).unwrap();
+            acc.push(&c).unwrap();
+            curv.push(&c).unwrap();
         }
         let prof = acc.profile().unwrap();
         assert_eq!(prof.frames, 8);
@@ -537,6 +491,7 @@ mod tests {
         let k = curv.summary().unwrap();
         assert!((k.kappa.value - 0.03).abs() < 1e-12 && k.kappa.se.unwrap() < 1e-12);
         assert!(acc.push(&[[0.0; 3]; 3]).is_err());
+        assert!(curv.push(&[[0.0; 3]; 3]).is_err());
     }
 
     #[test]

@@ -35,10 +35,11 @@
 //! [`KinkAccumulator`] averages these over frames with batch-means SEs over blocks of
 //! consecutive frames, and keeps where the kinks were (a count per ring).
 
+use polytube_core::Lattice;
 use serde::Serialize;
 
-use super::conformation::{ConfoplexKind, RingState};
-use super::geometry::LatticeShape;
+use super::conformation::{check_hinge_sines, check_s_curved, ConfoplexKind, RingState};
+use super::geometry::column_angle;
 use super::stats::{BlockedStats, Measured};
 use super::{ObservablesError, Result};
 
@@ -74,38 +75,34 @@ pub enum KinkOrientation {
     Weighted,
 }
 
-/// `rings` with the orientation of every partial ring replaced by the weighted one
-/// ([`KinkOrientation::Weighted`]) of the hinge sines `s2[n·P + j]`.
+/// `rings` (the states of `lattice`'s hinge rings) with the orientation of every partial
+/// ring replaced by the weighted one ([`KinkOrientation::Weighted`]) of the hinge sines
+/// `s2`, by hinge index.
 pub fn weighted_orientations(
     rings: &[RingState],
     s2: &[f64],
-    shape: &LatticeShape,
+    lattice: &Lattice,
     s_curved: f64,
 ) -> Result<Vec<RingState>> {
-    let p = shape.p();
-    if s2.len() != shape.hinges() || rings.len() != shape.n_sections() {
+    if rings.len() != lattice.n {
         return Err(ObservablesError::WrongLength {
-            what: "s2 or ring states",
-            expected: shape.hinges(),
-            got: s2.len(),
+            what: "ring states",
+            expected: lattice.n,
+            got: rings.len(),
         });
     }
-    if !(s_curved.is_finite() && s_curved != 0.0) {
-        return Err(ObservablesError::InvalidParameter {
-            name: "s_curved",
-            reason: format!("must be finite and non-zero, got {s_curved}"),
-        });
-    }
+    check_hinge_sines(s2, lattice)?;
+    check_s_curved(s_curved)?;
     Ok(rings
         .iter()
-        .zip(s2.chunks_exact(p))
+        .zip(lattice.hinge_rings())
         .map(|(r, ring)| {
             let mut out = *r;
             if r.kind == ConfoplexKind::Partial {
                 let (mut sx, mut sy, mut w) = (0.0f64, 0.0f64, 0.0f64);
-                for (j, &s) in ring.iter().enumerate() {
-                    let wt = (s / s_curved).clamp(0.0, 1.0);
-                    let th = shape.theta(j);
+                for (j, &h) in ring.iter().enumerate() {
+                    let wt = (s2[h as usize] / s_curved).clamp(0.0, 1.0);
+                    let th = column_angle(lattice.p, j);
                     sx += wt * th.cos();
                     sy += wt * th.sin();
                     w += wt;
@@ -217,21 +214,18 @@ pub struct KinkAccumulator {
 }
 
 impl KinkAccumulator {
-    /// For `n` rings of `p` protofilaments and a kink `threshold` in spacings, SEs over
-    /// blocks of `block_len` frames.
-    pub fn new(p: usize, n: usize, threshold: f64, block_len: usize) -> Result<Self> {
-        if p < 5 || n == 0 {
-            return Err(ObservablesError::InvalidLattice { p, n_sections: n });
-        }
+    /// For the ring states of `lattice` and a kink `threshold` in spacings, SEs over blocks
+    /// of `block_len` frames.
+    pub fn new(lattice: &Lattice, threshold: f64, block_len: usize) -> Result<Self> {
         check_threshold(threshold)?;
         Ok(Self {
-            p,
+            p: lattice.p,
             threshold,
             count: BlockedStats::new(block_len)?,
             any: BlockedStats::new(block_len)?,
             p1: BlockedStats::new(block_len)?,
             abs_net: BlockedStats::new(block_len)?,
-            positions: vec![0; n],
+            positions: vec![0; lattice.n],
         })
     }
 
@@ -281,14 +275,11 @@ mod tests {
     use super::*;
     use crate::observables::conformation::ConfoplexKind;
     use crate::observables::stats::SplitMix64;
-    use polytube_core::seeding::{RngCore, SeedableRng};
+    use crate::observables::test_support::{lattice, lattices, uniform, uniforms};
+    use polytube_core::seeding::SeedableRng;
     use std::f64::consts::TAU;
 
     const P: usize = 13;
-
-    fn uniform(g: &mut SplitMix64) -> f64 {
-        (g.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
 
     /// A partial ring whose curved columns are `first .. first + width` (mod P).
     fn ring(first: i64, width: usize) -> RingState {
@@ -386,18 +377,19 @@ mod tests {
 
     #[test]
     fn weighted_orientations_follow_partly_bent_hinges() {
-        let shape = LatticeShape::new(P, 2).unwrap();
+        let lat = lattice(P, 2);
         let sc = -0.6;
         // Ring 0: columns 2, 3, 4 fully curved; ring 1: the same and column 5 half bent.
         let mut s2 = vec![0.0; 2 * P];
+        let [r0, r1] = [0, 1].map(|n| lat.hinge_ring(n).to_vec());
         for j in [2, 3, 4] {
-            s2[j] = sc;
-            s2[P + j] = sc;
+            s2[r0[j] as usize] = sc;
+            s2[r1[j] as usize] = sc;
         }
-        s2[P + 5] = 0.5 * sc;
-        s2[7] = 0.3; // bent the other way: weight 0
-        let rings = crate::observables::classify_rings(&s2, &shape, sc).unwrap();
-        let w = weighted_orientations(&rings, &s2, &shape, sc).unwrap();
+        s2[r1[5] as usize] = 0.5 * sc;
+        s2[r0[7] as usize] = 0.3; // bent the other way: weight 0
+        let rings = crate::observables::classify_rings(&s2, &lat, sc).unwrap();
+        let w = weighted_orientations(&rings, &s2, &lat, sc).unwrap();
         let col = |o: Option<f64>| o.unwrap() * P as f64 / TAU;
         assert!((col(w[0].orientation) - 3.0).abs() < 1e-12);
         // Weights 1, 1, 1, 1/2 at columns 2 … 5: the direction of their weighted sum.
@@ -408,8 +400,38 @@ mod tests {
             y += wt * a.sin();
         }
         assert!((w[1].orientation.unwrap() - y.atan2(x)).abs() < 1e-12);
-        assert!(weighted_orientations(&rings, &s2[1..], &shape, sc).is_err());
-        assert!(weighted_orientations(&rings, &s2, &shape, 0.0).is_err());
+        assert!(weighted_orientations(&rings, &s2[1..], &lat, sc).is_err());
+        assert!(weighted_orientations(&rings[1..], &s2, &lat, sc).is_err());
+        assert!(weighted_orientations(&rings, &s2, &lat, 0.0).is_err());
+    }
+
+    /// A partial ring's weighted orientation is the weighted mean direction of its own
+    /// hinges, the lattice's `hinge_ring(n)` in column order.
+    #[test]
+    fn weighted_orientations_are_those_of_each_hinge_ring_of_the_lattice() {
+        let sc = -0.6;
+        for (i, lat) in lattices().iter().enumerate() {
+            let s2 = uniforms(lat.hinge_count(), -0.8, 0.2, 20 + i as u64);
+            let rings = crate::observables::classify_rings(&s2, lat, sc).unwrap();
+            let w = weighted_orientations(&rings, &s2, lat, sc).unwrap();
+            for (n, (r, wr)) in rings.iter().zip(&w).enumerate() {
+                if r.kind != ConfoplexKind::Partial {
+                    assert_eq!(r, wr);
+                    continue;
+                }
+                let (x, y) =
+                    lat.hinge_ring(n)
+                        .iter()
+                        .enumerate()
+                        .fold((0.0, 0.0), |(x, y), (j, &h)| {
+                            let wt = (s2[h as usize] / sc).clamp(0.0, 1.0);
+                            let a = TAU * j as f64 / lat.p as f64;
+                            (x + wt * a.cos(), y + wt * a.sin())
+                        });
+                let d = wr.orientation.unwrap() - y.atan2(x);
+                assert!(d.sin().abs() < 1e-12 && d.cos() > 0.0, "ring {n}");
+            }
+        }
     }
 
     #[test]
@@ -418,14 +440,13 @@ mod tests {
         let mut r = ring(0, 3);
         r.orientation = Some(f64::NAN);
         assert!(confostack_kinks(&[ring(0, 3), r], P, KINK_THRESHOLD).is_err());
-        let mut acc = KinkAccumulator::new(P, 3, KINK_THRESHOLD, 2).unwrap();
+        let mut acc = KinkAccumulator::new(&lattice(P, 3), KINK_THRESHOLD, 2).unwrap();
         assert!(acc.push(&[ring(0, 3)]).is_err());
         assert!(acc.summary().is_err());
-        assert!(KinkAccumulator::new(P, 0, KINK_THRESHOLD, 2).is_err());
-        assert!(KinkAccumulator::new(P, 3, KINK_THRESHOLD, 0).is_err());
+        assert!(KinkAccumulator::new(&lattice(P, 3), KINK_THRESHOLD, 0).is_err());
         for t in [0.5, 1.01, f64::NAN] {
             assert!(confostack_kinks(&[ring(0, 3)], P, t).is_err(), "{t}");
-            assert!(KinkAccumulator::new(P, 3, t, 2).is_err(), "{t}");
+            assert!(KinkAccumulator::new(&lattice(P, 3), t, 2).is_err(), "{t}");
         }
     }
 
@@ -437,7 +458,7 @@ mod tests {
     fn the_accumulator_recovers_a_known_kink_probability() {
         let (n, q, frames) = (20usize, 0.05, 20_000);
         let mut rng = SplitMix64::seed_from_u64(7);
-        let mut acc = KinkAccumulator::new(P, n, KINK_THRESHOLD, 200).unwrap();
+        let mut acc = KinkAccumulator::new(&lattice(P, n), KINK_THRESHOLD, 200).unwrap();
         let mut total = 0usize;
         for _ in 0..frames {
             let mut first = (uniform(&mut rng) * P as f64) as i64;

@@ -17,44 +17,51 @@
 //! - [`stats`]: the statistics every estimator shares (means, blocks, jackknife,
 //!   least squares) and [`stats::Measured`], the one value with its standard error.
 //!
-//! Conventions (docs/model.md): a frame is a slice of (2N+1)·P positions, vertex (k, j) at index
-//! `k·P + j`; hinge sines come as `s2[n·P + j]`. Angles are in radians, lengths in d.
+//! Conventions (docs/model.md): a frame is a slice of a lattice's vertex positions, in
+//! vertex order ([`polytube_core::Lattice::vertex_count`] of them); hinge sines `s2` are
+//! one per hinge, by hinge index, as the force field gives them. Which vertices form
+//! vertex ring k and which hinges form hinge ring n is the lattice's to say
+//! ([`Lattice::ring`](polytube_core::Lattice::ring),
+//! [`Lattice::hinge_ring`](polytube_core::Lattice::hinge_ring)): every observable that
+//! needs it takes the [`polytube_core::Lattice`]. Angles are in radians, lengths in d.
 //!
 //! # Example: one pass over a trajectory, then the time-series estimates
 //!
 //! ```
 //! use polytube_analysis::observables::*;
+//! use polytube_core::{Lattice, ModelParams};
 //!
 //! # fn main() -> Result<()> {
-//! let shape = LatticeShape::new(13, 4)?;
+//! let lattice = Lattice::of(&ModelParams { n: 4, ..ModelParams::default() });
 //! let mut unwrap = PhaseUnwrapper::new();
 //! let mut phi = Vec::new(); // one f64 per frame: cheap to keep
-//! let mut curvature = CurvatureAccumulator::new(shape, 100)?;
-//! let mut deflection = DeflectionAccumulator::new(shape, 100)?;
-//! let mut stack = ConfostackAccumulator::new(shape, -0.589, 100)?;
+//! let mut curvature = CurvatureAccumulator::new(&lattice, 100)?;
+//! let mut deflection = DeflectionAccumulator::new(&lattice, 100)?;
+//! let mut stack = ConfostackAccumulator::new(&lattice, 100)?;
 //! # let frames: Vec<(Vec<[f64; 3]>, Vec<f64>)> = (0..3000)
 //! #     .map(|t| {
 //! #         let a = 0.01 * t as f64;
-//! #         let frame = (0..shape.rings())
-//! #             .flat_map(|k| (0..13).map(move |j| (k, j)))
-//! #             .map(|(k, j)| {
-//! #                 let r = shape.reference_position(k, j);
+//! #         let mut frame = lattice.reference.clone();
+//! #         for (k, ring) in lattice.rings_iter().enumerate() {
+//! #             for &v in ring {
 //! #                 let x = 0.01 * (k * k) as f64;
-//! #                 [r[0] + x * a.cos(), r[1] + x * a.sin(), r[2]]
-//! #             })
-//! #             .collect();
-//! #         let mut s2 = vec![0.0; shape.hinges()];
-//! #         s2[(t % 4) * 13 + t % 13] = -0.6;
+//! #                 let r = &mut frame[v as usize];
+//! #                 r[0] += x * a.cos();
+//! #                 r[1] += x * a.sin();
+//! #             }
+//! #         }
+//! #         let mut s2 = vec![0.0; lattice.hinge_count()];
+//! #         s2[lattice.hinge_ring(t % 4)[t % 13] as usize] = -0.6;
 //! #         (frame, s2)
 //! #     })
 //! #     .collect();
 //! for (frame, s2) in &frames {
-//!     // frame: &[[f64; 3]] of (2N+1)·P positions; s2: the N·P hinge sines.
-//!     let c = centerline(frame, &shape)?;
+//!     // frame: &[[f64; 3]], the lattice's vertices; s2: its hinge sines.
+//!     let c = centerline(frame, &lattice)?;
 //!     phi.push(unwrap.push(end_point(&c)?.phi));
 //!     curvature.push(&c)?;
 //!     deflection.push(&c)?;
-//!     stack.push(s2)?;
+//!     stack.push(&classify_rings(s2, &lattice, -0.589)?)?;
 //! }
 //! let kappa = curvature.summary()?; // mean κ ± block SE
 //! let diffusion = angular_diffusion(&[&phi[..]], &DiffusionOptions { dt: 0.1, ..Default::default() })?;
@@ -97,27 +104,18 @@ pub use diffusion::{
 };
 pub use geometry::{
     arc_curvature, centerline, comoving, end_point, unwrap_phase, ArcFit, CurvatureAccumulator,
-    CurvatureSummary, DeflectionAccumulator, DeflectionProfile, EndPoint, LatticeShape,
-    PhaseUnwrapper,
+    CurvatureSummary, DeflectionAccumulator, DeflectionProfile, EndPoint, PhaseUnwrapper,
 };
 pub use kinks::{
     check_threshold, confostack_kinks, weighted_orientations, FrameKinks, Kink, KinkAccumulator,
     KinkOrientation, KinkSummary, KINK_THRESHOLD,
 };
 
-/// Errors of the observables: bad shapes, too little data, invalid parameters.
+/// Errors of the observables: wrong lengths, too little data, invalid parameters.
 ///
 /// No function of this module panics on data; every such case lands here.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ObservablesError {
-    /// The lattice dimensions are out of range (P ≥ 5, N ≥ 1).
-    #[error("invalid lattice: P = {p}, N = {n_sections} (need P >= 5 and N >= 1)")]
-    InvalidLattice {
-        /// Number of protofilaments given.
-        p: usize,
-        /// Number of sections given.
-        n_sections: usize,
-    },
     /// A slice has the wrong length for the lattice.
     #[error("{what} has {got} entries, expected {expected}")]
     WrongLength {

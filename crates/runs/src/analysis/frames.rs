@@ -7,9 +7,9 @@ use super::{input_err, KINK_TRACK_FRAMES, KYMOGRAPH_COLUMNS};
 use anyhow::Result;
 use polytube_analysis::observables::stats::{wrap_angle, BlockedStats};
 use polytube_analysis::observables::{
-    centerline, end_point, twist, weighted_orientations, BarrierEstimate, ConfoplexKind,
-    ConfostackAccumulator, CurvatureAccumulator, DeflectionAccumulator, Handedness,
-    KinkAccumulator, KinkOrientation, LatticeShape, TRANSITION_HALF_WIDTH,
+    centerline, classify_rings, end_point, twist, weighted_orientations, BarrierEstimate,
+    ConfoplexKind, ConfostackAccumulator, CurvatureAccumulator, DeflectionAccumulator, Handedness,
+    KinkAccumulator, KinkOrientation, TRANSITION_HALF_WIDTH,
 };
 use polytube_core::ForceField;
 
@@ -36,7 +36,8 @@ impl KymoAcc {
         }
     }
 
-    pub(super) fn push(&mut self, t: f64, values: &[f64]) {
+    /// Adds one frame's values, row after row.
+    pub(super) fn push(&mut self, t: f64, values: impl Iterator<Item = f64>) {
         self.t_first.get_or_insert(t);
         self.frames += 1;
         if self.counts.last().is_none_or(|&c| c >= self.per_col) {
@@ -88,7 +89,7 @@ impl KymoAcc {
 
 /// Everything the frame pass accumulates.
 pub(super) struct FramePass {
-    pub(super) shape: LatticeShape,
+    /// The model's force field, and with it its lattice.
     pub(super) ff: ForceField,
     pub(super) curvature: CurvatureAccumulator,
     pub(super) deflection_all: DeflectionAccumulator,
@@ -129,8 +130,8 @@ impl FramePass {
         barrier: Option<&BarrierEstimate>,
         origin: &str,
     ) -> Result<()> {
-        let c =
-            centerline(positions, &self.shape).map_err(|e| input_err(format!("{origin}: {e}")))?;
+        let lattice = self.ff.lattice();
+        let c = centerline(positions, lattice).map_err(|e| input_err(format!("{origin}: {e}")))?;
         let e = end_point(&c).map_err(|e| input_err(format!("{origin}: {e}")))?;
         let phi = match phi_ref {
             Some(r) => r + wrap_angle(e.phi - r),
@@ -156,14 +157,14 @@ impl FramePass {
             });
         }
         let s2 = self.ff.hinge_sines(positions);
-        if let Some(stack) = &mut self.stack {
-            let rings = stack
-                .push(&s2)
+        if let (Some(stack), Some(sc)) = (&mut self.stack, self.s_curved) {
+            let rings = classify_rings(&s2, lattice, sc)
+                .and_then(|rings| stack.push(&rings).map(|()| rings))
                 .map_err(|e| input_err(format!("{origin}: hinge sines: {e}")))?;
             let weighted;
             let kink_rings = match (self.kink_orientation, self.s_curved) {
                 (KinkOrientation::Weighted, Some(sc)) => {
-                    weighted = weighted_orientations(&rings, &s2, &self.shape, sc)
+                    weighted = weighted_orientations(&rings, &s2, lattice, sc)
                         .map_err(|e| input_err(format!("{origin}: kinks: {e}")))?;
                     &weighted
                 }
@@ -217,7 +218,8 @@ impl FramePass {
             }
         }
         if let Some(k) = &mut self.kymo {
-            k.push(t, &s2);
+            // Row n·P + j: hinge j of hinge ring n.
+            k.push(t, lattice.hinge_rings().flatten().map(|&h| s2[h as usize]));
         }
         if replica == 0 {
             self.first_replica_frames += 1;
@@ -238,7 +240,7 @@ mod tests {
         let mut k = KymoAcc::new(rows);
         let n = 2 * KYMOGRAPH_COLUMNS + 7;
         for f in 0..n {
-            k.push(f as f64, &[f as f64, 1.0, -(f as f64)]);
+            k.push(f as f64, [f as f64, 1.0, -(f as f64)].into_iter());
         }
         let m = k.finish(1.0).unwrap();
         assert!(m.cols <= KYMOGRAPH_COLUMNS && m.cols > KYMOGRAPH_COLUMNS / 2);

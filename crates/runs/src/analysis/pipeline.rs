@@ -19,8 +19,7 @@ use polytube_analysis::observables::stats::BlockedStats;
 use polytube_analysis::observables::{
     angular_diffusion, barrier_from_series, log_lag_grid, msd_at_lags, BarrierEstimate,
     BarrierOptions, ConfostackAccumulator, CurvatureAccumulator, DeflectionAccumulator,
-    DeflectionProfile, DiffusionEstimate, DiffusionOptions, KinkAccumulator, LatticeShape,
-    TRANSITION_HALF_WIDTH,
+    DeflectionProfile, DiffusionEstimate, DiffusionOptions, KinkAccumulator, TRANSITION_HALF_WIDTH,
 };
 use polytube_analysis::theory::kink_deflection;
 use polytube_core::ForceField;
@@ -38,6 +37,11 @@ const DEFLECTION_SE: &str = "SE(<y^2>)/(2 sqrt<y^2>), SE(<y^2>) from batch means
                              of consecutive frames (all frames) and of consecutive transition \
                              frames (transition states), about 10 blocks per replica each";
 
+/// The period 2π/P of the lattice in the azimuth.
+fn period(p: usize) -> f64 {
+    std::f64::consts::TAU / p as f64
+}
+
 /// What every step needs from the configuration.
 struct Setup<'a> {
     model: &'a polytube_core::ModelParams,
@@ -47,7 +51,8 @@ struct Setup<'a> {
     sample_dt: f64,
     frame_dt: Option<f64>,
     kt: f64,
-    shape: LatticeShape,
+    /// The model's force field, and with it its lattice.
+    ff: ForceField,
     s_curved: Option<f64>,
 }
 
@@ -156,7 +161,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
             .map(|s| (s.phi.as_slice(), s.energy.as_slice()))
             .collect(),
         p: model.p,
-        period: setup.shape.period(),
+        period: period(model.p),
         sample_dt: setup.sample_dt,
         phase_min: barrier.as_ref().map(|b| b.phase_min.value),
         diffusion: diffusion_report.as_ref(),
@@ -230,7 +235,7 @@ fn setup<'a>(set: &'a RunSet, opts: &AnalysisOptions, notes: &mut Notes) -> Resu
         );
     }
     let kt = dynamics.t;
-    let shape = LatticeShape::new(model.p, model.n).map_err(|e| input_err(e.to_string()))?;
+    let ff = ForceField::new(model).map_err(|e| input_err(e.to_string()))?;
     let s_curved = polytube_core::ground_state::curved_minimum(model.a, model.b, model.c);
     if opts.skip.is_none() {
         notes.miss(
@@ -265,7 +270,7 @@ fn setup<'a>(set: &'a RunSet, opts: &AnalysisOptions, notes: &mut Notes) -> Resu
         sample_dt,
         frame_dt,
         kt,
-        shape,
+        ff,
         s_curved,
     })
 }
@@ -489,7 +494,7 @@ fn barrier(
     notes: &mut Notes,
 ) -> (Option<BarrierEstimate>, Option<BarrierReport>) {
     let kt = setup.kt;
-    let period = setup.shape.period();
+    let period = period(setup.model.p);
     plots.histogram = vec![0; opts.bins];
     for s in phis {
         for &p in s.iter() {
@@ -569,7 +574,8 @@ fn frame_pass(
     plots: &mut PlotData,
     notes: &mut Notes,
 ) -> Result<(FramePass, FrameBlocks)> {
-    let (model, shape, s_curved) = (setup.model, setup.shape, setup.s_curved);
+    let (model, s_curved) = (setup.model, setup.s_curved);
+    let lattice = setup.ff.lattice();
     let (ts_every, traj_every) = (setup.ts_every, setup.traj_every);
     let frames_est = rows
         .series
@@ -591,27 +597,24 @@ fn frame_pass(
         ((frames_est as f64 * ts_fraction / BLOCKS_PER_REPLICA as f64).round() as usize).max(1);
     let block_err = |e: polytube_analysis::observables::ObservablesError| input_err(e.to_string());
     let mut pass = FramePass {
-        shape,
-        ff: ForceField::new(model).map_err(|e| input_err(e.to_string()))?,
-        curvature: CurvatureAccumulator::new(shape, frame_block).map_err(block_err)?,
-        deflection_all: DeflectionAccumulator::new(shape, frame_block).map_err(block_err)?,
-        deflection_ts: DeflectionAccumulator::new(shape, transition_block).map_err(block_err)?,
+        ff: setup.ff.clone(),
+        curvature: CurvatureAccumulator::new(lattice, frame_block).map_err(block_err)?,
+        deflection_all: DeflectionAccumulator::new(lattice, frame_block).map_err(block_err)?,
+        deflection_ts: DeflectionAccumulator::new(lattice, transition_block).map_err(block_err)?,
         stack: match s_curved {
-            Some(sc) => {
-                Some(ConfostackAccumulator::new(shape, sc, frame_block).map_err(block_err)?)
-            }
+            Some(_) => Some(ConfostackAccumulator::new(lattice, frame_block).map_err(block_err)?),
             None => None,
         },
         kinks_all: match s_curved {
             Some(_) => Some(
-                KinkAccumulator::new(model.p, model.n, opts.kink_threshold, frame_block)
+                KinkAccumulator::new(lattice, opts.kink_threshold, frame_block)
                     .map_err(block_err)?,
             ),
             None => None,
         },
         kinks_ts: match s_curved {
             Some(_) => Some(
-                KinkAccumulator::new(model.p, model.n, opts.kink_threshold, transition_block)
+                KinkAccumulator::new(lattice, opts.kink_threshold, transition_block)
                     .map_err(block_err)?,
             ),
             None => None,
@@ -642,7 +645,7 @@ fn frame_pass(
             continue;
         }
         if i == 0 {
-            pass.kymo = Some(KymoAcc::new(shape.hinges()));
+            pass.kymo = Some(KymoAcc::new(lattice.hinge_count()));
         } else if let Some(k) = pass.kymo.take() {
             // The kymograph shows the first replica only.
             plots.kymograph = k.finish(setup.frame_dt.unwrap_or(1.0));

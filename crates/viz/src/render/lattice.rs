@@ -3,8 +3,8 @@
 
 use super::*;
 
+use polytube_analysis::observables::centerline;
 use polytube_core::ForceField;
-use polytube_runs::rundir::centerline;
 
 /// What a picture of one lattice frame draws, computed from its positions: the per-vertex
 /// hinge sines, one mesh's triangles, the B1, B2 and B3 edges (the diagonals left out, so
@@ -20,10 +20,9 @@ pub struct LatticeDrawing {
 
 impl LatticeDrawing {
     /// The drawing of positions `x` of `ff`'s lattice with its first `clamp_rings` rings
-    /// clamped.
+    /// clamped; `x` must hold the lattice's vertices.
     pub fn new(ff: &ForceField, clamp_rings: usize, x: &[[f64; 3]]) -> LatticeDrawing {
         let lattice = ff.lattice();
-        let p = lattice.p;
         LatticeDrawing {
             s2: ff.vertex_hinge_sines(&ff.hinge_sines(x)),
             triangles: lattice.display_triangles(),
@@ -34,8 +33,8 @@ impl LatticeDrawing {
                 .chain(&lattice.b3)
                 .map(|e| [e[0] as usize, e[1] as usize])
                 .collect(),
-            clamped: (0..clamp_rings * p).collect(),
-            line: centerline(x, p),
+            clamped: (0..lattice.clamped(clamp_rings)).collect(),
+            line: centerline(x, lattice).expect("positions of the lattice's vertices"),
         }
     }
 
