@@ -47,19 +47,18 @@ fn main() -> anyhow::Result<()> {
     let config = RunConfig::from_str(CONFIG, "the example's configuration")?;
     let (model, dynamics) = (&config.model, &config.dynamics);
     let mut sim = Simulation::new(model, dynamics, 0, None)?;
-    let p = model.p;
 
-    // The observer: the end of the centerline is the mean of the last vertex ring; its
+    // The observer: the end of the centerline is the mean of the end ring's vertices; its
     // azimuth φ = atan2(Y, X), unwrapped in time.
     let mut unwrap = PhaseUnwrapper::new();
     let mut phi = Vec::new();
     let azimuth = every(EVERY, |frame: &Frame| {
         let x = frame.positions();
-        let last = &x[x.len() - p..];
-        let (sx, sy) = last
-            .iter()
-            .fold((0.0, 0.0), |(a, b), v| (a + v[0], b + v[1]));
-        let (ex, ey) = (sx / p as f64, sy / p as f64);
+        let end = frame.force_field().lattice().end_ring();
+        let (sx, sy) = end.iter().fold((0.0, 0.0), |(a, b), &v| {
+            (a + x[v as usize][0], b + x[v as usize][1])
+        });
+        let (ex, ey) = (sx / end.len() as f64, sy / end.len() as f64);
         phi.push(unwrap.push(ey.atan2(ex)));
         Ok::<_, anyhow::Error>(Flow::Continue)
     });
@@ -79,7 +78,7 @@ fn main() -> anyhow::Result<()> {
     let kt = dynamics.t;
     let opts = BarrierOptions {
         block_len: phi.len() / 10,
-        ..BarrierOptions::new(p, kt)
+        ..BarrierOptions::new(model.p, kt)
     };
     let v = barrier_from_series(&[phi], opts)?;
     println!(

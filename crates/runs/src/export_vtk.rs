@@ -7,11 +7,12 @@
 //! clamped vertex). Cells: the triangles of one mesh (the rising one for the crossed
 //! split, as in a picture), with cell data `s2` and `curved` (0 straight, 1 curved: nearer
 //! the curved minimum than 0, as in docs/model.md) of the hinge the triangle's square
-//! belongs to. Square (k, j), between rings k and k+1 and columns j and j+1, belongs to
-//! dimer k/2 and touches exactly one hinge: the hinge (k/2, j) of the same column, its top
-//! edge for even k and its bottom edge for odd k. Both triangles of the square take that
-//! hinge's values. Frames are read and written one at a time, so a long trajectory is
-//! never held in memory.
+//! belongs to, [`Lattice::display_triangle_hinges`]: the square of a dimer's lower half
+//! has the dimer's hinge as its top edge, the upper half's as its bottom edge, and both
+//! triangles of a square take that hinge's values. Frames are read and written one at a
+//! time, so a long trajectory is never held in memory.
+//!
+//! [`Lattice::display_triangle_hinges`]: polytube_core::Lattice::display_triangle_hinges
 
 use anyhow::{Context, Result};
 use polytube_core::energy::ForceField;
@@ -59,17 +60,6 @@ impl ExportJob {
     pub fn collection(&self) -> PathBuf {
         self.out.join("trajectory.pvd")
     }
-}
-
-/// The hinge index `n·P + j` of each display triangle (see the module docs).
-pub fn triangle_hinges(p: usize, triangles: usize) -> Vec<usize> {
-    (0..triangles)
-        .map(|t| {
-            let square = t / 2;
-            let (k, j) = (square / p, square % p);
-            (k / 2) * p + j
-        })
-        .collect()
 }
 
 fn vtk_error(e: VtkError) -> anyhow::Error {
@@ -172,17 +162,14 @@ fn write_vtk_frames(
     let model = &config.model;
     let ff = ForceField::new(model).map_err(|e| InputError::new(e.to_string()))?;
     let lattice = ff.lattice();
-    let p = lattice.p;
     let triangles = lattice.display_triangles();
-    // Each display triangle lies in square t/2 = k·P + j (the vertex order of
-    // docs/model.md).
-    debug_assert_eq!(triangles.len(), 4 * lattice.n * p);
-    let hinge_of = triangle_hinges(p, triangles.len());
+    let hinge_of = lattice.display_triangle_hinges();
     let prm = ff.params();
     let sc = curved_minimum(prm.a, prm.b, prm.c);
-    let clamped: Vec<i32> = (0..lattice.vertex_count())
-        .map(|i| i32::from(i < config.dynamics.clamp_rings * p))
-        .collect();
+    let mut clamped = vec![0i32; lattice.vertex_count()];
+    for v in 0..lattice.clamped(config.dynamics.clamp_rings) {
+        clamped[v] = 1;
+    }
     let mut series = Series::new(dir, "trajectory", encoding).map_err(vtk_error)?;
     let expected = ExpectedCount::for_model(model);
     let vertices = expected.vertices;
@@ -296,39 +283,4 @@ pub fn plan(dir: &Path, out: Option<&Path>) -> Result<ExportPlan> {
         .into());
     }
     Ok(ExportPlan { config, jobs })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use polytube_core::lattice::Lattice;
-    use polytube_core::params::Diagonals;
-
-    /// The hinge a triangle is given is an edge of its square (the shared hinge edge).
-    #[test]
-    fn each_triangle_touches_its_hinge() {
-        for diag in [Diagonals::Crossed, Diagonals::Zigzag, Diagonals::Uniform] {
-            let (p, n) = (5, 3);
-            let lat = Lattice::new(p, n, diag);
-            let tris = lat.display_triangles();
-            for (t, h) in triangle_hinges(p, tris.len()).into_iter().enumerate() {
-                let e = lat.b2[h];
-                // Both hinge vertices are corners of the square the triangle lies in.
-                let square = t / 2;
-                let (k, j) = (square / p, square % p);
-                let corners = [
-                    lat.vertex(k, j),
-                    lat.vertex(k, j + 1),
-                    lat.vertex(k + 1, j),
-                    lat.vertex(k + 1, j + 1),
-                ];
-                for v in e {
-                    assert!(corners.contains(&(v as usize)), "{diag:?} t {t} h {h}");
-                }
-                for v in tris[t] {
-                    assert!(corners.contains(&v), "{diag:?}: triangle {t} not in square");
-                }
-            }
-        }
-    }
 }

@@ -78,9 +78,7 @@ pub fn bias_of(config: &RunConfig) -> Result<Option<Umbrella>, InputError> {
     let Some(b) = &config.bias else {
         return Ok(None);
     };
-    let m = &config.model;
-    let lat = Lattice::new(m.p, m.n, m.diagonals);
-    Umbrella::new(b, &lat).map_err(|e| InputError::new(e.to_string()))
+    Umbrella::new(b, &Lattice::of(&config.model)).map_err(|e| InputError::new(e.to_string()))
 }
 
 /// Appends the `bias` column to a time-series header (which ends in a newline).

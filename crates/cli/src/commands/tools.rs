@@ -154,7 +154,7 @@ pub fn minimize_cmd(args: &MinimizeArgs) -> Result<()> {
         Some(p) => read_positions(p, args.frame, &cfg.model)?,
         None => ff.lattice().reference.clone(),
     };
-    let fixed = cfg.dynamics.clamp_rings * cfg.model.p;
+    let fixed = ff.lattice().clamped(cfg.dynamics.clamp_rings);
     // Progress on a terminal: every 2 s the iteration and the largest force.
     let tty = std::io::stderr().is_terminal();
     let start = std::time::Instant::now();
@@ -267,7 +267,7 @@ pub fn ground_state(args: &GroundStateArgs) -> Result<()> {
             &dir.join("best.xyz"),
             &ff,
             &gs.best().positions,
-            opts.clamp_rings * cfg.model.p,
+            ff.lattice().clamped(opts.clamp_rings),
         )?;
         write_atomic(
             &dir.join("candidates.json"),

@@ -1,26 +1,17 @@
 use super::*;
+use polytube_core::{Diagonals, Lattice, ModelParams};
 use std::f64::consts::PI;
 
-/// The reference cylinder: P columns, `rings` rings, vertex (k, j) at index k·P + j.
-fn cylinder(p: usize, rings: usize) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
-    let r = 1.0 / (2.0 * (PI / p as f64).sin());
-    let mut pos = Vec::new();
-    for k in 0..rings {
-        for j in 0..p {
-            let th = 2.0 * PI * j as f64 / p as f64;
-            pos.push([r * th.cos(), r * th.sin(), k as f64]);
-        }
-    }
-    let mut tris = Vec::new();
-    for k in 0..rings - 1 {
-        for j in 0..p {
-            let (a, b) = (k * p + j, k * p + (j + 1) % p);
-            let (c, d) = ((k + 1) * p + (j + 1) % p, (k + 1) * p + j);
-            tris.push([a, b, c]);
-            tris.push([a, c, d]);
-        }
-    }
-    (pos, tris)
+/// The reference cylinder of P columns and N sections (2N + 1 rings): its positions and
+/// the triangles of the uniform split (every square split rising).
+fn cylinder(p: usize, n: usize) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
+    let lattice = Lattice::of(&ModelParams {
+        p,
+        n,
+        diagonals: Diagonals::Uniform,
+        ..ModelParams::default()
+    });
+    (lattice.reference.clone(), lattice.display_triangles())
 }
 
 fn plain(width: u32, height: u32) -> RenderOptions {
@@ -46,7 +37,7 @@ fn is_background(c: Rgb) -> bool {
 
 #[test]
 fn cylinder_fills_a_symmetric_box() {
-    let (pos, tris) = cylinder(13, 9);
+    let (pos, tris) = cylinder(13, 4);
     let scalar = vec![0.0; pos.len()];
     let scene = Scene {
         positions: &pos,
@@ -99,11 +90,13 @@ fn cylinder_fills_a_symmetric_box() {
 
 #[test]
 fn colours_follow_the_scalar_and_clamping() {
-    let (pos, tris) = cylinder(13, 9);
-    let scalar: Vec<f64> = (0..pos.len())
-        .map(|i| if i / 13 >= 4 { 1.0 } else { -1.0 })
+    let (pos, tris) = cylinder(13, 4);
+    // Upper half red (s2 = +1), lower half blue (−1), rings 0 and 1 (z < 2) clamped.
+    let scalar: Vec<f64> = pos
+        .iter()
+        .map(|x| if x[2] >= 4.0 { 1.0 } else { -1.0 })
         .collect();
-    let clamped: Vec<usize> = (0..26).collect();
+    let clamped: Vec<usize> = (0..pos.len()).filter(|&i| pos[i][2] < 2.0).collect();
     let scene = Scene {
         positions: &pos,
         triangles: &tris,
@@ -164,7 +157,7 @@ fn z_buffer_keeps_the_nearest_surface() {
 
 #[test]
 fn hidden_edges_stay_hidden() {
-    let (pos, tris) = cylinder(13, 9);
+    let (pos, tris) = cylinder(13, 4);
     let scene = Scene {
         positions: &pos,
         triangles: &tris,
@@ -225,7 +218,7 @@ fn hidden_edges_stay_hidden() {
 
 #[test]
 fn writes_a_png_of_the_right_size() {
-    let (pos, tris) = cylinder(13, 9);
+    let (pos, tris) = cylinder(13, 4);
     let scalar: Vec<f64> = (0..pos.len())
         .map(|i| ((i % 13) as f64 - 6.0) / 6.0)
         .collect();
@@ -261,7 +254,7 @@ fn colour_bar_ticks() {
 
 #[test]
 fn bad_input_is_an_error() {
-    let (pos, tris) = cylinder(5, 3);
+    let (pos, tris) = cylinder(5, 1);
     let ok = Scene {
         positions: &pos,
         triangles: &tris,
@@ -365,7 +358,7 @@ fn bad_input_is_an_error() {
 
 #[test]
 fn fixed_framing_is_independent_of_the_data() {
-    let (pos, tris) = cylinder(13, 9);
+    let (pos, tris) = cylinder(13, 4);
     let opts = RenderOptions {
         framing: Framing::Fixed {
             center: [0.0, 0.0, 4.0],
@@ -402,4 +395,48 @@ fn fixed_framing_is_independent_of_the_data() {
         .filter(|&y| !is_background(a.pixel(100, y).unwrap()))
         .count();
     assert!((78..=82).contains(&rows), "{rows}");
+}
+
+/// A drawing of a lattice frame takes its vertex sets from the lattice: the clamped
+/// vertices are those of the first rings, `ring(k)`, the centerline is each ring's mean,
+/// and the triangles are the lattice's display triangles.
+#[test]
+fn a_lattice_drawing_takes_its_rings_from_the_lattice() {
+    for (p, n, clamp) in [(5, 2, 2), (13, 3, 1), (7, 1, 0)] {
+        let model = ModelParams {
+            p,
+            n,
+            ..ModelParams::default()
+        };
+        let ff = polytube_core::ForceField::new(&model).unwrap();
+        let lattice = ff.lattice();
+        // A bent, twisted frame: every vertex moved by its own amount.
+        let x: Vec<[f64; 3]> = lattice
+            .reference
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let w = 0.01 * ((i * 37) % 11) as f64;
+                [r[0] + 0.02 * r[2] * r[2] + w, r[1] - w, r[2] + 0.5 * w]
+            })
+            .collect();
+        let drawing = LatticeDrawing::new(&ff, clamp, &x);
+        let scene = drawing.scene(&x);
+        let mut want: Vec<usize> = (0..clamp)
+            .flat_map(|k| lattice.ring(k).iter().map(|&v| v as usize))
+            .collect();
+        want.sort_unstable();
+        let mut got = scene.clamped.to_vec();
+        got.sort_unstable();
+        assert_eq!(got, want);
+        assert_eq!(scene.triangles, lattice.display_triangles().as_slice());
+        assert_eq!(scene.centerline.len(), lattice.rings());
+        for (k, c) in scene.centerline.iter().enumerate() {
+            let ring = lattice.ring(k);
+            for a in 0..3 {
+                let mean = ring.iter().map(|&v| x[v as usize][a]).sum::<f64>() / ring.len() as f64;
+                assert!((c[a] - mean).abs() < 1e-12, "P {p}: ring {k}");
+            }
+        }
+    }
 }
