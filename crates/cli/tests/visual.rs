@@ -1,10 +1,12 @@
 //! `polytube render`, `polytube movie` and `polytube export-vtk` end to end on a short run: the PNG has the
 //! requested size and shows the tube (decoded here, with a small inflater), and the VTK
-//! series has the right frames, listed in the `.pvd`, with counts that match the lattice.
+//! series has the right frames, listed in the `.pvd`, with the lattice's vertex sets and
+//! each triangle's hinge.
 
 mod common;
 use common::{ok, polytube, s};
 
+use polytube_core::ground_state::{curved_minimum, is_curved};
 use std::path::Path;
 
 /// A short clamped run, P = 13, N = 3: 7 rings, 91 vertices, 4 frames (steps 0 … 300).
@@ -405,6 +407,10 @@ fn export_vtk_writes_the_series() {
         "{pvd}"
     );
     let (vertices, triangles) = (7 * 13, 4 * 3 * 13);
+    let config = polytube_io::config::RunConfig::from_file(run.join("config.toml")).unwrap();
+    let ff = polytube_core::ForceField::new(&config.model).unwrap();
+    let lattice = ff.lattice();
+    let sc = curved_minimum(config.model.a, config.model.b, config.model.c);
     for f in &vtp {
         let xml = std::fs::read_to_string(out_dir.join(f)).unwrap();
         assert_eq!(attr(&xml, "NumberOfPoints"), vertices.to_string());
@@ -416,15 +422,32 @@ fn export_vtk_writes_the_series() {
         let state = array_values(&xml, "CellData", "curved");
         assert_eq!((cs.len(), state.len()), (triangles, triangles));
         assert!(state.iter().all(|&v| v == 0.0 || v == 1.0));
-        // Both triangles of a square carry the same hinge.
-        for pair in cs.chunks(2) {
-            assert_eq!(pair[0], pair[1]);
+        // Every vertex set comes from the lattice's tables: the clamped vertices are those
+        // of rings 0 and 1, the triangles the display triangles, and each triangle carries
+        // the sine and state of its square's hinge, computed again from the points.
+        let points = array_values(&xml, "Points", "Points");
+        assert_eq!(points.len(), 3 * vertices);
+        let x: Vec<[f64; 3]> = points.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let mut want_clamped = vec![0.0; vertices];
+        for k in 0..2 {
+            for &v in lattice.ring(k) {
+                want_clamped[v as usize] = 1.0;
+            }
         }
-        assert_eq!(array_values(&xml, "Points", "Points").len(), 3 * vertices);
-        assert_eq!(
-            array_values(&xml, "Polys", "connectivity").len(),
-            3 * triangles
-        );
+        assert_eq!(clamped, want_clamped);
+        let connectivity = array_values(&xml, "Polys", "connectivity");
+        let display: Vec<f64> = lattice
+            .display_triangles()
+            .iter()
+            .flatten()
+            .map(|&v| v as f64)
+            .collect();
+        assert_eq!(connectivity, display);
+        let hs = ff.hinge_sines(&x);
+        for (t, &h) in lattice.display_triangle_hinges().iter().enumerate() {
+            assert_eq!(cs[t], hs[h], "triangle {t}");
+            assert_eq!(state[t], f64::from(u8::from(is_curved(hs[h], sc))));
+        }
     }
     // Not a run directory: one line, status 2.
     let o = polytube(&["export-vtk", &s(d.path())]);
