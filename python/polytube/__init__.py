@@ -8,8 +8,12 @@ as the ``polytube`` command-line program, bit for bit.
   and its energy: ``energy(x)`` by term, ``forces(x)``, ``hinge_sines(x)`` and the index
   maps (``ring``, ``protofilament``, ``hinge_vertices``, ...).
 - :class:`Simulation`: one replica's Langevin run (``[dynamics]`` keywords), stepped with
-  the GIL released and interruptible by Ctrl-C; ``run(n, every=k, callback=f)``,
-  ``checkpoint()`` / ``Simulation.restore(data)``.
+  the GIL released and interruptible by Ctrl-C; ``run(n, reporters=[...])`` (or
+  ``sim.reporters``), ``run(n, every=k, callback=f)``, ``checkpoint()`` /
+  ``Simulation.restore(data)``.
+- Reporters (:class:`Reporter`, the protocol): :class:`RunReporter` writes the run
+  directory ``polytube run`` writes, byte for byte; :class:`ProgressReporter` shows
+  progress (tqdm when installed).
 - :class:`Ensemble`: replicas in SIMD lanes, replica ``r`` equal to
   ``Simulation(..., replica=r)`` bit for bit.
 - :class:`Config`: a run configuration (``[model]``, ``[dynamics]``, ``[output]``)
@@ -42,6 +46,7 @@ from ._polytube import (
     Simulation,
     __version__,
 )
+from ._reporters import ProgressReporter, Reporter, RunReporter, TemperatureRamp
 from ._runs import Run, open_run, resume, run
 
 __all__ = [
@@ -53,8 +58,12 @@ __all__ = [
     "Ensemble",
     "Model",
     "PolytubeError",
+    "ProgressReporter",
+    "Reporter",
     "Run",
+    "RunReporter",
     "Simulation",
+    "TemperatureRamp",
     "__version__",
     "analyze",
     "open_run",

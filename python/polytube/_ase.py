@@ -25,8 +25,9 @@ def to_ase(
     which ASE would read as boron and carbon, with their masses). ``atoms.arrays["s2"]``
     is the per-vertex hinge sine: ``s2`` when given, else computed from the positions with
     ``model`` (:meth:`Model.vertex_hinge_sines`, as the trajectories' ``s2`` column).
-    With ``clamp_rings``, ``atoms.arrays["clamped"]`` marks the first ``clamp_rings``·P
-    vertices; ``time`` (τ) and ``step`` go into ``atoms.info`` as ``Time`` and ``Step``.
+    With ``clamp_rings``, ``atoms.arrays["clamped"]`` marks the clamped vertices (the
+    first ``model.clamped(clamp_rings)`` in vertex order); ``time`` (τ) and ``step`` go
+    into ``atoms.info`` as ``Time`` and ``Step``.
     No periodic box. Raises ``ImportError`` when ASE is not installed.
     """
     try:
@@ -51,7 +52,7 @@ def to_ase(
     if clamp_rings is not None:
         if model is None:
             raise PolytubeError("clamp_rings needs the model (for P)")
-        atoms.arrays["clamped"] = np.arange(n) < clamp_rings * model.P
+        atoms.arrays["clamped"] = np.arange(n) < model.clamped(clamp_rings)
     if time is not None:
         atoms.info["Time"] = float(time)
     if step is not None:

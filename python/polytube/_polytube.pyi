@@ -1,5 +1,6 @@
 """Type stubs of the extension module `polytube._polytube` (crates/python)."""
 
+import os
 from collections.abc import Callable, Sequence
 from typing import Any, Literal
 
@@ -147,6 +148,8 @@ class Model:
         """Vertex indices of ring ``k``, ``(P,)``."""
     def protofilament(self, j: int) -> I64:
         """Vertex indices of column ``j``, ring 0 up, ``(2N+1,)``."""
+    def clamped(self, clamp_rings: int) -> int:
+        """How many vertices ``clamp_rings`` clamped rings hold (the first in vertex order)."""
     def hinge_vertices(self, n: int, j: int) -> tuple[int, int]:
         """The two vertices of hinge ``(n, j)``."""
     def hinges(self) -> I64:
@@ -186,9 +189,22 @@ class Simulation:
         n: int | None = None,
         every: int | None = None,
         callback: Callable[[int, Simulation], Any] | None = None,
+        reporters: Sequence[Any] | None = None,
     ) -> int:
-        """Advances ``n`` steps (default: up to ``steps``), calling ``callback(step, sim)``
-        at every multiple of ``every``; ``False`` from it stops. Returns the steps taken."""
+        """Advances ``n`` steps (default: up to ``steps``), reporting to ``sim.reporters``
+        and ``reporters`` (the protocol of ``polytube.Reporter``) and calling
+        ``callback(step, sim)`` at every multiple of ``every``; ``False`` from it stops.
+        Returns the steps taken."""
+    @property
+    def reporters(self) -> list[Any]:
+        """The reporters every ``run`` and ``step`` call reports to (a list)."""
+    @reporters.setter
+    def reporters(self, reporters: Sequence[Any]) -> None: ...
+    @property
+    def T(self) -> float:
+        """The bath temperature; settable (checked as ``dynamics.T``)."""
+    @T.setter
+    def T(self, value: float) -> None: ...
     @property
     def model(self) -> Model: ...
     @property
@@ -206,11 +222,18 @@ class Simulation:
     def free_start(self) -> int:
         """clamp_rings·P: the vertices before it never move."""
     @property
-    def positions(self) -> F64: ...
+    def positions(self) -> F64:
+        """``(n_vertices, 3)``, a read-only copy; settable (finite, clamped rows kept)."""
+    @positions.setter
+    def positions(self, x: ArrayLike) -> None: ...
     @property
-    def velocities(self) -> F64: ...
+    def velocities(self) -> F64:
+        """``(n_vertices, 3)``, a read-only copy; settable (finite, clamped rows kept)."""
+    @velocities.setter
+    def velocities(self, v: ArrayLike) -> None: ...
     @property
-    def forces(self) -> F64: ...
+    def forces(self) -> F64:
+        """``(n_vertices, 3)``, a read-only copy."""
     @property
     def bias_energy(self) -> float | None:
         """The energy of the ``[bias]`` on φ, or ``None`` without one."""
@@ -259,7 +282,17 @@ class Ensemble:
         n: int | None = None,
         every: int | None = None,
         callback: Callable[[int, Ensemble], Any] | None = None,
+        reporters: Sequence[Any] | None = None,
     ) -> int: ...
+    @property
+    def reporters(self) -> list[Any]: ...
+    @reporters.setter
+    def reporters(self, reporters: Sequence[Any]) -> None: ...
+    @property
+    def T(self) -> F64:
+        """Each replica's bath temperature, ``(R,)``; settable (one value or one each)."""
+    @T.setter
+    def T(self, value: float | Sequence[float]) -> None: ...
     def __len__(self) -> int: ...
     @property
     def model(self) -> Model: ...
@@ -283,9 +316,14 @@ class Ensemble:
     def simd(self, name: Simd) -> None: ...
     @property
     def positions(self) -> F64:
-        """``(R, n_vertices, 3)``."""
+        """``(R, n_vertices, 3)``, a read-only copy; settable."""
+    @positions.setter
+    def positions(self, x: ArrayLike) -> None: ...
     @property
-    def velocities(self) -> F64: ...
+    def velocities(self) -> F64:
+        """``(R, n_vertices, 3)``, a read-only copy; settable."""
+    @velocities.setter
+    def velocities(self, v: ArrayLike) -> None: ...
     @property
     def forces(self) -> F64: ...
     def energies(self) -> dict[str, F64]:
@@ -329,6 +367,36 @@ class Config:
         """Preset name → one-line description."""
     def __getitem__(self, key: str) -> Any: ...
     def __eq__(self, other: object) -> bool: ...
+
+class RunReporter:
+    """Writes the run directory ``polytube run`` writes (byte for byte) of the Simulation
+    or Ensemble it reports on; ``[output]`` from ``config`` or the keywords."""
+
+    def __init__(
+        self,
+        out: str | os.PathLike[str],
+        *,
+        config: ConfigLike = None,
+        trajectory_every: int | None = None,
+        timeseries_every: int | None = None,
+        checkpoint_every: int | None = None,
+        checkpoint_seconds: int | None = None,
+        progress: bool | None = None,
+        force: bool = False,
+    ) -> None: ...
+    @property
+    def out(self) -> str: ...
+    @property
+    def output(self) -> dict[str, Any]: ...
+    @property
+    def every(self) -> int:
+        """The greatest common divisor of the output intervals that are on."""
+    @property
+    def summaries(self) -> list[dict[str, Any]]:
+        """``summary.json`` of each replica once the run reached its steps."""
+    def setup(self, sim: Simulation | Ensemble, steps: int | None = None) -> None: ...
+    def report(self, sim: Simulation | Ensemble) -> None: ...
+    def finish(self, sim: Simulation | Ensemble) -> None: ...
 
 class _Frames:
     def __init__(self, path: str, vertices: int | None = None) -> None: ...

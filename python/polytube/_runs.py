@@ -134,8 +134,7 @@ class Run:
 
     @property
     def n_vertices(self) -> int:
-        m = self.config["model"]
-        return m["P"] * (2 * m["N"] + 1)
+        return self.model.n_vertices
 
     def _own(self, name: str) -> Path:
         if len(self.replicas) > 1:

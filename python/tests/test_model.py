@@ -176,10 +176,15 @@ def test_bad_arrays_name_expected_and_got():
     assert m.energy(x.tolist()) == e
     assert m.energy(np.asfortranarray(x)) == e
     assert m.energy(np.hstack([x, x])[:, :3]) == e
-    # Non-finite positions give non-finite energies, not a crash.
+    # Non-finite, boolean and complex positions are refused, naming the place.
     y = x.copy()
     y[3, 0] = np.nan
-    assert np.isnan(m.energy(y)["total"])
+    with pytest.raises(PolytubeError, match=r"positions: \[3, 0\] = NaN: expected finite"):
+        m.energy(y)
+    with pytest.raises(PolytubeError, match="booleans"):
+        m.energy(np.ones((15, 3), dtype=bool))
+    with pytest.raises(PolytubeError, match="complex"):
+        m.forces(x + 0j)
 
 
 def test_the_lateral_coupling_is_its_own_term():

@@ -61,9 +61,10 @@ def test_defaults_and_properties():
     assert sim.hinge_sines().shape == (20, 13)
     assert sim.vertex_hinge_sines().shape == (533,)
     assert "step_count=0" in repr(sim)
-    # Copies, not views.
+    # Read-only copies: writing into them raises instead of being lost.
     x = sim.positions
-    x[:] = 0
+    with pytest.raises(ValueError, match="read-only"):
+        x[:] = 0
     assert sim.positions.any()
 
 
@@ -259,9 +260,9 @@ def test_non_finite_start_positions_are_bad_input():
     m = Model(**SMALL)
     x = m.reference_positions()
     x[-1, 2] = np.inf
-    with pytest.raises(PolytubeError, match="blew up at step 0"):
+    with pytest.raises(PolytubeError, match=r"positions: \[\d+, 2\] = inf"):
         Simulation(m, positions=x)
-    with pytest.raises(PolytubeError, match="blew up at step 0"):
+    with pytest.raises(PolytubeError, match=r"positions: \[\d+, 2\] = inf"):
         polytube.Ensemble(m, 2, positions=x)
 
 

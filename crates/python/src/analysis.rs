@@ -127,24 +127,7 @@ pub fn _analyze<'py>(
             }
             Ok((serde_json::to_string(&result.report)?, result.plots))
         })
-        .map_err(|e| {
-            let e = run_err(&e);
-            // The flags' names are the CLI's; here they are keyword arguments.
-            let msg = e.value(py).to_string();
-            if e.is_instance_of::<crate::PolytubeError>(py) {
-                bad(flag_names(&msg))
-            } else {
-                e
-            }
-        })?;
+        .map_err(|e| run_err(&e))?;
     let (json, plots) = text;
     Ok((json_loads(py, &json)?, plots_dict(py, &plots)?))
-}
-
-/// The CLI's flag names in a message, as `polytube.analyze`'s keyword arguments.
-fn flag_names(msg: &str) -> String {
-    msg.replace("--t-min and --t-max", "fit_range = (t_min, t_max)")
-        .replace("--bins", "bins")
-        .replace("--kink-threshold", "kink_threshold")
-        .replace("--out", "out")
 }

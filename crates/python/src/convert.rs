@@ -56,15 +56,45 @@ pub fn shape_text(shape: &[usize]) -> String {
     }
 }
 
-/// Reads `obj` as a float64 array of exactly `shape` and returns its values in C order.
+/// Marks an array returned as state read-only, so that writing into the copy raises
+/// instead of being silently lost.
+pub fn readonly<'py, T: numpy::Element, D: Dimension>(
+    a: Bound<'py, PyArray<T, D>>,
+) -> PyResult<Bound<'py, PyArray<T, D>>> {
+    let kw = PyDict::new(a.py());
+    kw.set_item("write", false)?;
+    a.call_method("setflags", (), Some(&kw))?;
+    Ok(a)
+}
+
+/// Reads `obj` as a float64 array of exactly `shape` and returns its values in C order:
+/// real numbers (not booleans, not complex numbers, which numpy would convert), every one
+/// finite.
 pub fn floats_in(obj: &Bound<'_, PyAny>, what: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
-    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e: PyErr| {
+    let py = obj.py();
+    let not_numbers = |e: PyErr| {
         bad(format!(
             "{what}: expected an array of numbers of shape {}, got {}",
             shape_text(shape),
             one_line(&e.to_string())
         ))
-    })?;
+    };
+    let asarray = py.import("numpy")?.getattr("asarray")?;
+    let obj = &asarray.call1((obj,)).map_err(not_numbers)?;
+    let dtype = obj.getattr("dtype")?;
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    if kind == "b" || kind == "c" {
+        return Err(bad(format!(
+            "{what}: expected real numbers, got an array of {} (dtype {})",
+            if kind == "b" {
+                "booleans"
+            } else {
+                "complex numbers"
+            },
+            dtype.str()?
+        )));
+    }
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(not_numbers)?;
     if arr.shape() != shape {
         return Err(bad(format!(
             "{what}: expected shape {}, got {}",
@@ -72,7 +102,26 @@ pub fn floats_in(obj: &Bound<'_, PyAny>, what: &str, shape: &[usize]) -> PyResul
             shape_text(arr.shape())
         )));
     }
-    Ok(arr.as_array().iter().copied().collect())
+    let values: Vec<f64> = arr.as_array().iter().copied().collect();
+    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+        let at: Vec<String> = index_of(i, shape).iter().map(|d| d.to_string()).collect();
+        return Err(bad(format!(
+            "{what}: [{}] = {}: expected finite numbers",
+            at.join(", "),
+            values[i]
+        )));
+    }
+    Ok(values)
+}
+
+/// The index in an array of `shape` of its `i`-th value in C order.
+fn index_of(mut i: usize, shape: &[usize]) -> Vec<usize> {
+    let mut at = vec![0; shape.len()];
+    for (a, &d) in at.iter_mut().zip(shape).rev() {
+        *a = i % d.max(1);
+        i /= d.max(1);
+    }
+    at
 }
 
 /// Reads `obj` as positions (or velocities) of `nv` vertices: an `(nv, 3)` array.

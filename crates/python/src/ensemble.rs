@@ -9,9 +9,11 @@
 //! as their first axis.
 
 use crate::checkpoint;
-use crate::convert::{self, bad, dyn_err, energy_dict_lanes, start_err};
+use crate::convert::{self, bad, dyn_err, energy_dict_lanes, readonly, start_err};
 use crate::model::Model;
-use crate::simulation::{check_checkpoint, dynamics_dict, DynamicsOptions, Simulation};
+use crate::simulation::{
+    check_checkpoint, check_clamped, dynamics_dict, DynamicsOptions, Simulation,
+};
 use crate::stepping;
 use numpy::{PyArray1, PyArray3};
 use polytube_core::params::DynamicsParams;
@@ -30,6 +32,7 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 pub struct Ensemble {
     ens: CoreEnsemble,
     model: Py<Model>,
+    reporters: Py<PyList>,
 }
 
 /// A value or one value per replica.
@@ -78,6 +81,11 @@ fn simd_named(name: &str) -> PyResult<Simd> {
 }
 
 impl Ensemble {
+    /// The core ensemble.
+    pub fn core(&self) -> &CoreEnsemble {
+        &self.ens
+    }
+
     fn replica_index(&self, r: i64) -> PyResult<usize> {
         let len = self.ens.len();
         usize::try_from(r)
@@ -88,6 +96,27 @@ impl Ensemble {
 
     fn per<T>(&self, f: impl Fn(usize) -> T) -> Vec<T> {
         (0..self.ens.len()).map(f).collect()
+    }
+
+    /// An `(R, n_vertices, 3)` array of vectors, one list per replica, checked.
+    fn rows_in(&self, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vec<V3>>> {
+        let nv = self.ens.force_field().lattice().vertex_count();
+        let flat = convert::floats_in(obj, what, &[self.ens.len(), nv, 3])?;
+        Ok(flat
+            .chunks_exact(3 * nv)
+            .map(|r| r.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+            .collect())
+    }
+
+    /// Continues from `cps`, changed checkpoints of these replicas, on the same SIMD level.
+    fn rebuild(&mut self, py: Python<'_>, cps: Vec<polytube_core::Checkpoint>) -> PyResult<()> {
+        let simd = self.ens.simd();
+        let mut ens = py
+            .detach(|| CoreEnsemble::from_checkpoints(cps))
+            .map_err(start_err)?;
+        ens.set_simd(simd).map_err(dyn_err)?;
+        self.ens = ens;
+        Ok(())
     }
 }
 
@@ -174,6 +203,7 @@ impl Ensemble {
         Ok(Ensemble {
             ens,
             model: model.unbind(),
+            reporters: PyList::empty(py).unbind(),
         })
     }
 
@@ -187,14 +217,35 @@ impl Ensemble {
     /// Advances `n` steps (default: up to replica 0's `steps` in all), calling
     /// `callback(step, ensemble)` after every multiple of `every` (as `Simulation.run`).
     /// Returns the number of steps taken.
-    #[pyo3(signature = (n=None, every=None, callback=None))]
+    #[pyo3(signature = (n=None, every=None, callback=None, reporters=None))]
     fn run(
         slf: &Bound<'_, Self>,
         n: Option<i64>,
         every: Option<i64>,
         callback: Option<Bound<'_, PyAny>>,
+        reporters: Option<Bound<'_, PyAny>>,
     ) -> PyResult<u64> {
-        stepping::run(slf, n, every, callback)
+        stepping::run(slf, n, every, callback, reporters)
+    }
+
+    /// The reporters every `run` and `step` call reports to (before those passed to
+    /// `run(reporters=…)`), as OpenMM's `simulation.reporters`: a list to append to.
+    #[getter]
+    fn get_reporters<'py>(&self, py: Python<'py>) -> Bound<'py, PyList> {
+        self.reporters.bind(py).clone()
+    }
+
+    #[setter]
+    fn set_reporters(&mut self, reporters: Bound<'_, PyAny>) -> PyResult<()> {
+        let list = PyList::empty(reporters.py());
+        for r in reporters
+            .try_iter()
+            .map_err(|_| bad("reporters: expected a list of reporters"))?
+        {
+            list.append(r?)?;
+        }
+        self.reporters = list.unbind();
+        Ok(())
     }
 
     fn __len__(&self) -> usize {
@@ -260,22 +311,71 @@ impl Ensemble {
         self.ens.set_simd(simd_named(name)?).map_err(dyn_err)
     }
 
-    /// Positions, `(R, n_vertices, 3)` (a copy).
+    /// Positions, `(R, n_vertices, 3)`: a read-only copy (set `ens.positions = x`).
     #[getter]
-    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        stack(py, self.per(|r| self.ens.positions(r)))
+    fn get_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        readonly(stack(py, self.per(|r| self.ens.positions(r))))
     }
 
-    /// Velocities, `(R, n_vertices, 3)` (a copy).
-    #[getter]
-    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        stack(py, self.per(|r| self.ens.velocities(r)))
+    /// Sets every replica's positions, `(R, n_vertices, 3)` (finite; the clamped vertices
+    /// keep theirs), as `Simulation.positions`.
+    #[setter]
+    fn set_positions(&mut self, py: Python<'_>, x: Bound<'_, PyAny>) -> PyResult<()> {
+        let rows = self.rows_in(&x, "positions")?;
+        let fs = self.ens.free_start();
+        let mut cps = self.per(|r| self.ens.checkpoint(r));
+        for (r, (cp, x)) in cps.iter_mut().zip(rows).enumerate() {
+            check_clamped(&format!("positions[{r}]"), &x, &cp.x, fs)?;
+            cp.x = x;
+        }
+        self.rebuild(py, cps)
     }
 
-    /// Forces at the current positions, `(R, n_vertices, 3)` (a copy).
+    /// Velocities, `(R, n_vertices, 3)`: a read-only copy (set `ens.velocities = v`).
     #[getter]
-    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        stack(py, self.per(|r| self.ens.forces(r)))
+    fn get_velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        readonly(stack(py, self.per(|r| self.ens.velocities(r))))
+    }
+
+    /// Sets every replica's velocities, `(R, n_vertices, 3)` (finite; the clamped vertices
+    /// keep theirs).
+    #[setter]
+    fn set_velocities(&mut self, py: Python<'_>, v: Bound<'_, PyAny>) -> PyResult<()> {
+        let rows = self.rows_in(&v, "velocities")?;
+        let fs = self.ens.free_start();
+        let mut cps = self.per(|r| self.ens.checkpoint(r));
+        for (r, (cp, v)) in cps.iter_mut().zip(rows).enumerate() {
+            check_clamped(&format!("velocities[{r}]"), &v, &cp.v, fs)?;
+            cp.v = v;
+        }
+        self.rebuild(py, cps)
+    }
+
+    /// Each replica's bath temperature, `(R,)` (`dynamics[r]["T"]`).
+    #[getter(T)]
+    fn get_t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        readonly(PyArray1::from_vec(
+            py,
+            self.per(|r| self.ens.dynamics_of(r).t),
+        ))
+    }
+
+    /// Sets `T`: one value for every replica or one per replica (as `Simulation.T`).
+    #[setter(T)]
+    fn set_t(&mut self, py: Python<'_>, t: Bound<'_, PyAny>) -> PyResult<()> {
+        let ts =
+            per_replica("T", Some(&t), self.ens.len(), |v| v.extract::<f64>())?.unwrap_or_default();
+        let mut cps = self.per(|r| self.ens.checkpoint(r));
+        for (cp, t) in cps.iter_mut().zip(ts) {
+            cp.dynamics.t = t;
+        }
+        self.rebuild(py, cps)
+    }
+
+    /// Forces at the current positions, `(R, n_vertices, 3)`: a read-only copy.
+    #[getter]
+    fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        readonly(stack(py, self.per(|r| self.ens.forces(r))))
     }
 
     /// The energies by term: a dict of the keys of `ENERGY_KEYS`, each an `(R,)` array.
@@ -323,7 +423,11 @@ impl Ensemble {
             .detach(|| CoreEnsemble::from_checkpoints(cps))
             .map_err(start_err)?;
         let model = Py::new(py, Model::from_params(ens.force_field().params())?)?;
-        Ok(Ensemble { ens, model })
+        Ok(Ensemble {
+            ens,
+            model,
+            reporters: PyList::empty(py).unbind(),
+        })
     }
 
     fn __repr__(&self) -> String {

@@ -31,6 +31,7 @@ pub mod config;
 pub mod convert;
 pub mod ensemble;
 pub mod model;
+pub mod reporters;
 pub mod runs;
 pub mod simulation;
 pub mod stepping;
@@ -67,6 +68,7 @@ fn _polytube(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::Simulation>()?;
     m.add_class::<ensemble::Ensemble>()?;
     m.add_class::<config::Config>()?;
+    m.add_class::<reporters::RunReporter>()?;
     m.add_class::<runs::_Frames>()?;
     m.add_function(wrap_pyfunction!(runs::_run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::_resume, m)?)?;

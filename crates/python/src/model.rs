@@ -350,32 +350,38 @@ impl Model {
 
     /// The vertex indices of ring k (0…2N; odd rings carry the hinges), `(P,)`.
     fn ring<'py>(&self, py: Python<'py>, k: i64) -> PyResult<Bound<'py, PyArray1<i64>>> {
-        let k = Model::check_index("k", k, self.ff.lattice().rings())?;
-        let p = self.params().p;
+        let lat = self.ff.lattice();
+        let k = Model::check_index("k", k, lat.rings())?;
         Ok(indices_out(
             py,
-            (k * p..(k + 1) * p).map(|i| i as i64).collect(),
+            lat.ring(k).iter().map(|&i| i as i64).collect(),
         ))
     }
 
     /// The vertex indices of protofilament (column) j, ring 0 up, `(2N+1,)`.
     fn protofilament<'py>(&self, py: Python<'py>, j: i64) -> PyResult<Bound<'py, PyArray1<i64>>> {
-        let p = self.params().p;
-        let j = Model::check_index("j", j, p)?;
-        let rings = self.ff.lattice().rings();
+        let lat = self.ff.lattice();
+        let j = Model::check_index("j", j, self.params().p)?;
         Ok(indices_out(
             py,
-            (0..rings).map(|k| (k * p + j) as i64).collect(),
+            lat.rings_iter().map(|ring| ring[j] as i64).collect(),
         ))
+    }
+
+    /// How many vertices `clamp_rings` clamped rings hold: the first that many in vertex
+    /// order (`Simulation.free_start` of a run with that `clamp_rings`).
+    fn clamped(&self, clamp_rings: i64) -> PyResult<usize> {
+        let rings = convert::count("clamp_rings", clamp_rings)?;
+        Ok(self.ff.lattice().clamped(rings))
     }
 
     /// The two vertices (u, v) of hinge (n, j): the B2 edge from (2n+1, j) to
     /// (2n+1, j+1 mod P), hinge index `n·P + j`.
     fn hinge_vertices(&self, n: i64, j: i64) -> PyResult<(usize, usize)> {
+        let lat = self.ff.lattice();
         let n = Model::check_index("n", n, self.params().n)?;
-        let p = self.params().p;
-        let j = Model::check_index("j", j, p)?;
-        let [u, v] = self.ff.lattice().b2[n * p + j];
+        let j = Model::check_index("j", j, self.params().p)?;
+        let [u, v] = lat.b2[lat.hinge_ring(n)[j] as usize];
         Ok((u as usize, v as usize))
     }
 

@@ -36,11 +36,47 @@ pub const POLL: Duration = Duration::from_millis(50);
 /// The reason code a Ctrl-C from Python sets the stop flag to (SIGINT's number).
 const SIGINT: usize = 2;
 
+/// The command line's flags in a message of the run libraries, named as the Python
+/// functions' arguments (`--force` → `force=True`, `--resume` → `polytube.resume`, …).
+pub fn pythonic(msg: &str) -> String {
+    const WORDS: [(&str, &str); 16] = [
+        (
+            "choose another --out, resume it with --resume, or pass --force to replace it",
+            "choose another out, continue it with polytube.resume(out), or pass force=True to \
+             replace it",
+        ),
+        ("--force keeps it", "force=True keeps it"),
+        ("may be changed with --set", "may be changed with set=[...]"),
+        ("--resume: only", "resume: only"),
+        ("on --resume", "on resume"),
+        ("--replicas ", "replicas = "),
+        ("--threads ", "threads = "),
+        ("--threads", "threads"),
+        ("--bins must be", "bins must be"),
+        ("--kink-threshold", "kink_threshold"),
+        (
+            "--t-min and --t-max must satisfy 0 < t-min < t-max",
+            "fit_range = (t_min, t_max) must satisfy 0 < t_min < t_max",
+        ),
+        ("(--t-min, --t-max)", "(fit_range)"),
+        ("--skip", "skip"),
+        ("--set ", "set "),
+        ("--preset", "preset"),
+        ("--out", "out"),
+    ];
+    let mut m = msg.to_string();
+    for (cli, py) in WORDS {
+        m = m.replace(cli, py);
+    }
+    m.replace("--resume", "polytube.resume")
+        .replace("--force", "force=True")
+}
+
 /// An error of the run libraries as a Python exception: bad input `PolytubeError`, a
 /// blow-up `BlowUpError`, an operating system failure `OSError`, anything else
 /// `RuntimeError`; the message is the error chain on one line.
 pub fn run_err(e: &anyhow::Error) -> PyErr {
-    let msg = one_line(e);
+    let msg = pythonic(&one_line(e));
     if e.chain().any(|c| c.downcast_ref::<InputError>().is_some()) {
         return PolytubeError::new_err(msg);
     }
@@ -140,7 +176,7 @@ fn threads_arg(threads: Option<i64>) -> PyResult<Option<usize>> {
     let t = threads
         .map(|t| usize::try_from(t).map_err(|_| bad(format!("threads = {t}: expected ≥ 1"))))
         .transpose()?;
-    launch::check_threads(t).map_err(|e| bad(e.to_string().replace("--threads", "threads")))
+    launch::check_threads(t).map_err(|e| bad(pythonic(&e.to_string())))
 }
 
 /// `polytube.run`'s work: a new run of `config` in `out` (the default directory

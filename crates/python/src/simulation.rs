@@ -10,14 +10,15 @@
 //! Stepping releases the GIL and checks for Ctrl-C between chunks ([`crate::stepping`]).
 
 use crate::checkpoint;
-use crate::convert::{self, bad, energy_dict, start_err, vectors_out};
+use crate::convert::{self, bad, energy_dict, readonly, start_err, vectors_out};
 use crate::model::Model;
 use crate::stepping;
 use numpy::{PyArray1, PyArray2};
 use polytube_core::params::{DynamicsParams, IntegratorKind};
+use polytube_core::vec3::V3;
 use polytube_core::{Checkpoint, Simulation as CoreSimulation};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict};
+use pyo3::types::{PyBytes, PyDict, PyList};
 
 /// The default number of clamped rings: the CLI's default preset's.
 pub const DEFAULT_CLAMP_RINGS: usize = 2;
@@ -139,19 +140,47 @@ pub fn check_checkpoint(cp: &Checkpoint) -> PyResult<()> {
 pub struct Simulation {
     sim: CoreSimulation,
     model: Py<Model>,
+    reporters: Py<PyList>,
 }
 
 impl Simulation {
     /// Wraps a core simulation, with a `Model` of its parameters.
     pub fn wrap(py: Python<'_>, sim: CoreSimulation) -> PyResult<Simulation> {
         let model = Py::new(py, Model::from_params(sim.force_field().params())?)?;
-        Ok(Simulation { sim, model })
+        Ok(Simulation {
+            sim,
+            model,
+            reporters: PyList::empty(py).unbind(),
+        })
     }
 
     /// The core simulation.
     pub fn core(&self) -> &CoreSimulation {
         &self.sim
     }
+
+    /// Continues from `cp`, a changed checkpoint of this simulation, under the same bias.
+    fn rebuild(&mut self, py: Python<'_>, cp: Checkpoint) -> PyResult<()> {
+        let bias = self.sim.bias().copied();
+        let sim = py
+            .detach(|| CoreSimulation::from_checkpoint(cp).and_then(|s| s.with_bias(bias)))
+            .map_err(start_err)?;
+        self.sim = sim;
+        Ok(())
+    }
+}
+
+/// Checks new positions or velocities against the current ones: the clamped vertices
+/// (the first `free_start`) keep theirs.
+pub fn check_clamped(what: &str, new: &[V3], old: &[V3], free_start: usize) -> PyResult<()> {
+    if let Some(i) = (0..free_start).find(|&i| new[i] != old[i]) {
+        return Err(bad(format!(
+            "{what}: row {i} is a clamped vertex (rows 0 to {} are, clamp_rings), which \
+             keeps its {what}: give the current values there",
+            free_start - 1
+        )));
+    }
+    Ok(())
 }
 
 #[pymethods]
@@ -207,6 +236,7 @@ impl Simulation {
         Ok(Simulation {
             sim,
             model: model.unbind(),
+            reporters: PyList::empty(py).unbind(),
         })
     }
 
@@ -245,14 +275,35 @@ impl Simulation {
     /// after every step that is a multiple of `every` (the absolute step count; `every`
     /// is required with a callback). A callback returning `False` stops the run; its
     /// exceptions propagate. Returns the number of steps taken.
-    #[pyo3(signature = (n=None, every=None, callback=None))]
+    #[pyo3(signature = (n=None, every=None, callback=None, reporters=None))]
     fn run(
         slf: &Bound<'_, Self>,
         n: Option<i64>,
         every: Option<i64>,
         callback: Option<Bound<'_, PyAny>>,
+        reporters: Option<Bound<'_, PyAny>>,
     ) -> PyResult<u64> {
-        stepping::run(slf, n, every, callback)
+        stepping::run(slf, n, every, callback, reporters)
+    }
+
+    /// The reporters every `run` and `step` call reports to (before those passed to
+    /// `run(reporters=…)`), as OpenMM's `simulation.reporters`: a list to append to.
+    #[getter]
+    fn get_reporters<'py>(&self, py: Python<'py>) -> Bound<'py, PyList> {
+        self.reporters.bind(py).clone()
+    }
+
+    #[setter]
+    fn set_reporters(&mut self, reporters: Bound<'_, PyAny>) -> PyResult<()> {
+        let list = PyList::empty(reporters.py());
+        for r in reporters
+            .try_iter()
+            .map_err(|_| bad("reporters: expected a list of reporters"))?
+        {
+            list.append(r?)?;
+        }
+        self.reporters = list.unbind();
+        Ok(())
     }
 
     /// The model.
@@ -297,22 +348,65 @@ impl Simulation {
         self.sim.free_start()
     }
 
-    /// Positions, `(n_vertices, 3)` (a copy).
+    /// Positions, `(n_vertices, 3)`: a read-only copy (writing into it raises; set
+    /// `sim.positions = x` to change them).
     #[getter]
-    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vectors_out(py, self.sim.positions())
+    fn get_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        readonly(vectors_out(py, self.sim.positions()))
     }
 
-    /// Velocities, `(n_vertices, 3)` (a copy).
-    #[getter]
-    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vectors_out(py, self.sim.velocities())
+    /// Sets the positions (`(n_vertices, 3)`, finite; the clamped vertices keep theirs):
+    /// the forces are those of the new positions, velocities, step and noise stream stay.
+    #[setter]
+    fn set_positions(&mut self, py: Python<'_>, x: Bound<'_, PyAny>) -> PyResult<()> {
+        let x = self.model.get().positions_in(&x)?;
+        check_clamped("positions", &x, self.sim.positions(), self.sim.free_start())?;
+        let mut cp = self.sim.checkpoint();
+        cp.x = x;
+        self.rebuild(py, cp)
     }
 
-    /// Forces at the current positions, `(n_vertices, 3)` (a copy).
+    /// Velocities, `(n_vertices, 3)`: a read-only copy (set `sim.velocities = v`).
     #[getter]
-    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        vectors_out(py, self.sim.forces())
+    fn get_velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        readonly(vectors_out(py, self.sim.velocities()))
+    }
+
+    /// Sets the velocities (`(n_vertices, 3)`, finite; the clamped vertices keep theirs, 0).
+    #[setter]
+    fn set_velocities(&mut self, py: Python<'_>, v: Bound<'_, PyAny>) -> PyResult<()> {
+        let nv = self.sim.positions().len();
+        let v = convert::vectors_in(&v, "velocities", nv)?;
+        check_clamped(
+            "velocities",
+            &v,
+            self.sim.velocities(),
+            self.sim.free_start(),
+        )?;
+        let mut cp = self.sim.checkpoint();
+        cp.v = v;
+        self.rebuild(py, cp)
+    }
+
+    /// The bath temperature `T` (kB·T in units of kB·T0, `dynamics["T"]`).
+    #[getter(T)]
+    fn get_t(&self) -> f64 {
+        self.sim.dynamics().t
+    }
+
+    /// Sets `T` (checked as `dynamics.T`): the noise of the following steps has the new
+    /// width (with `bbk`, the noise already drawn for the next half-kick keeps the old).
+    #[setter(T)]
+    fn set_t(&mut self, py: Python<'_>, t: f64) -> PyResult<()> {
+        let mut cp = self.sim.checkpoint();
+        cp.dynamics.t = t;
+        self.rebuild(py, cp)
+    }
+
+    /// Forces at the current positions, `(n_vertices, 3)`: a read-only copy.
+    #[getter]
+    fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        readonly(vectors_out(py, self.sim.forces()))
     }
 
     /// The energy at the current positions, by term (the keys of `ENERGY_KEYS`).
@@ -374,6 +468,7 @@ impl Simulation {
         Simulation {
             sim: self.sim.clone(),
             model: self.model.clone_ref(py),
+            reporters: PyList::empty(py).unbind(),
         }
     }
 
