@@ -343,7 +343,11 @@ class Config:
     ``preset`` and ``set`` are ``--preset`` and ``--set``."""
 
     def __init__(
-        self, config: ConfigLike = None, *, preset: str | None = None, set: Sequence[str] = ()
+        self,
+        config: ConfigLike = None,
+        *,
+        preset: str | None = None,
+        set: str | Sequence[str] | None = None,
     ) -> None: ...
     def replace(self, *set: str) -> Config:
         """A copy with ``table.key=value`` overrides applied."""
@@ -411,10 +415,13 @@ def _run(
     force: bool = False,
     progress: bool = False,
     preset: str | None = None,
-    set: Sequence[str] = (),
+    set: str | Sequence[str] | None = None,
 ) -> tuple[str, list[dict[str, Any]]]: ...
 def _resume(
-    dir: str, threads: int | None = None, progress: bool = False, set: Sequence[str] = ()
+    dir: str,
+    threads: int | None = None,
+    progress: bool = False,
+    set: str | Sequence[str] | None = None,
 ) -> list[dict[str, Any]]: ...
 def _read_timeseries(path: str) -> tuple[list[str], F64]: ...
 def _run_config(dir: str) -> Config: ...

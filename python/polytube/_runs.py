@@ -40,7 +40,7 @@ def run(
     force: bool = False,
     progress: bool = False,
     preset: str | None = None,
-    set: Sequence[str] = (),
+    set: str | Sequence[str] = (),
 ) -> Run:
     """Runs ``config`` into the run directory ``out``, as ``polytube run CONFIG --out OUT``
     does: the same ``config.toml``, ``trajectory.xyz``, ``timeseries.csv``,
@@ -67,7 +67,7 @@ def run(
         force,
         progress,
         preset,
-        list(set),
+        set,
     )
     return Run(path)
 
@@ -77,13 +77,13 @@ def resume(
     *,
     threads: int | None = None,
     progress: bool = False,
-    set: Sequence[str] = (),
+    set: str | Sequence[str] = (),
 ) -> Run:
     """Continues the stopped run in ``dir`` from its checkpoints, as ``polytube run
     --resume DIR``; ``set=["dynamics.steps=2000000"]`` extends a finished run (only
     ``dynamics.steps`` and the checkpoint and progress settings may change). Ctrl-C
     behaves as in :func:`run`. Returns the :class:`Run`."""
-    _resume(os.fspath(dir), threads, progress, list(set))
+    _resume(os.fspath(dir), threads, progress, set)
     return Run(dir)
 
 

@@ -117,7 +117,7 @@ def test_checkpoint_and_callbacks():
 
 def test_bad_input():
     m = Model(**SMALL)
-    with pytest.raises(PolytubeError, match="at least one replica"):
+    with pytest.raises(PolytubeError, match="replicas = 0: expected an integer from 1 to"):
         Ensemble(m, 0)
     with pytest.raises(PolytubeError, match=r"one value per replica \(3\), got 2"):
         Ensemble(m, 3, T=[1.0, 2.0])

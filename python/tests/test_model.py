@@ -45,7 +45,7 @@ def test_defaults_are_the_core_defaults():
     ("kwargs", "message"),
     [
         ({"P": 4}, "`model.P` = 4: expected an integer from 5 to 1000"),
-        ({"P": -3}, "`model.P` = -3: expected an integer ≥ 0"),
+        ({"P": -3}, "`model.P` = -3: expected an integer from 5 to 1000"),
         ({"N": 0}, "`model.N` = 0: expected an integer from 1 to 100000"),
         ({"mu_b3": -1.0}, "`model.mu_b3` = -1: expected a finite number ≥ 0"),
         ({"A": float("nan")}, "`model.A` = NaN: expected a finite number ≥ 0"),

@@ -104,8 +104,12 @@ pub fn _analyze<'py>(
     let opts = AnalysisOptions {
         skip,
         fit_range,
-        bins: usize::try_from(bins)
-            .map_err(|_| bad(format!("bins = {bins}: expected an integer ≥ 7")))?,
+        bins: usize::try_from(bins).map_err(|_| {
+            bad(format!(
+                "bins = {bins}: expected an integer from 7 to {}",
+                polytube_runs::analysis::MAX_BINS
+            ))
+        })?,
         kink_threshold: kink_threshold.unwrap_or(defaults.kink_threshold),
         kink_orientation: match kink_orientation {
             "classified" => KinkOrientation::Classified,

@@ -18,7 +18,58 @@ use std::path::{Path, PathBuf};
 
 /// A configuration error as `PolytubeError`, its one-line message.
 pub fn config_err(e: ConfigError) -> PyErr {
-    bad(e.to_string())
+    bad(crate::runs::pythonic(&e.to_string()))
+}
+
+/// Checks a model and dynamics given as keyword arguments against the limits a
+/// configuration has (polytube-io's `RunConfig::validate`, the CLI's: the lattice's size
+/// cap, integers a TOML file can hold), with the message of a parameter (`` `model.N` =
+/// …: expected … ``) rather than of a file.
+pub fn check_limits(
+    model: &polytube_core::ModelParams,
+    dynamics: Option<&polytube_core::DynamicsParams>,
+) -> PyResult<()> {
+    let cfg = RunConfig {
+        model: model.clone(),
+        dynamics: dynamics.cloned().unwrap_or_default(),
+        ..RunConfig::default()
+    };
+    match cfg.validate() {
+        Ok(()) => Ok(()),
+        Err(ConfigError::Invalid {
+            key,
+            value,
+            expected,
+            ..
+        }) => Err(crate::convert::param_err(
+            polytube_core::params::ParamError {
+                key,
+                value,
+                expected,
+            },
+        )),
+        Err(e) => Err(config_err(e)),
+    }
+}
+
+/// The overrides of a `set=` argument: one `table.key=value` string or a list of them.
+pub fn sets_arg(set: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+    let Some(set) = set.filter(|s| !s.is_none()) else {
+        return Ok(Vec::new());
+    };
+    if let Ok(s) = set.extract::<String>() {
+        return Ok(vec![s]);
+    }
+    let what = || {
+        bad(format!(
+            "set: expected a \"table.key=value\" string or a list of them, got {}",
+            set.repr().map(|r| r.to_string()).unwrap_or_default()
+        ))
+    };
+    set.try_iter()
+        .map_err(|_| what())?
+        .map(|item| item.and_then(|i| i.extract::<String>()).map_err(|_| what()))
+        .collect()
 }
 
 /// A Python value of a config dict as TOML; `key` names it in errors.
@@ -179,12 +230,13 @@ pub struct Config {
 #[pymethods]
 impl Config {
     #[new]
-    #[pyo3(signature = (config=None, *, preset=None, set=Vec::new()))]
+    #[pyo3(signature = (config=None, *, preset=None, set=None))]
     fn new(
         config: Option<Bound<'_, PyAny>>,
         preset: Option<&str>,
-        set: Vec<String>,
+        set: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Config> {
+        let set = sets_arg(set.as_ref())?;
         let (config, name) = resolve(config.as_ref(), preset, &set)?;
         Ok(Config { config, name })
     }

@@ -11,6 +11,7 @@
 use crate::checkpoint;
 use crate::convert::{self, bad, dyn_err, energy_dict_lanes, readonly, start_err};
 use crate::model::Model;
+use crate::runs::replica_count;
 use crate::simulation::{
     check_checkpoint, check_clamped, dynamics_dict, DynamicsOptions, Simulation,
 };
@@ -147,7 +148,7 @@ impl Ensemble {
         let streams: Vec<u64> = match &replicas {
             None => (0..8).collect(),
             Some(r) => match r.extract::<i64>() {
-                Ok(n) => (0..convert::count("replicas", n)? as u64).collect(),
+                Ok(n) => (0..replica_count(n)? as u64).collect(),
                 Err(_) => r
                     .try_iter()
                     .map_err(|_| bad("replicas: expected a count or a list of stream indices"))?
@@ -155,9 +156,7 @@ impl Ensemble {
                     .collect::<PyResult<_>>()?,
             },
         };
-        if streams.is_empty() {
-            return Err(bad("replicas: expected at least one replica"));
-        }
+        replica_count(streams.len() as i64)?;
         let nr = streams.len();
         let ts = per_replica("T", T.as_ref(), nr, |v| v.extract::<f64>())?;
         let seeds = per_replica("seed", seed.as_ref(), nr, |v| {
@@ -192,6 +191,9 @@ impl Ensemble {
             })
             .collect();
         let mm = model.get();
+        for (d, _) in &runs {
+            crate::config::check_limits(mm.params(), Some(d))?;
+        }
         let x = positions.map(|p| mm.positions_in(&p)).transpose()?;
         let params = mm.params().clone();
         let mut ens = py

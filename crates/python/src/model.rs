@@ -42,8 +42,8 @@ pub fn overrides(base: &ModelParams, kwargs: Option<&Bound<'_, PyDict>>) -> PyRe
             continue;
         }
         match key.as_str() {
-            "P" => m.p = convert::count("model.P", v.extract()?)?,
-            "N" => m.n = convert::count("model.N", v.extract()?)?,
+            "P" => m.p = size("model.P", &v, polytube_core::params::P_RANGE)?,
+            "N" => m.n = size("model.N", &v, polytube_core::params::N_RANGE)?,
             "diagonals" => m.diagonals = convert::diagonals(&v.extract::<String>()?)?,
             other => {
                 let r =
@@ -55,6 +55,23 @@ pub fn overrides(base: &ModelParams, kwargs: Option<&Bound<'_, PyDict>>) -> PyRe
     Ok(m)
 }
 
+/// `P` or `N`: an integer (not a bool; a value of another type is a `TypeError`), a
+/// negative one refused with the core's range.
+fn size(key: &str, v: &Bound<'_, PyAny>, range: &str) -> PyResult<usize> {
+    let out = || {
+        param_err(polytube_core::params::ParamError {
+            key: key.to_string(),
+            value: v.repr().map(|r| r.to_string()).unwrap_or_default(),
+            expected: range.to_string(),
+        })
+    };
+    if v.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(out());
+    }
+    let i: i64 = v.extract()?;
+    usize::try_from(i).map_err(|_| out())
+}
+
 fn unexpected(key: &str) -> PyErr {
     pyo3::exceptions::PyTypeError::new_err(format!(
         "Model() got an unexpected keyword argument '{key}'"
@@ -64,6 +81,8 @@ fn unexpected(key: &str) -> PyErr {
 impl Model {
     /// The model of valid parameters `params`; an error with the core's message otherwise.
     pub fn from_params(params: &ModelParams) -> PyResult<Model> {
+        params.validate().map_err(param_err)?;
+        crate::config::check_limits(params, None)?;
         Ok(Model {
             ff: ForceField::new(params).map_err(param_err)?,
         })

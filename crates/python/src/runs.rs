@@ -164,6 +164,15 @@ fn outcome<'py>(py: Python<'py>, results: Results, out: &Path) -> PyResult<Bound
     Ok(list)
 }
 
+/// A number of replicas `n`, checked against the CLI's limits (`launch::check_replicas`).
+pub fn replica_count(n: i64) -> PyResult<usize> {
+    let u = usize::try_from(n).unwrap_or(0);
+    launch::check_replicas(u).map_err(|e| {
+        let msg = pythonic(&e.to_string());
+        bad(msg.replacen(&format!("replicas = {u}"), &format!("replicas = {n}"), 1))
+    })
+}
+
 fn factory(progress: bool) -> &'static dyn ProgressFactory {
     if progress {
         &Lines
@@ -182,7 +191,7 @@ fn threads_arg(threads: Option<i64>) -> PyResult<Option<usize>> {
 /// `polytube.run`'s work: a new run of `config` in `out` (the default directory
 /// `runs/NAME-TIMESTAMP` when `None`). Returns the directory and the replicas' summaries.
 #[pyfunction]
-#[pyo3(signature = (config=None, out=None, replicas=1, threads=None, force=false, progress=false, preset=None, set=Vec::new()))]
+#[pyo3(signature = (config=None, out=None, replicas=1, threads=None, force=false, progress=false, preset=None, set=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn _run<'py>(
     py: Python<'py>,
@@ -193,12 +202,10 @@ pub fn _run<'py>(
     force: bool,
     progress: bool,
     preset: Option<&str>,
-    set: Vec<String>,
+    set: Option<Bound<'py, PyAny>>,
 ) -> PyResult<(String, Bound<'py, PyList>)> {
-    let replicas = usize::try_from(replicas)
-        .ok()
-        .filter(|&r| r >= 1)
-        .ok_or_else(|| bad(format!("replicas = {replicas}: expected an integer ≥ 1")))?;
+    let set = crate::config::sets_arg(set.as_ref())?;
+    let replicas = replica_count(replicas)?;
     let threads = threads_arg(threads)?;
     let (cfg, name) = resolve(config.as_ref(), preset, &set)?;
     let out = match out {
@@ -218,14 +225,15 @@ pub fn _run<'py>(
 /// `polytube.resume`'s work: continues the stopped (or finished, to extend it with
 /// `set=["dynamics.steps=…"]`) run in `dir`. Returns the replicas' summaries.
 #[pyfunction]
-#[pyo3(signature = (dir, threads=None, progress=false, set=Vec::new()))]
+#[pyo3(signature = (dir, threads=None, progress=false, set=None))]
 pub fn _resume<'py>(
     py: Python<'py>,
     dir: PathBuf,
     threads: Option<i64>,
     progress: bool,
-    set: Vec<String>,
+    set: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
+    let set = crate::config::sets_arg(set.as_ref())?;
     let threads = threads_arg(threads)?;
     let (cfg, planned, lock) = py
         .detach(|| launch::plan_resume(&dir, &set))

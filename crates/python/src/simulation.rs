@@ -228,6 +228,7 @@ impl Simulation {
             .transpose()?
             .unwrap_or(0);
         let m = model.get();
+        crate::config::check_limits(m.params(), Some(&dynamics))?;
         let x = positions.map(|p| m.positions_in(&p)).transpose()?;
         let params = m.params().clone();
         let sim = py
