@@ -30,10 +30,13 @@ class Analysis(dict):
     - ``histogram``: the counts of φ mod 2π/P over ``inputs.options.bins`` bins
       (``barrier.bin_centres`` and ``barrier.v_kt`` give V(φ) when it was estimated);
     - ``plot_data``: all of it, as returned by the Rust side.
+
+    ``summary()`` is the text ``polytube analyze`` prints; the repr is one line.
     """
 
-    def __init__(self, report: dict, plots: dict):
+    def __init__(self, report: dict, plots: dict, summary: str = ""):
         super().__init__(report)
+        self._summary = summary
         self.plot_data = plots
         self.phi_t: list[np.ndarray] = plots["phi_t"]
         self.endpoint: list[np.ndarray] = plots["endpoint"]
@@ -58,6 +61,19 @@ class Analysis(dict):
         """The report as a plain dict (``analysis.json``)."""
         return dict(self)
 
+    def summary(self) -> str:
+        """The summary ``polytube analyze`` prints (without ``--json``)."""
+        return self._summary
+
+    def __repr__(self) -> str:
+        inputs = self.get("inputs", {})
+        model = inputs.get("model", {})
+        replicas = len(inputs.get("replicas") or [])
+        return (
+            f"Analysis(replicas={replicas}, P={model.get('P')}, N={model.get('N')}, "
+            f"keys={len(self)}; summary() for the numbers, dict(a) for the report)"
+        )
+
 
 def analyze(
     dirs: PathLike | Sequence[PathLike],
@@ -79,7 +95,7 @@ def analyze(
     if isinstance(dirs, (str, os.PathLike)):
         dirs = [dirs]
     paths = [os.fspath(d) for d in dirs]
-    report, plots = _analyze(
+    report, plots, summary = _analyze(
         paths,
         skip,
         None if fit_range is None else (float(fit_range[0]), float(fit_range[1])),
@@ -88,4 +104,4 @@ def analyze(
         kink_orientation,
         None if out is None else os.fspath(out),
     )
-    return Analysis(report, plots)
+    return Analysis(report, plots, summary)

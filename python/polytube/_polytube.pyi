@@ -160,8 +160,8 @@ class Model:
         """The triangles of a mesh, ``(4*N*P, 3)``, outward on the reference."""
 
 class Simulation:
-    """One replica's Langevin run (the ``[dynamics]`` table's keywords; ``clamp_rings``
-    defaults to 2, like the CLI's default preset). ``precision="mixed"`` runs the force
+    """One replica's Langevin run (the ``[dynamics]`` table's keywords, with the values of
+    the CLI's default preset ``wobble``). ``precision="mixed"`` runs the force
     kernel in single precision (positions, velocities, noise and integrator in double),
     as reproducibly as ``"f64"``; its checkpoints resume it in mixed precision."""
 
@@ -177,7 +177,7 @@ class Simulation:
         m: float = 1.0,
         clamp_rings: int = 2,
         initial: Initial = "cylinder",
-        steps: int = 100000,
+        steps: int = 20000,
         precision: Precision = "f64",
         replica: int = 0,
         positions: ArrayLike | None = None,
@@ -237,7 +237,9 @@ class Simulation:
     @property
     def bias_energy(self) -> float | None:
         """The energy of the ``[bias]`` on φ, or ``None`` without one."""
-    def energies(self) -> dict[str, float]: ...
+    @property
+    def energies(self) -> dict[str, float]:
+        """The energy at the current positions, by term."""
     def hinge_sines(self) -> F64: ...
     def vertex_hinge_sines(self) -> F64: ...
     def kinetic_temperature(self) -> float: ...
@@ -271,7 +273,7 @@ class Ensemble:
         m: float = 1.0,
         clamp_rings: int = 2,
         initial: Initial = "cylinder",
-        steps: int = 100000,
+        steps: int = 20000,
         precision: Precision = "f64",
         positions: ArrayLike | None = None,
         simd: Simd | None = None,
@@ -326,11 +328,12 @@ class Ensemble:
     def velocities(self, v: ArrayLike) -> None: ...
     @property
     def forces(self) -> F64: ...
+    @property
     def energies(self) -> dict[str, F64]:
         """The ``ENERGY_KEYS``, each an ``(R,)`` array."""
     def hinge_sines(self) -> F64:
         """``(R, N, P)``."""
-    def kinetic_temperatures(self) -> F64: ...
+    def kinetic_temperature(self) -> F64: ...
     def simulation(self, r: int) -> Simulation:
         """Replica ``r`` as a Simulation continuing from the current state."""
     def checkpoint(self) -> bytes: ...
@@ -434,7 +437,7 @@ def _analyze(
     kink_threshold: float | None = None,
     kink_orientation: str = "classified",
     out: str | None = None,
-) -> tuple[dict[str, Any], dict[str, Any]]: ...
+) -> tuple[dict[str, Any], dict[str, Any], str]: ...
 def _three_circle(
     mu_s: float | None = None,
     P: int = 13,

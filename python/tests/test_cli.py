@@ -103,12 +103,13 @@ def test_presets_equal_the_cli_presets(polytube_bin):
 
 
 def test_defaults_equal_the_cli_default_config(polytube_bin, tmp_path):
-    """`Model()` and `Simulation(Model())` are the CLI's default run (preset `wobble`)."""
+    """`Model()` and `Simulation(Model())` are the CLI's default run (preset `wobble`),
+    steps included; a configuration without a preset differs as documented."""
     if tomllib is None:
         pytest.skip("tomllib needs Python 3.11+")
     cfg = tomllib.loads(run_cli(polytube_bin, "presets", "--show", "wobble"))
     assert polytube.Model().to_dict() == cfg["model"]
-    d = polytube.Simulation(polytube.Model()).dynamics
-    assert {k: v for k, v in d.items() if k != "steps"} == {
-        k: v for k, v in cfg["dynamics"].items() if k != "steps"
-    }
+    assert polytube.Simulation(polytube.Model()).dynamics == cfg["dynamics"]
+    assert polytube.Ensemble(polytube.Model(), 2).dynamics == [cfg["dynamics"]] * 2
+    # A configuration without a preset starts from the core's defaults: no clamped ring.
+    assert polytube.Config({}).dynamics == {**cfg["dynamics"], "clamp_rings": 0, "steps": 100000}

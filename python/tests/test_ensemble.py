@@ -18,7 +18,7 @@ def test_replicas_equal_single_runs(integrator):
     ens.step(150)
     x, v, f = ens.positions, ens.velocities, ens.forces
     assert x.shape == v.shape == f.shape == (10, m.n_vertices, 3)
-    e = ens.energies()
+    e = ens.energies
     assert e["total"].shape == (10,)
     s = ens.hinge_sines()
     assert s.shape == (10, m.N, m.P)
@@ -28,9 +28,9 @@ def test_replicas_equal_single_runs(integrator):
         assert np.array_equal(x[r], sim.positions), r
         assert np.array_equal(v[r], sim.velocities), r
         assert np.array_equal(f[r], sim.forces), r
-        assert {k: e[k][r] for k in e} == sim.energies(), r
+        assert {k: e[k][r] for k in e} == sim.energies, r
         assert np.array_equal(s[r], sim.hinge_sines()), r
-    assert ens.kinetic_temperatures().shape == (10,)
+    assert ens.kinetic_temperature().shape == (10,)
 
 
 def test_mixed_replicas_equal_single_runs():
@@ -42,14 +42,14 @@ def test_mixed_replicas_equal_single_runs():
     assert all(d["precision"] == "mixed" for d in ens.dynamics)
     assert 'precision="mixed", lanes=16' in repr(ens)
     ens.step(200)
-    x, v, f, e = ens.positions, ens.velocities, ens.forces, ens.energies()
+    x, v, f, e = ens.positions, ens.velocities, ens.forces, ens.energies
     for r in range(20):
         sim = Simulation(m, seed=4, initial="random", replica=r, precision="mixed")
         sim.step(200)
         assert np.array_equal(x[r], sim.positions), r
         assert np.array_equal(v[r], sim.velocities), r
         assert np.array_equal(f[r], sim.forces), r
-        assert {k: e[k][r] for k in e} == sim.energies(), r
+        assert {k: e[k][r] for k in e} == sim.energies, r
     one = ens.simulation(17)
     assert one.precision == "mixed"
     one.step(50)

@@ -160,7 +160,7 @@ class Recorder:
         self.calls.append(("setup", sim.step_count, steps))
 
     def report(self, sim):
-        self.calls.append(("report", sim.step_count, sim.energies()["total"]))
+        self.calls.append(("report", sim.step_count, sim.energies["total"]))
 
     def finish(self, sim):
         self.calls.append(("finish", sim.step_count))

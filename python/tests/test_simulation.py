@@ -33,7 +33,7 @@ def same(a: Simulation, b: Simulation) -> bool:
         and np.array_equal(a.positions, b.positions)
         and np.array_equal(a.velocities, b.velocities)
         and np.array_equal(a.forces, b.forces)
-        and a.energies() == b.energies()
+        and a.energies == b.energies
     )
 
 
@@ -48,7 +48,7 @@ def test_defaults_and_properties():
         "integrator": "bbk",
         "seed": 1,
         "clamp_rings": 2,
-        "steps": 100000,
+        "steps": 20000,
         "initial": "cylinder",
         "precision": "f64",
     }
@@ -80,7 +80,7 @@ def test_steps_are_deterministic_and_chunking_does_not_matter():
     a.step(7)
     assert same(a, b)
     assert a.time == pytest.approx(0.307)
-    e = a.energies()
+    e = a.energies
     assert e == Model(**SMALL).energy(a.positions)
     assert a.kinetic_temperature() > 0
     # Clamped rings never move.

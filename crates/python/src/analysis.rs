@@ -99,7 +99,7 @@ pub fn _analyze<'py>(
     kink_threshold: Option<f64>,
     kink_orientation: &str,
     out: Option<PathBuf>,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, String)> {
     let defaults = AnalysisOptions::default();
     let opts = AnalysisOptions {
         skip,
@@ -122,16 +122,21 @@ pub fn _analyze<'py>(
         },
     };
     let text = py
-        .detach(|| -> anyhow::Result<(String, PlotData)> {
+        .detach(|| -> anyhow::Result<(String, PlotData, String)> {
             opts.validate()?;
             let set = analysis::discover(&dirs)?;
             let mut result = analysis::analyze(&set, &opts)?;
             if let Some(out) = &out {
                 analysis::write_report(&mut result, out, Vec::new(), Vec::new())?;
             }
-            Ok((serde_json::to_string(&result.report)?, result.plots))
+            let summary = crate::runs::pythonic(&analysis::summary_text(&result.report));
+            Ok((
+                serde_json::to_string(&result.report)?,
+                result.plots,
+                summary,
+            ))
         })
         .map_err(|e| run_err(&e))?;
-    let (json, plots) = text;
-    Ok((json_loads(py, &json)?, plots_dict(py, &plots)?))
+    let (json, plots, summary) = text;
+    Ok((json_loads(py, &json)?, plots_dict(py, &plots)?, summary))
 }

@@ -381,6 +381,7 @@ impl Ensemble {
     }
 
     /// The energies by term: a dict of the keys of `ENERGY_KEYS`, each an `(R,)` array.
+    #[getter]
     fn energies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         energy_dict_lanes(py, &self.per(|r| self.ens.energy(r)))
     }
@@ -397,8 +398,8 @@ impl Ensemble {
         convert::array_out(py, numpy::Ix3(self.ens.len(), n, p), flat)
     }
 
-    /// Kinetic temperature of every replica, `(R,)`.
-    fn kinetic_temperatures<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    /// Kinetic temperature of every replica, `(R,)` (as `Simulation.kinetic_temperature`).
+    fn kinetic_temperature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, self.per(|r| self.ens.kinetic_temperature(r)))
     }
 

@@ -1,10 +1,9 @@
 //! `polytube.Simulation`: one replica's Langevin run, the core's [`Simulation`].
 //!
-//! Keyword arguments are the keys of the configuration's `[dynamics]` table (docs/configuration.md), with
-//! [`DynamicsParams::default`]'s values except `clamp_rings`, which defaults to 2 like the
-//! CLI's default preset (`wobble`): so `Simulation(Model())` is the run `polytube run`
-//! makes, and `Simulation(Model(**cfg["model"]), **cfg["dynamics"])` the run of a
-//! `config.toml`. `replica` selects the noise stream (replica r of a CLI run with
+//! Keyword arguments are the keys of the configuration's `[dynamics]` table
+//! (docs/configuration.md), with the values of the CLI's default preset (`wobble`,
+//! [`default_dynamics`]): so `Simulation(Model())` is the run `polytube run` makes, and
+//! `Simulation(Model(**cfg["model"]), **cfg["dynamics"])` the run of a `config.toml`. `replica` selects the noise stream (replica r of a CLI run with
 //! `--replicas`, or lane r of an [`crate::ensemble::Ensemble`]).
 //!
 //! Stepping releases the GIL and checks for Ctrl-C between chunks ([`crate::stepping`]).
@@ -19,9 +18,6 @@ use polytube_core::vec3::V3;
 use polytube_core::{Checkpoint, Simulation as CoreSimulation};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
-
-/// The default number of clamped rings: the CLI's default preset's.
-pub const DEFAULT_CLAMP_RINGS: usize = 2;
 
 /// The optional `[dynamics]` keyword arguments of `Simulation` and `Ensemble`.
 #[derive(Default)]
@@ -49,13 +45,11 @@ pub struct DynamicsOptions<'a> {
 }
 
 impl DynamicsOptions<'_> {
-    /// The dynamics: [`DynamicsParams::default`] with [`DEFAULT_CLAMP_RINGS`], these values
-    /// laid over it (validated later, against the model, by the core).
+    /// The dynamics: the `[dynamics]` table of the CLI's default preset
+    /// ([`default_dynamics`]), these values laid over it (validated later, against the
+    /// model, by the core).
     pub fn params(&self) -> PyResult<DynamicsParams> {
-        let mut d = DynamicsParams {
-            clamp_rings: DEFAULT_CLAMP_RINGS,
-            ..DynamicsParams::default()
-        };
+        let mut d = default_dynamics()?;
         if let Some(v) = self.t {
             d.t = v;
         }
@@ -88,6 +82,16 @@ impl DynamicsOptions<'_> {
         }
         Ok(d)
     }
+}
+
+/// The dynamics of `Simulation(model)`: the `[dynamics]` table of the CLI's default
+/// preset (`polytube run` without a configuration), so that `Simulation(Model())` is the
+/// run `polytube run` makes; a configuration file without a preset starts from the
+/// core's [`DynamicsParams::default`] instead (no clamped ring).
+pub fn default_dynamics() -> PyResult<DynamicsParams> {
+    polytube_io::presets::preset(polytube_io::presets::DEFAULT_PRESET)
+        .map(|c| c.dynamics)
+        .map_err(crate::config::config_err)
 }
 
 /// The dynamics as a dict with the keys of the `[dynamics]` table.
@@ -131,8 +135,8 @@ pub fn check_checkpoint(cp: &Checkpoint) -> PyResult<()> {
 /// A Langevin run of one replica: positions, velocities, forces, noise stream.
 ///
 /// `Simulation(model, *, T=3.0, seed=1, integrator="bbk", dt=0.001, gamma=1.0, m=1.0,
-/// clamp_rings=2, initial="cylinder", steps=100000, precision="f64", replica=0,
-/// positions=None)`. `precision="mixed"` runs the force kernel in single precision
+/// clamp_rings=2, initial="cylinder", steps=20000, precision="f64", replica=0,
+/// positions=None)`: the default preset's dynamics. `precision="mixed"` runs the force kernel in single precision
 /// (positions, velocities, noise and integrator in double; docs/model.md, "Mixed
 /// precision"); such a run is as reproducible as one in `f64` and its checkpoint resumes it
 /// in mixed precision.
@@ -258,7 +262,7 @@ impl Simulation {
     }
 
     /// The energy of the bias on φ at the current positions, kB·T0 (`None` without a
-    /// bias). It is not one of `energies()`' terms, as in `polytube energy`'s `bias`.
+    /// bias). It is not one of `energies`' terms, as in `polytube energy`'s `bias`.
     #[getter]
     fn bias_energy(&self) -> Option<f64> {
         self.sim.bias_energy()
@@ -410,7 +414,9 @@ impl Simulation {
         readonly(vectors_out(py, self.sim.forces()))
     }
 
-    /// The energy at the current positions, by term (the keys of `ENERGY_KEYS`).
+    /// The energy at the current positions, by term (the keys of `ENERGY_KEYS`): computed
+    /// with the forces at every step, a property as `forces` is.
+    #[getter]
     fn energies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         energy_dict(py, self.sim.energy())
     }
