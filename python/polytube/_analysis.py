@@ -15,7 +15,8 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 class Analysis(dict):
     """The analysis of run directories: a dict with the content of ``analysis.json`` (what
-    ``polytube analyze --json`` prints; ``plots`` is empty, as no figure is drawn), with
+    ``polytube analyze --json`` prints; ``plots`` lists the figures' files, empty unless
+    ``figures=True``), with
     the data behind the figures as attributes:
 
     - ``kymograph``: the hinge sines of the first replica binned in time, ``(N, P,
@@ -84,13 +85,17 @@ def analyze(
     kink_threshold: float | None = None,
     kink_orientation: str = "classified",
     out: PathLike | None = None,
+    figures: bool = False,
 ) -> Analysis:
     """Analyses one or several run directories (replicas pooled) as ``polytube analyze``
     does, with its options: ``skip`` (steps of equilibration dropped; default 10 %),
     ``fit_range=(t_min, t_max)`` of D_φ in τ, ``bins`` of V(φ), ``kink_threshold``
     (protofilament spacings) and ``kink_orientation`` (``"classified"`` or
-    ``"weighted"``). With ``out``, ``analysis.json`` is written there. Returns an
-    :class:`Analysis`: a dict of the report, with the figures' data as attributes.
+    ``"weighted"``). With ``out``, ``analysis.json`` is written there. With
+    ``figures=True`` the CLI's figures are drawn too (the same PNG and SVG files, by the
+    same code), into ``out`` or, as ``polytube analyze`` does, ``DIR/analysis`` of the
+    first directory; the report's ``plots`` lists them. Returns an :class:`Analysis`: a
+    dict of the report, with the figures' data as attributes.
     """
     if isinstance(dirs, (str, os.PathLike)):
         dirs = [dirs]
@@ -103,5 +108,6 @@ def analyze(
         kink_threshold,
         kink_orientation,
         None if out is None else os.fspath(out),
+        figures,
     )
     return Analysis(report, plots, summary)

@@ -437,6 +437,7 @@ def _analyze(
     kink_threshold: float | None = None,
     kink_orientation: str = "classified",
     out: str | None = None,
+    figures: bool = False,
 ) -> tuple[dict[str, Any], dict[str, Any], str]: ...
 def _three_circle(
     mu_s: float | None = None,

@@ -81,3 +81,14 @@ def test_bad_options_raise(cli_small, tmp_path):
         polytube.analyze(cli_small, fit_range=(2.0, 1.0))
     with pytest.raises(polytube.PolytubeError, match="not a run directory"):
         polytube.analyze(tmp_path)
+
+
+def test_figures_are_the_cli_figures(polytube_bin, cli_small, tmp_path):
+    a = polytube.analyze(cli_small, figures=True, out=tmp_path / "py")
+    run_cli(polytube_bin, "analyze", str(cli_small), "--out", str(tmp_path / "cli"))
+    cli = sorted(p.name for p in (tmp_path / "cli").iterdir())
+    assert sorted(p.name for p in (tmp_path / "py").iterdir()) == cli
+    assert sorted(a["plots"]) == sorted(n for n in cli if n != "analysis.json")
+    for name in a["plots"]:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    assert polytube.analyze(cli_small)["plots"] == []

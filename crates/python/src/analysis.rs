@@ -84,11 +84,12 @@ fn plots_dict<'py>(py: Python<'py>, p: &PlotData) -> PyResult<Bound<'py, PyDict>
     Ok(d)
 }
 
-/// `polytube.analyze`'s work: the report (parsed `analysis.json`) and the figures' data.
-/// With `out`, `analysis.json` is written there (its `plots` list empty: no figure is
-/// drawn here).
+/// `polytube.analyze`'s work: the report (parsed `analysis.json`), the figures' data and
+/// the printed summary. With `out`, `analysis.json` is written there; with `figures`,
+/// also the CLI's figures (polytube-viz, PNG and SVG), into `out` or, as `polytube
+/// analyze` does, the first directory's `analysis/`, and the report lists them.
 #[pyfunction]
-#[pyo3(signature = (dirs, skip=None, fit_range=None, bins=50, kink_threshold=None, kink_orientation="classified", out=None))]
+#[pyo3(signature = (dirs, skip=None, fit_range=None, bins=50, kink_threshold=None, kink_orientation="classified", out=None, figures=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn _analyze<'py>(
     py: Python<'py>,
@@ -99,6 +100,7 @@ pub fn _analyze<'py>(
     kink_threshold: Option<f64>,
     kink_orientation: &str,
     out: Option<PathBuf>,
+    figures: bool,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, String)> {
     let defaults = AnalysisOptions::default();
     let opts = AnalysisOptions {
@@ -126,7 +128,16 @@ pub fn _analyze<'py>(
             opts.validate()?;
             let set = analysis::discover(&dirs)?;
             let mut result = analysis::analyze(&set, &opts)?;
-            if let Some(out) = &out {
+            if figures {
+                let out = match &out {
+                    Some(d) => d.clone(),
+                    None => dirs
+                        .first()
+                        .map(|d| d.join("analysis"))
+                        .unwrap_or_else(|| PathBuf::from("analysis")),
+                };
+                polytube_viz::analysis_plots::write_outputs(&mut result, &out)?;
+            } else if let Some(out) = &out {
                 analysis::write_report(&mut result, out, Vec::new(), Vec::new())?;
             }
             let summary = crate::runs::pythonic(&analysis::summary_text(&result.report));

@@ -1,6 +1,7 @@
 //! polytube-python: the `polytube._polytube` extension module, Python bindings of
 //! [`polytube_core`], `polytube-io`, `polytube-runs` and `polytube-analysis`, built with
-//! pyo3 (abi3, CPython ≥ 3.9) and rust-numpy.
+//! pyo3 (abi3, CPython ≥ 3.9) and rust-numpy (and `polytube-viz` for the CLI's figures of
+//! an analysis).
 //!
 //! The Python package `polytube` (`python/polytube/`) re-exports everything defined here:
 //!
@@ -10,6 +11,8 @@
 //!   with the GIL released, interruptible by Ctrl-C, with callbacks and checkpoints;
 //! - [`ensemble::Ensemble`]: replicas advanced together in SIMD lanes (`core::Ensemble`),
 //!   replica r bit-identical to `Simulation(..., replica=r)`;
+//! - [`reporters::RunReporter`]: a reporter of `Simulation.run` / `Ensemble.run` (the
+//!   protocol in [`stepping`]) writing the CLI's run directory with polytube-runs' writer;
 //! - [`config::Config`]: a run configuration resolved the CLI's way (`polytube-io`);
 //! - run directories ([`runs`]): new and resumed runs through `polytube-runs`'s launcher,
 //!   in a background thread that a Ctrl-C stops resumably, and the readers of their files;
@@ -19,8 +22,9 @@
 //!   message) and `BlowUpError` (a `RuntimeError`: the run blew up).
 //!
 //! Nothing here reimplements physics: every number comes from the core. Arrays handed to
-//! Python are fresh copies (float64, C order); arrays received are converted with
-//! `numpy.asarray` and their shapes checked ([`convert`]). Checkpoints are bytes of a
+//! Python are fresh copies (float64, C order; a simulation's state read-only); arrays
+//! received are converted with `numpy.asarray`, their shapes and values checked
+//! ([`convert`]). Checkpoints are bytes of a
 //! small format of this module's own ([`checkpoint`]).
 
 use pyo3::prelude::*;

@@ -1,5 +1,6 @@
 //! The stepping loop of `Simulation.run` and `Ensemble.run`: steps in chunks with the GIL
-//! released, Ctrl-C checked between chunks, callbacks at multiples of `every`.
+//! released, Ctrl-C checked between chunks, reporters ([`Reporter`]) and callbacks at
+//! multiples of their intervals.
 //!
 //! A chunk is sized to take about [`CHUNK_SECONDS`] (measured on the previous chunk), so
 //! that a pending `KeyboardInterrupt` (or any other signal handler's exception) is raised
