@@ -23,6 +23,8 @@ as the ``polytube`` command-line program, bit for bit.
   (configuration, time series, frames, summary).
 - :func:`analyze`: ``polytube analyze``'s report as a dict, with the figures' data
   (kymograph, kink tracks, φ(t)) as numpy arrays.
+- :func:`minimize`, :func:`ground_state`, :func:`sweep` (:func:`sweep_plan`,
+  :func:`collect`) and :func:`umbrella`: the CLI's tools, by the same library calls.
 - :mod:`polytube.theory`: the ``polytube theory`` models; :func:`to_ase`: a frame as
   ``ase.Atoms``.
 - :class:`PolytubeError` (a ``ValueError``) for bad input, :class:`BlowUpError` (a
@@ -48,6 +50,17 @@ from ._polytube import (
 )
 from ._reporters import ProgressReporter, Reporter, RunReporter, TemperatureRamp
 from ._runs import Run, open_run, resume, run
+from ._tools import (
+    GroundState,
+    Minimized,
+    SweepPoint,
+    collect,
+    ground_state,
+    minimize,
+    sweep,
+    sweep_plan,
+    umbrella,
+)
 
 __all__ = [
     "CHECKPOINT_VERSION",
@@ -56,6 +69,8 @@ __all__ = [
     "BlowUpError",
     "Config",
     "Ensemble",
+    "GroundState",
+    "Minimized",
     "Model",
     "PolytubeError",
     "ProgressReporter",
@@ -63,12 +78,19 @@ __all__ = [
     "Run",
     "RunReporter",
     "Simulation",
+    "SweepPoint",
     "TemperatureRamp",
     "__version__",
     "analyze",
+    "collect",
+    "ground_state",
+    "minimize",
     "open_run",
     "resume",
     "run",
+    "sweep",
+    "sweep_plan",
     "theory",
     "to_ase",
+    "umbrella",
 ]

@@ -469,3 +469,33 @@ def _kink_deflection(kappa: float, sections: int, P: int = 13, points_per_d: int
 def _hinge(
     A: float = 3350.0, B: float = 2960.0, C: float = 290.0, diagonals: str = "crossed"
 ) -> str: ...
+def _minimize(
+    config: ConfigLike = None,
+    positions: ArrayLike | None = None,
+    preset: str | None = None,
+    set: str | Sequence[str] | None = None,
+    ftol: float = 1e-6,
+    max_steps: int = 50000,
+) -> tuple[str, F64]: ...
+def _ground_state(
+    config: ConfigLike = None,
+    preset: str | None = None,
+    set: str | Sequence[str] | None = None,
+    random_starts: int = 4,
+    seed: int = 1,
+    ftol: float = 1e-6,
+) -> tuple[str, str, F64]: ...
+def _sweep_plan(plan: str, out: str | None = None) -> tuple[str, list[tuple[int, str, str]]]: ...
+def _sweep(
+    plan: str, out: str | None = None, threads: int | None = None, progress: bool = False
+) -> tuple[str, str]: ...
+def _collect(dir: str) -> str: ...
+def _umbrella(
+    plan: str,
+    out: str | None = None,
+    threads: int | None = None,
+    plain: Sequence[str] = (),
+    setup_only: bool = False,
+    analyze_only: bool = False,
+    progress: bool = False,
+) -> tuple[str, str | None]: ...

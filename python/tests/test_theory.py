@@ -103,3 +103,25 @@ def test_bad_arguments_raise():
         theory.rotor(0, 3, 1)
     with pytest.raises(polytube.PolytubeError, match="diagonals"):
         theory.hinge(diagonals="spiral")
+
+
+def test_results_are_typed_dataclasses():
+    import dataclasses
+
+    k = theory.kink(400, 2, 40, profile=True, points=11)
+    assert isinstance(k, theory.Kink) and dataclasses.is_dataclass(k)
+    assert isinstance(k.profile, theory.KinkProfile) and k.profile.s.shape == (11,)
+    assert k.ell == k["ell"] and isinstance(k.regime, str)
+    assert theory.kink(400, 2, 40).profile is None
+    r = theory.rotor(0.01, 20, 3, barrier=2, from_arc=True)
+    assert isinstance(r.arc, theory.RotorArc) and r.d_phi < r.d_phi0
+    h = theory.hinge()
+    assert isinstance(h.lattice, theory.HingeWell) and h.per_hinge.s_min < 0
+    tc = theory.three_circle(40000, scan=(100, 1e5, 5))
+    assert isinstance(tc.scan, theory.ThreeCircleScan) and tc.scan.mu_s.shape == (5,)
+    assert tc.scan["global"] is tc.scan.global_
+    assert theory.kink_density(p=0.3, sections=20, temperature=3).p1 > 0
+    assert theory.kink_deflection(0.01, 20).rms_y.shape == theory.kink_deflection(0.01, 20).s.shape
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        k.ell = 1.0
+    assert json.loads(json.dumps(theory.kink_density(p=0.3, sections=20, temperature=3).to_dict()))

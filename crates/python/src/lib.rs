@@ -18,6 +18,8 @@
 //!   in a background thread that a Ctrl-C stops resumably, and the readers of their files;
 //! - [`analysis`]: `polytube analyze`'s pipeline, its report and its figures' data;
 //! - [`theory`]: the `polytube theory` models;
+//! - [`tools`]: minimize, ground-state search, sweeps and umbrella sampling, by the
+//!   library functions the CLI's subcommands call;
 //! - the exceptions `PolytubeError` (a `ValueError`: bad input, with the core's one-line
 //!   message) and `BlowUpError` (a `RuntimeError`: the run blew up).
 //!
@@ -40,6 +42,7 @@ pub mod runs;
 pub mod simulation;
 pub mod stepping;
 pub mod theory;
+pub mod tools;
 
 pyo3::create_exception!(
     _polytube,
@@ -80,6 +83,12 @@ fn _polytube(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::_run_config, m)?)?;
     m.add_function(wrap_pyfunction!(runs::_stop_requested, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::_analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_minimize, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_ground_state, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_collect, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_umbrella, m)?)?;
     m.add_function(wrap_pyfunction!(theory::_three_circle, m)?)?;
     m.add_function(wrap_pyfunction!(theory::_kink, m)?)?;
     m.add_function(wrap_pyfunction!(theory::_kink_density, m)?)?;

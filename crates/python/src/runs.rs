@@ -99,9 +99,10 @@ type Results = Vec<(u64, PathBuf, anyhow::Result<Summary>)>;
 /// Runs `work` in a background thread while this one waits with the GIL released and
 /// checks signals every [`POLL`]; on a signal's exception, stops the runs, waits for them,
 /// clears the stop flag and returns the exception.
-fn supervise<F>(py: Python<'_>, work: F) -> PyResult<anyhow::Result<Results>>
+pub fn supervise<F, T>(py: Python<'_>, work: F) -> PyResult<anyhow::Result<T>>
 where
-    F: FnOnce() -> anyhow::Result<Results> + Send,
+    F: FnOnce() -> anyhow::Result<T> + Send,
+    T: Send,
 {
     std::thread::scope(|s| {
         let (tx, rx) = mpsc::channel();
@@ -112,7 +113,7 @@ where
             let _ = tx.send(());
             r
         });
-        let join = |h: std::thread::ScopedJoinHandle<'_, anyhow::Result<Results>>| {
+        let join = |h: std::thread::ScopedJoinHandle<'_, anyhow::Result<T>>| {
             h.join()
                 .map_err(|_| PyRuntimeError::new_err("the run's thread panicked"))
         };
@@ -173,7 +174,8 @@ pub fn replica_count(n: i64) -> PyResult<usize> {
     })
 }
 
-fn factory(progress: bool) -> &'static dyn ProgressFactory {
+/// The progress of a run from Python: the library's plain lines, or none.
+pub fn factory(progress: bool) -> &'static dyn ProgressFactory {
     if progress {
         &Lines
     } else {
@@ -181,7 +183,8 @@ fn factory(progress: bool) -> &'static dyn ProgressFactory {
     }
 }
 
-fn threads_arg(threads: Option<i64>) -> PyResult<Option<usize>> {
+/// A `threads=` argument, within the CLI's limits (`launch::check_threads`).
+pub fn threads_arg(threads: Option<i64>) -> PyResult<Option<usize>> {
     let t = threads
         .map(|t| usize::try_from(t).map_err(|_| bad(format!("threads = {t}: expected ≥ 1"))))
         .transpose()?;
