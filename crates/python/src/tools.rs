@@ -104,14 +104,14 @@ fn plan_of<T>(
     r.map_err(|e| bad(crate::runs::pythonic(&e.to_string())))
 }
 
+/// A point of a plan: index, parameters (JSON text), `config.toml` text.
+type PlannedPoint = (usize, String, String);
+
 /// `polytube.sweep_plan`'s work: the points of a sweep plan, `(index, parameters as JSON
 /// text, config.toml text)` each, and its folder (`sweeps/NAME` unless `out`).
 #[pyfunction]
 #[pyo3(signature = (plan, out=None))]
-pub fn _sweep_plan(
-    plan: &str,
-    out: Option<PathBuf>,
-) -> PyResult<(String, Vec<(usize, String, String)>)> {
+pub fn _sweep_plan(plan: &str, out: Option<PathBuf>) -> PyResult<(String, Vec<PlannedPoint>)> {
     let plan = plan_of(plan, Plan::from_file, Plan::from_text)?;
     let sweep =
         Sweep::new(plan, out.as_deref()).map_err(|e| bad(crate::runs::pythonic(&e.to_string())))?;
