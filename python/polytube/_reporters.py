@@ -8,11 +8,11 @@ A reporter is any object with
   step 0;
 
 and optionally ``setup(sim, steps)`` (when a ``run`` or ``step`` call begins, with the
-number of steps it will take) and ``finish(sim)`` (when it ends, or is interrupted by
-Ctrl-C; not after an error such as a blow-up). ``sim`` is the ``Simulation`` or
-``Ensemble``. Reporters are given to ``run(n, reporters=[...])`` or kept in
-``sim.reporters`` (a list, reported to by every ``run`` and ``step`` call, before those
-given to ``run``).
+number of steps it will take), ``finish(sim)`` (when it ends, or is interrupted by
+Ctrl-C) and ``abort(sim)`` (instead of ``finish`` after an error such as a blow-up).
+``sim`` is the ``Simulation`` or ``Ensemble``. Reporters are given to ``run(n,
+reporters=[...])`` or kept in ``sim.reporters`` (a list, reported to by every ``run`` and
+``step`` call, before those given to ``run``).
 
 Built in: :class:`RunReporter` (the run directory ``polytube run`` writes, byte for byte)
 and :class:`ProgressReporter` (a tqdm bar when tqdm is installed, else text lines).

@@ -210,10 +210,25 @@ def test_an_interrupted_run_calls_finish_and_a_failing_one_does_not():
         def report(self, sim):
             raise RuntimeError("no")
 
+        def abort(self, sim):
+            self.calls.append(("abort", sim.step_count))
+
     rec = Fail(10)
     with pytest.raises(RuntimeError):
         sim.run(50, reporters=[rec])
-    assert [c[0] for c in rec.calls] == ["setup"]
+    assert rec.calls == [("setup", 200, 50), ("abort", 210)]
+
+
+def test_a_blown_up_run_keeps_its_last_checkpoint_and_resumes(tmp_path):
+    sim = polytube.Simulation(polytube.Model(N=3), steps=400, dt=0.5)
+    rep = polytube.RunReporter(tmp_path / "run", timeseries_every=10, checkpoint_every=10)
+    with pytest.raises(polytube.BlowUpError):
+        sim.run(reporters=[rep])
+    assert (tmp_path / "run" / "checkpoint.bin").exists()
+    # The lock is released: the directory can be taken up again in this process (where it
+    # blows up again, from its last good checkpoint).
+    with pytest.raises(polytube.BlowUpError):
+        polytube.resume(tmp_path / "run")
 
 
 def test_progress_lines():

@@ -422,6 +422,14 @@ impl RunReporter {
         Ok(())
     }
 
+    /// After an error (a blow-up): keeps the last good checkpoint and releases the lock.
+    fn abort(&mut self, sim: &Bound<'_, PyAny>) {
+        let _ = sim;
+        if let Some(open) = &mut self.open {
+            open.lock = None;
+        }
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "RunReporter({:?}, every={})",

@@ -58,7 +58,7 @@ pub type Callback<'a> = &'a mut dyn FnMut(u64) -> PyResult<bool>;
 
 /// A reporter of a run call (the protocol of `Simulation.run(reporters=…)`): an object
 /// with `every` (steps between two reports, 0 for none), `report(sim)`, and optionally
-/// `setup(sim, steps)` and `finish(sim)`.
+/// `setup(sim, steps)`, `finish(sim)` and `abort(sim)`.
 pub struct Reporter<'py> {
     obj: Bound<'py, PyAny>,
     every: u64,
@@ -190,7 +190,7 @@ pub(crate) use stepped;
 /// `setup(obj, n)` is called first, then (when the run stands at step 0) `report(obj)` with
 /// the state it starts from; `finish(obj)` when the run call ends, or is interrupted
 /// (`KeyboardInterrupt`), but not after an error (a blow-up keeps a writer's last good
-/// state). Returns the number of steps taken.
+/// state), which calls `abort(obj)` instead. Returns the number of steps taken.
 pub fn run<T: Stepped>(
     slf: &Bound<'_, T>,
     n: Option<i64>,
@@ -255,6 +255,14 @@ pub fn run<T: Stepped>(
         for r in &reps {
             if r.obj.hasattr("finish")? {
                 r.obj.call_method1("finish", (obj,))?;
+            }
+        }
+    } else {
+        // After an error the state is not one to save: `abort` lets a reporter let go of
+        // what it holds (its errors give way to the run's).
+        for r in &reps {
+            if r.obj.hasattr("abort").unwrap_or(false) {
+                let _ = r.obj.call_method1("abort", (obj,));
             }
         }
     }
