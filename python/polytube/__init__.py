@@ -8,8 +8,12 @@ as the ``polytube`` command-line program, bit for bit.
   and its energy: ``energy(x)`` by term, ``forces(x)``, ``hinge_sines(x)`` and the index
   maps (``ring``, ``protofilament``, ``hinge_vertices``, ...).
 - :class:`Simulation`: one replica's Langevin run (``[dynamics]`` keywords), stepped with
-  the GIL released and interruptible by Ctrl-C; ``run(n, every=k, callback=f)``,
-  ``checkpoint()`` / ``Simulation.restore(data)``.
+  the GIL released and interruptible by Ctrl-C; ``run(n, reporters=[...])`` (or
+  ``sim.reporters``), ``run(n, every=k, callback=f)``, ``checkpoint()`` /
+  ``Simulation.restore(data)``.
+- Reporters (:class:`Reporter`, the protocol): :class:`RunReporter` writes the run
+  directory ``polytube run`` writes, byte for byte; :class:`ProgressReporter` shows
+  progress (tqdm when installed).
 - :class:`Ensemble`: replicas in SIMD lanes, replica ``r`` equal to
   ``Simulation(..., replica=r)`` bit for bit.
 - :class:`Config`: a run configuration (``[model]``, ``[dynamics]``, ``[output]``)
@@ -19,6 +23,8 @@ as the ``polytube`` command-line program, bit for bit.
   (configuration, time series, frames, summary).
 - :func:`analyze`: ``polytube analyze``'s report as a dict, with the figures' data
   (kymograph, kink tracks, φ(t)) as numpy arrays.
+- :func:`minimize`, :func:`ground_state`, :func:`sweep` (:func:`sweep_plan`,
+  :func:`collect`) and :func:`umbrella`: the CLI's tools, by the same library calls.
 - :mod:`polytube.theory`: the ``polytube theory`` models; :func:`to_ase`: a frame as
   ``ase.Atoms``.
 - :class:`PolytubeError` (a ``ValueError``) for bad input, :class:`BlowUpError` (a
@@ -42,7 +48,19 @@ from ._polytube import (
     Simulation,
     __version__,
 )
+from ._reporters import ProgressReporter, Reporter, RunReporter, TemperatureRamp
 from ._runs import Run, open_run, resume, run
+from ._tools import (
+    GroundState,
+    Minimized,
+    SweepPoint,
+    collect,
+    ground_state,
+    minimize,
+    sweep,
+    sweep_plan,
+    umbrella,
+)
 
 __all__ = [
     "CHECKPOINT_VERSION",
@@ -51,15 +69,28 @@ __all__ = [
     "BlowUpError",
     "Config",
     "Ensemble",
+    "GroundState",
+    "Minimized",
     "Model",
     "PolytubeError",
+    "ProgressReporter",
+    "Reporter",
     "Run",
+    "RunReporter",
     "Simulation",
+    "SweepPoint",
+    "TemperatureRamp",
     "__version__",
     "analyze",
+    "collect",
+    "ground_state",
+    "minimize",
     "open_run",
     "resume",
     "run",
+    "sweep",
+    "sweep_plan",
     "theory",
     "to_ase",
+    "umbrella",
 ]

@@ -15,7 +15,8 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 class Analysis(dict):
     """The analysis of run directories: a dict with the content of ``analysis.json`` (what
-    ``polytube analyze --json`` prints; ``plots`` is empty, as no figure is drawn), with
+    ``polytube analyze --json`` prints; ``plots`` lists the figures' files, empty unless
+    ``figures=True``), with
     the data behind the figures as attributes:
 
     - ``kymograph``: the hinge sines of the first replica binned in time, ``(N, P,
@@ -30,10 +31,13 @@ class Analysis(dict):
     - ``histogram``: the counts of φ mod 2π/P over ``inputs.options.bins`` bins
       (``barrier.bin_centres`` and ``barrier.v_kt`` give V(φ) when it was estimated);
     - ``plot_data``: all of it, as returned by the Rust side.
+
+    ``summary()`` is the text ``polytube analyze`` prints; the repr is one line.
     """
 
-    def __init__(self, report: dict, plots: dict):
+    def __init__(self, report: dict, plots: dict, summary: str = ""):
         super().__init__(report)
+        self._summary = summary
         self.plot_data = plots
         self.phi_t: list[np.ndarray] = plots["phi_t"]
         self.endpoint: list[np.ndarray] = plots["endpoint"]
@@ -58,6 +62,19 @@ class Analysis(dict):
         """The report as a plain dict (``analysis.json``)."""
         return dict(self)
 
+    def summary(self) -> str:
+        """The summary ``polytube analyze`` prints (without ``--json``)."""
+        return self._summary
+
+    def __repr__(self) -> str:
+        inputs = self.get("inputs", {})
+        model = inputs.get("model", {})
+        replicas = len(inputs.get("replicas") or [])
+        return (
+            f"Analysis(replicas={replicas}, P={model.get('P')}, N={model.get('N')}, "
+            f"keys={len(self)}; summary() for the numbers, dict(a) for the report)"
+        )
+
 
 def analyze(
     dirs: PathLike | Sequence[PathLike],
@@ -68,18 +85,22 @@ def analyze(
     kink_threshold: float | None = None,
     kink_orientation: str = "classified",
     out: PathLike | None = None,
+    figures: bool = False,
 ) -> Analysis:
     """Analyses one or several run directories (replicas pooled) as ``polytube analyze``
     does, with its options: ``skip`` (steps of equilibration dropped; default 10 %),
     ``fit_range=(t_min, t_max)`` of D_φ in τ, ``bins`` of V(φ), ``kink_threshold``
     (protofilament spacings) and ``kink_orientation`` (``"classified"`` or
-    ``"weighted"``). With ``out``, ``analysis.json`` is written there. Returns an
-    :class:`Analysis`: a dict of the report, with the figures' data as attributes.
+    ``"weighted"``). With ``out``, ``analysis.json`` is written there. With
+    ``figures=True`` the CLI's figures are drawn too (the same PNG and SVG files, by the
+    same code), into ``out`` or, as ``polytube analyze`` does, ``DIR/analysis`` of the
+    first directory; the report's ``plots`` lists them. Returns an :class:`Analysis`: a
+    dict of the report, with the figures' data as attributes.
     """
     if isinstance(dirs, (str, os.PathLike)):
         dirs = [dirs]
     paths = [os.fspath(d) for d in dirs]
-    report, plots = _analyze(
+    report, plots, summary = _analyze(
         paths,
         skip,
         None if fit_range is None else (float(fit_range[0]), float(fit_range[1])),
@@ -87,5 +108,6 @@ def analyze(
         kink_threshold,
         kink_orientation,
         None if out is None else os.fspath(out),
+        figures,
     )
-    return Analysis(report, plots)
+    return Analysis(report, plots, summary)

@@ -1,5 +1,6 @@
 """Type stubs of the extension module `polytube._polytube` (crates/python)."""
 
+import os
 from collections.abc import Callable, Sequence
 from typing import Any, Literal
 
@@ -147,6 +148,8 @@ class Model:
         """Vertex indices of ring ``k``, ``(P,)``."""
     def protofilament(self, j: int) -> I64:
         """Vertex indices of column ``j``, ring 0 up, ``(2N+1,)``."""
+    def clamped(self, clamp_rings: int) -> int:
+        """How many vertices ``clamp_rings`` clamped rings hold (the first in vertex order)."""
     def hinge_vertices(self, n: int, j: int) -> tuple[int, int]:
         """The two vertices of hinge ``(n, j)``."""
     def hinges(self) -> I64:
@@ -157,8 +160,8 @@ class Model:
         """The triangles of a mesh, ``(4*N*P, 3)``, outward on the reference."""
 
 class Simulation:
-    """One replica's Langevin run (the ``[dynamics]`` table's keywords; ``clamp_rings``
-    defaults to 2, like the CLI's default preset). ``precision="mixed"`` runs the force
+    """One replica's Langevin run (the ``[dynamics]`` table's keywords, with the values of
+    the CLI's default preset ``wobble``). ``precision="mixed"`` runs the force
     kernel in single precision (positions, velocities, noise and integrator in double),
     as reproducibly as ``"f64"``; its checkpoints resume it in mixed precision."""
 
@@ -174,7 +177,7 @@ class Simulation:
         m: float = 1.0,
         clamp_rings: int = 2,
         initial: Initial = "cylinder",
-        steps: int = 100000,
+        steps: int = 20000,
         precision: Precision = "f64",
         replica: int = 0,
         positions: ArrayLike | None = None,
@@ -186,9 +189,22 @@ class Simulation:
         n: int | None = None,
         every: int | None = None,
         callback: Callable[[int, Simulation], Any] | None = None,
+        reporters: Sequence[Any] | None = None,
     ) -> int:
-        """Advances ``n`` steps (default: up to ``steps``), calling ``callback(step, sim)``
-        at every multiple of ``every``; ``False`` from it stops. Returns the steps taken."""
+        """Advances ``n`` steps (default: up to ``steps``), reporting to ``sim.reporters``
+        and ``reporters`` (the protocol of ``polytube.Reporter``) and calling
+        ``callback(step, sim)`` at every multiple of ``every``; ``False`` from it stops.
+        Returns the steps taken."""
+    @property
+    def reporters(self) -> list[Any]:
+        """The reporters every ``run`` and ``step`` call reports to (a list)."""
+    @reporters.setter
+    def reporters(self, reporters: Sequence[Any]) -> None: ...
+    @property
+    def T(self) -> float:
+        """The bath temperature; settable (checked as ``dynamics.T``)."""
+    @T.setter
+    def T(self, value: float) -> None: ...
     @property
     def model(self) -> Model: ...
     @property
@@ -206,15 +222,24 @@ class Simulation:
     def free_start(self) -> int:
         """clamp_rings·P: the vertices before it never move."""
     @property
-    def positions(self) -> F64: ...
+    def positions(self) -> F64:
+        """``(n_vertices, 3)``, a read-only copy; settable (finite, clamped rows kept)."""
+    @positions.setter
+    def positions(self, x: ArrayLike) -> None: ...
     @property
-    def velocities(self) -> F64: ...
+    def velocities(self) -> F64:
+        """``(n_vertices, 3)``, a read-only copy; settable (finite, clamped rows kept)."""
+    @velocities.setter
+    def velocities(self, v: ArrayLike) -> None: ...
     @property
-    def forces(self) -> F64: ...
+    def forces(self) -> F64:
+        """``(n_vertices, 3)``, a read-only copy."""
     @property
     def bias_energy(self) -> float | None:
         """The energy of the ``[bias]`` on φ, or ``None`` without one."""
-    def energies(self) -> dict[str, float]: ...
+    @property
+    def energies(self) -> dict[str, float]:
+        """The energy at the current positions, by term."""
     def hinge_sines(self) -> F64: ...
     def vertex_hinge_sines(self) -> F64: ...
     def kinetic_temperature(self) -> float: ...
@@ -248,7 +273,7 @@ class Ensemble:
         m: float = 1.0,
         clamp_rings: int = 2,
         initial: Initial = "cylinder",
-        steps: int = 100000,
+        steps: int = 20000,
         precision: Precision = "f64",
         positions: ArrayLike | None = None,
         simd: Simd | None = None,
@@ -259,7 +284,17 @@ class Ensemble:
         n: int | None = None,
         every: int | None = None,
         callback: Callable[[int, Ensemble], Any] | None = None,
+        reporters: Sequence[Any] | None = None,
     ) -> int: ...
+    @property
+    def reporters(self) -> list[Any]: ...
+    @reporters.setter
+    def reporters(self, reporters: Sequence[Any]) -> None: ...
+    @property
+    def T(self) -> F64:
+        """Each replica's bath temperature, ``(R,)``; settable (one value or one each)."""
+    @T.setter
+    def T(self, value: float | Sequence[float]) -> None: ...
     def __len__(self) -> int: ...
     @property
     def model(self) -> Model: ...
@@ -283,16 +318,22 @@ class Ensemble:
     def simd(self, name: Simd) -> None: ...
     @property
     def positions(self) -> F64:
-        """``(R, n_vertices, 3)``."""
+        """``(R, n_vertices, 3)``, a read-only copy; settable."""
+    @positions.setter
+    def positions(self, x: ArrayLike) -> None: ...
     @property
-    def velocities(self) -> F64: ...
+    def velocities(self) -> F64:
+        """``(R, n_vertices, 3)``, a read-only copy; settable."""
+    @velocities.setter
+    def velocities(self, v: ArrayLike) -> None: ...
     @property
     def forces(self) -> F64: ...
+    @property
     def energies(self) -> dict[str, F64]:
         """The ``ENERGY_KEYS``, each an ``(R,)`` array."""
     def hinge_sines(self) -> F64:
         """``(R, N, P)``."""
-    def kinetic_temperatures(self) -> F64: ...
+    def kinetic_temperature(self) -> F64: ...
     def simulation(self, r: int) -> Simulation:
         """Replica ``r`` as a Simulation continuing from the current state."""
     def checkpoint(self) -> bytes: ...
@@ -305,7 +346,11 @@ class Config:
     ``preset`` and ``set`` are ``--preset`` and ``--set``."""
 
     def __init__(
-        self, config: ConfigLike = None, *, preset: str | None = None, set: Sequence[str] = ()
+        self,
+        config: ConfigLike = None,
+        *,
+        preset: str | None = None,
+        set: str | Sequence[str] | None = None,
     ) -> None: ...
     def replace(self, *set: str) -> Config:
         """A copy with ``table.key=value`` overrides applied."""
@@ -330,6 +375,37 @@ class Config:
     def __getitem__(self, key: str) -> Any: ...
     def __eq__(self, other: object) -> bool: ...
 
+class RunReporter:
+    """Writes the run directory ``polytube run`` writes (byte for byte) of the Simulation
+    or Ensemble it reports on; ``[output]`` from ``config`` or the keywords."""
+
+    def __init__(
+        self,
+        out: str | os.PathLike[str],
+        *,
+        config: ConfigLike = None,
+        trajectory_every: int | None = None,
+        timeseries_every: int | None = None,
+        checkpoint_every: int | None = None,
+        checkpoint_seconds: int | None = None,
+        progress: bool | None = None,
+        force: bool = False,
+    ) -> None: ...
+    @property
+    def out(self) -> str: ...
+    @property
+    def output(self) -> dict[str, Any]: ...
+    @property
+    def every(self) -> int:
+        """The greatest common divisor of the output intervals that are on."""
+    @property
+    def summaries(self) -> list[dict[str, Any]]:
+        """``summary.json`` of each replica once the run reached its steps."""
+    def setup(self, sim: Simulation | Ensemble, steps: int | None = None) -> None: ...
+    def report(self, sim: Simulation | Ensemble) -> None: ...
+    def finish(self, sim: Simulation | Ensemble) -> None: ...
+    def abort(self, sim: Simulation | Ensemble) -> None: ...
+
 class _Frames:
     def __init__(self, path: str, vertices: int | None = None) -> None: ...
     def __iter__(self) -> _Frames: ...
@@ -343,10 +419,13 @@ def _run(
     force: bool = False,
     progress: bool = False,
     preset: str | None = None,
-    set: Sequence[str] = (),
+    set: str | Sequence[str] | None = None,
 ) -> tuple[str, list[dict[str, Any]]]: ...
 def _resume(
-    dir: str, threads: int | None = None, progress: bool = False, set: Sequence[str] = ()
+    dir: str,
+    threads: int | None = None,
+    progress: bool = False,
+    set: str | Sequence[str] | None = None,
 ) -> list[dict[str, Any]]: ...
 def _read_timeseries(path: str) -> tuple[list[str], F64]: ...
 def _run_config(dir: str) -> Config: ...
@@ -359,7 +438,8 @@ def _analyze(
     kink_threshold: float | None = None,
     kink_orientation: str = "classified",
     out: str | None = None,
-) -> tuple[dict[str, Any], dict[str, Any]]: ...
+    figures: bool = False,
+) -> tuple[dict[str, Any], dict[str, Any], str]: ...
 def _three_circle(
     mu_s: float | None = None,
     P: int = 13,
@@ -390,3 +470,33 @@ def _kink_deflection(kappa: float, sections: int, P: int = 13, points_per_d: int
 def _hinge(
     A: float = 3350.0, B: float = 2960.0, C: float = 290.0, diagonals: str = "crossed"
 ) -> str: ...
+def _minimize(
+    config: ConfigLike = None,
+    positions: ArrayLike | None = None,
+    preset: str | None = None,
+    set: str | Sequence[str] | None = None,
+    ftol: float = 1e-6,
+    max_steps: int = 50000,
+) -> tuple[str, F64]: ...
+def _ground_state(
+    config: ConfigLike = None,
+    preset: str | None = None,
+    set: str | Sequence[str] | None = None,
+    random_starts: int = 4,
+    seed: int = 1,
+    ftol: float = 1e-6,
+) -> tuple[str, str, F64]: ...
+def _sweep_plan(plan: str, out: str | None = None) -> tuple[str, list[tuple[int, str, str]]]: ...
+def _sweep(
+    plan: str, out: str | None = None, threads: int | None = None, progress: bool = False
+) -> tuple[str, str]: ...
+def _collect(dir: str) -> str: ...
+def _umbrella(
+    plan: str,
+    out: str | None = None,
+    threads: int | None = None,
+    plain: Sequence[str] = (),
+    setup_only: bool = False,
+    analyze_only: bool = False,
+    progress: bool = False,
+) -> tuple[str, str | None]: ...

@@ -33,7 +33,7 @@ def same(a: Simulation, b: Simulation) -> bool:
         and np.array_equal(a.positions, b.positions)
         and np.array_equal(a.velocities, b.velocities)
         and np.array_equal(a.forces, b.forces)
-        and a.energies() == b.energies()
+        and a.energies == b.energies
     )
 
 
@@ -48,7 +48,7 @@ def test_defaults_and_properties():
         "integrator": "bbk",
         "seed": 1,
         "clamp_rings": 2,
-        "steps": 100000,
+        "steps": 20000,
         "initial": "cylinder",
         "precision": "f64",
     }
@@ -61,9 +61,10 @@ def test_defaults_and_properties():
     assert sim.hinge_sines().shape == (20, 13)
     assert sim.vertex_hinge_sines().shape == (533,)
     assert "step_count=0" in repr(sim)
-    # Copies, not views.
+    # Read-only copies: writing into them raises instead of being lost.
     x = sim.positions
-    x[:] = 0
+    with pytest.raises(ValueError, match="read-only"):
+        x[:] = 0
     assert sim.positions.any()
 
 
@@ -79,7 +80,7 @@ def test_steps_are_deterministic_and_chunking_does_not_matter():
     a.step(7)
     assert same(a, b)
     assert a.time == pytest.approx(0.307)
-    e = a.energies()
+    e = a.energies
     assert e == Model(**SMALL).energy(a.positions)
     assert a.kinetic_temperature() > 0
     # Clamped rings never move.
@@ -259,9 +260,9 @@ def test_non_finite_start_positions_are_bad_input():
     m = Model(**SMALL)
     x = m.reference_positions()
     x[-1, 2] = np.inf
-    with pytest.raises(PolytubeError, match="blew up at step 0"):
+    with pytest.raises(PolytubeError, match=r"positions: \[\d+, 2\] = inf"):
         Simulation(m, positions=x)
-    with pytest.raises(PolytubeError, match="blew up at step 0"):
+    with pytest.raises(PolytubeError, match=r"positions: \[\d+, 2\] = inf"):
         polytube.Ensemble(m, 2, positions=x)
 
 

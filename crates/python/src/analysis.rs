@@ -84,11 +84,12 @@ fn plots_dict<'py>(py: Python<'py>, p: &PlotData) -> PyResult<Bound<'py, PyDict>
     Ok(d)
 }
 
-/// `polytube.analyze`'s work: the report (parsed `analysis.json`) and the figures' data.
-/// With `out`, `analysis.json` is written there (its `plots` list empty: no figure is
-/// drawn here).
+/// `polytube.analyze`'s work: the report (parsed `analysis.json`), the figures' data and
+/// the printed summary. With `out`, `analysis.json` is written there; with `figures`,
+/// also the CLI's figures (polytube-viz, PNG and SVG), into `out` or, as `polytube
+/// analyze` does, the first directory's `analysis/`, and the report lists them.
 #[pyfunction]
-#[pyo3(signature = (dirs, skip=None, fit_range=None, bins=50, kink_threshold=None, kink_orientation="classified", out=None))]
+#[pyo3(signature = (dirs, skip=None, fit_range=None, bins=50, kink_threshold=None, kink_orientation="classified", out=None, figures=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn _analyze<'py>(
     py: Python<'py>,
@@ -99,13 +100,18 @@ pub fn _analyze<'py>(
     kink_threshold: Option<f64>,
     kink_orientation: &str,
     out: Option<PathBuf>,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    figures: bool,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, String)> {
     let defaults = AnalysisOptions::default();
     let opts = AnalysisOptions {
         skip,
         fit_range,
-        bins: usize::try_from(bins)
-            .map_err(|_| bad(format!("bins = {bins}: expected an integer ≥ 7")))?,
+        bins: usize::try_from(bins).map_err(|_| {
+            bad(format!(
+                "bins = {bins}: expected an integer from 7 to {}",
+                polytube_runs::analysis::MAX_BINS
+            ))
+        })?,
         kink_threshold: kink_threshold.unwrap_or(defaults.kink_threshold),
         kink_orientation: match kink_orientation {
             "classified" => KinkOrientation::Classified,
@@ -118,33 +124,30 @@ pub fn _analyze<'py>(
         },
     };
     let text = py
-        .detach(|| -> anyhow::Result<(String, PlotData)> {
+        .detach(|| -> anyhow::Result<(String, PlotData, String)> {
             opts.validate()?;
             let set = analysis::discover(&dirs)?;
             let mut result = analysis::analyze(&set, &opts)?;
-            if let Some(out) = &out {
+            if figures {
+                let out = match &out {
+                    Some(d) => d.clone(),
+                    None => dirs
+                        .first()
+                        .map(|d| d.join("analysis"))
+                        .unwrap_or_else(|| PathBuf::from("analysis")),
+                };
+                polytube_viz::analysis_plots::write_outputs(&mut result, &out)?;
+            } else if let Some(out) = &out {
                 analysis::write_report(&mut result, out, Vec::new(), Vec::new())?;
             }
-            Ok((serde_json::to_string(&result.report)?, result.plots))
+            let summary = crate::runs::pythonic(&analysis::summary_text(&result.report));
+            Ok((
+                serde_json::to_string(&result.report)?,
+                result.plots,
+                summary,
+            ))
         })
-        .map_err(|e| {
-            let e = run_err(&e);
-            // The flags' names are the CLI's; here they are keyword arguments.
-            let msg = e.value(py).to_string();
-            if e.is_instance_of::<crate::PolytubeError>(py) {
-                bad(flag_names(&msg))
-            } else {
-                e
-            }
-        })?;
-    let (json, plots) = text;
-    Ok((json_loads(py, &json)?, plots_dict(py, &plots)?))
-}
-
-/// The CLI's flag names in a message, as `polytube.analyze`'s keyword arguments.
-fn flag_names(msg: &str) -> String {
-    msg.replace("--t-min and --t-max", "fit_range = (t_min, t_max)")
-        .replace("--bins", "bins")
-        .replace("--kink-threshold", "kink_threshold")
-        .replace("--out", "out")
+        .map_err(|e| run_err(&e))?;
+    let (json, plots, summary) = text;
+    Ok((json_loads(py, &json)?, plots_dict(py, &plots)?, summary))
 }

@@ -9,9 +9,12 @@
 //! as their first axis.
 
 use crate::checkpoint;
-use crate::convert::{self, bad, dyn_err, energy_dict_lanes, start_err};
+use crate::convert::{self, bad, dyn_err, energy_dict_lanes, readonly, start_err};
 use crate::model::Model;
-use crate::simulation::{check_checkpoint, dynamics_dict, DynamicsOptions, Simulation};
+use crate::runs::replica_count;
+use crate::simulation::{
+    check_checkpoint, check_clamped, dynamics_dict, DynamicsOptions, Simulation,
+};
 use crate::stepping;
 use numpy::{PyArray1, PyArray3};
 use polytube_core::params::DynamicsParams;
@@ -30,6 +33,7 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 pub struct Ensemble {
     ens: CoreEnsemble,
     model: Py<Model>,
+    reporters: Py<PyList>,
 }
 
 /// A value or one value per replica.
@@ -78,6 +82,11 @@ fn simd_named(name: &str) -> PyResult<Simd> {
 }
 
 impl Ensemble {
+    /// The core ensemble.
+    pub fn core(&self) -> &CoreEnsemble {
+        &self.ens
+    }
+
     fn replica_index(&self, r: i64) -> PyResult<usize> {
         let len = self.ens.len();
         usize::try_from(r)
@@ -88,6 +97,27 @@ impl Ensemble {
 
     fn per<T>(&self, f: impl Fn(usize) -> T) -> Vec<T> {
         (0..self.ens.len()).map(f).collect()
+    }
+
+    /// An `(R, n_vertices, 3)` array of vectors, one list per replica, checked.
+    fn rows_in(&self, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vec<V3>>> {
+        let nv = self.ens.force_field().lattice().vertex_count();
+        let flat = convert::floats_in(obj, what, &[self.ens.len(), nv, 3])?;
+        Ok(flat
+            .chunks_exact(3 * nv)
+            .map(|r| r.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+            .collect())
+    }
+
+    /// Continues from `cps`, changed checkpoints of these replicas, on the same SIMD level.
+    fn rebuild(&mut self, py: Python<'_>, cps: Vec<polytube_core::Checkpoint>) -> PyResult<()> {
+        let simd = self.ens.simd();
+        let mut ens = py
+            .detach(|| CoreEnsemble::from_checkpoints(cps))
+            .map_err(start_err)?;
+        ens.set_simd(simd).map_err(dyn_err)?;
+        self.ens = ens;
+        Ok(())
     }
 }
 
@@ -118,7 +148,7 @@ impl Ensemble {
         let streams: Vec<u64> = match &replicas {
             None => (0..8).collect(),
             Some(r) => match r.extract::<i64>() {
-                Ok(n) => (0..convert::count("replicas", n)? as u64).collect(),
+                Ok(n) => (0..replica_count(n)? as u64).collect(),
                 Err(_) => r
                     .try_iter()
                     .map_err(|_| bad("replicas: expected a count or a list of stream indices"))?
@@ -126,9 +156,7 @@ impl Ensemble {
                     .collect::<PyResult<_>>()?,
             },
         };
-        if streams.is_empty() {
-            return Err(bad("replicas: expected at least one replica"));
-        }
+        replica_count(streams.len() as i64)?;
         let nr = streams.len();
         let ts = per_replica("T", T.as_ref(), nr, |v| v.extract::<f64>())?;
         let seeds = per_replica("seed", seed.as_ref(), nr, |v| {
@@ -163,6 +191,9 @@ impl Ensemble {
             })
             .collect();
         let mm = model.get();
+        for (d, _) in &runs {
+            crate::config::check_limits(mm.params(), Some(d))?;
+        }
         let x = positions.map(|p| mm.positions_in(&p)).transpose()?;
         let params = mm.params().clone();
         let mut ens = py
@@ -174,6 +205,7 @@ impl Ensemble {
         Ok(Ensemble {
             ens,
             model: model.unbind(),
+            reporters: PyList::empty(py).unbind(),
         })
     }
 
@@ -187,14 +219,35 @@ impl Ensemble {
     /// Advances `n` steps (default: up to replica 0's `steps` in all), calling
     /// `callback(step, ensemble)` after every multiple of `every` (as `Simulation.run`).
     /// Returns the number of steps taken.
-    #[pyo3(signature = (n=None, every=None, callback=None))]
+    #[pyo3(signature = (n=None, every=None, callback=None, reporters=None))]
     fn run(
         slf: &Bound<'_, Self>,
         n: Option<i64>,
         every: Option<i64>,
         callback: Option<Bound<'_, PyAny>>,
+        reporters: Option<Bound<'_, PyAny>>,
     ) -> PyResult<u64> {
-        stepping::run(slf, n, every, callback)
+        stepping::run(slf, n, every, callback, reporters)
+    }
+
+    /// The reporters every `run` and `step` call reports to (before those passed to
+    /// `run(reporters=…)`), as OpenMM's `simulation.reporters`: a list to append to.
+    #[getter]
+    fn get_reporters<'py>(&self, py: Python<'py>) -> Bound<'py, PyList> {
+        self.reporters.bind(py).clone()
+    }
+
+    #[setter]
+    fn set_reporters(&mut self, reporters: Bound<'_, PyAny>) -> PyResult<()> {
+        let list = PyList::empty(reporters.py());
+        for r in reporters
+            .try_iter()
+            .map_err(|_| bad("reporters: expected a list of reporters"))?
+        {
+            list.append(r?)?;
+        }
+        self.reporters = list.unbind();
+        Ok(())
     }
 
     fn __len__(&self) -> usize {
@@ -260,25 +313,75 @@ impl Ensemble {
         self.ens.set_simd(simd_named(name)?).map_err(dyn_err)
     }
 
-    /// Positions, `(R, n_vertices, 3)` (a copy).
+    /// Positions, `(R, n_vertices, 3)`: a read-only copy (set `ens.positions = x`).
     #[getter]
-    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        stack(py, self.per(|r| self.ens.positions(r)))
+    fn get_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        readonly(stack(py, self.per(|r| self.ens.positions(r))))
     }
 
-    /// Velocities, `(R, n_vertices, 3)` (a copy).
-    #[getter]
-    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        stack(py, self.per(|r| self.ens.velocities(r)))
+    /// Sets every replica's positions, `(R, n_vertices, 3)` (finite; the clamped vertices
+    /// keep theirs), as `Simulation.positions`.
+    #[setter]
+    fn set_positions(&mut self, py: Python<'_>, x: Bound<'_, PyAny>) -> PyResult<()> {
+        let rows = self.rows_in(&x, "positions")?;
+        let fs = self.ens.free_start();
+        let mut cps = self.per(|r| self.ens.checkpoint(r));
+        for (r, (cp, x)) in cps.iter_mut().zip(rows).enumerate() {
+            check_clamped(&format!("positions[{r}]"), &x, &cp.x, fs)?;
+            cp.x = x;
+        }
+        self.rebuild(py, cps)
     }
 
-    /// Forces at the current positions, `(R, n_vertices, 3)` (a copy).
+    /// Velocities, `(R, n_vertices, 3)`: a read-only copy (set `ens.velocities = v`).
     #[getter]
-    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        stack(py, self.per(|r| self.ens.forces(r)))
+    fn get_velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        readonly(stack(py, self.per(|r| self.ens.velocities(r))))
+    }
+
+    /// Sets every replica's velocities, `(R, n_vertices, 3)` (finite; the clamped vertices
+    /// keep theirs).
+    #[setter]
+    fn set_velocities(&mut self, py: Python<'_>, v: Bound<'_, PyAny>) -> PyResult<()> {
+        let rows = self.rows_in(&v, "velocities")?;
+        let fs = self.ens.free_start();
+        let mut cps = self.per(|r| self.ens.checkpoint(r));
+        for (r, (cp, v)) in cps.iter_mut().zip(rows).enumerate() {
+            check_clamped(&format!("velocities[{r}]"), &v, &cp.v, fs)?;
+            cp.v = v;
+        }
+        self.rebuild(py, cps)
+    }
+
+    /// Each replica's bath temperature, `(R,)` (`dynamics[r]["T"]`).
+    #[getter(T)]
+    fn get_t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        readonly(PyArray1::from_vec(
+            py,
+            self.per(|r| self.ens.dynamics_of(r).t),
+        ))
+    }
+
+    /// Sets `T`: one value for every replica or one per replica (as `Simulation.T`).
+    #[setter(T)]
+    fn set_t(&mut self, py: Python<'_>, t: Bound<'_, PyAny>) -> PyResult<()> {
+        let ts =
+            per_replica("T", Some(&t), self.ens.len(), |v| v.extract::<f64>())?.unwrap_or_default();
+        let mut cps = self.per(|r| self.ens.checkpoint(r));
+        for (cp, t) in cps.iter_mut().zip(ts) {
+            cp.dynamics.t = t;
+        }
+        self.rebuild(py, cps)
+    }
+
+    /// Forces at the current positions, `(R, n_vertices, 3)`: a read-only copy.
+    #[getter]
+    fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        readonly(stack(py, self.per(|r| self.ens.forces(r))))
     }
 
     /// The energies by term: a dict of the keys of `ENERGY_KEYS`, each an `(R,)` array.
+    #[getter]
     fn energies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         energy_dict_lanes(py, &self.per(|r| self.ens.energy(r)))
     }
@@ -295,8 +398,8 @@ impl Ensemble {
         convert::array_out(py, numpy::Ix3(self.ens.len(), n, p), flat)
     }
 
-    /// Kinetic temperature of every replica, `(R,)`.
-    fn kinetic_temperatures<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    /// Kinetic temperature of every replica, `(R,)` (as `Simulation.kinetic_temperature`).
+    fn kinetic_temperature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, self.per(|r| self.ens.kinetic_temperature(r)))
     }
 
@@ -323,7 +426,11 @@ impl Ensemble {
             .detach(|| CoreEnsemble::from_checkpoints(cps))
             .map_err(start_err)?;
         let model = Py::new(py, Model::from_params(ens.force_field().params())?)?;
-        Ok(Ensemble { ens, model })
+        Ok(Ensemble {
+            ens,
+            model,
+            reporters: PyList::empty(py).unbind(),
+        })
     }
 
     fn __repr__(&self) -> String {

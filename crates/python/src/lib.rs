@@ -1,6 +1,7 @@
 //! polytube-python: the `polytube._polytube` extension module, Python bindings of
 //! [`polytube_core`], `polytube-io`, `polytube-runs` and `polytube-analysis`, built with
-//! pyo3 (abi3, CPython ≥ 3.9) and rust-numpy.
+//! pyo3 (abi3, CPython ≥ 3.9) and rust-numpy (and `polytube-viz` for the CLI's figures of
+//! an analysis).
 //!
 //! The Python package `polytube` (`python/polytube/`) re-exports everything defined here:
 //!
@@ -10,17 +11,22 @@
 //!   with the GIL released, interruptible by Ctrl-C, with callbacks and checkpoints;
 //! - [`ensemble::Ensemble`]: replicas advanced together in SIMD lanes (`core::Ensemble`),
 //!   replica r bit-identical to `Simulation(..., replica=r)`;
+//! - [`reporters::RunReporter`]: a reporter of `Simulation.run` / `Ensemble.run` (the
+//!   protocol in [`stepping`]) writing the CLI's run directory with polytube-runs' writer;
 //! - [`config::Config`]: a run configuration resolved the CLI's way (`polytube-io`);
 //! - run directories ([`runs`]): new and resumed runs through `polytube-runs`'s launcher,
 //!   in a background thread that a Ctrl-C stops resumably, and the readers of their files;
 //! - [`analysis`]: `polytube analyze`'s pipeline, its report and its figures' data;
 //! - [`theory`]: the `polytube theory` models;
+//! - [`tools`]: minimize, ground-state search, sweeps and umbrella sampling, by the
+//!   library functions the CLI's subcommands call;
 //! - the exceptions `PolytubeError` (a `ValueError`: bad input, with the core's one-line
 //!   message) and `BlowUpError` (a `RuntimeError`: the run blew up).
 //!
 //! Nothing here reimplements physics: every number comes from the core. Arrays handed to
-//! Python are fresh copies (float64, C order); arrays received are converted with
-//! `numpy.asarray` and their shapes checked ([`convert`]). Checkpoints are bytes of a
+//! Python are fresh copies (float64, C order; a simulation's state read-only); arrays
+//! received are converted with `numpy.asarray`, their shapes and values checked
+//! ([`convert`]). Checkpoints are bytes of a
 //! small format of this module's own ([`checkpoint`]).
 
 use pyo3::prelude::*;
@@ -31,10 +37,12 @@ pub mod config;
 pub mod convert;
 pub mod ensemble;
 pub mod model;
+pub mod reporters;
 pub mod runs;
 pub mod simulation;
 pub mod stepping;
 pub mod theory;
+pub mod tools;
 
 pyo3::create_exception!(
     _polytube,
@@ -67,6 +75,7 @@ fn _polytube(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::Simulation>()?;
     m.add_class::<ensemble::Ensemble>()?;
     m.add_class::<config::Config>()?;
+    m.add_class::<reporters::RunReporter>()?;
     m.add_class::<runs::_Frames>()?;
     m.add_function(wrap_pyfunction!(runs::_run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::_resume, m)?)?;
@@ -74,6 +83,12 @@ fn _polytube(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::_run_config, m)?)?;
     m.add_function(wrap_pyfunction!(runs::_stop_requested, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::_analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_minimize, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_ground_state, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_collect, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::_umbrella, m)?)?;
     m.add_function(wrap_pyfunction!(theory::_three_circle, m)?)?;
     m.add_function(wrap_pyfunction!(theory::_kink, m)?)?;
     m.add_function(wrap_pyfunction!(theory::_kink_density, m)?)?;

@@ -36,11 +36,47 @@ pub const POLL: Duration = Duration::from_millis(50);
 /// The reason code a Ctrl-C from Python sets the stop flag to (SIGINT's number).
 const SIGINT: usize = 2;
 
+/// The command line's flags in a message of the run libraries, named as the Python
+/// functions' arguments (`--force` → `force=True`, `--resume` → `polytube.resume`, …).
+pub fn pythonic(msg: &str) -> String {
+    const WORDS: [(&str, &str); 16] = [
+        (
+            "choose another --out, resume it with --resume, or pass --force to replace it",
+            "choose another out, continue it with polytube.resume(out), or pass force=True to \
+             replace it",
+        ),
+        ("--force keeps it", "force=True keeps it"),
+        ("may be changed with --set", "may be changed with set=[...]"),
+        ("--resume: only", "resume: only"),
+        ("on --resume", "on resume"),
+        ("--replicas ", "replicas = "),
+        ("--threads ", "threads = "),
+        ("--threads", "threads"),
+        ("--bins must be", "bins must be"),
+        ("--kink-threshold", "kink_threshold"),
+        (
+            "--t-min and --t-max must satisfy 0 < t-min < t-max",
+            "fit_range = (t_min, t_max) must satisfy 0 < t_min < t_max",
+        ),
+        ("(--t-min, --t-max)", "(fit_range)"),
+        ("--skip", "skip"),
+        ("--set ", "set "),
+        ("--preset", "preset"),
+        ("--out", "out"),
+    ];
+    let mut m = msg.to_string();
+    for (cli, py) in WORDS {
+        m = m.replace(cli, py);
+    }
+    m.replace("--resume", "polytube.resume")
+        .replace("--force", "force=True")
+}
+
 /// An error of the run libraries as a Python exception: bad input `PolytubeError`, a
 /// blow-up `BlowUpError`, an operating system failure `OSError`, anything else
 /// `RuntimeError`; the message is the error chain on one line.
 pub fn run_err(e: &anyhow::Error) -> PyErr {
-    let msg = one_line(e);
+    let msg = pythonic(&one_line(e));
     if e.chain().any(|c| c.downcast_ref::<InputError>().is_some()) {
         return PolytubeError::new_err(msg);
     }
@@ -63,9 +99,10 @@ type Results = Vec<(u64, PathBuf, anyhow::Result<Summary>)>;
 /// Runs `work` in a background thread while this one waits with the GIL released and
 /// checks signals every [`POLL`]; on a signal's exception, stops the runs, waits for them,
 /// clears the stop flag and returns the exception.
-fn supervise<F>(py: Python<'_>, work: F) -> PyResult<anyhow::Result<Results>>
+pub fn supervise<F, T>(py: Python<'_>, work: F) -> PyResult<anyhow::Result<T>>
 where
-    F: FnOnce() -> anyhow::Result<Results> + Send,
+    F: FnOnce() -> anyhow::Result<T> + Send,
+    T: Send,
 {
     std::thread::scope(|s| {
         let (tx, rx) = mpsc::channel();
@@ -76,7 +113,7 @@ where
             let _ = tx.send(());
             r
         });
-        let join = |h: std::thread::ScopedJoinHandle<'_, anyhow::Result<Results>>| {
+        let join = |h: std::thread::ScopedJoinHandle<'_, anyhow::Result<T>>| {
             h.join()
                 .map_err(|_| PyRuntimeError::new_err("the run's thread panicked"))
         };
@@ -128,7 +165,17 @@ fn outcome<'py>(py: Python<'py>, results: Results, out: &Path) -> PyResult<Bound
     Ok(list)
 }
 
-fn factory(progress: bool) -> &'static dyn ProgressFactory {
+/// A number of replicas `n`, checked against the CLI's limits (`launch::check_replicas`).
+pub fn replica_count(n: i64) -> PyResult<usize> {
+    let u = usize::try_from(n).unwrap_or(0);
+    launch::check_replicas(u).map_err(|e| {
+        let msg = pythonic(&e.to_string());
+        bad(msg.replacen(&format!("replicas = {u}"), &format!("replicas = {n}"), 1))
+    })
+}
+
+/// The progress of a run from Python: the library's plain lines, or none.
+pub fn factory(progress: bool) -> &'static dyn ProgressFactory {
     if progress {
         &Lines
     } else {
@@ -136,17 +183,18 @@ fn factory(progress: bool) -> &'static dyn ProgressFactory {
     }
 }
 
-fn threads_arg(threads: Option<i64>) -> PyResult<Option<usize>> {
+/// A `threads=` argument, within the CLI's limits (`launch::check_threads`).
+pub fn threads_arg(threads: Option<i64>) -> PyResult<Option<usize>> {
     let t = threads
         .map(|t| usize::try_from(t).map_err(|_| bad(format!("threads = {t}: expected ≥ 1"))))
         .transpose()?;
-    launch::check_threads(t).map_err(|e| bad(e.to_string().replace("--threads", "threads")))
+    launch::check_threads(t).map_err(|e| bad(pythonic(&e.to_string())))
 }
 
 /// `polytube.run`'s work: a new run of `config` in `out` (the default directory
 /// `runs/NAME-TIMESTAMP` when `None`). Returns the directory and the replicas' summaries.
 #[pyfunction]
-#[pyo3(signature = (config=None, out=None, replicas=1, threads=None, force=false, progress=false, preset=None, set=Vec::new()))]
+#[pyo3(signature = (config=None, out=None, replicas=1, threads=None, force=false, progress=false, preset=None, set=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn _run<'py>(
     py: Python<'py>,
@@ -157,12 +205,10 @@ pub fn _run<'py>(
     force: bool,
     progress: bool,
     preset: Option<&str>,
-    set: Vec<String>,
+    set: Option<Bound<'py, PyAny>>,
 ) -> PyResult<(String, Bound<'py, PyList>)> {
-    let replicas = usize::try_from(replicas)
-        .ok()
-        .filter(|&r| r >= 1)
-        .ok_or_else(|| bad(format!("replicas = {replicas}: expected an integer ≥ 1")))?;
+    let set = crate::config::sets_arg(set.as_ref())?;
+    let replicas = replica_count(replicas)?;
     let threads = threads_arg(threads)?;
     let (cfg, name) = resolve(config.as_ref(), preset, &set)?;
     let out = match out {
@@ -182,14 +228,15 @@ pub fn _run<'py>(
 /// `polytube.resume`'s work: continues the stopped (or finished, to extend it with
 /// `set=["dynamics.steps=…"]`) run in `dir`. Returns the replicas' summaries.
 #[pyfunction]
-#[pyo3(signature = (dir, threads=None, progress=false, set=Vec::new()))]
+#[pyo3(signature = (dir, threads=None, progress=false, set=None))]
 pub fn _resume<'py>(
     py: Python<'py>,
     dir: PathBuf,
     threads: Option<i64>,
     progress: bool,
-    set: Vec<String>,
+    set: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
+    let set = crate::config::sets_arg(set.as_ref())?;
     let threads = threads_arg(threads)?;
     let (cfg, planned, lock) = py
         .detach(|| launch::plan_resume(&dir, &set))
