@@ -164,10 +164,11 @@ pub fn end_point(x: &[V3], start: usize, p: usize) -> V3 {
 pub const START_BEND: f64 = 0.05;
 
 /// Bends positions `x` of a lattice of `p` columns and `n` sections smoothly towards the
-/// azimuth `phi` (rad), so that φ of the end point is defined: ring k ≥ k₀ is shifted
-/// sideways by ρ_end ((k − k₀)/(2N − k₀))² along (cos φ, sin φ, 0), with
-/// ρ_end = [`START_BEND`]·(2N − k₀) d and k₀ = max(`clamp_rings`, 1) − 1; rings below k₀
-/// stay. The start shape of a biased run (the initial shapes all keep the end ring on the
+/// azimuth `phi` (rad), so that φ of the end point is defined: every vertex at reference
+/// height z ≥ k₀ d (z = k d on ring k of the symmetric lattice, (k + j·S/P) d on the
+/// S-start one) is shifted sideways by ρ_end ((z/d − k₀)/(2N − k₀))² along
+/// (cos φ, sin φ, 0), with ρ_end = [`START_BEND`]·(2N − k₀) d and
+/// k₀ = max(`clamp_rings`, 1) − 1; the vertices below stay. The start shape of a biased run (the initial shapes all keep the end ring on the
 /// axis, where the bias is undefined).
 pub fn bend_towards(x: &mut [V3], lattice: &Lattice, clamp_rings: usize, phi: f64) {
     let k0 = clamp_rings.max(1) - 1;
@@ -178,13 +179,15 @@ pub fn bend_towards(x: &mut [V3], lattice: &Lattice, clamp_rings: usize, phi: f6
     let span = (kmax - k0) as f64;
     let rho_end = START_BEND * span;
     let (c, s) = (phi.cos(), phi.sin());
-    for k in k0..=kmax {
-        let d = rho_end * ((k - k0) as f64 / span).powi(2);
-        for &v in lattice.ring(k) {
-            let v = &mut x[v as usize];
-            v[0] += d * c;
-            v[1] += d * s;
+    for (v, r) in x.iter_mut().zip(&lattice.reference) {
+        // The reference height z = k + j·S/P (ring k itself for S = 0).
+        let h = r[2] - k0 as f64;
+        if h < 0.0 {
+            continue;
         }
+        let d = rho_end * (h / span).powi(2);
+        v[0] += d * c;
+        v[1] += d * s;
     }
 }
 

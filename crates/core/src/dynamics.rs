@@ -29,9 +29,7 @@ use crate::mixed::Mixed;
 use crate::noise::fill_normal;
 use crate::noise::NoiseRng;
 use crate::observe::{self, Frame, Observer, RunEnd};
-use crate::params::{
-    DynamicsParams, IntegratorKind, ModelParams, ParamError, Precision, RealParam,
-};
+use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError, Precision};
 use crate::seeding;
 use crate::vec3::{norm2, sub, V3};
 use rand::SeedableRng;
@@ -179,10 +177,9 @@ impl<'de> serde::de::Visitor<'de> for CheckpointVisitor {
         if has_later(format) {
             let later: Vec<(String, f64)> = next(&mut seq, 9)?;
             for (key, value) in later {
-                let r = RealParam::of(&key).filter(|r| r.later).ok_or_else(|| {
-                    serde::de::Error::custom(format!("unknown later parameter `{key}`"))
-                })?;
-                *(r.field)(&mut model) = value;
+                model
+                    .set_later(&key, value)
+                    .map_err(serde::de::Error::custom)?;
             }
         }
         if matches!(
@@ -233,10 +230,7 @@ impl Checkpoint {
         self.model.validate()?;
         self.dynamics.validate(&self.model)?;
         let bad = |m: String| Err(DynamicsError::Checkpoint(m));
-        let nv = self
-            .model
-            .p
-            .saturating_mul(self.model.n.saturating_mul(2).saturating_add(1));
+        let nv = self.model.vertex_count();
         for (name, list) in [("x", &self.x), ("v", &self.v)] {
             if list.len() != nv {
                 return bad(format!(
@@ -649,10 +643,10 @@ impl Simulation {
 pub(crate) fn overstretched(ff: &ForceField, x: &[V3]) -> Option<String> {
     let lat = ff.lattice();
     let p = ff.params();
-    for (kind, [a, b]) in lat.edges() {
-        let (mu, l0) = match kind {
-            crate::lattice::EdgeKind::B4 => (p.mu_s4, std::f64::consts::SQRT_2),
-            _ => (p.mu_s, 1.0),
+    for ((kind, [a, b]), &l0) in lat.edges().zip(lat.rest_lengths()) {
+        let mu = match kind {
+            crate::lattice::EdgeKind::B4 => p.mu_s4,
+            _ => p.mu_s,
         };
         if mu == 0.0 {
             continue;

@@ -378,7 +378,7 @@ impl ForceField {
     /// Builds the lattice and the energy for valid parameters.
     pub fn new(params: &ModelParams) -> Result<ForceField, ParamError> {
         params.validate()?;
-        let lattice = Lattice::new(params.p, params.n, params.diagonals);
+        let lattice = Lattice::of_model(params);
         // A term whose coefficients are all zero contributes nothing: skip its loop.
         let enabled = Term::ALL.map(|t| t.is_on(params));
         let s30 = (2.0 * std::f64::consts::PI / params.p as f64).sin();
@@ -507,17 +507,18 @@ impl ForceField {
     }
 
     /// A hinge sine per vertex, for trajectories and pictures: on a hinge ring the mean
-    /// of the two hinges that meet at the vertex; on a boundary ring the mean of the
-    /// values of the same column on the neighbouring hinge rings.
+    /// of the two hinges that meet at the vertex (the one hinge there where the other
+    /// across the last protofilament is missing: S odd, or past the tube's end); on a
+    /// boundary ring the mean of the values of the same column on the neighbouring hinge
+    /// rings; on column 0's rings above 2N (S > 0) the value of the vertex across the last
+    /// protofilament, whose right partner it is.
     pub fn vertex_hinge_sines(&self, hinge_s: &[f64]) -> Vec<f64> {
         let lat = &self.lattice;
         let mut out = vec![0.0; lat.vertex_count()];
         // The mean of the hinge of column j and its left neighbour's, in ring n.
-        let at = |h: u32| {
-            let left = lat.hinge_neighbours[h as usize]
-                .left
-                .expect("a hinge ring closes around the tube");
-            0.5 * (hinge_s[h as usize] + hinge_s[left as usize])
+        let at = |h: u32| match lat.hinge_neighbours[h as usize].left {
+            Some(left) => 0.5 * (hinge_s[h as usize] + hinge_s[left as usize]),
+            None => hinge_s[h as usize],
         };
         for (k, ring) in lat.rings_iter().enumerate() {
             for (j, &v) in ring.iter().enumerate() {
@@ -534,6 +535,10 @@ impl ForceField {
                     }
                 };
             }
+        }
+        for k in lat.rings()..lat.rings() + lat.start {
+            let v = lat.vertex(k, 0);
+            out[v] = out[lat.vertex(k - lat.start, lat.p - 1)];
         }
         out
     }

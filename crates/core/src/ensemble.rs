@@ -630,7 +630,7 @@ impl Ensemble {
     /// One hinge sine per hinge `n·P + j` of replica `r`: the mean over meshes.
     pub fn hinge_sines(&self, r: usize) -> Vec<f64> {
         let lat = self.ff.lattice();
-        mean_over_meshes(&self.hinge_sines_per_mesh(r), lat.n * lat.p)
+        mean_over_meshes(&self.hinge_sines_per_mesh(r), lat.hinge_count())
     }
 
     /// Kinetic temperature of replica `r` (as [`Simulation::kinetic_temperature`]).

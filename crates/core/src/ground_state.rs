@@ -253,8 +253,13 @@ pub fn search(model: &ModelParams, opts: &SearchOptions) -> Result<GroundState, 
     for (name, mut x) in start_shapes(&ff, opts) {
         let rep = minimize(&ff, &mut x, fixed, &opts.minimize);
         let s2 = ff.hinge_sines(&x);
-        let pattern = s2
-            .chunks(model.p)
+        let ring_sines: Vec<Vec<f64>> = ff
+            .lattice()
+            .hinge_rings()
+            .map(|r| r.iter().map(|&h| s2[h as usize]).collect())
+            .collect();
+        let pattern = ring_sines
+            .iter()
             .map(|r| {
                 r.iter()
                     .map(|&s| if is_curved(s, s_curved) { 'C' } else { '.' })
@@ -264,7 +269,10 @@ pub fn search(model: &ModelParams, opts: &SearchOptions) -> Result<GroundState, 
         candidates.push(Candidate {
             start: name,
             energy: rep.energy,
-            rings: classify_rings(&s2, model.p, s_curved),
+            rings: ring_sines
+                .iter()
+                .map(|r| classify_ring(r, s_curved))
+                .collect(),
             pattern,
             minimize: rep,
             positions: x,

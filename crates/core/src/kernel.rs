@@ -69,6 +69,9 @@ pub(crate) struct Topology {
     edges: Vec<[u32; 2]>,
     /// End of each type's run in `edges`.
     class_end: [usize; 4],
+    /// The rest lengths of `edges` in runs of one value: (end of the run in `edges`, rest
+    /// length), each type's runs ending at its `class_end`.
+    rest_runs: Vec<(usize, f64)>,
     /// Every triangle of every mesh, mesh after mesh.
     tris: Vec<[u32; 3]>,
     meshes: Vec<MeshIdx>,
@@ -81,6 +84,18 @@ impl Topology {
         for (c, list) in [&lat.b1, &lat.b2, &lat.b3, &lat.b4].into_iter().enumerate() {
             edges.extend_from_slice(list);
             class_end[c] = edges.len();
+        }
+        let rest = lat.rest_lengths();
+        let mut rest_runs: Vec<(usize, f64)> = Vec::new();
+        let mut begin = 0;
+        for &end in &class_end {
+            for i in begin..end {
+                match rest_runs.last_mut() {
+                    Some((e, l0)) if *e > begin && *l0 == rest[i] => *e = i + 1,
+                    _ => rest_runs.push((i + 1, rest[i])),
+                }
+            }
+            begin = end;
         }
         let mut edge_of: HashMap<(u32, u32), u32> = HashMap::new();
         for (i, &[a, b]) in edges.iter().enumerate() {
@@ -117,6 +132,7 @@ impl Topology {
             hinge_nb: lat.hinge_neighbours.clone(),
             edges,
             class_end,
+            rest_runs,
             tris,
             meshes,
         }
@@ -137,9 +153,8 @@ const BEND: [Term; 3] = [Term::BendB1, Term::BendB3, Term::BendB4];
 /// The coefficients of the terms, and which terms are evaluated.
 #[derive(Debug, Clone)]
 pub(crate) struct Coeffs {
-    /// Stretching rigidity and rest length of B1…B4.
+    /// Stretching rigidity of B1…B4 (the rest lengths are the lattice's, in [`Topology`]).
     mu_s: [f64; 4],
-    l0: [f64; 4],
     /// Bending rigidity and reference sine of B1, B3, B4.
     mu_b: [f64; 3],
     s0: [f64; 3],
@@ -154,10 +169,8 @@ pub(crate) struct Coeffs {
 
 impl Coeffs {
     pub(crate) fn new(p: &ModelParams, s30: f64, on: [bool; Term::COUNT]) -> Coeffs {
-        let sqrt2 = std::f64::consts::SQRT_2;
         Coeffs {
             mu_s: [p.mu_s, p.mu_s, p.mu_s, p.mu_s4],
-            l0: [1.0, 1.0, 1.0, sqrt2],
             mu_b: [p.mu_b1, p.mu_b3, p.mu_b4],
             s0: [0.0, s30, 0.0],
             a: p.a,
@@ -214,14 +227,22 @@ pub(crate) fn compute<R: Real>(
 
     // 1. Stretching, and every edge's length for the bending terms.
     w.el.resize(t.edges.len(), [z; 2]);
-    let mut start = 0;
+    let (mut start, mut runs) = (0, t.rest_runs.iter().peekable());
     for (c, term) in STRETCH.into_iter().enumerate() {
         let end = t.class_end[c];
-        let (edges, el) = (&t.edges[start..end], &mut w.el[start..end]);
+        let mut sum = <R::Wide as Real>::splat(0.0);
+        // The type's runs of one rest length, summed into one sum of squares.
+        while let Some(&(run_end, l0)) = runs.next_if(|r| r.0 <= end) {
+            let (edges, el) = (&t.edges[start..run_end], &mut w.el[start..run_end]);
+            if k.on[term as usize] {
+                stretch::<R, true>(x, f, edges, el, &mut sum, k.mu_s[c], l0);
+            } else {
+                stretch::<R, false>(x, f, edges, el, &mut sum, k.mu_s[c], l0);
+            }
+            start = run_end;
+        }
         if k.on[term as usize] {
-            en[term as usize] = stretch::<R, true>(x, f, edges, el, k.mu_s[c], k.l0[c]);
-        } else {
-            stretch::<R, false>(x, f, edges, el, k.mu_s[c], k.l0[c]);
+            en[term as usize] = <R::Wide as Real>::splat(0.5 * k.mu_s[c]) * sum;
         }
         start = end;
     }
@@ -323,19 +344,19 @@ pub(crate) fn compute<R: Real>(
     en
 }
 
-/// The stretching of one edge list; always stores ℓ and 1/ℓ, adds forces if `FORCES`.
-/// Returns ½ μ Σ (ℓ − ℓ0)², summed in [`Real::Wide`].
+/// The stretching of one edge list of rest length `l0`; always stores ℓ and 1/ℓ, adds
+/// forces and (ℓ − ℓ0)² to `sum` (in [`Real::Wide`]) if `FORCES`.
 #[inline(always)]
 fn stretch<R: Real, const FORCES: bool>(
     x: &[[R; 3]],
     f: &mut [[R; 3]],
     edges: &[[u32; 2]],
     el: &mut [[R; 2]],
+    sum: &mut R::Wide,
     mu: f64,
     l0: f64,
-) -> R::Wide {
+) {
     let (mu_r, l0_r, one) = (R::splat(mu), R::splat(l0), R::splat(1.0));
-    let mut sum = <R::Wide as Real>::splat(0.0);
     for (&[a, b], out) in edges.iter().zip(el.iter_mut()) {
         let (a, b) = (a as usize, b as usize);
         let d = sub(x[b], x[a]);
@@ -344,13 +365,12 @@ fn stretch<R: Real, const FORCES: bool>(
         *out = [len, inv];
         if FORCES {
             let dx = len - l0_r;
-            sum += (dx * dx).widen();
+            *sum += (dx * dx).widen();
             let kd = scale(mu_r * dx * inv, d);
             add_to(&mut f[a], kd);
             sub_from(&mut f[b], kd);
         }
     }
-    <R::Wide as Real>::splat(0.5 * mu) * sum
 }
 
 #[inline(always)]

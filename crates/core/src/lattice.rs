@@ -6,6 +6,14 @@
 //! between rings k, k+1 and columns j, j+1 is split by a rising or a falling diagonal;
 //! the `diagonals` parameter says which, or both (`crossed`: two meshes).
 //!
+//! With a helical start number S > 0 (docs/model.md, *The S-start lattice and its seam*)
+//! column j is raised by j·S/P monomers and the last protofilament closes onto column 0,
+//! S rings higher: the right partner of (k, P−1) is (k+S, 0), and column 0 carries S
+//! extra vertices k = 2N+1…2N+S, indexed after the others. Every edge, square and
+//! triangle joins a vertex to its right partner where the symmetric lattice joins it to
+//! (k, j+1); so vertex ring k is a helical band, and the B3 edges of column 0 below ring S
+//! and above ring 2N, beside one protofilament only, are rim edges (stretching only).
+//!
 //! A [`Mesh`] is one triangulation of the whole tube. Its interior edges are stored as
 //! [`BendEdge`]s with their two wing vertices, oriented as docs/model.md requires (u → v in
 //! the cyclic order of triangle a), grouped by type. Hinges (B2) are indexed `n·P + j`;
@@ -85,20 +93,24 @@ pub struct Lattice {
     pub p: usize,
     /// Sections N.
     pub n: usize,
+    /// The helical start number S (0 ≤ S < P, S ≤ 2N; 0 for the symmetric lattice).
+    pub start: usize,
     /// The split of the squares.
     pub diagonals: Diagonals,
     /// Tube radius R = d / (2 sin(π/P)).
     pub radius: f64,
     /// Reference (straight cylinder) positions, in vertex order.
     pub reference: Vec<[f64; 3]>,
-    /// B1 edges (k, j)–(k, j+1), k even: (N+1)·P.
+    /// B1 edges (k, j)–r(k, j), k even: (N+1)·P.
     pub b1: Vec<[u32; 2]>,
-    /// B2 edges, index n·P + j: N·P.
+    /// B2 edges (2n+1, j)–r(2n+1, j), index n·P + j: N·P.
     pub b2: Vec<[u32; 2]>,
-    /// B3 edges (k, j)–(k+1, j): 2N·P.
+    /// B3 edges (k, j)–(k+1, j): 2N·P, then column 0's S above ring 2N.
     pub b3: Vec<[u32; 2]>,
     /// B4 diagonals: 2N·P, or 4N·P for crossed (the rising mesh's first).
     pub b4: Vec<[u32; 2]>,
+    /// The rest length of every edge, in the order of [`Lattice::edges`].
+    rest: Vec<f64>,
     /// One mesh (zigzag, uniform) or two (crossed: rising, then falling).
     pub meshes: Vec<Mesh>,
     /// The neighbours of every hinge, by hinge index (the same in every mesh).
@@ -107,6 +119,8 @@ pub struct Lattice {
     ring_vertices: Vec<Vec<u32>>,
     /// The hinges of every hinge ring n = 0…N−1, in column order.
     ring_hinges: Vec<Vec<u32>>,
+    /// The vertices of every column j = 0…P−1, from ring 0 up (column 0's 2N+1+S).
+    columns: Vec<Vec<u32>>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -116,25 +130,63 @@ enum Split {
 }
 
 impl Lattice {
-    /// Builds the lattice for P ≥ 3 columns and N ≥ 1 sections (the model itself asks
-    /// P ≥ 5: see [`crate::ModelParams::validate`]).
+    /// Builds the symmetric lattice (S = 0) for P ≥ 3 columns and N ≥ 1 sections (the
+    /// model itself asks P ≥ 5: see [`crate::ModelParams::validate`]).
     pub fn new(p: usize, n: usize, diagonals: Diagonals) -> Lattice {
+        Lattice::with_start(p, n, 0, diagonals)
+    }
+
+    /// The lattice of the model `m` (its P, N, start and split).
+    pub fn of_model(m: &crate::ModelParams) -> Lattice {
+        Lattice::with_start(m.p, m.n, m.start, m.diagonals)
+    }
+
+    /// Builds the S-start lattice (docs/model.md) for P ≥ 3 columns, N ≥ 1 sections and
+    /// the helical start number `start` = S, 0 ≤ S < P and S ≤ 2N; S = 0 is [`Lattice::new`].
+    pub fn with_start(p: usize, n: usize, start: usize, diagonals: Diagonals) -> Lattice {
         assert!(p >= 3 && n >= 1, "lattice needs P ≥ 3 and N ≥ 1");
+        assert!(
+            start < p && start <= 2 * n,
+            "lattice needs 0 ≤ S < P and S ≤ 2N"
+        );
         let rings = 2 * n + 1;
+        let top = 2 * n;
         let radius = 1.0 / (2.0 * (std::f64::consts::PI / p as f64).sin());
-        let idx = |k: usize, j: usize| (k * p + (j % p)) as u32;
-        let mut reference = Vec::with_capacity(rings * p);
+        // Vertex (k, j): rings 0…2N of every column, then column 0's rings 2N+1…2N+S.
+        let idx = |k: usize, j: usize| -> u32 {
+            let j = j % p;
+            if k <= top {
+                (k * p + j) as u32
+            } else {
+                debug_assert!(j == 0 && k <= top + start);
+                (rings * p + (k - top - 1)) as u32
+            }
+        };
+        // The right partner r(k, j): (k, j+1), and (k+S, 0) across the last protofilament.
+        let right = |k: usize, j: usize| -> u32 {
+            let j = j % p;
+            if j + 1 < p {
+                idx(k, j + 1)
+            } else {
+                idx(k + start, 0)
+            }
+        };
+        let mut reference = Vec::with_capacity(rings * p + start);
+        let rise = |j: usize| (j * start) as f64 / p as f64;
         for k in 0..rings {
             for j in 0..p {
                 let th = 2.0 * std::f64::consts::PI * j as f64 / p as f64;
-                reference.push([radius * th.cos(), radius * th.sin(), k as f64]);
+                reference.push([radius * th.cos(), radius * th.sin(), k as f64 + rise(j)]);
             }
+        }
+        for k in rings..rings + start {
+            reference.push([radius, 0.0, k as f64]);
         }
         let mut b1 = Vec::new();
         let mut b2 = Vec::new();
         for k in 0..rings {
             for j in 0..p {
-                let e = [idx(k, j), idx(k, j + 1)];
+                let e = [idx(k, j), right(k, j)];
                 if k % 2 == 0 {
                     b1.push(e);
                 } else {
@@ -148,6 +200,9 @@ impl Lattice {
                 b3.push([idx(k, j), idx(k + 1, j)]);
             }
         }
+        for k in top..top + start {
+            b3.push([idx(k, 0), idx(k + 1, 0)]);
+        }
         let splits: Vec<Box<dyn Fn(usize) -> Split>> = match diagonals {
             Diagonals::Crossed => vec![Box::new(|_| Split::Rising), Box::new(|_| Split::Falling)],
             Diagonals::Zigzag => vec![Box::new(|k| {
@@ -159,24 +214,35 @@ impl Lattice {
             })],
             Diagonals::Uniform => vec![Box::new(|_| Split::Rising)],
         };
+        // Rest lengths, the reference's: a lateral edge climbs S/P, a rising diagonal
+        // 1 + S/P, a falling one 1 − S/P (at S = 0 exactly d and √2 d).
+        let q = start as f64 / p as f64;
+        let lateral = (1.0 + q * q).sqrt();
+        let (rising, falling) = (
+            (1.0 + (1.0 + q).powi(2)).sqrt(),
+            (1.0 + (1.0 - q).powi(2)).sqrt(),
+        );
         let mut b4 = Vec::new();
+        let mut b4_rest = Vec::new();
         let mut meshes = Vec::new();
         for split_of in &splits {
             let mut triangles = Vec::with_capacity(4 * n * p);
             let mut diag = Vec::with_capacity(2 * n * p);
             for k in 0..2 * n {
                 for j in 0..p {
-                    let (a, b, c, d) = (idx(k, j), idx(k, j + 1), idx(k + 1, j + 1), idx(k + 1, j));
+                    let (a, b, c, d) = (idx(k, j), right(k, j), right(k + 1, j), idx(k + 1, j));
                     match split_of(k) {
                         Split::Rising => {
                             triangles.push([a, b, c]);
                             triangles.push([a, c, d]);
                             diag.push([a, c]);
+                            b4_rest.push(rising);
                         }
                         Split::Falling => {
                             triangles.push([a, b, d]);
                             triangles.push([b, c, d]);
                             diag.push([d, b]);
+                            b4_rest.push(falling);
                         }
                     }
                 }
@@ -189,6 +255,7 @@ impl Lattice {
                     directed.insert((x, y), (t as u32, w));
                 }
             }
+            // An edge is interior (a bending edge) where two triangles meet on it.
             let bend = |list: &[[u32; 2]]| -> Vec<BendEdge> {
                 list.iter()
                     .filter_map(|&[u, v]| {
@@ -213,20 +280,37 @@ impl Lattice {
                 triangles,
             };
             debug_assert_eq!(mesh.b2.len(), n * p);
-            debug_assert_eq!(mesh.b3.len(), 2 * n * p);
+            debug_assert_eq!(mesh.b3.len(), 2 * n * p - start);
             debug_assert_eq!(mesh.b4.len(), 2 * n * p);
             debug_assert_eq!(mesh.b1.len(), (n - 1) * p);
             b4.extend_from_slice(&diag);
             meshes.push(mesh);
         }
+        let rest = std::iter::repeat_n(lateral, b1.len() + b2.len())
+            .chain(std::iter::repeat_n(1.0, b3.len()))
+            .chain(b4_rest)
+            .collect();
         let hinge = |nn: usize, j: usize| (nn * p + j % p) as u32;
+        // Across the last protofilament, hinge (n, P−1) meets hinge (n + S/2, 0) at a vertex
+        // only for S even (for S odd it meets a dimer boundary: the seam).
+        let across = |nn: usize| -> Option<usize> {
+            (start % 2 == 0 && nn + start / 2 < n).then_some(nn + start / 2)
+        };
         let hinge_neighbours = (0..n)
             .flat_map(|nn| {
                 (0..p).map(move |j| HingeNeighbours {
                     above: (nn + 1 < n).then(|| hinge(nn + 1, j)),
                     below: (nn > 0).then(|| hinge(nn - 1, j)),
-                    right: Some(hinge(nn, j + 1)),
-                    left: Some(hinge(nn, j + p - 1)),
+                    right: if j + 1 < p {
+                        Some(hinge(nn, j + 1))
+                    } else {
+                        across(nn).map(|m| hinge(m, 0))
+                    },
+                    left: if j > 0 {
+                        Some(hinge(nn, j - 1))
+                    } else {
+                        (start % 2 == 0 && nn >= start / 2).then(|| hinge(nn - start / 2, p - 1))
+                    },
                 })
             })
             .collect();
@@ -236,9 +320,16 @@ impl Lattice {
         let ring_hinges = (0..n)
             .map(|nn| (0..p).map(|j| hinge(nn, j)).collect())
             .collect();
+        let columns = (0..p)
+            .map(|j| {
+                let height = if j == 0 { rings + start } else { rings };
+                (0..height).map(|k| idx(k, j)).collect()
+            })
+            .collect();
         Lattice {
             p,
             n,
+            start,
             diagonals,
             radius,
             reference,
@@ -246,10 +337,12 @@ impl Lattice {
             b2,
             b3,
             b4,
+            rest,
             meshes,
             hinge_neighbours,
             ring_vertices,
             ring_hinges,
+            columns,
         }
     }
 
@@ -279,7 +372,9 @@ impl Lattice {
     }
 
     /// How many vertices the first `rings` vertex rings hold (at most all of them): they
-    /// are the first in vertex order, the clamped vertices of `clamp_rings = rings`.
+    /// are the first in vertex order, the clamped vertices of `clamp_rings = rings` (the
+    /// vertices with k < `rings` in every column; column 0's rings above 2N are never
+    /// clamped, since `clamp_rings` ≤ 2N+1).
     pub fn clamped(&self, rings: usize) -> usize {
         self.ring_vertices.iter().take(rings).map(Vec::len).sum()
     }
@@ -294,14 +389,36 @@ impl Lattice {
         2 * self.n + 1
     }
 
-    /// Number of vertices, (2N+1)·P.
+    /// Number of vertices, (2N+1)·P + S.
     pub fn vertex_count(&self) -> usize {
-        self.rings() * self.p
+        self.reference.len()
     }
 
-    /// Index of vertex (k, j); j is taken mod P.
+    /// Index of vertex (k, j), k = 0…2N (and, in column 0, up to 2N+S); j is taken mod P.
     pub fn vertex(&self, k: usize, j: usize) -> usize {
-        k * self.p + j % self.p
+        self.columns[j % self.p][k] as usize
+    }
+
+    /// The right partner r(k, j) of vertex (k, j), across protofilament j: (k, j+1), and
+    /// (k+S, 0) for the last protofilament (j = P−1).
+    pub fn right_partner(&self, k: usize, j: usize) -> usize {
+        let j = j % self.p;
+        if j + 1 < self.p {
+            self.vertex(k, j + 1)
+        } else {
+            self.vertex(k + self.start, 0)
+        }
+    }
+
+    /// The vertices of column j, from ring 0 up: 2N+1, and 2N+1+S for column 0.
+    pub fn column(&self, j: usize) -> &[u32] {
+        &self.columns[j % self.p]
+    }
+
+    /// The rest length of every edge, in the order of [`Lattice::edges`]: the edge's
+    /// length on the reference cylinder.
+    pub fn rest_lengths(&self) -> &[f64] {
+        &self.rest
     }
 
     /// The triangles to draw (the first mesh's), as vertex indices.

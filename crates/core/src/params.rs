@@ -57,6 +57,12 @@ pub struct ModelParams {
     /// Number of sections (dimer rings) N (≥ 1); the tube has 2N+1 vertex rings.
     #[serde(rename = "N")]
     pub n: usize,
+    /// The helical start number S (0 ≤ S < P, S ≤ 2N): going once around the tube along
+    /// the lateral bonds climbs S monomers; with S odd the lattice has a seam
+    /// (docs/model.md). Written to a configuration only when it is not 0, so that the
+    /// files of the symmetric lattice stay as they were.
+    #[serde(with = "later", skip_serializing_if = "later::is_zero")]
+    pub start: usize,
     /// How the squares are split into triangles.
     pub diagonals: Diagonals,
     /// Stretching rigidity μs = μs1 = μs2 = μs3 of the B1, B2, B3 edges, in kB·T0/d².
@@ -92,6 +98,7 @@ impl Default for ModelParams {
         ModelParams {
             p: 13,
             n: 20,
+            start: 0,
             diagonals: Diagonals::Crossed,
             mu_s: 4.0e4,
             mu_s4: 1000.0,
@@ -224,12 +231,36 @@ pub const P_RANGE: &str =
 /// The range of `model.N`, as every message states it.
 pub const N_RANGE: &str = "an integer from 1 to 100000";
 
+/// The key of the helical start number in `[model]` (and in a checkpoint's list of
+/// later parameters).
+pub const START_KEY: &str = "start";
+
+/// The range of `model.start`, as every message states it (with the model's bound where it
+/// is known: [`start_range`]).
+pub const START_RANGE: &str = "an integer from 0 to P−1 and at most 2N";
+
+/// The range of `model.start` for a lattice of `p` protofilaments and `n` sections.
+pub fn start_range(p: usize, n: usize) -> String {
+    format!(
+        "an integer from 0 to {} (0 ≤ S < P = {p} and S ≤ 2N = {})",
+        (p - 1).min(2 * n),
+        2 * n
+    )
+}
+
 impl ModelParams {
-    /// Checks every range of docs/configuration.md: P ≥ 5, N ≥ 1, rigidities finite and ≥ 0,
+    /// Checks every range of docs/configuration.md: P ≥ 5, N ≥ 1, 0 ≤ start < P and
+    /// start ≤ 2N, rigidities finite and ≥ 0,
     /// hinge coefficients finite, A ≥ 0 (s is a sine, so the energy is bounded whatever A).
     pub fn validate(&self) -> Result<(), ParamError> {
         check((5..=1000).contains(&self.p), "model.P", self.p, P_RANGE)?;
         check((1..=100_000).contains(&self.n), "model.N", self.n, N_RANGE)?;
+        check(
+            self.start < self.p && self.start <= 2 * self.n,
+            "model.start",
+            self.start,
+            &start_range(self.p, self.n),
+        )?;
         for r in REAL_PARAMS {
             r.check(self)?;
         }
@@ -237,54 +268,79 @@ impl ModelParams {
     }
 
     /// The keys of the `[model]` table, in the order of docs/configuration.md: `P`, `N`,
-    /// `diagonals`, then [`REAL_PARAMS`].
+    /// `start`, `diagonals`, then [`REAL_PARAMS`].
     pub fn keys() -> impl Iterator<Item = &'static str> {
-        ["P", "N", "diagonals"]
+        ["P", "N", START_KEY, "diagonals"]
             .into_iter()
             .chain(REAL_PARAMS.iter().map(|r| r.key))
     }
 
-    /// The later parameters ([`RealParam::later`]) whose value is not 0, with their values.
+    /// The later parameters whose value is not 0, with their values: the real ones
+    /// ([`RealParam::later`]) in table order, then the start number ([`START_KEY`]).
     pub fn later_values(&self) -> Vec<(String, f64)> {
         REAL_PARAMS
             .iter()
             .filter(|r| r.later && (r.get)(self) != 0.0)
             .map(|r| (r.key.to_string(), (r.get)(self)))
+            .chain((self.start != 0).then(|| (START_KEY.to_string(), self.start as f64)))
             .collect()
     }
 
-    /// Number of vertices, (2N+1)·P.
+    /// Sets the later parameter `key` (one of [`ModelParams::later_values`]'s) to `value`;
+    /// an error naming the key when it is not one, or the start number is not a whole
+    /// number ≥ 0 (its range is [`ModelParams::validate`]'s).
+    pub fn set_later(&mut self, key: &str, value: f64) -> Result<(), String> {
+        if key == START_KEY {
+            if !(value.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&value)) {
+                return Err(format!(
+                    "later parameter `{key}` = {value}: expected {START_RANGE}"
+                ));
+            }
+            self.start = value as usize;
+            return Ok(());
+        }
+        let r = RealParam::of(key)
+            .filter(|r| r.later)
+            .ok_or_else(|| format!("unknown later parameter `{key}`"))?;
+        *(r.field)(self) = value;
+        Ok(())
+    }
+
+    /// Number of vertices, (2N+1)·P + S.
     pub fn vertex_count(&self) -> usize {
-        (2 * self.n + 1) * self.p
+        (2 * self.n + 1) * self.p + self.start
     }
 }
 
-/// The binary encoding of a later parameter ([`RealParam::later`]): nothing, so that the
-/// checkpoint layout of the parameters before it stays as it was (the checkpoint carries
-/// the value in its list of later parameters); in a configuration file, the number.
+/// The binary encoding of a later parameter ([`RealParam::later`], and the start number):
+/// nothing, so that the checkpoint layout of the parameters before it stays as it was (the
+/// checkpoint carries the value in its list of later parameters); in a configuration file,
+/// the value.
 pub(crate) mod later {
-    use serde::{Deserialize, Deserializer, Serializer};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
     /// Whether the value is 0, and so left out of a configuration (in the binary encoding
     /// the parameter takes no bytes either way).
-    pub(crate) fn is_zero(x: &f64) -> bool {
-        *x == 0.0
+    pub(crate) fn is_zero<T: Default + PartialEq>(x: &T) -> bool {
+        *x == T::default()
     }
 
-    pub(crate) fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<T: Serialize, S: Serializer>(x: &T, s: S) -> Result<S::Ok, S::Error> {
         if s.is_human_readable() {
-            s.serialize_f64(*x)
+            x.serialize(s)
         } else {
             s.serialize_unit()
         }
     }
 
-    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    pub(crate) fn deserialize<'de, T: Deserialize<'de> + Default, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<T, D::Error> {
         if d.is_human_readable() {
-            f64::deserialize(d)
+            T::deserialize(d)
         } else {
             <()>::deserialize(d)?;
-            Ok(0.0)
+            Ok(T::default())
         }
     }
 }
@@ -445,7 +501,8 @@ impl Default for DynamicsParams {
 }
 
 impl DynamicsParams {
-    /// Checks the ranges of docs/configuration.md against the model (clamp_rings ≤ 2N+1).
+    /// Checks the ranges of docs/configuration.md against the model (clamp_rings ≤ 2N+1:
+    /// the clamped vertices are those with k < clamp_rings in every column).
     pub fn validate(&self, model: &ModelParams) -> Result<(), ParamError> {
         finite_nonneg(self.t, "dynamics.T")?;
         finite_nonneg(self.gamma, "dynamics.gamma")?;

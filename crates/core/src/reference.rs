@@ -83,18 +83,21 @@ pub fn compute(ff: &ForceField, x: &[V3], forces: &mut [V3]) -> EnergyTerms {
     forces.iter_mut().for_each(|f| *f = [0.0; 3]);
     let mut en = EnergyTerms::default();
 
-    let sqrt2 = std::f64::consts::SQRT_2;
-    for (term, list, mu, l0) in [
-        (Term::StretchB1, &lat.b1, p.mu_s, 1.0),
-        (Term::StretchB2, &lat.b2, p.mu_s, 1.0),
-        (Term::StretchB3, &lat.b3, p.mu_s, 1.0),
-        (Term::StretchB4, &lat.b4, p.mu_s4, sqrt2),
+    let rest = lat.rest_lengths();
+    let mut first = 0;
+    for (term, list, mu) in [
+        (Term::StretchB1, &lat.b1, p.mu_s),
+        (Term::StretchB2, &lat.b2, p.mu_s),
+        (Term::StretchB3, &lat.b3, p.mu_s),
+        (Term::StretchB4, &lat.b4, p.mu_s4),
     ] {
+        let l0s = &rest[first..first + list.len()];
+        first += list.len();
         if !ff.is_on(term) {
             continue;
         }
         let mut sum = 0.0;
-        for &[a, b] in list.iter() {
+        for (&[a, b], &l0) in list.iter().zip(l0s) {
             let d = sub(x[b as usize], x[a as usize]);
             let len = norm2(d).sqrt();
             let (e, de) = laws::harmonic(mu, len, l0);

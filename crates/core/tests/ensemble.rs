@@ -83,6 +83,28 @@ fn the_lateral_coupling_in_lanes_is_the_simulation_bit_for_bit() {
     }
 }
 
+#[test]
+fn the_13_3_lattice_in_lanes_is_the_simulation_bit_for_bit() {
+    let levels: Vec<Simd> = Simd::ALL.into_iter().filter(|s| s.available()).collect();
+    for precision in [Precision::F64, Precision::Mixed] {
+        let replicas: Vec<u64> = (0..lanes_for(precision) as u64 + 3).collect();
+        for d in [Diagonals::Zigzag, Diagonals::Crossed] {
+            let m = ModelParams {
+                start: 3,
+                mu_l: 200.0,
+                ..model(d)
+            };
+            for integ in [
+                IntegratorKind::Bbk,
+                IntegratorKind::Baoab,
+                IntegratorKind::Gjf,
+            ] {
+                lanes_match(&m, &replicas, precision, integ, &levels);
+            }
+        }
+    }
+}
+
 fn lanes_match(
     m: &ModelParams,
     replicas: &[u64],

@@ -31,7 +31,7 @@ pub fn partly_folded(lat: &Lattice, depth: f64, sigma: f64, seed: u64) -> Vec<[f
     for n in (0..lat.n).step_by(2) {
         let k = 2 * n + 1;
         for j in 0..p.div_ceil(2) {
-            let i = k * p + (j + n) % p;
+            let i = lat.vertex(k, j + n);
             let r = x[i];
             let rho = (r[0] * r[0] + r[1] * r[1]).sqrt();
             let f = (rho - depth) / rho;
