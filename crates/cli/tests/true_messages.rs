@@ -1,6 +1,7 @@
 //! What polytube prints says what it does: `energy`'s total and forces describe one
 //! energy, integers may be written in e-notation, `model.N`'s range reads the same in
-//! every message, and `run`'s start line names the preset and `clamp_rings`.
+//! every message (and `model.start`'s names P and N), and `run`'s start line names the preset
+//! and `clamp_rings`.
 
 mod common;
 use common::{assert_input_error, ok, polytube, s, stderr};
@@ -128,4 +129,33 @@ fn the_start_line_names_the_preset_and_the_clamped_rings() {
             && e.contains("clamp_rings = 0 (a free tube)"),
         "{e}"
     );
+}
+
+#[test]
+fn the_range_of_the_start_number_names_p_and_n() {
+    let d = tempfile::tempdir().unwrap();
+    let out = s(&d.path().join("x"));
+    assert_input_error(
+        &polytube(&["run", "--set", "model.start=13", "--out", &out]),
+        "model.start = 13: expected an integer from 0 to 12 (0 ≤ S < P = 13 and S ≤ 2N = 40)",
+    );
+    assert_input_error(
+        &polytube(&[
+            "run",
+            "--set",
+            "model.N=1",
+            "--set",
+            "model.start=3",
+            "--out",
+            &out,
+        ]),
+        "expected an integer from 0 to 2 (0 ≤ S < P = 13 and S ≤ 2N = 2)",
+    );
+    for bad in ["-1", "1.5", "x"] {
+        assert_input_error(
+            &polytube(&["run", "--set", &format!("model.start={bad}"), "--out", &out]),
+            "expected an integer from 0 to P−1 and at most 2N",
+        );
+    }
+    assert!(!d.path().join("x").exists());
 }

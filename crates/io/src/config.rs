@@ -6,7 +6,8 @@
 //! ```toml
 //! version = 1          # optional, default 1; any other value is refused
 //! preset = "wobble"    # optional: start from a named preset (see `presets`)
-//! [model]              # P, N, diagonals, mu_s, mu_s4, mu_b1, mu_b3, mu_b4, A, B, C, mu_c
+//! [model]              # P, N, start, diagonals, mu_s, mu_s4, mu_b1, mu_b3, mu_b4, A, B, C,
+//!                      # mu_c, mu_l
 //! [dynamics]           # T, gamma, m, dt, integrator, seed, clamp_rings, steps
 //! [output]             # trajectory_every, timeseries_every, checkpoint_every,
 //!                      # checkpoint_seconds, progress

@@ -65,6 +65,15 @@ fn wobble_barrier() -> RunConfig {
     c
 }
 
+/// The `wobble` tube on a real microtubule lattice of `p` protofilaments and helical start
+/// number `start` (beyond the paper): the clamped-tube dynamics of the wobbling experiment.
+fn microtubule(p: usize, start: usize) -> RunConfig {
+    let mut c = base(20, 3.0, 0.0, 50.0, 2, 20_000, every(500, 20));
+    c.model.p = p;
+    c.model.start = start;
+    c
+}
+
 /// Every preset, the default one first.
 pub fn all() -> Vec<Preset> {
     let coop = |mu_b1: f64| base(40, 3.0, mu_b1, 50.0, 0, 100_000, every(1000, 100));
@@ -115,6 +124,19 @@ pub fn all() -> Vec<Preset> {
                           with N (reproduce nscan)",
             config: wobble_barrier(),
         },
+        Preset {
+            name: "microtubule-13-3",
+            description: "the clamped wobbling tube on the 13_3 lattice of cells (beyond the \
+                          paper): wobble with P = 13, start = 3, whose seam joins dimer \
+                          boundaries to hinges",
+            config: microtubule(13, 3),
+        },
+        Preset {
+            name: "microtubule-14-3",
+            description: "the clamped wobbling tube on the 14_3 lattice common in vitro (beyond \
+                          the paper): wobble with P = 14, start = 3, a seam",
+            config: microtubule(14, 3),
+        },
     ]
 }
 
@@ -152,6 +174,11 @@ pub const KEY_NOTES: &[(&str, &str, &str)] = &[
         "model",
         "N",
         "N, sections (dimer rings); the tube has 2N + 1 vertex rings",
+    ),
+    (
+        "model",
+        "start",
+        "S, helical start number: a turn along the lateral bonds climbs S monomers (odd: a seam)",
     ),
     (
         "model",
@@ -355,14 +382,38 @@ mod tests {
             (b.dynamics.clamp_rings, b.dynamics.initial),
             (2, InitialShape::Arc)
         );
+        // The microtubule lattices: wobble's model and dynamics on P protofilaments with
+        // start number 3.
+        let w = preset("wobble").unwrap();
+        for (name, p) in [("microtubule-13-3", 13), ("microtubule-14-3", 14)] {
+            let mut c = preset(name).unwrap();
+            assert_eq!((c.model.p, c.model.start), (p, 3), "{name}");
+            c.model.p = 13;
+            c.model.start = 0;
+            assert_eq!(c, w, "{name}");
+        }
         // Everything a preset does not name stays at its default.
         let d = RunConfig::default();
-        for p in all() {
+        for p in all()
+            .into_iter()
+            .filter(|p| !p.name.starts_with("microtubule-"))
+        {
             let m = &p.config.model;
             assert_eq!(
-                (m.p, m.diagonals, m.mu_s4, m.mu_b3, m.mu_b4, m.a, m.b, m.c),
+                (
+                    m.p,
+                    m.start,
+                    m.diagonals,
+                    m.mu_s4,
+                    m.mu_b3,
+                    m.mu_b4,
+                    m.a,
+                    m.b,
+                    m.c
+                ),
                 (
                     d.model.p,
+                    d.model.start,
                     d.model.diagonals,
                     d.model.mu_s4,
                     d.model.mu_b3,
@@ -387,7 +438,8 @@ mod tests {
         assert_eq!(
             e,
             "preset: unknown preset `wibble`; known presets: wobble, ring, zigzag-repulsive, \
-             coop-helix-300, coop-helix-200, coop-arc-0, wobble-barrier"
+             coop-helix-300, coop-helix-200, coop-arc-0, wobble-barrier, microtubule-13-3, \
+             microtubule-14-3"
         );
     }
 
@@ -399,7 +451,8 @@ mod tests {
             e,
             format!(
                 "--preset: unknown preset `{}…`; known presets: wobble, ring, \
-                 zigzag-repulsive, coop-helix-300, coop-helix-200, coop-arc-0, wobble-barrier",
+                 zigzag-repulsive, coop-helix-300, coop-helix-200, coop-arc-0, wobble-barrier, \
+                 microtubule-13-3, microtubule-14-3",
                 "x".repeat(40)
             )
         );
@@ -408,7 +461,7 @@ mod tests {
         let e = RunConfig::from_str(&text, "c.toml")
             .unwrap_err()
             .to_string();
-        assert!(e.len() < 200 && e.contains("known presets: wobble"), "{e}");
+        assert!(e.len() < 250 && e.contains("known presets: wobble"), "{e}");
         let mut c = preset("wobble").unwrap();
         let e = c
             .apply_set(&format!("model.{long}=1"))

@@ -263,6 +263,59 @@ mod tests {
     }
 
     #[test]
+    fn the_start_number_is_carried_by_the_checkpoint_and_only_when_not_zero() {
+        use polytube_core::dynamics::{CHECKPOINT_FORMAT_LATER, CHECKPOINT_FORMAT_MIXED_LATER};
+        let base = state();
+        for (precision, format) in [
+            (polytube_core::Precision::F64, CHECKPOINT_FORMAT_LATER),
+            (
+                polytube_core::Precision::Mixed,
+                CHECKPOINT_FORMAT_MIXED_LATER,
+            ),
+        ] {
+            for mu_l in [0.0, 3.5] {
+                let model = ModelParams {
+                    start: 2,
+                    mu_l,
+                    ..base.sim.model.clone()
+                };
+                let mut d = base.sim.dynamics.clone();
+                d.precision = precision;
+                let mut sim = Simulation::new(&model, &d, 2, None).unwrap();
+                sim.run(5).unwrap();
+                let s = RunState {
+                    sim: sim.checkpoint(),
+                    ..base.clone()
+                };
+                assert_eq!(s.sim.format, format);
+                assert_eq!(s.sim.x.len(), 3 * 5 + 2);
+                let back = RunState::decode(&s.encode().unwrap(), Path::new("c")).unwrap();
+                assert_eq!(back.sim, s.sim);
+                assert_eq!((back.sim.model.start, back.sim.model.mu_l), (2, mu_l));
+                back.sim.validate().unwrap();
+                let mut resumed = Simulation::from_checkpoint(back.sim.clone()).unwrap();
+                resumed.run(5).unwrap();
+                sim.run(5).unwrap();
+                assert_eq!(resumed.positions(), sim.positions());
+                // A checkpoint whose start number does not fit its positions is refused.
+                let mut wrong = back.sim;
+                wrong.model.start = 1;
+                assert!(wrong.validate().is_err());
+            }
+        }
+        // The start number takes no bytes in the model's layout (the list of later
+        // parameters carries it), so that a model at S = 0 encodes as it always did.
+        let m = ModelParams {
+            start: 3,
+            ..base.sim.model.clone()
+        };
+        assert_eq!(
+            postcard::to_stdvec(&m).unwrap(),
+            postcard::to_stdvec(&base.sim.model).unwrap()
+        );
+    }
+
+    #[test]
     fn a_mixed_precision_checkpoint_keeps_its_precision_in_the_format_number() {
         let mut s = state();
         let mut d = s.sim.dynamics.clone();

@@ -73,9 +73,20 @@ pub fn choices(table: &str, key: &str) -> Option<&'static [&'static str]> {
     }
 }
 
-/// The default value of `key` in `table` (the built-in defaults, with a default bias).
+/// The default value of `key` in `table` (the built-in defaults, with a default bias), of
+/// the key's type: the model's later parameters, which a configuration leaves out at their
+/// default 0, are given a value so that they are written.
 fn default_value(table: Table, key: &str) -> Option<toml::Value> {
+    let mut model = ModelParams::default();
+    model.start = 1;
+    for r in polytube_core::params::REAL_PARAMS
+        .iter()
+        .filter(|r| r.later)
+    {
+        *(r.field)(&mut model) = 1.0;
+    }
     toml::Value::try_from(RunConfig {
+        model,
         bias: Some(BiasParams::default()),
         ..RunConfig::default()
     })
@@ -114,6 +125,9 @@ pub(super) fn expected_type(table: Table, key: &str) -> String {
         Some(toml::Value::Integer(_)) => match (table.name(), key) {
             ("model", "P") => polytube_core::params::P_RANGE.to_string(),
             ("model", "N") => polytube_core::params::N_RANGE.to_string(),
+            ("model", polytube_core::params::START_KEY) => {
+                polytube_core::params::START_RANGE.to_string()
+            }
             _ => format!("an integer from 0 to {TOML_INT_MAX}"),
         },
         Some(toml::Value::Boolean(_)) => "true or false".to_string(),

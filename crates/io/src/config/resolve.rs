@@ -153,7 +153,8 @@ impl RunConfig {
             });
         }
         self.model.validate().map_err(|e| param_error(e, prov))?;
-        let vertices = (self.model.p as u128) * (2 * self.model.n as u128 + 1);
+        let vertices =
+            (self.model.p as u128) * (2 * self.model.n as u128 + 1) + self.model.start as u128;
         if vertices > MAX_VERTICES as u128 {
             let key = if prov.keys.contains_key("model.N") || !prov.keys.contains_key("model.P") {
                 "model.N"
@@ -165,10 +166,12 @@ impl RunConfig {
                 key: key.to_string(),
                 value: if key == "model.N" { self.model.n.to_string() } else { self.model.p.to_string() },
                 expected: format!(
-                    "a lattice of at most {MAX_VERTICES} vertices (about {:.1} GB): P·(2N+1) = {} · {} = {vertices} vertices would need about {:.1} GB",
+                    "a lattice of at most {MAX_VERTICES} vertices (about {:.1} GB): P·(2N+1){} = {} · {}{} = {vertices} vertices would need about {:.1} GB",
                     MAX_VERTICES as f64 * BYTES_PER_VERTEX as f64 / 1e9,
+                    if self.model.start > 0 { " + S" } else { "" },
                     self.model.p,
                     2 * self.model.n as u128 + 1,
+                    if self.model.start > 0 { format!(" + {}", self.model.start) } else { String::new() },
                     vertices as f64 * BYTES_PER_VERTEX as f64 / 1e9
                 ),
             });

@@ -18,13 +18,16 @@ fn key_lists_match_the_structs() {
     // A later parameter at 0 is left out of the file: give it a value.
     let mut c = RunConfig::default();
     c.model.mu_l = 1.0;
+    c.model.start = 1;
     let d = toml::Value::try_from(c).unwrap();
-    assert!(
-        !toml::Value::try_from(RunConfig::default()).unwrap()["model"]
-            .as_table()
-            .unwrap()
-            .contains_key("mu_l")
-    );
+    for later in ["mu_l", "start"] {
+        assert!(
+            !toml::Value::try_from(RunConfig::default()).unwrap()["model"]
+                .as_table()
+                .unwrap()
+                .contains_key(later)
+        );
+    }
     for t in TABLES {
         let table = Table::from_name(t).unwrap();
         let mut have: Vec<&str> = d[t]
@@ -93,7 +96,7 @@ fn errors_name_file_line_column_and_key() {
     let e = err("[model]\nP = 13\nmu_x = 3\n");
     assert!(
         e.starts_with(
-            "config.toml:3:1: unknown key `mu_x` in [model]; expected one of P, N, diagonals"
+            "config.toml:3:1: unknown key `mu_x` in [model]; expected one of P, N, start, diagonals"
         ),
         "{e}"
     );
@@ -223,7 +226,7 @@ fn set_overrides() {
     let e = c.apply_set("model.mu_x=1").unwrap_err().to_string();
     assert_eq!(
         e,
-        "--set model.mu_x=1: unknown key `mu_x` in [model]; expected one of P, N, diagonals, mu_s, mu_s4, mu_b1, mu_b3, mu_b4, A, B, C, mu_c, mu_l"
+        "--set model.mu_x=1: unknown key `mu_x` in [model]; expected one of P, N, start, diagonals, mu_s, mu_s4, mu_b1, mu_b3, mu_b4, A, B, C, mu_c, mu_l"
     );
     let e = c.apply_set("modl.P=1").unwrap_err().to_string();
     assert!(e.starts_with("--set modl.P=1: unknown table `modl`"), "{e}");
@@ -272,6 +275,40 @@ fn set_ranges_are_checked_after_all_sets() {
 }
 
 #[test]
+fn the_start_number_has_one_line_errors_naming_its_range() {
+    let c = RunConfig::from_str("[model]\nstart = 3\n", "c.toml").unwrap();
+    assert_eq!(c.model.start, 3);
+    assert!(c.to_toml_string().unwrap().contains("\nstart = 3\n"));
+    assert!(!RunConfig::default()
+        .to_toml_string()
+        .unwrap()
+        .contains("start"));
+    let c = RunConfig::from_str("[model]\nstart = 2.0\n", "c.toml").unwrap();
+    assert_eq!(c.model.start, 2);
+    let e = err("[model]\nP = 13\nstart = 13\n");
+    assert_eq!(
+        e,
+        "c.toml:3:1: model.start = 13: expected an integer from 0 to 12 (0 ≤ S < P = 13 and S ≤ 2N = 40)"
+            .replace("c.toml", "config.toml")
+    );
+    let e = err("[model]\nN = 1\nstart = 3\n");
+    assert!(
+        e.contains(
+            "model.start = 3: expected an integer from 0 to 2 (0 ≤ S < P = 13 and S ≤ 2N = 2)"
+        ),
+        "{e}"
+    );
+    for bad in ["-1", "1.5", "\"x\""] {
+        let e = err(&format!("[model]\nstart = {bad}\n"));
+        assert!(
+            e.contains("expected an integer from 0 to P−1 and at most 2N"),
+            "{e}"
+        );
+        assert!(!e.contains('\n'), "{e}");
+    }
+}
+
+#[test]
 fn resolved_config_round_trips() {
     let mut c = presets::preset("coop-helix-200").unwrap();
     c.model.mu_s = 1e-300;
@@ -283,6 +320,7 @@ fn resolved_config_round_trips() {
     c.dynamics.integrator = IntegratorKind::Gjf;
     c.model.diagonals = Diagonals::Zigzag;
     c.model.mu_l = 2.5;
+    c.model.start = 3;
     c.output.progress = false;
     let text = c.to_toml_string().unwrap();
     assert!(
