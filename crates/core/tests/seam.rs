@@ -514,3 +514,32 @@ fn the_start_number_is_validated() {
         }
     }
 }
+
+#[test]
+fn every_vertex_gets_a_hinge_sine_at_s_greater_than_0() {
+    let (p, n) = (13, 3);
+    for s in 1..=4 {
+        let ff = ForceField::new(&params(p, n, s, Diagonals::Zigzag)).unwrap();
+        let lat = ff.lattice();
+        // Equal hinge sines give every vertex that value.
+        let flat = ff.vertex_hinge_sines(&vec![0.25; lat.hinge_count()]);
+        assert_eq!(flat.len(), lat.vertex_count());
+        assert!(flat.iter().all(|&v| v == 0.25), "S={s}");
+        // Distinct ones: a hinge-ring vertex of column 0 averages the hinges that meet
+        // there, one for S odd (the seam), two for S even (one across the tube).
+        let hs: Vec<f64> = (0..lat.hinge_count()).map(|h| h as f64).collect();
+        let v = ff.vertex_hinge_sines(&hs);
+        let at = |k: usize, j: usize| v[lat.vertex(k, j)];
+        assert_eq!(at(3, 5), 0.5 * ((p + 5) as f64 + (p + 4) as f64));
+        let want = if s % 2 == 1 || s / 2 > 1 {
+            p as f64
+        } else {
+            0.5 * (p as f64 + (p - 1) as f64)
+        };
+        assert_eq!(at(3, 0), want, "S={s}");
+        // Column 0's vertices above ring 2N take the value across the last protofilament.
+        for k in 2 * n + 1..=2 * n + s {
+            assert_eq!(at(k, 0), at(k - s, p - 1), "S={s} k={k}");
+        }
+    }
+}
