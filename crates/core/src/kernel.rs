@@ -27,12 +27,12 @@
 //! the order of every operation is fixed by this source, so results are reproducible
 //! bit for bit and independent of how replicas are grouped into lanes.
 
-use crate::energy::laws::Hinge;
-use crate::energy::Term;
 use crate::lanes::v::{add, add_to, cross, dot, scale, sub, sub_from};
 use crate::lanes::Real;
 use crate::lattice::{BendEdge, HingeNeighbours, Lattice};
+use crate::laws::Hinge;
 use crate::params::ModelParams;
+use crate::terms::Term;
 use std::collections::HashMap;
 
 /// A bending edge by flat indices: vertices u → v with wings wa, wb, its triangles (in

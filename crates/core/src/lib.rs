@@ -2,7 +2,8 @@
 //! "Confotronic Dynamics of Tubular Lattices".
 //!
 //! Layers, bottom up: [`params`] (the numbers), [`lattice`] (topology and reference
-//! geometry, built once), [`energy`] (every energy term and its exact forces in one
+//! geometry, built once), [`terms`] (the table of energy terms) and [`laws`] (their scalar
+//! laws), [`energy`] (every energy term and its exact forces in one
 //! pass; the fast kernel is generic over [`lanes`], so one source serves a replica and
 //! SIMD lanes of replicas, and [`mod@reference`] keeps the straightforward version it is
 //! checked against), [`dynamics`] (Langevin integrators and the run state of one
@@ -17,6 +18,7 @@
 //! the free end's azimuth φ, applied by [`Simulation`] and by each [`Ensemble`] lane). Nothing here
 //! reads files or prints.
 
+mod bend;
 pub mod bias;
 pub mod dynamics;
 pub mod energy;
@@ -27,6 +29,7 @@ mod integrate;
 mod kernel;
 pub mod lanes;
 pub mod lattice;
+pub mod laws;
 pub mod minimize;
 pub mod mixed;
 pub mod noise;
@@ -34,6 +37,7 @@ pub mod observe;
 pub mod params;
 pub mod reference;
 pub mod seeding;
+pub mod terms;
 pub mod thermo;
 pub mod vec3;
 
