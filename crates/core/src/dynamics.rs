@@ -22,266 +22,23 @@
 //! pending noise) continues it bit for bit. At T = 0 no noise is drawn: the run is
 //! deterministic.
 
-use crate::bias::{BiasError, Umbrella};
+use crate::bias::Umbrella;
+pub use crate::checkpoint::{
+    checkpoint_format, Checkpoint, CHECKPOINT_FORMAT, CHECKPOINT_FORMAT_LATER,
+    CHECKPOINT_FORMAT_MIXED, CHECKPOINT_FORMAT_MIXED_LATER,
+};
 use crate::energy::{EnergyTerms, ForceField, Scratch};
+pub use crate::error::DynamicsError;
 use crate::integrate::{self, StepConsts};
 use crate::mixed::Mixed;
 use crate::noise::fill_normal;
 use crate::noise::NoiseRng;
-use crate::observe::{self, Frame, Observer, RunEnd};
-use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError, Precision};
+use crate::observe::{self, Advance, Frame, Observer, RunEnd, View};
+use crate::params::{DynamicsParams, IntegratorKind, ModelParams, Precision};
 use crate::seeding;
 use crate::vec3::{norm2, sub, V3};
 use rand::SeedableRng;
-use serde::{Deserialize, Serialize};
-
-/// Errors of a run.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum DynamicsError {
-    /// A parameter out of range.
-    #[error(transparent)]
-    Param(#[from] ParamError),
-    /// The initial positions do not fit the lattice.
-    #[error("initial positions: expected {expected} vertices, got {got}")]
-    Shape {
-        /// Vertices the lattice has.
-        expected: usize,
-        /// Vertices given.
-        got: usize,
-    },
-    /// The run blew up (non-finite energy, or an edge stretched past twice its rest length).
-    #[error("the run blew up at step {step}: {reason}")]
-    BlowUp {
-        /// The step at which it was detected.
-        step: u64,
-        /// What was seen.
-        reason: String,
-    },
-    /// A checkpoint whose fields do not make a state of its model (see
-    /// [`Checkpoint::validate`]).
-    #[error("checkpoint: {0}")]
-    Checkpoint(String),
-    /// The bias on φ cannot be evaluated (the end point on the axis).
-    #[error("step {step}: {source}")]
-    Bias {
-        /// The step at which it happened.
-        step: u64,
-        /// Why.
-        source: BiasError,
-    },
-    /// A checkpoint of another format version.
-    #[error("checkpoint format {found}: this build reads format {expected}")]
-    Format {
-        /// The format found.
-        found: u32,
-        /// The format this build reads.
-        expected: u32,
-    },
-}
-
-/// Everything needed to continue a run bit for bit.
-///
-/// Its binary encoding is the fields in order; with a format that has later parameters
-/// ([`CHECKPOINT_FORMAT_LATER`], [`CHECKPOINT_FORMAT_MIXED_LATER`]) they are followed by
-/// the model's later parameters that are not 0 ([`ModelParams::later_values`]: key and
-/// value), which the binary encoding of [`ModelParams`] leaves out.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Checkpoint {
-    /// Format version of this struct ([`checkpoint_format`]): [`CHECKPOINT_FORMAT`], or
-    /// [`CHECKPOINT_FORMAT_MIXED`] for a run in mixed precision (the same fields; the
-    /// binary encoding of [`DynamicsParams`] leaves its precision out, so the format number
-    /// carries it); [`CHECKPOINT_FORMAT_LATER`] or [`CHECKPOINT_FORMAT_MIXED_LATER`] when
-    /// the model has a later parameter that is not 0.
-    pub format: u32,
-    /// The model.
-    pub model: ModelParams,
-    /// The dynamics.
-    pub dynamics: DynamicsParams,
-    /// Replica index (selects the noise stream).
-    pub replica: u64,
-    /// Steps taken.
-    pub step: u64,
-    /// Positions.
-    pub x: Vec<V3>,
-    /// Velocities.
-    pub v: Vec<V3>,
-    /// The noise force Γn+1 waiting for the next step (bbk only; empty otherwise).
-    pub pending: Vec<V3>,
-    /// The noise stream.
-    pub rng: NoiseRng,
-}
-
-/// The names of [`Checkpoint`]'s fields in its encoding, the later parameters last.
-const CHECKPOINT_FIELDS: [&str; 10] = [
-    "format", "model", "dynamics", "replica", "step", "x", "v", "pending", "rng", "later",
-];
-
-/// Whether a checkpoint of format `format` carries the list of later parameters.
-fn has_later(format: u32) -> bool {
-    matches!(
-        format,
-        CHECKPOINT_FORMAT_LATER | CHECKPOINT_FORMAT_MIXED_LATER
-    )
-}
-
-impl Serialize for Checkpoint {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeStruct;
-        let later = has_later(self.format);
-        let mut st = s.serialize_struct("Checkpoint", 9 + usize::from(later))?;
-        st.serialize_field("format", &self.format)?;
-        st.serialize_field("model", &self.model)?;
-        st.serialize_field("dynamics", &self.dynamics)?;
-        st.serialize_field("replica", &self.replica)?;
-        st.serialize_field("step", &self.step)?;
-        st.serialize_field("x", &self.x)?;
-        st.serialize_field("v", &self.v)?;
-        st.serialize_field("pending", &self.pending)?;
-        st.serialize_field("rng", &self.rng)?;
-        if later {
-            st.serialize_field("later", &self.model.later_values())?;
-        }
-        st.end()
-    }
-}
-
-impl<'de> Deserialize<'de> for Checkpoint {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Checkpoint, D::Error> {
-        d.deserialize_struct("Checkpoint", &CHECKPOINT_FIELDS, CheckpointVisitor)
-    }
-}
-
-struct CheckpointVisitor;
-
-impl<'de> serde::de::Visitor<'de> for CheckpointVisitor {
-    type Value = Checkpoint;
-
-    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        f.write_str("a checkpoint")
-    }
-
-    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Checkpoint, A::Error> {
-        fn next<'de, A: serde::de::SeqAccess<'de>, T: Deserialize<'de>>(
-            seq: &mut A,
-            i: usize,
-        ) -> Result<T, A::Error> {
-            seq.next_element()?
-                .ok_or_else(|| serde::de::Error::invalid_length(i, &"a checkpoint"))
-        }
-        let format: u32 = next(&mut seq, 0)?;
-        let mut model: ModelParams = next(&mut seq, 1)?;
-        let mut dynamics: DynamicsParams = next(&mut seq, 2)?;
-        let (replica, step) = (next(&mut seq, 3)?, next(&mut seq, 4)?);
-        let (x, v, pending) = (next(&mut seq, 5)?, next(&mut seq, 6)?, next(&mut seq, 7)?);
-        let rng = next(&mut seq, 8)?;
-        if has_later(format) {
-            let later: Vec<(String, f64)> = next(&mut seq, 9)?;
-            for (key, value) in later {
-                model
-                    .set_later(&key, value)
-                    .map_err(serde::de::Error::custom)?;
-            }
-        }
-        if matches!(
-            format,
-            CHECKPOINT_FORMAT_MIXED | CHECKPOINT_FORMAT_MIXED_LATER
-        ) {
-            dynamics.precision = Precision::Mixed;
-        }
-        Ok(Checkpoint {
-            format,
-            model,
-            dynamics,
-            replica,
-            step,
-            x,
-            v,
-            pending,
-            rng,
-        })
-    }
-}
-
-/// The format number a checkpoint of a run of `model` in `precision` carries.
-pub fn checkpoint_format(precision: Precision, model: &ModelParams) -> u32 {
-    match (precision, model.later_values().is_empty()) {
-        (Precision::F64, true) => CHECKPOINT_FORMAT,
-        (Precision::Mixed, true) => CHECKPOINT_FORMAT_MIXED,
-        (Precision::F64, false) => CHECKPOINT_FORMAT_LATER,
-        (Precision::Mixed, false) => CHECKPOINT_FORMAT_MIXED_LATER,
-    }
-}
-
-impl Checkpoint {
-    /// Checks the fields against each other, before anything is built from them: the
-    /// format (and its agreement with the precision), the parameters' ranges, the lengths
-    /// of `x`, `v` and `pending` against the
-    /// lattice of the model (`pending` holds one noise vector per vertex for bbk and is
-    /// empty otherwise), finite numbers, a noise stream that is not the all-zero state
-    /// (which xoshiro never leaves) and `step ≤ dynamics.steps`.
-    pub fn validate(&self) -> Result<(), DynamicsError> {
-        let expected = checkpoint_format(self.dynamics.precision, &self.model);
-        if self.format != expected {
-            return Err(DynamicsError::Format {
-                found: self.format,
-                expected,
-            });
-        }
-        self.model.validate()?;
-        self.dynamics.validate(&self.model)?;
-        let bad = |m: String| Err(DynamicsError::Checkpoint(m));
-        let nv = self.model.vertex_count();
-        for (name, list) in [("x", &self.x), ("v", &self.v)] {
-            if list.len() != nv {
-                return bad(format!(
-                    "{name} has {} vertices, the lattice {nv}",
-                    list.len()
-                ));
-            }
-        }
-        let want = if self.dynamics.integrator == IntegratorKind::Bbk {
-            nv
-        } else {
-            0
-        };
-        if self.pending.len() != want {
-            return bad(format!(
-                "pending noise has {} vectors, the {} integrator {want}",
-                self.pending.len(),
-                self.dynamics.integrator.name()
-            ));
-        }
-        for (name, list) in [("x", &self.x), ("v", &self.v), ("pending", &self.pending)] {
-            if let Some(i) = list.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
-                return bad(format!("{name}[{i}] is not finite"));
-            }
-        }
-        let mut probe = self.rng.clone();
-        if (0..4).all(|_| rand_core::RngCore::next_u64(&mut probe) == 0) {
-            return bad("the noise stream is in the all-zero state".to_string());
-        }
-        if self.step > self.dynamics.steps {
-            return bad(format!(
-                "step {} is past dynamics.steps = {}",
-                self.step, self.dynamics.steps
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// The checkpoint format this build writes and reads.
-pub const CHECKPOINT_FORMAT: u32 = 1;
-
-/// The format of a checkpoint of a run in mixed precision: [`CHECKPOINT_FORMAT`]'s fields.
-pub const CHECKPOINT_FORMAT_MIXED: u32 = 2;
-
-/// The format of a checkpoint in double precision whose model has a later parameter that is
-/// not 0: [`CHECKPOINT_FORMAT`]'s fields, then the list of later parameters.
-pub const CHECKPOINT_FORMAT_LATER: u32 = 3;
-
-/// [`CHECKPOINT_FORMAT_LATER`] for a run in mixed precision.
-pub const CHECKPOINT_FORMAT_MIXED_LATER: u32 = 4;
+use std::borrow::Cow;
 
 /// The noise stream of replica `replica` of a run with seed `seed`: seeded by SplitMix64 of
 /// the pair ([`crate::seeding::mix`]), so that streams of different replicas are unrelated.
@@ -544,7 +301,7 @@ impl Simulation {
 
     /// The current state as an observer's [`Frame`].
     pub fn frame(&self) -> Frame<'_> {
-        Frame::of_simulation(self)
+        Frame::new(self, 0)
     }
 
     fn check(&self, edges: bool) -> Result<(), DynamicsError> {
@@ -668,4 +425,67 @@ pub(crate) fn kinetic_temperature(m: f64, free: &[V3]) -> f64 {
     }
     let s: f64 = free.iter().map(|v| norm2(*v)).sum();
     m * s / (3.0 * free.len() as f64)
+}
+
+impl Advance for Simulation {
+    fn advance(&mut self) -> Result<(), DynamicsError> {
+        self.step()
+    }
+    fn steps_done(&self) -> u64 {
+        Simulation::steps_done(self)
+    }
+    fn replica_count(&self) -> usize {
+        1
+    }
+    fn frame(&self, _r: usize) -> Frame<'_> {
+        Frame::new(self, 0)
+    }
+}
+
+impl View for Simulation {
+    fn replica(&self, _r: usize) -> u64 {
+        Simulation::replica(self)
+    }
+    fn steps_done(&self) -> u64 {
+        Simulation::steps_done(self)
+    }
+    fn time(&self) -> f64 {
+        Simulation::time(self)
+    }
+    fn positions(&self, _r: usize) -> Cow<'_, [V3]> {
+        Cow::Borrowed(Simulation::positions(self))
+    }
+    fn velocities(&self, _r: usize) -> Cow<'_, [V3]> {
+        Cow::Borrowed(Simulation::velocities(self))
+    }
+    fn forces(&self, _r: usize) -> Cow<'_, [V3]> {
+        Cow::Borrowed(Simulation::forces(self))
+    }
+    fn energy(&self, _r: usize) -> EnergyTerms {
+        *Simulation::energy(self)
+    }
+    fn kinetic_temperature(&self, _r: usize) -> f64 {
+        Simulation::kinetic_temperature(self)
+    }
+    fn hinge_sines(&self, _r: usize) -> Vec<f64> {
+        Simulation::hinge_sines(self)
+    }
+    fn hinge_sines_per_mesh(&self, _r: usize) -> Cow<'_, [f64]> {
+        Cow::Borrowed(Simulation::hinge_sines_per_mesh(self))
+    }
+    fn bias_energy(&self, _r: usize) -> Option<f64> {
+        Simulation::bias_energy(self)
+    }
+    fn checkpoint(&self, _r: usize) -> Checkpoint {
+        Simulation::checkpoint(self)
+    }
+    fn force_field(&self) -> &ForceField {
+        Simulation::force_field(self)
+    }
+    fn dynamics(&self, _r: usize) -> &DynamicsParams {
+        Simulation::dynamics(self)
+    }
+    fn free_start(&self) -> usize {
+        Simulation::free_start(self)
+    }
 }

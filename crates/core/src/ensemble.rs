@@ -33,10 +33,11 @@ use crate::kernel::Work;
 use crate::lanes::{Pack, Slab};
 use crate::mixed::Mixed;
 use crate::noise::{layers, LaneStreams, Layers, NoiseRng};
-use crate::observe::{self, Frame, Observer, RunEnd};
+use crate::observe::{self, Advance, Frame, Observer, RunEnd, View};
 use crate::params::{DynamicsParams, IntegratorKind, ModelParams, ParamError, Precision};
 use crate::vec3::V3;
 use crate::Simulation;
+use std::borrow::Cow;
 
 /// Whether runs with dynamics `a` and `b` can share an ensemble: equal but for the
 /// temperature, the seed and the number of steps.
@@ -497,7 +498,8 @@ impl Ensemble {
 
     /// Replica `r`'s current state as an observer's [`Frame`] (panics if `r` ≥ [`Ensemble::len`]).
     pub fn frame(&self, r: usize) -> Frame<'_> {
-        Frame::of_lane(self, r)
+        assert!(r < self.len(), "replica {r} of {}", self.len());
+        Frame::new(self, r)
     }
 
     fn check(&self, edges: bool) -> Result<(), DynamicsError> {
@@ -818,4 +820,67 @@ fn advance_avx512<const L: usize, K: LaneForces<Pack<L>>>(cx: &StepCx, g: &mut G
 
 fn lane_energies<const L: usize>(e: [Pack<L>; Term::COUNT]) -> [EnergyTerms; L] {
     std::array::from_fn(|l| EnergyTerms::from_terms(std::array::from_fn(|t| e[t].0[l])))
+}
+
+impl Advance for Ensemble {
+    fn advance(&mut self) -> Result<(), DynamicsError> {
+        self.step()
+    }
+    fn steps_done(&self) -> u64 {
+        Ensemble::steps_done(self)
+    }
+    fn replica_count(&self) -> usize {
+        self.len()
+    }
+    fn frame(&self, r: usize) -> Frame<'_> {
+        Frame::new(self, r)
+    }
+}
+
+impl View for Ensemble {
+    fn replica(&self, r: usize) -> u64 {
+        self.replicas()[r]
+    }
+    fn steps_done(&self) -> u64 {
+        Ensemble::steps_done(self)
+    }
+    fn time(&self) -> f64 {
+        Ensemble::time(self)
+    }
+    fn positions(&self, r: usize) -> Cow<'_, [V3]> {
+        Cow::Owned(Ensemble::positions(self, r))
+    }
+    fn velocities(&self, r: usize) -> Cow<'_, [V3]> {
+        Cow::Owned(Ensemble::velocities(self, r))
+    }
+    fn forces(&self, r: usize) -> Cow<'_, [V3]> {
+        Cow::Owned(Ensemble::forces(self, r))
+    }
+    fn energy(&self, r: usize) -> EnergyTerms {
+        Ensemble::energy(self, r)
+    }
+    fn kinetic_temperature(&self, r: usize) -> f64 {
+        Ensemble::kinetic_temperature(self, r)
+    }
+    fn hinge_sines(&self, r: usize) -> Vec<f64> {
+        Ensemble::hinge_sines(self, r)
+    }
+    fn hinge_sines_per_mesh(&self, r: usize) -> Cow<'_, [f64]> {
+        Cow::Owned(Ensemble::hinge_sines_per_mesh(self, r))
+    }
+    fn bias_energy(&self, r: usize) -> Option<f64> {
+        Ensemble::bias_energy(self, r)
+    }
+    fn checkpoint(&self, r: usize) -> Checkpoint {
+        Ensemble::checkpoint(self, r)
+    }
+    fn force_field(&self) -> &ForceField {
+        Ensemble::force_field(self)
+    }
+    fn dynamics(&self, r: usize) -> &DynamicsParams {
+        Ensemble::dynamics_of(self, r)
+    }
+    fn free_start(&self) -> usize {
+        Ensemble::free_start(self)
+    }
 }

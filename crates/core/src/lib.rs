@@ -20,9 +20,11 @@
 
 mod bend;
 pub mod bias;
+pub mod checkpoint;
 pub mod dynamics;
 pub mod energy;
 pub mod ensemble;
+pub mod error;
 pub mod flops;
 pub mod ground_state;
 mod integrate;

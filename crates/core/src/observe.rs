@@ -4,10 +4,10 @@
 //! An [`Observer`] has a small life cycle (lumol's `Output`): [`Observer::setup`] once
 //! with the state the run starts from, [`Observer::observe`] every
 //! [`Observer::interval`] steps with a [`Frame`] (a view of one replica: a
-//! [`Simulation`], or one lane of an [`Ensemble`]), and [`Observer::finish`] once with the
-//! state the run ends in. [`Simulation::run_observed`] and [`Ensemble::run_observed`] take
-//! a list of observers; they advance exactly as [`Simulation::run`] and
-//! [`Ensemble::run`] do (which are the same loop with no observers), so watching a run
+//! [`Simulation`](crate::Simulation), or one lane of an [`Ensemble`](crate::Ensemble)), and [`Observer::finish`] once with the
+//! state the run ends in. [`Simulation::run_observed`](crate::Simulation::run_observed) and [`Ensemble::run_observed`](crate::Ensemble::run_observed) take
+//! a list of observers; they advance exactly as [`Simulation::run`](crate::Simulation::run) and
+//! [`Ensemble::run`](crate::Ensemble::run) do (which are the same loop with no observers), so watching a run
 //! never changes its bits.
 //!
 //! Which steps are seen: step `t` is observed when `t` is a multiple of the interval, after
@@ -48,9 +48,9 @@
 //! # Ok::<(), DynamicsError>(())
 //! ```
 
-use crate::dynamics::{Checkpoint, DynamicsError, Simulation};
+use crate::checkpoint::Checkpoint;
 use crate::energy::{EnergyTerms, ForceField};
-use crate::ensemble::Ensemble;
+use crate::error::DynamicsError;
 use crate::params::DynamicsParams;
 use crate::vec3::V3;
 use std::borrow::Cow;
@@ -85,167 +85,123 @@ impl RunEnd {
     }
 }
 
-/// One replica's state at one step, as an observer sees it: of a [`Simulation`]
-/// ([`Simulation::frame`]), or of one lane of an [`Ensemble`] ([`Ensemble::frame`], whose
+/// One replica's state at one step, as an observer sees it: of a [`Simulation`](crate::Simulation)
+/// ([`Simulation::frame`](crate::Simulation::frame)), or of one lane of an [`Ensemble`](crate::Ensemble) ([`Ensemble::frame`](crate::Ensemble::frame), whose
 /// positions and velocities are copied out of the lanes when asked for). What a writer of
 /// a run directory reads: step, time, positions, velocities, forces, energies, kinetic
 /// temperature, hinge sines, the checkpoint, the force field and the dynamics.
 #[derive(Debug, Clone, Copy)]
 pub struct Frame<'a> {
-    source: Source<'a>,
+    view: &'a dyn View,
+    r: usize,
 }
 
-#[derive(Debug, Clone, Copy)]
-enum Source<'a> {
-    Single(&'a Simulation),
-    Lane(&'a Ensemble, usize),
+/// What a [`Frame`] reads of the replicas it views (a simulation, or the lanes of an
+/// ensemble), `r` the replica's index among them.
+pub(crate) trait View: std::fmt::Debug {
+    fn replica(&self, r: usize) -> u64;
+    fn steps_done(&self) -> u64;
+    fn time(&self) -> f64;
+    fn positions(&self, r: usize) -> Cow<'_, [V3]>;
+    fn velocities(&self, r: usize) -> Cow<'_, [V3]>;
+    fn forces(&self, r: usize) -> Cow<'_, [V3]>;
+    fn energy(&self, r: usize) -> EnergyTerms;
+    fn kinetic_temperature(&self, r: usize) -> f64;
+    fn hinge_sines(&self, r: usize) -> Vec<f64>;
+    fn hinge_sines_per_mesh(&self, r: usize) -> Cow<'_, [f64]>;
+    fn bias_energy(&self, r: usize) -> Option<f64>;
+    fn checkpoint(&self, r: usize) -> Checkpoint;
+    fn force_field(&self) -> &ForceField;
+    fn dynamics(&self, r: usize) -> &DynamicsParams;
+    fn free_start(&self) -> usize;
 }
 
 impl<'a> Frame<'a> {
-    /// The frame of a simulation ([`Simulation::frame`]).
-    pub(crate) fn of_simulation(sim: &'a Simulation) -> Frame<'a> {
-        Frame {
-            source: Source::Single(sim),
-        }
-    }
-
-    /// The frame of replica `r` of an ensemble ([`Ensemble::frame`]; panics unless
-    /// `r` < [`Ensemble::len`]).
-    pub(crate) fn of_lane(ens: &'a Ensemble, r: usize) -> Frame<'a> {
-        assert!(r < ens.len(), "replica {r} of {}", ens.len());
-        Frame {
-            source: Source::Lane(ens, r),
-        }
+    /// The frame of replica `r` of `view` (0 for a simulation).
+    pub(crate) fn new(view: &'a dyn View, r: usize) -> Frame<'a> {
+        Frame { view, r }
     }
 
     /// The replica's index among those observed: 0 for a simulation, its index in the
     /// ensemble for a lane.
     pub fn index(&self) -> usize {
-        match self.source {
-            Source::Single(_) => 0,
-            Source::Lane(_, r) => r,
-        }
+        self.r
     }
 
-    /// The replica's noise-stream index ([`Simulation::replica`], [`Ensemble::replicas`]).
+    /// The replica's noise-stream index ([`Simulation::replica`](crate::Simulation::replica), [`Ensemble::replicas`](crate::Ensemble::replicas)).
     pub fn replica(&self) -> u64 {
-        match self.source {
-            Source::Single(s) => s.replica(),
-            Source::Lane(e, r) => e.replicas()[r],
-        }
+        self.view.replica(self.r)
     }
 
     /// Steps taken.
     pub fn step(&self) -> u64 {
-        match self.source {
-            Source::Single(s) => s.steps_done(),
-            Source::Lane(e, _) => e.steps_done(),
-        }
+        self.view.steps_done()
     }
 
     /// Time elapsed, step·Δt.
     pub fn time(&self) -> f64 {
-        match self.source {
-            Source::Single(s) => s.time(),
-            Source::Lane(e, _) => e.time(),
-        }
+        self.view.time()
     }
 
     /// Positions (borrowed from a simulation, copied out of an ensemble's lanes).
     pub fn positions(&self) -> Cow<'a, [V3]> {
-        match self.source {
-            Source::Single(s) => Cow::Borrowed(s.positions()),
-            Source::Lane(e, r) => Cow::Owned(e.positions(r)),
-        }
+        self.view.positions(self.r)
     }
 
     /// Velocities.
     pub fn velocities(&self) -> Cow<'a, [V3]> {
-        match self.source {
-            Source::Single(s) => Cow::Borrowed(s.velocities()),
-            Source::Lane(e, r) => Cow::Owned(e.velocities(r)),
-        }
+        self.view.velocities(self.r)
     }
 
     /// Forces at the current positions.
     pub fn forces(&self) -> Cow<'a, [V3]> {
-        match self.source {
-            Source::Single(s) => Cow::Borrowed(s.forces()),
-            Source::Lane(e, r) => Cow::Owned(e.forces(r)),
-        }
+        self.view.forces(self.r)
     }
 
     /// The energy at the current positions, by term.
     pub fn energy(&self) -> EnergyTerms {
-        match self.source {
-            Source::Single(s) => *s.energy(),
-            Source::Lane(e, r) => e.energy(r),
-        }
+        self.view.energy(self.r)
     }
 
-    /// Kinetic temperature of the free vertices ([`Simulation::kinetic_temperature`]).
+    /// Kinetic temperature of the free vertices ([`Simulation::kinetic_temperature`](crate::Simulation::kinetic_temperature)).
     pub fn kinetic_temperature(&self) -> f64 {
-        match self.source {
-            Source::Single(s) => s.kinetic_temperature(),
-            Source::Lane(e, r) => e.kinetic_temperature(r),
-        }
+        self.view.kinetic_temperature(self.r)
     }
 
     /// One hinge sine per hinge `n·P + j`: the mean over meshes.
     pub fn hinge_sines(&self) -> Vec<f64> {
-        match self.source {
-            Source::Single(s) => s.hinge_sines(),
-            Source::Lane(e, r) => e.hinge_sines(r),
-        }
+        self.view.hinge_sines(self.r)
     }
 
-    /// Hinge sines, mesh after mesh ([`Simulation::hinge_sines_per_mesh`]).
+    /// Hinge sines, mesh after mesh ([`Simulation::hinge_sines_per_mesh`](crate::Simulation::hinge_sines_per_mesh)).
     pub fn hinge_sines_per_mesh(&self) -> Cow<'a, [f64]> {
-        match self.source {
-            Source::Single(s) => Cow::Borrowed(s.hinge_sines_per_mesh()),
-            Source::Lane(e, r) => Cow::Owned(e.hinge_sines_per_mesh(r)),
-        }
+        self.view.hinge_sines_per_mesh(self.r)
     }
 
-    /// The replica's state as a checkpoint, which [`Simulation::from_checkpoint`]
     /// The energy of the bias on φ at this step (kB·T0), `None` for a run without one.
     pub fn bias_energy(&self) -> Option<f64> {
-        match self.source {
-            Source::Single(s) => s.bias_energy(),
-            Source::Lane(e, r) => e.bias_energy(r),
-        }
+        self.view.bias_energy(self.r)
     }
 
+    /// The replica's state as a checkpoint, which [`Simulation::from_checkpoint`](crate::Simulation::from_checkpoint)
     /// continues bit for bit.
     pub fn checkpoint(&self) -> Checkpoint {
-        match self.source {
-            Source::Single(s) => s.checkpoint(),
-            Source::Lane(e, r) => e.checkpoint(r),
-        }
+        self.view.checkpoint(self.r)
     }
 
     /// The force field (model and lattice).
     pub fn force_field(&self) -> &'a ForceField {
-        match self.source {
-            Source::Single(s) => s.force_field(),
-            Source::Lane(e, _) => e.force_field(),
-        }
+        self.view.force_field()
     }
 
     /// The replica's dynamics parameters.
     pub fn dynamics(&self) -> &'a DynamicsParams {
-        match self.source {
-            Source::Single(s) => s.dynamics(),
-            Source::Lane(e, r) => e.dynamics_of(r),
-        }
+        self.view.dynamics(self.r)
     }
 
     /// Index of the first free vertex (clamp_rings·P).
     pub fn free_start(&self) -> usize {
-        match self.source {
-            Source::Single(s) => s.free_start(),
-            Source::Lane(e, _) => e.free_start(),
-        }
+        self.view.free_start()
     }
 }
 
@@ -399,43 +355,13 @@ impl<E> Observer<E> for StopFlag {
     }
 }
 
-/// What the run loop needs of the thing it advances.
+/// What the run loop needs of the thing it advances (a simulation, an ensemble).
 pub(crate) trait Advance {
     fn advance(&mut self) -> Result<(), DynamicsError>;
     fn steps_done(&self) -> u64;
     /// Number of replicas.
     fn replica_count(&self) -> usize;
     fn frame(&self, r: usize) -> Frame<'_>;
-}
-
-impl Advance for Simulation {
-    fn advance(&mut self) -> Result<(), DynamicsError> {
-        self.step()
-    }
-    fn steps_done(&self) -> u64 {
-        Simulation::steps_done(self)
-    }
-    fn replica_count(&self) -> usize {
-        1
-    }
-    fn frame(&self, _r: usize) -> Frame<'_> {
-        Frame::of_simulation(self)
-    }
-}
-
-impl Advance for Ensemble {
-    fn advance(&mut self) -> Result<(), DynamicsError> {
-        self.step()
-    }
-    fn steps_done(&self) -> u64 {
-        Ensemble::steps_done(self)
-    }
-    fn replica_count(&self) -> usize {
-        self.len()
-    }
-    fn frame(&self, r: usize) -> Frame<'_> {
-        Frame::of_lane(self, r)
-    }
 }
 
 /// The run loop (module doc): `steps` steps of `run`, watched by `observers`.
