@@ -294,7 +294,7 @@ impl Lattice {
         // Across the last protofilament, hinge (n, P−1) meets hinge (n + S/2, 0) at a vertex
         // only for S even (for S odd it meets a dimer boundary: the seam).
         let across = |nn: usize| -> Option<usize> {
-            (start % 2 == 0 && nn + start / 2 < n).then_some(nn + start / 2)
+            (start.is_multiple_of(2) && nn + start / 2 < n).then_some(nn + start / 2)
         };
         let hinge_neighbours = (0..n)
             .flat_map(|nn| {
@@ -309,7 +309,8 @@ impl Lattice {
                     left: if j > 0 {
                         Some(hinge(nn, j - 1))
                     } else {
-                        (start % 2 == 0 && nn >= start / 2).then(|| hinge(nn - start / 2, p - 1))
+                        (start.is_multiple_of(2) && nn >= start / 2)
+                            .then(|| hinge(nn - start / 2, p - 1))
                     },
                 })
             })

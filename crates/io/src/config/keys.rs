@@ -77,8 +77,10 @@ pub fn choices(table: &str, key: &str) -> Option<&'static [&'static str]> {
 /// the key's type: the model's later parameters, which a configuration leaves out at their
 /// default 0, are given a value so that they are written.
 fn default_value(table: Table, key: &str) -> Option<toml::Value> {
-    let mut model = ModelParams::default();
-    model.start = 1;
+    let mut model = ModelParams {
+        start: 1,
+        ..ModelParams::default()
+    };
     for r in polytube_core::params::REAL_PARAMS
         .iter()
         .filter(|r| r.later)
