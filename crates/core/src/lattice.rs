@@ -18,7 +18,7 @@
 //! [`BendEdge`]s with their two wing vertices, oriented as docs/model.md requires (u → v in
 //! the cyclic order of triangle a), grouped by type. Hinges (B2) are indexed `n·P + j`;
 //! their neighbours along the protofilament and across the ring, which the cooperativity
-//! and the lateral coupling couple, are a table ([`HingeNeighbours`]). To add a new split: build its triangle list in [`Lattice::new`]; the
+//! and the lateral coupling couple, are a table ([`HingeNeighbours`]). To add a new split: build its triangle list in [`Lattice::with_start`]; the
 //! interior edges and their orientation follow from the triangles.
 
 use crate::params::Diagonals;
@@ -27,13 +27,14 @@ use std::collections::HashMap;
 /// The four edge types (docs/model.md, *Edges*).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum EdgeKind {
-    /// Horizontal edge on an even ring (dimer boundary). Rest length d.
+    /// Lateral edge on an even ring (dimer boundary). Rest length d (S = 0; the
+    /// reference length otherwise, [`Lattice::rest_lengths`]).
     B1,
-    /// Horizontal edge on an odd ring: the hinge of a dimer. Rest length d.
+    /// Lateral edge on an odd ring: the hinge of a dimer. Rest length d (S = 0).
     B2,
     /// Vertical edge along a protofilament. Rest length d.
     B3,
-    /// Diagonal of a square. Rest length √2·d.
+    /// Diagonal of a square. Rest length √2·d (S = 0).
     B4,
 }
 
@@ -80,7 +81,8 @@ pub struct Mesh {
     pub b1: Vec<BendEdge>,
     /// Hinges, index `n·P + j` for the hinge of dimer (n, j).
     pub b2: Vec<BendEdge>,
-    /// B3 edges (all interior: the tube is closed around).
+    /// Interior B3 edges: all, but for column 0's rim edges below ring S and above ring 2N
+    /// of an S-start lattice (the tube is closed around).
     pub b3: Vec<BendEdge>,
     /// This mesh's diagonals (each interior to its square).
     pub b4: Vec<BendEdge>,
