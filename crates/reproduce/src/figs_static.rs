@@ -64,7 +64,7 @@ pub fn fig1(ctx: &Ctx) -> Result<Value> {
         diagonals: Diagonals::Zigzag,
         ..ModelParams::default()
     };
-    let lat = Lattice::of(&model);
+    let lat = Lattice::of_model(&model);
     let x = lat.reference.clone();
     let tris = lat.display_triangles();
     // B1 red, B2 (hinges) blue, B3 black, B4 (the zigzag split's diagonals) grey.

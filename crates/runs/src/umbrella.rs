@@ -78,7 +78,7 @@ pub fn bias_of(config: &RunConfig) -> Result<Option<Umbrella>, InputError> {
     let Some(b) = &config.bias else {
         return Ok(None);
     };
-    Umbrella::new(b, &Lattice::of(&config.model)).map_err(|e| InputError::new(e.to_string()))
+    Umbrella::new(b, &Lattice::of_model(&config.model)).map_err(|e| InputError::new(e.to_string()))
 }
 
 /// Appends the `bias` column to a time-series header (which ends in a newline).

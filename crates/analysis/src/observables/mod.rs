@@ -32,7 +32,7 @@
 //! use polytube_core::{Lattice, ModelParams};
 //!
 //! # fn main() -> Result<()> {
-//! let lattice = Lattice::of(&ModelParams { n: 4, ..ModelParams::default() });
+//! let lattice = Lattice::of_model(&ModelParams { n: 4, ..ModelParams::default() });
 //! let mut unwrap = PhaseUnwrapper::new();
 //! let mut phi = Vec::new(); // one f64 per frame: cheap to keep
 //! let mut curvature = CurvatureAccumulator::new(&lattice, 100)?;

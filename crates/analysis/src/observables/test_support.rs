@@ -6,7 +6,7 @@ use polytube_core::{Lattice, ModelParams};
 
 /// The lattice of P protofilaments and N sections, the model's defaults otherwise.
 pub(crate) fn lattice(p: usize, n: usize) -> Lattice {
-    Lattice::of(&ModelParams {
+    Lattice::of_model(&ModelParams {
         p,
         n,
         ..ModelParams::default()

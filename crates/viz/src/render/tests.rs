@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 /// The reference cylinder of P columns and N sections (2N + 1 rings): its positions and
 /// the triangles of the uniform split (every square split rising).
 fn cylinder(p: usize, n: usize) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
-    let lattice = Lattice::of(&ModelParams {
+    let lattice = Lattice::of_model(&ModelParams {
         p,
         n,
         diagonals: Diagonals::Uniform,
