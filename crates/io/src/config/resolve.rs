@@ -153,9 +153,9 @@ impl RunConfig {
             });
         }
         self.model.validate().map_err(|e| param_error(e, prov))?;
-        let vertices =
-            (self.model.p as u128) * (2 * self.model.n as u128 + 1) + self.model.start as u128;
-        if vertices > MAX_VERTICES as u128 {
+        // The model's ranges are checked: P ≤ 1000 and N ≤ 100000 keep the count in range.
+        let vertices = self.model.vertex_count();
+        if vertices as u64 > MAX_VERTICES {
             let key = if prov.keys.contains_key("model.N") || !prov.keys.contains_key("model.P") {
                 "model.N"
             } else {
@@ -170,7 +170,7 @@ impl RunConfig {
                     MAX_VERTICES as f64 * BYTES_PER_VERTEX as f64 / 1e9,
                     if self.model.start > 0 { " + S" } else { "" },
                     self.model.p,
-                    2 * self.model.n as u128 + 1,
+                    2 * self.model.n + 1,
                     if self.model.start > 0 { format!(" + {}", self.model.start) } else { String::new() },
                     vertices as f64 * BYTES_PER_VERTEX as f64 / 1e9
                 ),

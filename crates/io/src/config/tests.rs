@@ -406,3 +406,23 @@ fn example_configs() {
         }
     }
 }
+
+#[test]
+fn the_vertex_limit_counts_the_start_numbers_extra_vertices() {
+    // P = 14, N = 71428: (2N+1)·P = 1999998 vertices, so S = 2 reaches the limit exactly
+    // and S = 3 passes it by one.
+    let text = |s: usize| format!("[model]\nP = 14\nN = 71428\nstart = {s}\n");
+    let c = RunConfig::from_str(&text(2), "c.toml").unwrap();
+    assert_eq!(c.model.vertex_count() as u64, MAX_VERTICES);
+    let e = err(&text(3));
+    assert!(
+        e.contains(&format!(
+            "a lattice of at most {MAX_VERTICES} vertices (about 2.2 GB): P·(2N+1) + S = 14 · 142857 + 3 = 2000001 vertices"
+        )),
+        "{e}"
+    );
+    assert!(
+        e.starts_with("config.toml:3:1: model.N = 71428: expected"),
+        "{e}"
+    );
+}
