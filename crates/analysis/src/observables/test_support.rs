@@ -13,12 +13,23 @@ pub(crate) fn lattice(p: usize, n: usize) -> Lattice {
     })
 }
 
-/// Every kind of lattice the observables must index correctly, by their tables alone.
+/// Every kind of lattice the observables must index correctly, by their tables alone:
+/// symmetric ones, and S-start ones with a seam (13_3, 14_3, S odd) and without (S = 2),
+/// in every split.
 pub(crate) fn lattices() -> Vec<Lattice> {
-    [(5, 1), (13, 3), (14, 4)]
-        .into_iter()
-        .map(|(p, n)| lattice(p, n))
-        .collect()
+    use polytube_core::params::Diagonals::{Crossed, Uniform, Zigzag};
+    [
+        (5, 1, 0, Crossed),
+        (13, 3, 0, Crossed),
+        (14, 4, 0, Crossed),
+        (13, 3, 3, Crossed),
+        (14, 4, 3, Zigzag),
+        (8, 2, 2, Crossed),
+        (7, 2, 1, Uniform),
+    ]
+    .into_iter()
+    .map(|(p, n, start, diagonals)| Lattice::with_start(p, n, start, diagonals))
+    .collect()
 }
 
 /// A uniform number in [0, 1).
