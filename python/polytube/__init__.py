@@ -31,7 +31,8 @@ as the ``polytube`` command-line program, bit for bit.
   ``RuntimeError``) for a run that blew up.
 
 Positions are ``(n_vertices, 3)`` float64 arrays in the vertex order of docs/model.md:
-vertex ``(k, j)`` (ring ``k = 0..2N``, column ``j = 0..P-1``) is row ``k*P + j``.
+vertex ``(k, j)`` (ring ``k = 0..2N``, column ``j = 0..P-1``) is row ``k*P + j``, and
+column 0's S rings above ``2N`` (``Model.start`` = S) follow all of them.
 """
 
 from . import theory

@@ -35,9 +35,11 @@ class BlowUpError(RuntimeError):
 class Model:
     """The model: the ``[model]`` table's parameters (validated), lattice and energy.
 
-    Vertex ``(k, j)`` (ring ``k = 0..2N``, column ``j = 0..P-1``) is row ``k*P + j``;
-    hinge ``(n, j)`` (section ``n = 0..N-1``) is the B2 edge from ``(2n+1, j)`` to
-    ``(2n+1, j+1 mod P)``, hinge index ``n*P + j``.
+    Vertex ``(k, j)`` (ring ``k = 0..2N``, column ``j = 0..P-1``) is row ``k*P + j``,
+    and column 0's ``start`` = S rings above ``2N`` follow all of them (row
+    ``(2N+1)*P + k - 2N - 1``); hinge ``(n, j)`` (section ``n = 0..N-1``) is the B2 edge
+    from ``(2n+1, j)`` to its right partner (``(2n+1, j+1)``, and ``(2n+1+S, 0)`` for
+    ``j = P-1``), hinge index ``n*P + j``.
     """
 
     def __init__(
@@ -45,6 +47,7 @@ class Model:
         *,
         P: int = 13,
         N: int = 20,
+        start: int = 0,
         diagonals: Diagonals = "crossed",
         mu_s: float = 4.0e4,
         mu_s4: float = 1000.0,
@@ -62,6 +65,7 @@ class Model:
         *,
         P: int = ...,
         N: int = ...,
+        start: int = ...,
         diagonals: Diagonals = ...,
         mu_s: float = ...,
         mu_s4: float = ...,
@@ -92,6 +96,9 @@ class Model:
     @property
     def N(self) -> int: ...
     @property
+    def start(self) -> int:
+        """The helical start number S (0: the symmetric lattice)."""
+    @property
     def diagonals(self) -> Diagonals: ...
     @property
     def mu_s(self) -> float: ...
@@ -115,7 +122,7 @@ class Model:
     def mu_l(self) -> float: ...
     @property
     def n_vertices(self) -> int:
-        """(2N+1)·P."""
+        """(2N+1)·P + S."""
     @property
     def n_rings(self) -> int:
         """2N+1."""
@@ -143,11 +150,11 @@ class Model:
     def vertex_hinge_sines(self, x: ArrayLike) -> F64:
         """A hinge sine per vertex (the trajectories' ``s2``), ``(n_vertices,)``."""
     def vertex(self, k: int, j: int) -> int:
-        """``k*P + j``."""
+        """``k*P + j`` (``k <= 2N``; column 0's rings above ``2N`` follow every ring)."""
     def ring(self, k: int) -> I64:
         """Vertex indices of ring ``k``, ``(P,)``."""
     def protofilament(self, j: int) -> I64:
-        """Vertex indices of column ``j``, ring 0 up, ``(2N+1,)``."""
+        """Vertex indices of column ``j``, ring 0 up, ``(2N+1,)`` (column 0: ``(2N+1+S,)``)."""
     def clamped(self, clamp_rings: int) -> int:
         """How many vertices ``clamp_rings`` clamped rings hold (the first in vertex order)."""
     def hinge_vertices(self, n: int, j: int) -> tuple[int, int]:
@@ -220,7 +227,7 @@ class Simulation:
     def time(self) -> float: ...
     @property
     def free_start(self) -> int:
-        """clamp_rings·P: the vertices before it never move."""
+        """clamp_rings·P (the clamped rings' vertices): the vertices before it never move."""
     @property
     def positions(self) -> F64:
         """``(n_vertices, 3)``, a read-only copy; settable (finite, clamped rows kept)."""

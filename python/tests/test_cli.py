@@ -113,3 +113,44 @@ def test_defaults_equal_the_cli_default_config(polytube_bin, tmp_path):
     assert polytube.Ensemble(polytube.Model(), 2).dynamics == [cfg["dynamics"]] * 2
     # A configuration without a preset starts from the core's defaults: no clamped ring.
     assert polytube.Config({}).dynamics == {**cfg["dynamics"], "clamp_rings": 0, "steps": 100000}
+
+
+@needs_tomllib
+def test_a_start_lattice_run_equals_the_cli_run(polytube_bin, tmp_path):
+    """The 13_3 lattice with its seam: the Simulation of the preset is the CLI's run, and
+    the energy and forces of `Model(start=3)` at its last frame the CLI's."""
+    out = tmp_path / "seam"
+    sets = ["model.N=4", "dynamics.steps=60", "output.trajectory_every=20"]
+    flags = [a for s in sets for a in ("--set", s)]
+    run_cli(polytube_bin, "run", "--preset", "microtubule-13-3", *flags, "--out", str(out))
+    cfg = tomllib.loads((out / "config.toml").read_text())
+    assert cfg["model"]["start"] == 3
+    model = polytube.Model(**cfg["model"])
+    assert model == polytube.Model.preset("microtubule-13-3").replace(N=4)
+    assert model.n_vertices == 9 * 13 + 3
+    sim = polytube.Simulation.from_config(
+        polytube.Config(preset="microtubule-13-3", set=["model.N=4", "dynamics.steps=60"])
+    )
+    assert sim.model == model and sim.free_start == model.clamped(cfg["dynamics"]["clamp_rings"])
+    sim.run()
+    assert sim.step_count == 60
+    frame = out / "final.xyz"
+    x = read_xyz_last(frame)
+    assert np.array_equal(sim.positions, x)
+    energy = json.loads(
+        run_cli(
+            polytube_bin,
+            "energy",
+            "--xyz",
+            str(frame),
+            "--forces",
+            "--config",
+            str(out / "config.toml"),
+        )
+    )
+    e, f = polytube.Model(
+        start=3, N=4, **{k: v for k, v in cfg["model"].items() if k not in ("start", "N")}
+    ).energy_forces(x)
+    for k in polytube.ENERGY_KEYS:
+        assert e[k] == energy[k], k
+    assert np.array_equal(f, np.array(energy["forces"]))

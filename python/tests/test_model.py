@@ -201,3 +201,93 @@ def test_the_lateral_coupling_is_its_own_term():
 def test_an_unknown_keyword_is_a_type_error():
     with pytest.raises(TypeError, match="unexpected keyword argument 'mu_x'"):
         Model(mu_x=1.0)
+
+
+def test_the_start_number_is_a_model_parameter():
+    m = Model(start=3)
+    assert m.start == 3 and Model().start == 0
+    assert m.to_dict()["start"] == 3 and "start" not in Model().to_dict()
+    assert Model(**m.to_dict()) == m
+    assert m.replace(start=0) == Model() and Model().replace(start=3) == m
+    assert pickle.loads(pickle.dumps(m)) == m
+    assert "start=3" in repr(m)
+    assert Model.preset("microtubule-13-3").start == 3
+    assert Model.preset("microtubule-14-3").to_dict()["start"] == 3
+    assert Model.preset("microtubule-14-3").P == 14
+    assert polytube.Config({"model": {"start": 3}}).model == m
+    assert polytube.Config({"model": {"start": 3}}).to_dict()["model"]["start"] == 3
+    assert "start" not in polytube.Config().to_dict()["model"]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"start": 13}, "`model.start` = 13: expected an integer from 0 to 12 (0 ≤ S < P = 13"),
+        ({"start": 5, "N": 2}, "`model.start` = 5: expected an integer from 0 to 4"),
+        ({"start": -1}, "`model.start` = -1: expected an integer from 0 to P−1 and at most 2N"),
+        ({"start": True}, "`model.start` = True: expected an integer from 0 to P−1"),
+    ],
+)
+def test_a_bad_start_number_names_the_argument_and_its_range(kwargs, message):
+    with pytest.raises(PolytubeError) as err:
+        Model(**kwargs)
+    assert str(err.value).startswith(message)
+    assert "\n" not in str(err.value)
+    with pytest.raises(TypeError):
+        Model(start=3.0)
+
+
+@pytest.mark.parametrize(("p", "s"), [(13, 3), (14, 3), (7, 2)])
+def test_index_maps_of_a_start_lattice(p, s):
+    m = Model(P=p, N=3, start=s)
+    rings = 2 * m.N + 1
+    assert m.n_vertices == rings * p + s
+    assert m.reference_positions().shape == (m.n_vertices, 3)
+    for k in range(rings):
+        assert list(m.ring(k)) == list(range(k * p, (k + 1) * p))
+    column0 = list(m.protofilament(0))
+    assert len(column0) == rings + s
+    assert column0 == [k * p for k in range(rings)] + list(range(rings * p, rings * p + s))
+    assert [m.vertex(k, 0) for k in range(rings + s)] == column0
+    for j in range(1, p):
+        assert list(m.protofilament(j)) == [k * p + j for k in range(rings)]
+    with pytest.raises(PolytubeError, match=f"k {rings}: expected 0 ≤ k < {rings}"):
+        m.vertex(rings, 1)
+    with pytest.raises(PolytubeError, match=f"k {rings + s}: expected 0 ≤ k < {rings + s}"):
+        m.vertex(rings + s, 0)
+    # Every vertex is in exactly one column, and in a ring unless it is column 0's above 2N.
+    cols = np.concatenate([m.protofilament(j) for j in range(p)])
+    assert sorted(cols) == list(range(m.n_vertices))
+    # The last protofilament's hinge closes onto column 0, S rings higher.
+    for n in range(m.N):
+        assert m.hinge_vertices(n, 0) == (m.vertex(2 * n + 1, 0), m.vertex(2 * n + 1, 1))
+        assert m.hinge_vertices(n, p - 1) == (
+            m.vertex(2 * n + 1, p - 1),
+            m.vertex(2 * n + 1 + s, 0),
+        )
+    assert tuple(m.hinges()[2 * p - 1]) == m.hinge_vertices(1, p - 1)
+    assert m.edges("b3").shape == (2 * m.N * p + s, 2)
+    # The clamped rings are the first vertices, P a ring; the reference rises S/P a column.
+    assert m.clamped(2) == 2 * p
+    x = m.reference_positions()
+    np.testing.assert_allclose(x[m.protofilament(0), 2], np.arange(rings + s), atol=1e-12)
+    np.testing.assert_allclose(x[m.ring(0), 2], np.arange(p) * s / p, atol=1e-12)
+    e = m.energy(x)
+    assert abs(e["total"]) < 1e-9
+    np.testing.assert_allclose(m.forces(x), 0.0, atol=1e-6)
+
+
+def test_forces_of_a_start_lattice_are_minus_the_gradient():
+    m = Model(P=7, N=2, start=3, mu_b1=300.0, mu_l=20.0)
+    rng = np.random.default_rng(11)
+    x = m.reference_positions() + rng.normal(scale=0.05, size=(m.n_vertices, 3))
+    f = m.forces(x)
+    h = 1e-6
+    grad = np.zeros_like(x)
+    for i in range(m.n_vertices):
+        for c in range(3):
+            xp, xm = x.copy(), x.copy()
+            xp[i, c] += h
+            xm[i, c] -= h
+            grad[i, c] = (m.energy(xp)["total"] - m.energy(xm)["total"]) / (2 * h)
+    np.testing.assert_allclose(f, -grad, rtol=0, atol=1e-6 * np.abs(f).max())

@@ -49,8 +49,8 @@ def test_stub_names_exist_at_run_time():
 def test_model_stub_keywords_are_the_model_table():
     tree = ast.parse(STUB.read_text())
     model = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Model")
-    # `to_dict` leaves a later parameter at 0 out, as a configuration file does.
-    keys = list(_polytube.Model(mu_l=1.0).to_dict())
+    # `to_dict` leaves `start` and a later parameter at 0 out, as a configuration file does.
+    keys = list(_polytube.Model(start=1, mu_l=1.0).to_dict())
     for name in ["__init__", "replace"]:
         f = next(i for i in model.body if isinstance(i, ast.FunctionDef) and i.name == name)
         assert [a.arg for a in f.args.kwonlyargs] == keys, name

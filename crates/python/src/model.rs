@@ -6,15 +6,18 @@
 //! accepts the `[model]` table of a run's `config.toml`, and `model.to_dict()` gives it
 //! back.
 //!
-//! Index maps (docs/model.md): vertex (k, j), ring k = 0…2N, column j = 0…P−1, has index
-//! `k·P + j`; hinge (n, j), section n = 0…N−1, is the B2 edge from vertex (2n+1, j) to
-//! (2n+1, j+1 mod P), with hinge index `n·P + j`; `hinge_sines(x)[n, j]` is its sine.
+//! Index maps (docs/model.md), read from the core's lattice tables: vertex (k, j), ring
+//! k = 0…2N, column j = 0…P−1, has index `k·P + j`, and column 0's S rings above 2N
+//! (k = 2N+1…2N+S, helical start number S) follow all of them; hinge (n, j), section
+//! n = 0…N−1, is the B2 edge from vertex (2n+1, j) to its right partner ((2n+1, j+1), and
+//! (2n+1+S, 0) for j = P−1), with hinge index `n·P + j`; `hinge_sines(x)[n, j]` is its
+//! sine.
 
 use crate::convert::{self, bad, energy_dict, indices_out, param_err, vectors_in, vectors_out};
 use numpy::{PyArray1, PyArray2, PyArray3};
 use polytube_core::energy::{ForceField, Scratch};
 use polytube_core::lattice::EdgeKind;
-use polytube_core::params::{ModelParams, REAL_PARAMS};
+use polytube_core::params::{ModelParams, REAL_PARAMS, START_KEY, START_RANGE};
 use polytube_core::vec3::V3;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -30,7 +33,7 @@ pub struct Model {
 
 /// `base` with the keyword arguments `kwargs` of `Model(...)` laid over it (not
 /// validated): the keys of the `[model]` table ([`ModelParams::keys`]: `P`, `N`,
-/// `diagonals` and the real parameters of [`REAL_PARAMS`]); `None` leaves a value as it is.
+/// `start`, `diagonals` and the real parameters of [`REAL_PARAMS`]); `None` leaves a value as it is.
 pub fn overrides(base: &ModelParams, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<ModelParams> {
     let mut m = base.clone();
     for (k, v) in kwargs.into_iter().flat_map(|d| d.iter()) {
@@ -44,6 +47,7 @@ pub fn overrides(base: &ModelParams, kwargs: Option<&Bound<'_, PyDict>>) -> PyRe
         match key.as_str() {
             "P" => m.p = size("model.P", &v, polytube_core::params::P_RANGE)?,
             "N" => m.n = size("model.N", &v, polytube_core::params::N_RANGE)?,
+            START_KEY => m.start = size("model.start", &v, START_RANGE)?,
             "diagonals" => m.diagonals = convert::diagonals(&v.extract::<String>()?)?,
             other => {
                 let r =
@@ -55,7 +59,7 @@ pub fn overrides(base: &ModelParams, kwargs: Option<&Bound<'_, PyDict>>) -> PyRe
     Ok(m)
 }
 
-/// `P` or `N`: an integer (not a bool; a value of another type is a `TypeError`), a
+/// `P`, `N` or `start`: an integer (not a bool; a value of another type is a `TypeError`), a
 /// negative one refused with the core's range.
 fn size(key: &str, v: &Bound<'_, PyAny>, range: &str) -> PyResult<usize> {
     let out = || {
@@ -186,12 +190,16 @@ impl Model {
     }
 
     /// The parameters as a dict with the keys of the `[model]` table, as a run's
-    /// `config.toml` writes it (a later parameter, `mu_l`, only when it is not 0).
+    /// `config.toml` writes it (a later parameter, `start` or `mu_l`, only when it is not
+    /// 0).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = self.params();
         let d = PyDict::new(py);
         d.set_item("P", m.p)?;
         d.set_item("N", m.n)?;
+        if m.start != 0 {
+            d.set_item(START_KEY, m.start)?;
+        }
         d.set_item("diagonals", m.diagonals.name())?;
         // As in a configuration file: a later parameter only when it is not 0.
         for r in REAL_PARAMS {
@@ -238,6 +246,12 @@ impl Model {
         self.params().n
     }
 
+    /// The helical start number S (0 for the symmetric lattice).
+    #[getter]
+    fn start(&self) -> usize {
+        self.params().start
+    }
+
     /// The split of the squares: `crossed`, `zigzag` or `uniform`.
     #[getter]
     fn diagonals(&self) -> &'static str {
@@ -255,7 +269,7 @@ impl Model {
             })
     }
 
-    /// Number of vertices, (2N+1)·P.
+    /// Number of vertices, (2N+1)·P + S.
     #[getter]
     fn n_vertices(&self) -> usize {
         self.nv()
@@ -360,11 +374,13 @@ impl Model {
         Ok(PyArray1::from_vec(py, s))
     }
 
-    /// Index of vertex (k, j): `k·P + j` (ring k = 0…2N, column j = 0…P−1).
+    /// Index of vertex (k, j), column j = 0…P−1, ring k = 0…2N (column 0: 0…2N+S): `k·P + j`
+    /// for k ≤ 2N, column 0's ring k > 2N `(2N+1)·P + (k − 2N − 1)`.
     fn vertex(&self, k: i64, j: i64) -> PyResult<usize> {
-        let k = Model::check_index("k", k, self.ff.lattice().rings())?;
+        let lat = self.ff.lattice();
         let j = Model::check_index("j", j, self.params().p)?;
-        Ok(self.ff.lattice().vertex(k, j))
+        let k = Model::check_index("k", k, lat.column(j).len())?;
+        Ok(lat.vertex(k, j))
     }
 
     /// The vertex indices of ring k (0…2N; odd rings carry the hinges), `(P,)`.
@@ -377,13 +393,13 @@ impl Model {
         ))
     }
 
-    /// The vertex indices of protofilament (column) j, ring 0 up, `(2N+1,)`.
+    /// The vertex indices of vertex column j, ring 0 up, `(2N+1,)` (column 0: `(2N+1+S,)`).
     fn protofilament<'py>(&self, py: Python<'py>, j: i64) -> PyResult<Bound<'py, PyArray1<i64>>> {
         let lat = self.ff.lattice();
         let j = Model::check_index("j", j, self.params().p)?;
         Ok(indices_out(
             py,
-            lat.rings_iter().map(|ring| ring[j] as i64).collect(),
+            lat.column(j).iter().map(|&i| i as i64).collect(),
         ))
     }
 
@@ -394,8 +410,8 @@ impl Model {
         Ok(self.ff.lattice().clamped(rings))
     }
 
-    /// The two vertices (u, v) of hinge (n, j): the B2 edge from (2n+1, j) to
-    /// (2n+1, j+1 mod P), hinge index `n·P + j`.
+    /// The two vertices (u, v) of hinge (n, j): the B2 edge from (2n+1, j) to its right
+    /// partner ((2n+1, j+1), and (2n+1+S, 0) for j = P−1), hinge index `n·P + j`.
     fn hinge_vertices(&self, n: i64, j: i64) -> PyResult<(usize, usize)> {
         let lat = self.ff.lattice();
         let n = Model::check_index("n", n, self.params().n)?;
