@@ -1018,8 +1018,9 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
     )?;
 
     // Figs. 7 and 9 at this point (Figs. 8 and 10 are the mobility above).
-    let fig7 = fig7_barrier(ctx)?;
-    let fig9 = fig9_barrier(ctx)?;
+    let bp = barrier_point(ctx)?;
+    let fig7 = fig7_barrier(ctx, &bp)?;
+    let fig9 = fig9_barrier(ctx, &bp)?;
 
     let m = |x: Measured| json!([x.value, x.se_or_nan()]);
     Ok(json!({

@@ -3,7 +3,7 @@
 
 use super::figs_barrier_scan::plot_profile;
 use super::figs_conformation::sized;
-use super::figs_nscan::{barrier_point, deflection_ratio};
+use super::figs_nscan::{barrier_point, deflection_ratio, BarrierPoint};
 use super::figs_static::snapshot;
 use super::{num, write_csv, Ctx};
 use anyhow::{Context, Result};
@@ -245,14 +245,13 @@ pub fn fig6(ctx: &Ctx) -> Result<Value> {
 /// (the preset that carries the paper's barrier, from the runs of `nscan`).
 pub fn fig7(ctx: &Ctx) -> Result<Value> {
     let mut v = fig7_wobble(ctx)?;
-    v["wobble_barrier"] = fig7_barrier(ctx)?;
+    v["wobble_barrier"] = fig7_barrier(ctx, &barrier_point(ctx)?)?;
     Ok(v)
 }
 
 /// Fig. 7 at `wobble-barrier`: V(φ) by umbrella windows joined by WHAM, beside the
 /// histogram of the unbiased replicas, where each has been run.
-pub(crate) fn fig7_barrier(ctx: &Ctx) -> Result<Value> {
-    let bp = barrier_point(ctx)?;
+pub(crate) fn fig7_barrier(ctx: &Ctx, bp: &BarrierPoint) -> Result<Value> {
     let (v, report) = &bp.umbrella;
     let n = bp.n;
     let Some(r) = report else {
@@ -390,14 +389,13 @@ pub fn fig9(ctx: &Ctx) -> Result<Value> {
         &run_dirs(&cold)[0],
         ("T = 3, N = 20", ""),
     )?;
-    v["wobble_barrier"] = fig9_barrier(ctx)?;
+    v["wobble_barrier"] = fig9_barrier(ctx, &barrier_point(ctx)?)?;
     Ok(v)
 }
 
 /// Fig. 9 at `wobble-barrier` (the unbiased replicas of `nscan` at its longest tube),
 /// where they have been run.
-pub(crate) fn fig9_barrier(ctx: &Ctx) -> Result<Value> {
-    let bp = barrier_point(ctx)?;
+pub(crate) fn fig9_barrier(ctx: &Ctx, bp: &BarrierPoint) -> Result<Value> {
     Ok(match (&bp.analysis, &bp.set) {
         (Some(a), Some(set)) => {
             let what = format!("wobble-barrier, T = 3, N = {}", bp.n);
