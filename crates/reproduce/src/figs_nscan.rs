@@ -130,6 +130,16 @@ const SEARCH: &[Candidate] = &[
         set: &[("model.mu_c", "400.0"), ("model.mu_l", "100.0")],
         confirm: &[],
     },
+    Candidate {
+        label: "mu_c = 1600, mu_l = 100",
+        set: &[("model.mu_c", "1600.0"), ("model.mu_l", "100.0")],
+        confirm: &[],
+    },
+    Candidate {
+        label: "mu_c = 400, mu_l = 400",
+        set: &[("model.mu_c", "400.0"), ("model.mu_l", "400.0")],
+        confirm: &[],
+    },
 ];
 
 /// The settings of one fidelity.
