@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{partly_folded, perturbed, worst_force_error};
+use common::{partly_folded, perturbed, relative_force_error};
 use polytube_core::energy::{laws, ForceField, Term};
 use polytube_core::{Diagonals, ModelParams};
 
@@ -22,18 +22,6 @@ fn params(p: usize, n: usize, d: Diagonals) -> ModelParams {
     }
 }
 
-/// max |F_numeric − F_analytic| / max |F_analytic| for central differences with
-/// Richardson extrapolation, (4 D(h/2) − D(h))/3, whose error is O(h⁴).
-fn force_error(ff: &ForceField, x: &[[f64; 3]]) -> (f64, f64) {
-    let (_, f) = ff.energy_forces(x);
-    let fmax = f
-        .iter()
-        .flat_map(|v| v.iter())
-        .fold(0.0f64, |m, c| m.max(c.abs()));
-    let worst = worst_force_error(x, &f, |y| ff.energy(y).total);
-    (worst / fmax.max(1e-300), fmax)
-}
-
 #[test]
 fn forces_match_central_differences_for_every_term_and_split() {
     for (p, n) in [(13, 3), (5, 2)] {
@@ -48,7 +36,7 @@ fn forces_match_central_differences_for_every_term_and_split() {
                 sets.push(Term::ALL.to_vec());
                 for set in sets {
                     let ff = base.clone().with_terms(&set);
-                    let (err, fmax) = force_error(&ff, x);
+                    let (err, fmax) = relative_force_error(&ff, x);
                     assert!(fmax > 0.0, "{d:?} P={p} N={n} {set:?}: zero force");
                     assert!(
                         err < 1e-6,

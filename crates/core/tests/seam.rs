@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{partly_folded, perturbed, worst_force_error};
+use common::{partly_folded, perturbed, relative_force_error, worst_force_error};
 use polytube_core::bias::{end_point, BiasParams, Umbrella};
 use polytube_core::energy::{EnergyTerms, ForceField, Scratch, Term};
 use polytube_core::ground_state::{search, SearchOptions};
@@ -279,17 +279,6 @@ fn the_reference_is_stress_free_with_b3_sines_sin_2pi_over_p() {
     }
 }
 
-/// max |F_numeric − F_analytic| / max |F_analytic|.
-fn force_error(ff: &ForceField, x: &[[f64; 3]]) -> (f64, f64) {
-    let (_, f) = ff.energy_forces(x);
-    let fmax = f
-        .iter()
-        .flat_map(|v| v.iter())
-        .fold(0.0f64, |m, c| m.max(c.abs()));
-    let worst = worst_force_error(x, &f, |y| ff.energy(y).total);
-    (worst / fmax.max(1e-300), fmax)
-}
-
 #[test]
 fn forces_match_central_differences_at_s_1_2_3_for_every_split() {
     for (p, n) in [(13, 2), (5, 2)] {
@@ -305,7 +294,7 @@ fn forces_match_central_differences_at_s_1_2_3_for_every_split() {
                     sets.push(Term::ALL.to_vec());
                     for set in sets {
                         let ff = base.clone().with_terms(&set);
-                        let (err, fmax) = force_error(&ff, x);
+                        let (err, fmax) = relative_force_error(&ff, x);
                         let what = format!("P={p} N={n} S={s} {d:?} config {ci} {set:?}");
                         assert!(fmax > 0.0, "{what}: zero force");
                         assert!(err < 1e-6, "{what}: relative error {err:e}");

@@ -2,6 +2,7 @@
 //! forces.
 #![allow(dead_code)]
 
+use polytube_core::energy::ForceField;
 use polytube_core::lattice::Lattice;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
@@ -68,4 +69,16 @@ pub fn worst_force_error(
         }
     }
     worst
+}
+
+/// max |F_numeric − F_analytic| / max |F_analytic| of `ff`'s total energy at `x`
+/// ([`worst_force_error`]), and max |F_analytic|.
+pub fn relative_force_error(ff: &ForceField, x: &[[f64; 3]]) -> (f64, f64) {
+    let (_, f) = ff.energy_forces(x);
+    let fmax = f
+        .iter()
+        .flat_map(|v| v.iter())
+        .fold(0.0f64, |m, c| m.max(c.abs()));
+    let worst = worst_force_error(x, &f, |y| ff.energy(y).total);
+    (worst / fmax.max(1e-300), fmax)
 }
