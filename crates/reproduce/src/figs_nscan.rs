@@ -33,6 +33,8 @@ use super::measured::{barrier_slowdown, scaled_mobility, val};
 use super::Runs;
 use super::{num, write_csv, Ctx, Fidelity};
 use anyhow::{Context, Result};
+use argmin::core::{CostFunction, Executor, State};
+use argmin::solver::neldermead::NelderMead;
 use polytube_analysis::observables::stats::{fit_line, Measured};
 use polytube_analysis::theory::kink::{solve_kink, KinkParams};
 use polytube_runs::analysis::{analyze, discover, Analysis, AnalysisOptions, Report, RunSet};
@@ -345,6 +347,17 @@ fn chi2(pts: &[(usize, Measured)], x: [f64; 2]) -> f64 {
         .sum::<f64>()
 }
 
+/// χ² as argmin's cost function.
+struct Chi2<'a, F: Fn([f64; 2]) -> f64>(&'a F);
+
+impl<F: Fn([f64; 2]) -> f64> CostFunction for Chi2<'_, F> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Vec<f64>) -> Result<f64, argmin::core::Error> {
+        Ok((self.0)([x[0], x[1]]))
+    }
+}
+
 /// Nelder–Mead on χ² in (ln Cp, ln W), from a grid's best point; then the covariance
 /// from the Hessian of χ² by central differences (cov = 2 H⁻¹, scaled by χ²/dof when that
 /// exceeds 1). Two points determine the two parameters exactly (χ² = 0, no degree of
@@ -374,57 +387,22 @@ fn fit_kink(pts: &[(usize, Measured)]) -> Option<KinkFit> {
             }
         }
     }
-    // Nelder–Mead.
-    let mut simplex = [
-        best.0,
-        [best.0[0] + 0.2, best.0[1]],
-        [best.0[0], best.0[1] + 0.2],
+    // Nelder–Mead from the grid's best point.
+    let simplex = vec![
+        best.0.to_vec(),
+        vec![best.0[0] + 0.2, best.0[1]],
+        vec![best.0[0], best.0[1] + 0.2],
     ];
-    let mut vals = simplex.map(f);
-    for _ in 0..2000 {
-        let mut idx = [0usize, 1, 2];
-        idx.sort_by(|&a, &b| vals[a].total_cmp(&vals[b]));
-        simplex = idx.map(|i| simplex[i]);
-        vals = idx.map(|i| vals[i]);
-        if (vals[2] - vals[0]).abs() < 1e-12 * (1.0 + vals[0].abs()) {
-            break;
-        }
-        let c = [
-            0.5 * (simplex[0][0] + simplex[1][0]),
-            0.5 * (simplex[0][1] + simplex[1][1]),
-        ];
-        let along = |t: f64| {
-            [
-                c[0] + t * (simplex[2][0] - c[0]),
-                c[1] + t * (simplex[2][1] - c[1]),
-            ]
-        };
-        let r = along(-1.0);
-        let fr = f(r);
-        if fr < vals[0] {
-            let e = along(-2.0);
-            let fe = f(e);
-            (simplex[2], vals[2]) = if fe < fr { (e, fe) } else { (r, fr) };
-        } else if fr < vals[1] {
-            (simplex[2], vals[2]) = (r, fr);
-        } else {
-            let k = along(0.5);
-            let fk = f(k);
-            if fk < vals[2] {
-                (simplex[2], vals[2]) = (k, fk);
-            } else {
-                for i in 1..3 {
-                    simplex[i] = [
-                        0.5 * (simplex[0][0] + simplex[i][0]),
-                        0.5 * (simplex[0][1] + simplex[i][1]),
-                    ];
-                    vals[i] = f(simplex[i]);
-                }
-            }
-        }
-    }
-    let x = simplex[0];
-    let c0 = vals[0];
+    let solver = NelderMead::new(simplex).with_sd_tolerance(1e-12).ok()?;
+    let run = Executor::new(Chi2(&f), solver)
+        .configure(|s| s.max_iters(2000))
+        .run()
+        .ok()?;
+    let x = match run.state().get_best_param() {
+        Some(p) => [p[0], p[1]],
+        None => best.0,
+    };
+    let c0 = f(x);
     if !c0.is_finite() {
         return None;
     }
