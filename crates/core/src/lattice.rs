@@ -579,6 +579,27 @@ impl Lattice {
         debug_assert!(hinge.iter().all(|&h| h < self.hinge_count()));
         hinge
     }
+
+    /// The lateral edges across the last protofilament, where the tube closes: for every
+    /// ring k = 0…2N the edge from (k, P−1) to its right partner r(k, P−1) = (k+S, 0),
+    /// with its kind (B1 on even k, B2 on odd k), from ring 0 up. For S odd each joins a
+    /// dimer boundary of protofilament P−1 to a hinge ring of column 0, or a hinge to a
+    /// dimer boundary: the seam (docs/model.md). For S = 0 they are lateral edges like any
+    /// other column's.
+    pub fn closure_edges(&self) -> Vec<(EdgeKind, [u32; 2])> {
+        let last = self.p - 1;
+        (0..self.rings())
+            .map(|k| {
+                let kind = if k % 2 == 0 {
+                    EdgeKind::B1
+                } else {
+                    EdgeKind::B2
+                };
+                let e = [self.vertex(k, last), self.right_partner(k, last)];
+                (kind, e.map(|v| v as u32))
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -612,6 +633,28 @@ mod consumer_table_tests {
                 assert!(above != below, "{d:?}: triangle {t:?}, hinge {h}");
             }
             assert!(per_hinge.iter().all(|&c| c == 4), "{d:?}: {per_hinge:?}");
+        }
+    }
+
+    /// The closure edges are the B1 and B2 edges of the last protofilament, each joining
+    /// column P−1 to column 0 S rings higher.
+    #[test]
+    fn closure_edges_join_the_last_column_to_column_0_s_rings_higher() {
+        for (p, n, s) in [(13, 4, 3), (14, 3, 2), (5, 2, 0)] {
+            let l = Lattice::with_start(p, n, s, Diagonals::Zigzag);
+            let closure = l.closure_edges();
+            assert_eq!(closure.len(), 2 * n + 1);
+            for (k, (kind, e)) in closure.iter().enumerate() {
+                let (want, list) = if k % 2 == 0 {
+                    (EdgeKind::B1, &l.b1)
+                } else {
+                    (EdgeKind::B2, &l.b2)
+                };
+                assert_eq!(*kind, want);
+                assert!(list.contains(e), "S = {s}: ring {k}, {kind:?} {e:?}");
+                assert_eq!(e[0], l.column(p - 1)[k]);
+                assert_eq!(e[1], l.column(0)[k + s]);
+            }
         }
     }
 

@@ -12,7 +12,9 @@
 //! (`ForceField::vertex_hinge_sines`) on a blue–white–red map symmetric about 0 whose
 //! half-range is, by default, |s*| of the curved minimum of the hinge well (so a fully
 //! curved hinge is full blue, whatever the frame); the lattice's B1, B2 and B3 edges (the
-//! diagonals are left out, so that the dimers read as squares); the clamped vertices
+//! diagonals are left out, so that the dimers read as squares; on an S-start lattice the
+//! dimer boundaries thick, and the lateral edges across the seam green, as
+//! [`LatticeDrawing`] says); the clamped vertices
 //! (the first `dynamics.clamp_rings` rings) as dark dots; and the centerline (the ring
 //! means) as a black line with a white halo. The default view is from the side, Z up,
 //! 10° above the horizontal, from the azimuth that shows the end's deflection in the
@@ -169,7 +171,8 @@ pub fn render_frame(
     let ff = ForceField::new(model).map_err(|e| InputError::new(e.to_string()))?;
     let drawing = LatticeDrawing::new(&ff, config.dynamics.clamp_rings, x);
     let title = title.unwrap_or_else(|| frame_title(index, &read, config));
-    let opts = picture_options(view, &ff, bounds(x), &drawing.line, title);
+    let opts =
+        drawing.with_edge_styles(picture_options(view, &ff, bounds(x), &drawing.line, title));
     render::render_png(&drawing.scene(x), &opts, out).map_err(render_error)?;
     Ok((opts.width, opts.height))
 }
@@ -269,13 +272,14 @@ pub fn movie(
     };
     let (lo, hi) = bounds(frames.iter().flat_map(|(_, f)| f.positions.iter()));
     let first = LatticeDrawing::new(&ff, config.dynamics.clamp_rings, &f0.positions);
-    let mut base = picture_options(
+    // The edge styles are the lattice's, the same for every frame.
+    let mut base = first.with_edge_styles(picture_options(
         &opts.view,
         &ff,
         (lo, hi),
         &first.line,
         frame_title(Some(*k0), f0, config),
-    );
+    ));
     // One framing for every picture: what fits every selected frame (and centerline).
     let lines = frames
         .iter()

@@ -116,3 +116,29 @@ pub(super) fn check_options(o: &RenderOptions) -> Result<(), RenderError> {
     }
     Ok(())
 }
+
+/// The per-edge colours and widths: none, or one for every edge of the scene.
+pub(super) fn check_edge_styles(scene: &Scene, o: &RenderOptions) -> Result<(), RenderError> {
+    let edges = scene.edges.len();
+    for (name, len) in [
+        ("edge colours", o.edge_colors.len()),
+        ("edge widths", o.edge_widths.len()),
+    ] {
+        if len != 0 && len != edges {
+            return Err(RenderError::Options(format!(
+                "{len} {name} for the scene's {edges} edges"
+            )));
+        }
+    }
+    if let Some(i) = o
+        .edge_widths
+        .iter()
+        .position(|w| !(w.is_finite() && (0.0..=100.0).contains(w)))
+    {
+        return Err(RenderError::Options(format!(
+            "edge width {} (edge {i}) must be within [0, 100] pixels",
+            o.edge_widths[i]
+        )));
+    }
+    Ok(())
+}

@@ -40,6 +40,7 @@ impl Layout {
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<RgbImage, RenderError> {
     check_scene(scene)?;
     check_options(opts)?;
+    check_edge_styles(scene, opts)?;
     let ss = opts.supersample as usize;
     let layout = Layout::new(opts, !scene.scalar.is_empty());
     let camera = place_camera(scene, opts, &layout);
@@ -135,7 +136,18 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<RgbImage, RenderErr
         }
     };
     let bias = 0.25 * mean_edge;
-    if opts.draw_edges && opts.edge_width > 0.0 {
+    let own_styles = !opts.edge_colors.is_empty() || !opts.edge_widths.is_empty();
+    if opts.draw_edges && own_styles && !scene.edges.is_empty() {
+        // A colour and a width per given edge (e.g. by bond type): drawn opaque, in order.
+        for (i, &[u, v]) in scene.edges.iter().enumerate() {
+            let width = opts.edge_widths.get(i).copied().unwrap_or(opts.edge_width);
+            let c = opts.edge_colors.get(i).copied().unwrap_or(opts.edge_color);
+            if width > 0.0 {
+                let radius = 0.5 * width * ss as f64;
+                canvas.line(projected[u], projected[v], radius, bias, rgb_f32(c), 1.0);
+            }
+        }
+    } else if opts.draw_edges && opts.edge_width > 0.0 {
         let radius = 0.5 * opts.edge_width * ss as f64;
         let color = rgb_f32(opts.edge_color);
         let mut edges: Vec<[usize; 2]> = if scene.edges.is_empty() {
@@ -148,17 +160,10 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<RgbImage, RenderErr
         } else {
             scene.edges.to_vec()
         };
-        if opts.edge_colors.len() == scene.edges.len() && !scene.edges.is_empty() {
-            // One colour per given edge (e.g. by bond type): drawn opaque, in order.
-            for (&[u, v], &c) in scene.edges.iter().zip(&opts.edge_colors) {
-                canvas.line(projected[u], projected[v], radius, bias, rgb_f32(c), 1.0);
-            }
-        } else {
-            edges.sort_unstable();
-            edges.dedup();
-            for [u, v] in edges {
-                canvas.line(projected[u], projected[v], radius, bias, color, 0.55);
-            }
+        edges.sort_unstable();
+        edges.dedup();
+        for [u, v] in edges {
+            canvas.line(projected[u], projected[v], radius, bias, color, 0.55);
         }
     }
     if !scene.clamped.is_empty() {

@@ -10,9 +10,10 @@
 //! 1. every triangle is rasterised into a z-buffer at `supersample`× the final size; its
 //!    colour is the vertex scalar interpolated across it, mapped, then shaded with the
 //!    triangle's normal (Lambert, both faces lit, plus a faint highlight);
-//! 2. edges (the given ones, or every triangle edge) are drawn as thin dark lines, depth
-//!    tested against the surface with a small bias so that hidden edges stay hidden;
-//!    clamped vertices get dark dots the same way;
+//! 2. edges (the given ones, or every triangle edge) are drawn as thin dark lines, or
+//!    each in a colour and width of its own, depth tested against the surface with a
+//!    small bias so that hidden edges stay hidden; clamped vertices get dark dots the
+//!    same way;
 //! 3. the centerline is drawn on top of everything (it lies inside the tube, so a depth
 //!    test would hide it), with a white halo;
 //! 4. the image is averaged down to its final size, and the title and colour bar are
@@ -44,7 +45,7 @@ mod tests;
 
 pub use camera::framing_around;
 pub use draw::render;
-pub use lattice::LatticeDrawing;
+pub use lattice::{LatticeDrawing, SEAM_COLOR};
 
 use camera::*;
 use canvas::*;
@@ -157,6 +158,10 @@ pub struct RenderOptions {
     pub edge_colors: Vec<Rgb>,
     /// Edge width in final pixels.
     pub edge_width: f64,
+    /// One width per edge of `Scene::edges` (same length, final pixels, 0 to 100),
+    /// overriding `edge_width`; empty for the single width. Edges with a colour or a
+    /// width of their own are drawn opaque, in the order given (the last on top).
+    pub edge_widths: Vec<f64>,
     /// Colour of fully clamped triangles and of the clamped-vertex dots.
     pub clamped_color: Rgb,
     /// Centerline colour.
@@ -190,6 +195,7 @@ impl Default for RenderOptions {
             edge_color: [40, 40, 40],
             edge_colors: Vec::new(),
             edge_width: 1.0,
+            edge_widths: Vec::new(),
             clamped_color: [85, 85, 85],
             centerline_color: [20, 20, 20],
             centerline_width: 3.0,

@@ -1,4 +1,5 @@
 use super::*;
+use polytube_core::lattice::EdgeKind;
 use polytube_core::{Diagonals, Lattice, ModelParams};
 use std::f64::consts::PI;
 
@@ -438,5 +439,127 @@ fn a_lattice_drawing_takes_its_rings_from_the_lattice() {
                 assert!((c[a] - mean).abs() < 1e-12, "P {p}: ring {k}");
             }
         }
+    }
+}
+
+/// The pixels of exactly the seam's colour in the picture of the reference of a 13-column
+/// lattice with start number `start`, seen along the closure (as docs/model.md's picture),
+/// with the drawing's options and edges.
+fn seam_pixels(start: usize) -> (usize, LatticeDrawing, RenderOptions) {
+    let model = ModelParams {
+        p: 13,
+        n: 4,
+        start,
+        ..ModelParams::default()
+    };
+    let ff = polytube_core::ForceField::new(&model).unwrap();
+    let x = ff.lattice().reference.clone();
+    let drawing = LatticeDrawing::new(&ff, 2, &x);
+    let opts = drawing.with_edge_styles(RenderOptions {
+        draw_edges: true,
+        view: View {
+            azimuth_deg: -14.0,
+            elevation_deg: 10.0,
+            zoom: 1.0,
+        },
+        ..plain(300, 480)
+    });
+    let image = render(&drawing.scene(&x), &opts).unwrap();
+    let count = (0..image.height)
+        .flat_map(|y| (0..image.width).map(move |x| (x, y)))
+        .filter(|&(x, y)| image.pixel(x, y) == Some(SEAM_COLOR))
+        .count();
+    (count, drawing, opts)
+}
+
+/// On the 13_3 lattice the lateral edges across the closure are drawn in the seam's
+/// colour (a dimer boundary wider than a hinge) and every dimer boundary wider than every
+/// hinge; the symmetric lattice's picture has no seam and keeps the single edge style.
+#[test]
+fn the_seam_is_drawn_for_s_odd_and_absent_for_s_0() {
+    let (count, drawing, opts) = seam_pixels(3);
+    assert!(count > 200, "{count} pixels of the seam's colour");
+    let ff = polytube_core::ForceField::new(&ModelParams {
+        p: 13,
+        n: 4,
+        start: 3,
+        ..ModelParams::default()
+    })
+    .unwrap();
+    let lattice = ff.lattice();
+    let x = lattice.reference.clone();
+    let scene = drawing.scene(&x);
+    assert_eq!(opts.edge_colors.len(), scene.edges.len());
+    assert_eq!(opts.edge_widths.len(), scene.edges.len());
+    let style = |e: [u32; 2]| {
+        let i = scene
+            .edges
+            .iter()
+            .position(|&d| d == [e[0] as usize, e[1] as usize])
+            .unwrap_or_else(|| panic!("edge {e:?} not drawn"));
+        (opts.edge_colors[i], opts.edge_widths[i])
+    };
+    let closure = lattice.closure_edges();
+    for &(kind, e) in &closure {
+        let (color, width) = style(e);
+        assert_eq!(color, SEAM_COLOR, "{kind:?} {e:?}");
+        let other = closure.iter().find(|c| c.0 != kind).unwrap().1;
+        assert_eq!(kind == EdgeKind::B1, width > style(other).1);
+    }
+    let seam: Vec<[u32; 2]> = closure.iter().map(|c| c.1).collect();
+    let inner = |list: &[[u32; 2]]| -> Vec<[u32; 2]> {
+        list.iter().copied().filter(|e| !seam.contains(e)).collect()
+    };
+    let narrowest_boundary = inner(&lattice.b1)
+        .into_iter()
+        .map(|e| style(e).1)
+        .fold(f64::INFINITY, f64::min);
+    for e in inner(&lattice.b2).into_iter().chain(inner(&lattice.b3)) {
+        let (color, width) = style(e);
+        assert_ne!(color, SEAM_COLOR);
+        assert!(width < narrowest_boundary, "{e:?}");
+    }
+    assert_eq!(
+        scene.edges.len(),
+        lattice.b1.len() + lattice.b2.len() + lattice.b3.len()
+    );
+
+    let (count, _, opts) = seam_pixels(0);
+    assert_eq!(count, 0);
+    assert!(opts.edge_colors.is_empty() && opts.edge_widths.is_empty());
+}
+
+#[test]
+fn edge_styles_need_one_entry_per_edge() {
+    let (pos, tris) = cylinder(5, 1);
+    let edges = [[0, 1], [1, 2]];
+    let scene = Scene {
+        positions: &pos,
+        triangles: &tris,
+        edges: &edges,
+        ..Scene::default()
+    };
+    let styled = RenderOptions {
+        draw_edges: true,
+        edge_colors: vec![[0, 0, 0]; 2],
+        edge_widths: vec![1.0, 3.0],
+        ..plain(64, 64)
+    };
+    assert!(render(&scene, &styled).is_ok());
+    for bad in [
+        RenderOptions {
+            edge_widths: vec![1.0],
+            ..styled.clone()
+        },
+        RenderOptions {
+            edge_colors: vec![[0, 0, 0]; 3],
+            ..styled.clone()
+        },
+        RenderOptions {
+            edge_widths: vec![1.0, f64::NAN],
+            ..styled.clone()
+        },
+    ] {
+        assert!(matches!(render(&scene, &bad), Err(RenderError::Options(_))));
     }
 }
