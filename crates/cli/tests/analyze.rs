@@ -599,7 +599,12 @@ fn bad_inputs_exit_2_with_one_line() {
     // short is analysed without that frame, with a warning.
     let traj = std::fs::read_to_string(a.join("trajectory.xyz")).unwrap();
     let tl: Vec<&str> = traj.lines().collect();
-    let per_frame = 7 * 13 + 2;
+    // A frame's lines: the count, the comment and a line a vertex (the default model, N = 3).
+    let model = polytube_core::ModelParams {
+        n: 3,
+        ..Default::default()
+    };
+    let per_frame = model.vertex_count() + 2;
     let mut broken = tl.clone();
     broken[per_frame + 5] = "C 1 2";
     std::fs::write(bad.join("trajectory.xyz"), broken.join("\n") + "\n").unwrap();
@@ -660,6 +665,7 @@ fn synthetic_run_recovers_d_and_kappa_within_their_errors() {
         cfg.to_toml_string().unwrap(),
     )
     .unwrap();
+    let lattice = polytube_core::Lattice::of_model(&cfg.model);
 
     // φ: a Brownian walk of D_true sampled every ts_every·dt.
     let dt_s = ts_every as f64 * cfg.dynamics.dt;
@@ -689,7 +695,7 @@ fn synthetic_run_recovers_d_and_kappa_within_their_errors() {
     // Frames: rigid exact arcs of curvature κ0 (1 + 0.1 g), turned to the frame's φ.
     let mut traj = String::new();
     let mut kappas = Vec::new();
-    let zeros = vec![0.0; (2 * n + 1) * p];
+    let zeros = vec![0.0; lattice.vertex_count()];
     for (i, &f) in phi.iter().enumerate() {
         let step = i as u64 * ts_every;
         if !step.is_multiple_of(traj_every) {
@@ -697,8 +703,7 @@ fn synthetic_run_recovers_d_and_kappa_within_their_errors() {
         }
         let k = kappa0 * (1.0 + kappa_rel_sd * rng.normal());
         kappas.push(k);
-        let arc = polytube_analysis::theory::rotor::arc_bead_positions(k, p as u32, n as u32, 1.0)
-            .unwrap();
+        let arc = polytube_analysis::theory::rotor::arc_bead_positions(k, &lattice, 1.0).unwrap();
         let (s, c) = f.sin_cos();
         let turned: Vec<[f64; 3]> = arc
             .iter()

@@ -25,6 +25,7 @@
 use super::special::bessel_i0e;
 use super::{require_at_least, require_finite, require_nonnegative, require_positive};
 use super::{Result, TheoryError};
+use polytube_core::{Diagonals, Lattice};
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -115,63 +116,63 @@ pub fn scaled_mobility(d_phi: f64, barrier: f64, temperature: f64) -> Result<f64
     Ok(d_phi / temperature * i0e * i0e * (2.0 * x).exp())
 }
 
-/// Bead positions of a tube bent into a circular arc of curvature κ ≥ 0 (1/d): 2N + 1
-/// rings, ring k centred on the arc at s = k d, P ≥ 3 beads per ring on a circle of
-/// radius R = d/(2 sin(π/P)) normal to the arc's tangent, bead (k, j) at index k·P + j
-/// and angle θ_j = 2πj/P from the arc's normal (the direction of curvature). The arc
-/// starts at the origin along Z and bends towards +X. Positions in d.
-pub fn arc_bead_positions(kappa: f64, p: u32, sections: u32, d: f64) -> Result<Vec<[f64; 3]>> {
+/// Bead positions of a tube bent into a circular arc of curvature κ ≥ 0 (1/d): the
+/// vertices of `lattice` (P ≥ 3 beads a ring on a circle of radius R = d/(2 sin(π/P))), in
+/// its vertex order. Vertex (k, j) at height z on the reference cylinder (k, or k + j·S/P
+/// on an S-start lattice) is put on the circle normal to the arc's tangent at arc length
+/// s = z d, at angle θ_j = 2πj/P from the arc's normal (the direction of curvature); so
+/// ring k's circle is centred on the arc at s = k d for S = 0. The arc starts at the
+/// origin along Z and bends towards +X. Positions in d.
+pub fn arc_bead_positions(kappa: f64, lattice: &Lattice, d: f64) -> Result<Vec<[f64; 3]>> {
     require_nonnegative("kappa", kappa)?;
-    require_at_least("P", p, 3, "at least 3 (beads on a ring)")?;
-    require_at_least("sections", sections, 1, "at least 1")?;
     require_positive("d", d)?;
-    let radius = d / (2.0 * (PI / f64::from(p)).sin());
-    let mut out = Vec::with_capacity(((2 * sections + 1) * p) as usize);
-    for k in 0..=2 * sections {
-        let s = f64::from(k) * d;
-        let (sin, cos) = (kappa * s).sin_cos();
-        let centre = if kappa == 0.0 {
-            [0.0, 0.0, s]
-        } else {
-            [(1.0 - cos) / kappa, 0.0, sin / kappa]
-        };
-        // Unit normal in the bending plane and the binormal; the tangent is (sin, 0, cos).
-        let normal = [cos, 0.0, -sin];
-        for j in 0..p {
-            let theta = 2.0 * PI * f64::from(j) / f64::from(p);
-            let (st, ct) = theta.sin_cos();
-            out.push([
+    let p = lattice.p;
+    let radius = d / (2.0 * (PI / p as f64).sin());
+    let mut out = vec![[0.0; 3]; lattice.vertex_count()];
+    for j in 0..p {
+        let theta = 2.0 * PI * j as f64 / p as f64;
+        let (st, ct) = theta.sin_cos();
+        for &v in lattice.column(j) {
+            let s = lattice.reference[v as usize][2] * d;
+            let (sin, cos) = (kappa * s).sin_cos();
+            let centre = if kappa == 0.0 {
+                [0.0, 0.0, s]
+            } else {
+                [(1.0 - cos) / kappa, 0.0, sin / kappa]
+            };
+            // Unit normal in the bending plane; the tangent is (sin, 0, cos), the binormal Y.
+            let normal = [cos, 0.0, -sin];
+            out[v as usize] = [
                 centre[0] + radius * ct * normal[0],
                 radius * st,
                 centre[2] + radius * ct * normal[2],
-            ]);
+            ];
         }
     }
     Ok(out)
 }
 
 /// Exact rotational friction of beads about the Z axis, ξ_φ = Σ m γ (x_i² + y_i²), over
-/// the beads of rings `skip_rings` and up (`beads_per_ring` beads a ring, ring-major
-/// order, as [`arc_bead_positions`]): pass the number of clamped rings to leave them out,
-/// 0 to count every bead.
+/// the vertices of `lattice` but those of its first `skip_rings` rings (positions in
+/// vertex order, as [`arc_bead_positions`]): pass the number of clamped rings to leave
+/// them out, 0 to count every bead.
 pub fn bead_rotor_friction(
     positions: &[[f64; 3]],
-    beads_per_ring: usize,
+    lattice: &Lattice,
     skip_rings: usize,
     mass: f64,
     gamma: f64,
 ) -> Result<f64> {
     require_positive("mass", mass)?;
     require_positive("gamma", gamma)?;
-    if positions.len().checked_rem(beads_per_ring) != Some(0) {
+    if positions.len() != lattice.vertex_count() {
         return Err(TheoryError::NoSolution(format!(
-            "{} positions are not whole rings of {beads_per_ring}",
-            positions.len()
+            "{} positions for the lattice's {} vertices",
+            positions.len(),
+            lattice.vertex_count()
         )));
     }
-    let skip = skip_rings
-        .saturating_mul(beads_per_ring)
-        .min(positions.len());
+    let skip = lattice.clamped(skip_rings);
     Ok(mass
         * gamma
         * positions[skip..]
@@ -199,12 +200,18 @@ pub struct ArcFriction {
     pub d_continuum: f64,
 }
 
-/// Builds the arc ([`arc_bead_positions`], d = 1) and compares its exact bead friction,
-/// leaving out `clamp_rings` rings, with the continuum ξ⊥κ²L⁵/20; D = kT/ξ for each.
+/// Builds the arc of the symmetric lattice of P and N ([`arc_bead_positions`], d = 1) and
+/// compares its exact bead friction, leaving out `clamp_rings` rings, with the continuum
+/// ξ⊥κ²L⁵/20; D = kT/ξ for each.
 pub fn arc_friction(params: &RotorParams, clamp_rings: u32) -> Result<ArcFriction> {
     params.validate()?;
-    let pos = arc_bead_positions(params.kappa, params.p, params.sections, 1.0)?;
-    let p = params.p as usize;
+    require_at_least("P", params.p, 3, "at least 3 (beads on a ring)")?;
+    let lattice = Lattice::new(
+        params.p as usize,
+        params.sections as usize,
+        Diagonals::Uniform,
+    );
+    let pos = arc_bead_positions(params.kappa, &lattice, 1.0)?;
     let rings = 2 * params.sections + 1;
     if clamp_rings >= rings {
         return Err(TheoryError::InvalidParameter {
@@ -214,7 +221,13 @@ pub fn arc_friction(params: &RotorParams, clamp_rings: u32) -> Result<ArcFrictio
         });
     }
     let mg = params.mass * params.gamma;
-    let xi_beads = bead_rotor_friction(&pos, p, clamp_rings as usize, params.mass, params.gamma)?;
+    let xi_beads = bead_rotor_friction(
+        &pos,
+        &lattice,
+        clamp_rings as usize,
+        params.mass,
+        params.gamma,
+    )?;
     let xi_centerline = (clamp_rings..rings)
         .map(|k| {
             let s = f64::from(k);
@@ -310,11 +323,12 @@ mod tests {
     #[test]
     fn arc_geometry_is_right() {
         let kappa = 0.05;
-        let pos = arc_bead_positions(kappa, 13, 5, 1.0).unwrap();
+        let lattice = Lattice::new(13, 5, Diagonals::Zigzag);
+        let pos = arc_bead_positions(kappa, &lattice, 1.0).unwrap();
         assert_eq!(pos.len(), 11 * 13);
         let r = 1.0 / (2.0 * (PI / 13.0).sin());
         for k in 0..11 {
-            let ring = &pos[k * 13..(k + 1) * 13];
+            let ring: Vec<[f64; 3]> = lattice.ring(k).iter().map(|&v| pos[v as usize]).collect();
             // Chords of length d, centroid on the arc.
             for j in 0..13 {
                 let (a, b) = (ring[j], ring[(j + 1) % 13]);
@@ -330,21 +344,42 @@ mod tests {
             assert!((c[2] - (kappa * s).sin() / kappa).abs() < 1e-12 && c[1].abs() < 1e-12);
             // Every bead at distance R from the centre, in the plane normal to the tangent.
             let t = [(kappa * s).sin(), 0.0, (kappa * s).cos()];
-            for p in ring {
+            for p in &ring {
                 let d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
                 assert!(((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - r).abs() < 1e-12);
                 assert!((d[0] * t[0] + d[2] * t[2]).abs() < 1e-12);
             }
         }
         // Straight tube: the reference cylinder.
-        let straight = arc_bead_positions(0.0, 13, 1, 1.0).unwrap();
+        let short = Lattice::new(13, 1, Diagonals::Zigzag);
+        let straight = arc_bead_positions(0.0, &short, 1.0).unwrap();
         let th = 2.0 * PI * 3.0 / 13.0;
-        let b = straight[2 * 13 + 3];
+        let b = straight[short.vertex(2, 3)];
         assert!(
             (b[0] - r * th.cos()).abs() < 1e-12
                 && (b[1] - r * th.sin()).abs() < 1e-12
                 && b[2] == 2.0
         );
+        assert_eq!(straight, short.reference);
+        // An S-start lattice: straight, its reference; bent, every vertex at distance R
+        // from the arc at its own height.
+        let helical = Lattice::with_start(13, 2, 3, Diagonals::Zigzag);
+        assert_eq!(
+            arc_bead_positions(0.0, &helical, 1.0).unwrap(),
+            helical.reference
+        );
+        let bent = arc_bead_positions(kappa, &helical, 1.0).unwrap();
+        assert_eq!(bent.len(), 5 * 13 + 3);
+        for (p, q) in bent.iter().zip(&helical.reference) {
+            let s = q[2];
+            let c = [
+                (1.0 - (kappa * s).cos()) / kappa,
+                0.0,
+                (kappa * s).sin() / kappa,
+            ];
+            let d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+            assert!(((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - r).abs() < 1e-12);
+        }
     }
 
     #[test]
@@ -383,10 +418,15 @@ mod tests {
             assert!((f.d_beads * f.xi_beads - 3.0).abs() < 1e-12);
         }
         // Clamped rings are left out.
-        let pos = arc_bead_positions(0.03, 13, n, 1.0).unwrap();
-        let all = bead_rotor_friction(&pos, 13, 0, 1.0, 1.0).unwrap();
-        let first_two: f64 = pos[..26].iter().map(|r| r[0] * r[0] + r[1] * r[1]).sum();
-        let clamped = bead_rotor_friction(&pos, 13, 2, 1.0, 1.0).unwrap();
+        let lattice = Lattice::new(13, n as usize, Diagonals::Zigzag);
+        let pos = arc_bead_positions(0.03, &lattice, 1.0).unwrap();
+        let all = bead_rotor_friction(&pos, &lattice, 0, 1.0, 1.0).unwrap();
+        let first_two: f64 = (0..2)
+            .flat_map(|k| lattice.ring(k))
+            .map(|&v| pos[v as usize])
+            .map(|r| r[0] * r[0] + r[1] * r[1])
+            .sum();
+        let clamped = bead_rotor_friction(&pos, &lattice, 2, 1.0, 1.0).unwrap();
         assert!((all - clamped - first_two).abs() < 1e-9 * all);
     }
 
@@ -417,8 +457,10 @@ mod tests {
             ..params()
         })
         .is_err());
-        assert!(arc_bead_positions(0.1, 2, 3, 1.0).is_err());
-        assert!(bead_rotor_friction(&[[0.0; 3]; 5], 13, 0, 1.0, 1.0).is_err());
+        assert!(arc_friction(&RotorParams { p: 2, ..params() }, 0).is_err());
+        let lattice = Lattice::new(13, 1, Diagonals::Zigzag);
+        assert!(arc_bead_positions(-0.1, &lattice, 1.0).is_err());
+        assert!(bead_rotor_friction(&[[0.0; 3]; 5], &lattice, 0, 1.0, 1.0).is_err());
         assert!(arc_friction(&params(), 41).is_err());
     }
 }
