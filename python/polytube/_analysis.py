@@ -70,8 +70,9 @@ class Analysis(dict):
         inputs = self.get("inputs", {})
         model = inputs.get("model", {})
         replicas = len(inputs.get("replicas") or [])
+        start = f", start={model['start']}" if model.get("start") else ""
         return (
-            f"Analysis(replicas={replicas}, P={model.get('P')}, N={model.get('N')}, "
+            f"Analysis(replicas={replicas}, P={model.get('P')}, N={model.get('N')}{start}, "
             f"keys={len(self)}; summary() for the numbers, dict(a) for the report)"
         )
 

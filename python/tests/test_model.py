@@ -219,6 +219,24 @@ def test_the_start_number_is_a_model_parameter():
     assert "start" not in polytube.Config().to_dict()["model"]
 
 
+def test_the_reprs_show_the_start_number_when_it_is_not_0():
+    # As a configuration file: `start` after the sizes on an S-start lattice, absent at 0.
+    helical = Model(P=13, N=4, start=3)
+    symmetric = Model(P=13, N=4)
+    config = polytube.Config({"model": {"N": 4, "start": 3}})
+    objects = [
+        (helical, symmetric),
+        (config, polytube.Config({"model": {"N": 4}})),
+        (polytube.Simulation(helical), polytube.Simulation(symmetric)),
+        (polytube.Ensemble(helical, 2), polytube.Ensemble(symmetric, 2)),
+    ]
+    for with_start, without in objects:
+        assert "P=13, N=4, start=3" in repr(with_start), repr(with_start)
+        assert "P=13, N=4" in repr(without) and "start" not in repr(without), repr(without)
+    assert repr(config).startswith("Config(P=13, N=4, start=3, T=")
+    assert repr(polytube.Simulation(helical)).startswith("Simulation(P=13, N=4, start=3, T=")
+
+
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [

@@ -80,3 +80,19 @@ def test_reprs_are_short_and_analysis_has_a_summary(cli_small):
         polytube.ProgressReporter(),
     ]:
         assert len(repr(obj)) < 300, type(obj)
+
+
+def test_an_analysis_repr_shows_the_start_number(tmp_path):
+    cfg = polytube.Config(
+        preset="microtubule-13-3",
+        set=[
+            "model.N=2",
+            "dynamics.steps=400",
+            "output.trajectory_every=100",
+            "output.timeseries_every=10",
+            "output.progress=false",
+        ],
+    )
+    polytube.run(cfg, out=tmp_path / "run")
+    a = polytube.analyze(tmp_path / "run", skip=0)
+    assert repr(a).startswith("Analysis(replicas=1, P=13, N=2, start=3, keys="), repr(a)

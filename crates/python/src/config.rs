@@ -10,7 +10,7 @@
 //! `preset` key starts from the core's defaults, not from a preset).
 
 use crate::convert::bad;
-use crate::model::Model;
+use crate::model::{sizes_repr, Model};
 use polytube_io::config::{ConfigError, RunConfig};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyString};
@@ -319,8 +319,11 @@ impl Config {
     fn __repr__(&self) -> String {
         let c = &self.config;
         format!(
-            "Config(P={}, N={}, T={}, steps={}, seed={})",
-            c.model.p, c.model.n, c.dynamics.t, c.dynamics.steps, c.dynamics.seed
+            "Config({}, T={}, steps={}, seed={})",
+            sizes_repr(&c.model),
+            c.dynamics.t,
+            c.dynamics.steps,
+            c.dynamics.seed
         )
     }
 }

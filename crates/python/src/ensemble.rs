@@ -10,7 +10,7 @@
 
 use crate::checkpoint;
 use crate::convert::{self, bad, dyn_err, energy_dict_lanes, readonly, start_err};
-use crate::model::Model;
+use crate::model::{sizes_repr, Model};
 use crate::runs::replica_count;
 use crate::simulation::{
     check_checkpoint, check_clamped, dynamics_dict, DynamicsOptions, Simulation,
@@ -437,10 +437,9 @@ impl Ensemble {
         let d = self.ens.dynamics();
         let m = self.ens.force_field().params();
         format!(
-            "Ensemble(P={}, N={}, replicas={}, integrator={:?}, precision={:?}, lanes={}, \
-             simd={:?}, step_count={})",
-            m.p,
-            m.n,
+            "Ensemble({}, replicas={}, integrator={:?}, precision={:?}, lanes={}, simd={:?}, \
+             step_count={})",
+            sizes_repr(m),
             self.ens.len(),
             d.integrator.name(),
             d.precision.name(),

@@ -61,6 +61,16 @@ pub fn overrides(base: &ModelParams, kwargs: Option<&Bound<'_, PyDict>>) -> PyRe
 
 /// `P`, `N` or `start`: an integer (not a bool; a value of another type is a `TypeError`), a
 /// negative one refused with the core's range.
+/// A model's sizes as the reprs show them: `P=…, N=…`, and `start=S` when S is not 0 (as a
+/// configuration file writes it).
+pub(crate) fn sizes_repr(m: &ModelParams) -> String {
+    let mut s = format!("P={}, N={}", m.p, m.n);
+    if m.start != 0 {
+        s += &format!(", {START_KEY}={}", m.start);
+    }
+    s
+}
+
 fn size(key: &str, v: &Bound<'_, PyAny>, range: &str) -> PyResult<usize> {
     let out = || {
         param_err(polytube_core::params::ParamError {

@@ -10,7 +10,7 @@
 
 use crate::checkpoint;
 use crate::convert::{self, bad, energy_dict, readonly, start_err, vectors_out};
-use crate::model::Model;
+use crate::model::{sizes_repr, Model};
 use crate::stepping;
 use numpy::{PyArray1, PyArray2};
 use polytube_core::params::{DynamicsParams, IntegratorKind};
@@ -491,10 +491,9 @@ impl Simulation {
         let d = self.sim.dynamics();
         let m = self.sim.force_field().params();
         format!(
-            "Simulation(P={}, N={}, T={}, seed={}, replica={}, integrator={:?}, precision={:?}, \
+            "Simulation({}, T={}, seed={}, replica={}, integrator={:?}, precision={:?}, \
              step_count={})",
-            m.p,
-            m.n,
+            sizes_repr(m),
             d.t,
             d.seed,
             self.sim.replica(),
