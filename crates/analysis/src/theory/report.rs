@@ -17,7 +17,8 @@ use super::{
 use serde_json::{json, Value};
 use std::fmt::Display;
 
-/// The most beads `rotor` with the bead arc places (48 MB of positions).
+/// The most beads `rotor` with the bead arc places (48 MB of positions, on a lattice of
+/// some 300 bytes a vertex).
 pub const MAX_BEADS: u64 = 2_000_000;
 /// The most points of `kink-deflection`'s profile.
 pub const MAX_DEFLECTION_POINTS: u64 = 10_000_000;
@@ -597,7 +598,8 @@ impl RotorRequest {
         naming.nonnegative("barrier", self.barrier)?;
         let p = naming.protofilaments(self.p, if self.from_arc { 3 } else { 1 })?;
         if self.from_arc {
-            // The arc's beads are held in memory: (2N + 1)·P positions of 24 bytes.
+            // The arc's beads are held in memory: (2N + 1)·P positions of 24 bytes (and the
+            // lattice they are the vertices of).
             let beads = (2 * u64::from(n) + 1) * u64::from(p);
             if beads > MAX_BEADS {
                 let size = match naming {
