@@ -2,11 +2,13 @@
 //! potential V(φ) = (ΔE/2) cos(Pφ), moved by overdamped Langevin dynamics in φ (Euler
 //! proposals with a Metropolis correction, so that the windows sample exactly
 //! exp(−(V + U_i)/kT) and the test checks WHAM, not the integrator), each window
-//! restrained by ½ k (wrap(φ − φ0))², simulated here with fixed seeds. The tolerances are
-//! multiples of the estimator's own bootstrap errors.
+//! restrained by ½ k (wrap(φ − φ0))², simulated here with fixed seeds; and over the whole
+//! turn, V(φ) = −a cos(Pφ) + b cos(φ − 0.3), whose P wells differ when b ≠ 0. The
+//! tolerances are multiples of the estimator's own bootstrap errors.
 
+use polytube_analysis::observables::barrier::Well;
 use polytube_analysis::observables::wham::{
-    wham, window_centres, UmbrellaWindow, WhamOptions, WhamRange,
+    wham, window_centres, UmbrellaWindow, WhamEstimate, WhamOptions, WhamRange,
 };
 use polytube_core::bias::wrap_pi;
 use rand::{Rng, SeedableRng};
@@ -29,10 +31,24 @@ fn dv(phi: f64) -> f64 {
 
 /// `n` samples, one every `every` steps, of a window restrained about `phi0`.
 fn window(phi0: f64, n: usize, every: usize, seed: u64) -> UmbrellaWindow {
+    window_in(v, dv, K, phi0, n, every, seed)
+}
+
+/// `n` samples, one every `every` steps, of a window of stiffness `k` restrained about
+/// `phi0` in the potential `v` (derivative `dv`).
+fn window_in(
+    v: impl Fn(f64) -> f64,
+    dv: impl Fn(f64) -> f64,
+    k: f64,
+    phi0: f64,
+    n: usize,
+    every: usize,
+    seed: u64,
+) -> UmbrellaWindow {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let (d, dt) = (1.0, 1e-4);
-    let u = |x: f64| 0.5 * K * wrap_pi(x - phi0).powi(2);
-    let du = |x: f64| K * wrap_pi(x - phi0);
+    let u = |x: f64| 0.5 * k * wrap_pi(x - phi0).powi(2);
+    let du = |x: f64| k * wrap_pi(x - phi0);
     let e = |x: f64| (v(x) + u(x)) / KT;
     let g = |x: f64| (dv(x) + du(x)) / KT;
     let drift = |x: f64| x - d * dt * g(x);
@@ -55,7 +71,7 @@ fn window(phi0: f64, n: usize, every: usize, seed: u64) -> UmbrellaWindow {
     }
     UmbrellaWindow {
         phi0,
-        k: K,
+        k,
         samples: out,
     }
 }
@@ -177,4 +193,140 @@ fn the_number_of_windows_does_not_change_the_profile_beyond_errors() {
         b.delta_e.se.unwrap()
     );
     assert!(chi < 2.5, "χ²/dof = {chi}");
+}
+
+const PT: usize = 5;
+
+/// Positions and values of extremes.
+type Points = Vec<(f64, f64)>;
+
+/// The exact wells and saddles of `v` over the turn, each from a fine grid over its period
+/// (wells near 2πm/P, saddles near 2π(m + ½)/P), V above the lowest well.
+fn exact_turn(v: impl Fn(f64) -> f64) -> (Points, Points) {
+    let period = TAU / PT as f64;
+    let extreme = |centre: f64, sign: f64| {
+        let n = 200_000;
+        (0..n)
+            .map(|i| centre + period * (i as f64 / n as f64 - 0.5))
+            .map(|x| (x.rem_euclid(TAU), v(x)))
+            .min_by(|a, b| (sign * a.1).total_cmp(&(sign * b.1)))
+            .unwrap()
+    };
+    let mut wells: Vec<_> = (0..PT).map(|m| extreme(m as f64 * period, 1.0)).collect();
+    let mut saddles: Vec<_> = (0..PT)
+        .map(|m| extreme((m as f64 + 0.5) * period, -1.0))
+        .collect();
+    let lo = wells.iter().map(|w| w.1).fold(f64::INFINITY, f64::min);
+    for e in wells.iter_mut().chain(saddles.iter_mut()) {
+        e.1 -= lo;
+    }
+    (wells, saddles)
+}
+
+/// The options of WHAM over the turn (or the circle): 25 bins per period, 60 replicates.
+fn turn_options(range: WhamRange) -> WhamOptions {
+    WhamOptions {
+        bins_per_period: 25,
+        bootstrap: 60,
+        ..WhamOptions::new(PT, KT, range)
+    }
+}
+
+/// WHAM over the turn of 24 windows (stiffness 40) in V = −a cos(Pφ) + b cos(φ − 0.3).
+fn turn_estimate(a: f64, b: f64, seed: u64) -> WhamEstimate {
+    let v = move |x: f64| -a * (PT as f64 * x).cos() + b * (x - 0.3).cos();
+    let dv = move |x: f64| a * PT as f64 * (PT as f64 * x).sin() - b * (x - 0.3).sin();
+    let ws: Vec<UmbrellaWindow> = window_centres(24, PT, WhamRange::Turn)
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| window_in(v, dv, 40.0, c, 12_000, 10, seed + i as u64))
+        .collect();
+    let t = std::time::Instant::now();
+    let est = wham(&ws, &turn_options(WhamRange::Turn)).unwrap();
+    eprintln!(
+        "WHAM over the turn: {} iterations, {:.1} s",
+        est.iterations,
+        t.elapsed().as_secs_f64()
+    );
+    est
+}
+
+/// Asserts that `found` matches `truth` within 4 of its SEs (the position within 4 SE
+/// and a tenth of a bin).
+fn assert_matches(found: &[Well], truth: &[(f64, f64)], h: f64) {
+    assert_eq!(found.len(), truth.len());
+    for (m, (f, t)) in found.iter().zip(truth).enumerate() {
+        let dv = f.v.value - t.1;
+        let dp = (f.phase.value - t.0 + PI).rem_euclid(TAU) - PI;
+        let (sv, sp) = (f.v.se.unwrap(), f.phase.se.unwrap());
+        eprintln!(
+            "  {m}: φ {:.4} ± {sp:.4} (exact {:.4}), V {:.4} ± {sv:.4} (exact {:.4})",
+            f.phase.value, t.0, f.v.value, t.1
+        );
+        assert!((0.0..TAU).contains(&f.phase.value));
+        assert!(dv.abs() <= 4.0 * sv + 1e-12, "{m}: V off by {dv} ± {sv}");
+        assert!(dp.abs() < 4.0 * sp + 0.1 * h, "{m}: φ off by {dp} ± {sp}");
+    }
+}
+
+#[test]
+fn turn_windows_recover_wells_of_different_depths() {
+    let (a, b) = (2.0, 1.5);
+    let est = turn_estimate(a, b, 1000);
+    let h = TAU / (PT * 25) as f64;
+    let (wells, saddles) = exact_turn(|x| -a * (PT as f64 * x).cos() + b * (x - 0.3).cos());
+    eprintln!("WHAM over the turn: wells");
+    assert_matches(&est.wells, &wells, h);
+    eprintln!("saddles");
+    assert_matches(&est.saddles, &saddles, h);
+    // The profile is not folded: all P·B bins, absolute φ in [0, 2π).
+    assert_eq!(est.v.len(), PT * 25);
+    assert_eq!(est.v_se.len(), PT * 25);
+    assert_eq!(est.counts.len(), PT * 25);
+    assert!((est.bin_centres[PT * 25 - 1] - (TAU - 0.5 * h)).abs() < 1e-12);
+    assert_eq!(est.counts.iter().sum::<u64>(), est.samples);
+    // ΔE = the highest saddle above the lowest well.
+    let top = est.saddles.iter().map(|s| s.v.value).fold(0.0, f64::max);
+    assert!((est.delta_e.value - top).abs() < 1e-9 * top);
+    // The wells differ by more than their errors: the check has teeth.
+    let (w0, w3) = (est.wells[0].v, est.wells[3].v);
+    let se = (w0.se.unwrap().powi(2) + w3.se.unwrap().powi(2)).sqrt();
+    eprintln!("well 0 − well 3 = {:.4} ± {se:.4}", w0.value - w3.value);
+    assert!(w0.value - w3.value > 5.0 * se);
+}
+
+#[test]
+fn turn_windows_of_a_symmetric_potential_give_equal_wells() {
+    let est = turn_estimate(2.0, 0.0, 2000);
+    let period = TAU / PT as f64;
+    let sd = |a: &Well, b: &Well| (a.v.se.unwrap().powi(2) + b.v.se.unwrap().powi(2)).sqrt();
+    for (m, w) in est.wells.iter().enumerate() {
+        for o in &est.wells {
+            assert!(
+                (w.v.value - o.v.value).abs() < 4.0 * sd(w, o),
+                "{:?}",
+                est.wells
+            );
+        }
+        let dp = (w.phase.value - m as f64 * period + PI).rem_euclid(TAU) - PI;
+        assert!(
+            dp.abs() < 4.0 * w.phase.se.unwrap(),
+            "well {m} at {}",
+            w.phase.value
+        );
+    }
+    // The same windows folded onto the circle give the period's profile and no wells.
+    let circle = turn_options(WhamRange::Circle);
+    let v = |x: f64| -2.0 * (PT as f64 * x).cos();
+    let dv = |x: f64| 2.0 * PT as f64 * (PT as f64 * x).sin();
+    let ws: Vec<UmbrellaWindow> = window_centres(24, PT, WhamRange::Circle)
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| window_in(v, dv, 40.0, c, 12_000, 10, 2000 + i as u64))
+        .collect();
+    let folded = wham(&ws, &circle).unwrap();
+    assert!(folded.wells.is_empty() && folded.saddles.is_empty());
+    assert_eq!(folded.v.len(), 25);
+    let json = serde_json::to_string(&folded).unwrap();
+    assert!(!json.contains("wells") && !json.contains("saddles"));
 }

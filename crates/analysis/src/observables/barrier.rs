@@ -19,6 +19,13 @@
 //! - an empty bin makes V infinite: the estimate is then an error asking for fewer bins;
 //!   bootstrap replicates with an empty bin are dropped and counted.
 //!
+//! - **over the whole turn** (`turn`, for an S-start lattice, whose P wells differ): φ mod
+//!   2π in P·`bins` bins of [0, 2π), V not folded; the extremes are also located one per
+//!   period ([`Well`]): well m is the lowest bin of the period-long interval centred on
+//!   θ_m + u0 (u0 ∈ [−π/P, π/P) the folded profile's minimum), saddle m the highest bin from well
+//!   m to well m + 1, each refined by the same parabola; the bootstrap keeps the
+//!   estimate's intervals, so that replicate's well m is the estimate's.
+//!
 //! Transition states: frames with φ within ±0.05 rad (mod 2π/P) of the maximum.
 //! To add another barrier estimator (e.g. from a Fourier fit of V), compute it from the
 //! same per-block histograms so that the bootstrap carries over.
@@ -28,6 +35,7 @@ use serde::Serialize;
 use super::stats::{below, se_keys, wrap_period, Measured, RunningStats, SplitMix64};
 use super::{ObservablesError, Result};
 use polytube_core::seeding::SeedableRng;
+use std::f64::consts::TAU;
 
 /// Half-width (rad) of the transition-state window around the maximum of V (docs/model.md).
 pub const TRANSITION_HALF_WIDTH: f64 = 0.05;
@@ -50,6 +58,10 @@ pub struct BarrierOptions {
     pub seed: u64,
     /// Half-width w, in bins, of the parabola fitted around each extreme (default 3).
     pub fit_half_width: usize,
+    /// V over the whole turn [0, 2π), P·`bins` bins, not folded onto one period, with its
+    /// P wells and saddles (default false).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub turn: bool,
 }
 
 impl BarrierOptions {
@@ -63,8 +75,18 @@ impl BarrierOptions {
             bootstrap: 400,
             seed: 0x5eed,
             fit_half_width: 3,
+            turn: false,
         }
     }
+}
+
+/// One extreme of V over the whole turn.
+#[derive(Serialize, Debug, Clone, Copy, PartialEq)]
+pub struct Well {
+    /// Its position, absolute φ in [0, 2π), rad, with SE.
+    pub phase: Measured,
+    /// V there, kB·T0, above the lowest point of the turn, with SE.
+    pub v: Measured,
 }
 
 /// The barrier V(φ) and its extremes.
@@ -72,13 +94,15 @@ impl BarrierOptions {
 pub struct BarrierEstimate {
     /// The period 2π/P.
     pub period: f64,
-    /// Bin centres, increasing (phase in [−π/P, π/P), 0 = a protofilament direction θ_j).
+    /// Bin centres, increasing (phase in [−π/P, π/P), 0 = a protofilament direction θ_j;
+    /// over the turn, absolute φ in [0, 2π)).
     pub bin_centres: Vec<f64>,
     /// Samples per bin.
     pub counts: Vec<u64>,
     /// V/k_BT per bin, −ln(count) shifted so its minimum is 0 (unsmoothed).
     pub v_kt: Vec<f64>,
-    /// ΔE/k_BT = V_max − V_min from the refined extremes, with its block-bootstrap SE
+    /// ΔE/k_BT = V_max − V_min from the refined extremes (over the turn: its highest and
+    /// lowest points), with its block-bootstrap SE
     /// (keys `delta_e_kt`, `delta_e_kt_se`, as the other estimates' here).
     #[serde(flatten, with = "se_keys::delta_e_kt")]
     pub delta_e_kt: Measured,
@@ -99,6 +123,14 @@ pub struct BarrierEstimate {
     pub blocks: usize,
     /// Bootstrap replicates used (those without an empty bin).
     pub bootstrap_used: usize,
+    /// Over the turn: the P wells, well m near θ_m + `phase_min` of the folded profile, V in
+    /// energy units (× k_BT, as `delta_e`); empty (and not written) otherwise.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub wells: Vec<Well>,
+    /// Over the turn: the P saddles, saddle m the maximum between wells m and m + 1;
+    /// empty (and not written) otherwise.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub saddles: Vec<Well>,
 }
 
 impl BarrierEstimate {
@@ -118,11 +150,16 @@ impl BarrierEstimate {
     }
 }
 
-/// Streaming histogram of φ mod 2π/P, kept per block for the bootstrap.
+/// Streaming histogram of φ mod 2π/P (mod 2π over the turn), kept per block for the
+/// bootstrap.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct BarrierAccumulator {
     opts: BarrierOptions,
     period: f64,
+    /// What φ is reduced modulo: the period, or 2π over the turn.
+    span: f64,
+    /// Bins of the span: `bins`, or P·`bins` over the turn.
+    nbins: usize,
     /// Closed blocks as sparse (bin, count) lists: resampling short blocks then costs
     /// only their occupied bins.
     blocks: Vec<Vec<(usize, u64)>>,
@@ -154,9 +191,17 @@ impl BarrierAccumulator {
         if opts.bootstrap < 2 {
             return bad("bootstrap", "need at least 2 replicates");
         }
+        let period = TAU / opts.p as f64;
+        let (span, nbins) = if opts.turn {
+            (TAU, opts.p * opts.bins)
+        } else {
+            (period, opts.bins)
+        };
         Ok(Self {
-            period: std::f64::consts::TAU / opts.p as f64,
-            current: vec![0; opts.bins],
+            period,
+            span,
+            nbins,
+            current: vec![0; nbins],
             current_n: 0,
             blocks: Vec::new(),
             opts,
@@ -168,8 +213,8 @@ impl BarrierAccumulator {
         if !phi.is_finite() {
             return Err(ObservablesError::NonFinite { what: "φ" });
         }
-        let u = phi.rem_euclid(self.period);
-        let bin = ((u / self.period * self.opts.bins as f64) as usize).min(self.opts.bins - 1);
+        let u = phi.rem_euclid(self.span);
+        let bin = ((u / self.span * self.nbins as f64) as usize).min(self.nbins - 1);
         self.current[bin] += 1;
         self.current_n += 1;
         if self.current_n == self.opts.block_len {
@@ -216,7 +261,7 @@ impl BarrierAccumulator {
                 got: blocks.len(),
             });
         }
-        let bins = self.opts.bins;
+        let bins = self.nbins;
         let mut counts = vec![0u64; bins];
         for b in &blocks {
             for &(i, c) in b.iter() {
@@ -226,8 +271,15 @@ impl BarrierAccumulator {
         if let Some(bin) = counts.iter().position(|&c| c == 0) {
             return Err(ObservablesError::EmptyBin { bin, bins });
         }
-        let h = self.period / bins as f64;
-        let (v_kt, ext) = extremes(&counts, h, self.opts.fit_half_width);
+        let h = self.span / bins as f64;
+        let w = self.opts.fit_half_width;
+        let (v_kt, ext) = extremes(&counts, h, w);
+        let turn = self.opts.turn.then(|| {
+            let search = TurnSearch::folded(&counts, self.opts.p, h, w);
+            let found = search.find(&v_kt, &as_weights(&counts), h, w);
+            (search, found)
+        });
+        let mut turn_spread = turn.as_ref().map(|(_, found)| TurnSpread::new(found));
 
         let mut rng = SplitMix64::seed_from_u64(self.opts.seed);
         let mut spread = ExtremesSpread::new(&ext, self.period);
@@ -242,13 +294,28 @@ impl BarrierAccumulator {
             if rep.contains(&0) {
                 continue;
             }
-            let (_, e) = extremes(&rep, h, self.opts.fit_half_width);
+            let (v_r, e) = extremes(&rep, h, w);
             spread.push(&e);
+            if let (Some((search, _)), Some(ts)) = (&turn, &mut turn_spread) {
+                ts.push(&search.find(&v_r, &as_weights(&rep), h, w));
+            }
         }
         let (delta_e_kt_se, phase_min_se, phase_max_se) = spread.se()?;
         let delta_e_kt = Measured::new(ext.v_max - ext.v_min, delta_e_kt_se);
-        // The bins in the order of their centres in [−π/P, π/P).
-        let centre = |i: usize| wrap_period((i as f64 + 0.5) * h, self.period);
+        let (wells, saddles) = match &turn_spread {
+            Some(ts) => ts.wells(self.opts.kt),
+            None => (Vec::new(), Vec::new()),
+        };
+        // The bins in the order of their centres: in [−π/P, π/P), or in [0, 2π) over the
+        // turn.
+        let centre = |i: usize| {
+            let c = (i as f64 + 0.5) * h;
+            if self.opts.turn {
+                c
+            } else {
+                wrap_period(c, self.period)
+            }
+        };
         let mut order: Vec<usize> = (0..bins).collect();
         order.sort_by(|&a, &b| centre(a).total_cmp(&centre(b)));
         Ok(BarrierEstimate {
@@ -263,6 +330,8 @@ impl BarrierAccumulator {
             samples: counts.iter().sum(),
             blocks: blocks.len(),
             bootstrap_used: spread.used(),
+            wells,
+            saddles,
         })
     }
 }
@@ -423,6 +492,151 @@ pub(crate) fn refine(
         return fallback;
     }
     (centre + xv * h, a + b * xv + q * xv * xv)
+}
+
+/// Where the extremes of a profile over the whole turn (P·B bins of width h, bin 0 at
+/// φ = 0) are searched: P intervals of B bins, interval m from bin `first + m·B` (mod P·B),
+/// centred on the folded profile's minimum u0 ∈ [−π/P, π/P) plus 2πm/P. Fixed by the estimate and kept by
+/// every bootstrap replicate, so that replicate's well m is the estimate's. Shared by the
+/// histogram estimate and WHAM.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TurnSearch {
+    first: usize,
+    b: usize,
+    p: usize,
+}
+
+impl TurnSearch {
+    /// The intervals centred on φ = u0 + 2πm/P for P periods of `b` bins of width `h`,
+    /// u0 = `u_min` (any branch) reduced to [−π/P, π/P): well m is the one by the
+    /// protofilament direction θ_m = 2πm/P.
+    pub(crate) fn around(u_min: f64, p: usize, b: usize, h: f64) -> TurnSearch {
+        let total = (p * b) as isize;
+        let u0 = wrap_period(u_min, TAU / p as f64);
+        let first = ((u0 / h - 0.5 * b as f64).round() as isize).rem_euclid(total) as usize;
+        TurnSearch { first, b, p }
+    }
+
+    /// The intervals around the minimum of the histogram `counts` (P·B bins, all
+    /// positive) folded onto one period.
+    pub(crate) fn folded(counts: &[u64], p: usize, h: f64, w: usize) -> TurnSearch {
+        let b = counts.len() / p;
+        let folded: Vec<u64> = (0..b)
+            .map(|k| (0..p).map(|m| counts[k + m * b]).sum())
+            .collect();
+        let (_, e) = extremes(&folded, h, w);
+        TurnSearch::around(e.u_min, p, b, h)
+    }
+
+    /// The wells and saddles of the profile `v` (P·B bins, any offset), refined by
+    /// [`refine`] with weights `wt` over half-width `w`: well m is the lowest bin (the
+    /// first of equals) of interval m, saddle m the highest of the bins from well m's to
+    /// well m + 1's (cyclically); values relative to the lowest refined well.
+    pub(crate) fn find(&self, v: &[f64], wt: &[f64], h: f64, w: usize) -> TurnExtremes {
+        let total = self.p * self.b;
+        debug_assert_eq!(v.len(), total);
+        let lowest_of = |from: usize, len: usize, sign: f64| {
+            let mut best = from % total;
+            for d in 1..len {
+                let k = (from + d) % total;
+                if sign * v[k] < sign * v[best] {
+                    best = k;
+                }
+            }
+            best
+        };
+        let raw_wells: Vec<usize> = (0..self.p)
+            .map(|m| lowest_of(self.first + m * self.b, self.b, 1.0))
+            .collect();
+        let raw_saddles: Vec<usize> = (0..self.p)
+            .map(|m| {
+                let (a, z) = (raw_wells[m], raw_wells[(m + 1) % self.p]);
+                let len = (z + total - a) % total + 1;
+                lowest_of(a, len, -1.0)
+            })
+            .collect();
+        let at = |i: usize, is_max: bool| {
+            let (u, x) = refine(v, wt, i, h, w, is_max);
+            (turn_phase(u), x)
+        };
+        let mut wells: Vec<(f64, f64)> = raw_wells.iter().map(|&i| at(i, false)).collect();
+        let mut saddles: Vec<(f64, f64)> = raw_saddles.iter().map(|&i| at(i, true)).collect();
+        let lo = wells.iter().map(|w| w.1).fold(f64::INFINITY, f64::min);
+        for e in wells.iter_mut().chain(saddles.iter_mut()) {
+            e.1 -= lo;
+        }
+        TurnExtremes { wells, saddles }
+    }
+}
+
+/// φ reduced to [0, 2π).
+fn turn_phase(u: f64) -> f64 {
+    let r = u.rem_euclid(TAU);
+    if r < TAU {
+        r
+    } else {
+        0.0
+    }
+}
+
+/// The wells and saddles of one profile over the turn: (φ in [0, 2π), V above the
+/// lowest well) each.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct TurnExtremes {
+    wells: Vec<(f64, f64)>,
+    saddles: Vec<(f64, f64)>,
+}
+
+/// The bootstrap spread of the wells and saddles around the estimate's: positions
+/// relative to the estimate's (periodic in 2π), values. Shared by the histogram estimate
+/// and WHAM.
+pub(crate) struct TurnSpread {
+    estimate: TurnExtremes,
+    phase: Vec<RunningStats>,
+    v: Vec<RunningStats>,
+}
+
+impl TurnSpread {
+    /// No replicate yet, around the estimate's extremes.
+    pub(crate) fn new(estimate: &TurnExtremes) -> TurnSpread {
+        let n = estimate.wells.len() + estimate.saddles.len();
+        TurnSpread {
+            estimate: estimate.clone(),
+            phase: vec![RunningStats::new(); n],
+            v: vec![RunningStats::new(); n],
+        }
+    }
+
+    fn all(e: &TurnExtremes) -> impl Iterator<Item = &(f64, f64)> {
+        e.wells.iter().chain(&e.saddles)
+    }
+
+    /// Adds the extremes of one bootstrap replicate.
+    pub(crate) fn push(&mut self, e: &TurnExtremes) {
+        let pairs = Self::all(&self.estimate).zip(Self::all(e));
+        for ((est, rep), (sp, sv)) in pairs.zip(self.phase.iter_mut().zip(self.v.iter_mut())) {
+            sp.push(wrap_period(rep.0 - est.0, TAU));
+            sv.push(rep.1);
+        }
+    }
+
+    /// The wells and the saddles with their SEs (sd of the replicates; check their
+    /// number with [`ExtremesSpread::se`] first), V times `scale`.
+    pub(crate) fn wells(&self, scale: f64) -> (Vec<Well>, Vec<Well>) {
+        let mut out = Self::all(&self.estimate)
+            .zip(self.phase.iter().zip(&self.v))
+            .map(|(&(u, x), (sp, sv))| Well {
+                phase: Measured::new(u, sp.variance().sqrt()),
+                v: Measured::new(x, sv.variance().sqrt()).times(scale),
+            });
+        let wells = out.by_ref().take(self.estimate.wells.len()).collect();
+        (wells, out.collect())
+    }
+}
+
+/// Counts as the weights of [`refine`].
+pub(crate) fn as_weights(counts: &[u64]) -> Vec<f64> {
+    counts.iter().map(|&c| c as f64).collect()
 }
 
 /// Solves a 3×3 system by Gaussian elimination with partial pivoting.
@@ -596,6 +810,148 @@ mod tests {
         let (_, _, _, sd1, rms_se1) = run(100);
         eprintln!("  with block_len 100: scatter {sd1:.4}, rms SE {rms_se1:.4}");
         assert!(sd1 / rms_se1 > 1.5);
+    }
+
+    /// V/kT = −a cos(Pφ) + b cos(φ − 0.3) over the turn, P = 5: five wells of different
+    /// depths when b ≠ 0.
+    const PT: usize = 5;
+
+    fn v_turn(phi: f64, a: f64, b: f64) -> f64 {
+        -a * (PT as f64 * phi).cos() + b * (phi - 0.3).cos()
+    }
+
+    /// Positions and values of extremes.
+    type Points = Vec<(f64, f64)>;
+
+    /// The exact wells and saddles of `v_turn`, each from a fine grid over its period
+    /// (wells near 2πm/P, saddles near 2π(m + ½)/P), V above the lowest well.
+    fn exact_turn(v: impl Fn(f64) -> f64, p: usize) -> (Points, Points) {
+        let period = TAU / p as f64;
+        let extreme = |centre: f64, sign: f64| {
+            let n = 200_000;
+            (0..n)
+                .map(|i| centre + period * (i as f64 / n as f64 - 0.5))
+                .map(|x| (x.rem_euclid(TAU), v(x)))
+                .min_by(|a, b| (sign * a.1).total_cmp(&(sign * b.1)))
+                .unwrap()
+        };
+        let mut wells: Vec<_> = (0..p).map(|m| extreme(m as f64 * period, 1.0)).collect();
+        let mut saddles: Vec<_> = (0..p)
+            .map(|m| extreme((m as f64 + 0.5) * period, -1.0))
+            .collect();
+        let lo = wells.iter().map(|w| w.1).fold(f64::INFINITY, f64::min);
+        for e in wells.iter_mut().chain(saddles.iter_mut()) {
+            e.1 -= lo;
+        }
+        (wells, saddles)
+    }
+
+    /// `n` independent samples of exp(−v_turn) (rejection sampling), on random branches.
+    fn iid_turn(n: usize, a: f64, b: f64, seed: u64) -> Vec<f64> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let floor = -a - b.abs();
+        let mut out = Vec::with_capacity(n);
+        while out.len() < n {
+            let u: f64 = rng.gen::<f64>() * TAU;
+            if rng.gen::<f64>() < (-(v_turn(u, a, b) - floor)).exp() {
+                out.push(u + TAU * rng.gen_range(-5..5) as f64);
+            }
+        }
+        out
+    }
+
+    /// Asserts that `found` (wells or saddles) matches `truth` within 4 of its SEs (and
+    /// the position within 4 SE + a tenth of a bin).
+    fn assert_matches(found: &[Well], truth: &[(f64, f64)], scale: f64, h: f64) {
+        assert_eq!(found.len(), truth.len());
+        for (m, (f, t)) in found.iter().zip(truth).enumerate() {
+            let (dv, dp) = (
+                f.v.value - scale * t.1,
+                wrap_period(f.phase.value - t.0, TAU),
+            );
+            let (sv, sp) = (f.v.se.unwrap(), f.phase.se.unwrap());
+            eprintln!(
+                "  {m}: φ {:.4} ± {sp:.4} (exact {:.4}), V {:.4} ± {sv:.4} (exact {:.4})",
+                f.phase.value,
+                t.0,
+                f.v.value,
+                scale * t.1
+            );
+            assert!((0.0..TAU).contains(&f.phase.value));
+            assert!(dv.abs() <= 4.0 * sv + 1e-12, "{m}: V off by {dv} ± {sv}");
+            assert!(dp.abs() < 4.0 * sp + 0.1 * h, "{m}: φ off by {dp} ± {sp}");
+        }
+    }
+
+    #[test]
+    fn wells_of_different_depths_are_recovered_over_the_turn() {
+        let (a, b, kt) = (2.0, 0.5, 2.0);
+        let phis = iid_turn(600_000, a, b, 21);
+        let opts = BarrierOptions {
+            turn: true,
+            ..BarrierOptions::new(PT, kt)
+        };
+        let est = barrier_from_series(std::slice::from_ref(&phis), opts).unwrap();
+        let (wells, saddles) = exact_turn(|x| v_turn(x, a, b), PT);
+        let h = TAU / (PT * 50) as f64;
+        eprintln!("histogram over the turn: wells");
+        assert_matches(&est.wells, &wells, kt, h);
+        eprintln!("saddles");
+        assert_matches(&est.saddles, &saddles, kt, h);
+        // The profile over the turn: all P·B bins, absolute φ, increasing.
+        assert_eq!(est.bin_centres.len(), PT * 50);
+        assert!((est.bin_centres[0] - 0.5 * h).abs() < 1e-15);
+        assert!(est.bin_centres.windows(2).all(|w| w[0] < w[1]));
+        // ΔE is the turn's highest saddle above its lowest well.
+        let top = est.saddles.iter().map(|s| s.v.value).fold(0.0, f64::max);
+        assert!((est.delta_e.value - top).abs() < 1e-9 * top);
+        // The wells differ by far more than their errors: the check has teeth.
+        let (w0, w2) = (est.wells[0].v, est.wells[2].v);
+        assert!(
+            w0.value - w2.value > 10.0 * (w0.se.unwrap().powi(2) + w2.se.unwrap().powi(2)).sqrt()
+        );
+        // Without `turn` the estimate is the folded one, with no wells.
+        let folded = barrier_from_series(&[phis], BarrierOptions::new(PT, kt)).unwrap();
+        assert!(folded.wells.is_empty() && folded.saddles.is_empty());
+        assert_eq!(folded.bin_centres.len(), 50);
+        let json = serde_json::to_string(&folded).unwrap();
+        assert!(!json.contains("wells") && !json.contains("saddles"));
+        assert!(serde_json::to_string(&est)
+            .unwrap()
+            .contains("\"wells\":[{\"phase\":{\"value\""));
+    }
+
+    #[test]
+    fn symmetric_wells_are_equal_within_their_errors() {
+        let phis = iid_turn(400_000, 2.0, 0.0, 22);
+        let opts = BarrierOptions {
+            turn: true,
+            ..BarrierOptions::new(PT, 1.0)
+        };
+        let est = barrier_from_series(&[phis], opts).unwrap();
+        let period = TAU / PT as f64;
+        for (m, w) in est.wells.iter().enumerate() {
+            let sd =
+                |a: &Well, b: &Well| (a.v.se.unwrap().powi(2) + b.v.se.unwrap().powi(2)).sqrt();
+            for other in &est.wells {
+                assert!(
+                    (w.v.value - other.v.value).abs() < 4.0 * sd(w, other),
+                    "{:?}",
+                    est.wells
+                );
+            }
+            let s = &est.saddles[m];
+            assert!(
+                wrap_period(w.phase.value - m as f64 * period, TAU).abs()
+                    < 4.0 * w.phase.se.unwrap()
+            );
+            let sp = wrap_period(s.phase.value - (m as f64 + 0.5) * period, TAU);
+            assert!(
+                sp.abs() < 4.0 * s.phase.se.unwrap(),
+                "saddle {m} at {}",
+                s.phase.value
+            );
+        }
     }
 
     #[test]

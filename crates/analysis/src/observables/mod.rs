@@ -7,8 +7,8 @@
 //! - [`geometry`]: centerline, end point, azimuth and its unwrapping, co-moving frame,
 //!   arc curvature, √⟨y²(s)⟩ of the out-of-plane deflection;
 //! - [`diffusion`]: mean-square angular displacement and D_φ;
-//! - [`barrier`]: the periodic potential V(φ) from the histogram of φ mod 2π/P, ΔE, the
-//!   transition-state selector;
+//! - [`barrier`]: the periodic potential V(φ) from the histogram of φ mod 2π/P (or over
+//!   the whole turn, with its P wells and saddles), ΔE, the transition-state selector;
 //! - [`conformation`]: hinge states, confoplexes, the confostack's twist, zigzag order and
 //!   orientation correlation (paper Sec. III A);
 //! - [`kinks`]: confostack-kinks counted on the lattice, their density P₁ and positions
@@ -93,7 +93,8 @@ pub mod wham;
 mod test_support;
 
 pub use barrier::{
-    barrier_from_series, BarrierAccumulator, BarrierEstimate, BarrierOptions, TRANSITION_HALF_WIDTH,
+    barrier_from_series, BarrierAccumulator, BarrierEstimate, BarrierOptions, Well,
+    TRANSITION_HALF_WIDTH,
 };
 pub use conformation::{
     classify_hinge, classify_rings, twist, zigzag_order, ConfoplexKind, ConfostackAccumulator,

@@ -29,17 +29,22 @@
 //!   in kB·T0 (not divided by kT); ΔE = max V − min V, the extremes refined as in
 //!   [`super::barrier`] (a parabola fitted to the 2w + 1 bins around the extreme bin,
 //!   weights = samples in the bin, circularly: V is periodic).
+//! - **The profile over the whole turn.** `Turn` (windows as `Circle`): p is not folded,
+//!   V is given on all P·B bins of [0, 2π) (an S-start lattice's P wells differ), ΔE =
+//!   max V − min V over the turn, and the P wells and saddles are located one per period
+//!   as the histogram estimate does ([`super::barrier`]; intervals centred on the folded
+//!   profile's minimum, kept by the bootstrap).
 //! - **Errors** by a block bootstrap: each window's series is cut into blocks of
 //!   `block_len` consecutive samples (default: 5 integrated autocorrelation times of
 //!   that window's φ, at most a tenth of the window), so that blocks are nearly
 //!   independent; each replicate redraws every window's blocks with replacement (seeded,
 //!   reproducible), solves WHAM again (warm start) and recomputes V, ΔE and the extremes;
-//!   SE = sd of the replicates. Replicates with an empty bin on the period are dropped and
-//!   counted.
+//!   SE = sd of the replicates. Replicates with an empty bin on the period (on the turn,
+//!   for `Turn`) are dropped and counted.
 
 use serde::Serialize;
 
-use super::barrier::{shifted_extremes, Extremes, ExtremesSpread};
+use super::barrier::{shifted_extremes, Extremes, ExtremesSpread, TurnSearch, TurnSpread, Well};
 use super::stats::{below, se_keys, wrap_period, Measured, RunningStats, SplitMix64};
 use super::{ObservablesError, Result};
 use polytube_core::bias::wrap_pi;
@@ -52,6 +57,9 @@ use std::f64::consts::TAU;
 pub enum WhamRange {
     /// The whole circle: the profile is folded onto one period.
     Circle,
+    /// The whole circle, the profile over the whole turn (not folded), with its P wells
+    /// and saddles.
+    Turn,
     /// One period 2π/P from `start` (rad): the profile is read on [start, start + 2π/P).
     Period {
         /// Where the period read starts, rad.
@@ -114,12 +122,13 @@ impl WhamOptions {
     }
 }
 
-/// V(φ) on one period from umbrella windows, with its errors.
+/// V(φ) on one period (or over the turn) from umbrella windows, with its errors.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct WhamEstimate {
     /// The period 2π/P, rad.
     pub period: f64,
-    /// Bin centres, rad: absolute φ for `Period`, the phase in [0, 2π/P) for `Circle`.
+    /// Bin centres, rad: absolute φ for `Period` and `Turn` (all P·B bins of [0, 2π)), the
+    /// phase in [0, 2π/P) for `Circle`.
     pub bin_centres: Vec<f64>,
     /// V per bin, kB·T0, min 0.
     pub v: Vec<f64>,
@@ -127,7 +136,8 @@ pub struct WhamEstimate {
     pub v_se: Vec<f64>,
     /// Samples per bin (all windows).
     pub counts: Vec<u64>,
-    /// ΔE = max V − min V from the refined extremes, and its bootstrap SE, kB·T0 (keys
+    /// ΔE = max V − min V from the refined extremes (over the turn for `Turn`), and its
+    /// bootstrap SE, kB·T0 (keys
     /// `delta_e`, `delta_e_se`, as the phases').
     #[serde(flatten, with = "se_keys::delta_e")]
     pub delta_e: Measured,
@@ -152,6 +162,15 @@ pub struct WhamEstimate {
     pub samples: u64,
     /// Bootstrap replicates used (those without an empty bin on the period).
     pub bootstrap_used: usize,
+    /// `Turn`: the P wells, well m near θ_m = 2πm/P plus the folded profile's minimum
+    /// phase (in [−π/P, π/P)); empty (and
+    /// not written) otherwise.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub wells: Vec<Well>,
+    /// `Turn`: the P saddles, saddle m the maximum between wells m and m + 1; empty (and
+    /// not written) otherwise.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub saddles: Vec<Well>,
 }
 
 /// Integrated autocorrelation time τ = 1 + 2 Σ_{t ≥ 1} ρ(t) of a series, in samples, with
@@ -263,7 +282,8 @@ impl Problem {
     }
 }
 
-/// The profile on the period from ln p on the occupied bins: ln p per period bin.
+/// The profile on the period (over the turn for `Turn`) from ln p on the occupied bins:
+/// ln p per period bin.
 fn period_profile(
     ln_p: &[f64],
     bins: &[usize],
@@ -284,6 +304,7 @@ fn period_profile(
             let j0 = start_bin(start, h, total_bins);
             (0..b).map(|k| full[(j0 + k) % total_bins]).collect()
         }
+        WhamRange::Turn => full,
     }
 }
 
@@ -461,18 +482,30 @@ pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstima
     };
     let weights = period_profile_counts(&counts_full, b, opts.range, h);
     if let Some(bin) = ln_pp.iter().position(|l| !l.is_finite()) {
-        return Err(ObservablesError::EmptyBin { bin, bins: b });
+        return Err(ObservablesError::EmptyBin {
+            bin,
+            bins: ln_pp.len(),
+        });
     }
-    let (v, ext) = extremes(&ln_pp, &weights, opts.kt, h, opts.fit_half_width);
+    let w = opts.fit_half_width;
+    let (v, ext) = extremes(&ln_pp, &weights, opts.kt, h, w);
     let offset = match opts.range {
-        WhamRange::Circle => 0.0,
+        WhamRange::Circle | WhamRange::Turn => 0.0,
         WhamRange::Period { start } => start_bin(start, h, total) as f64 * h,
     };
+    // Over the turn: the search intervals of the wells, around the folded minimum.
+    let search = (opts.range == WhamRange::Turn).then(|| {
+        let folded = period_profile(&ln_p, &bins, total, b, WhamRange::Circle, h);
+        let wf = period_profile_counts(&counts_full, b, WhamRange::Circle, h);
+        let (_, e) = extremes(&folded, &wf, opts.kt, h, w);
+        TurnSearch::around(e.u_min, opts.p, b, h)
+    });
+    let mut turn_spread = search.map(|s| TurnSpread::new(&s.find(&v, &weights, h, w)));
 
     // The bootstrap.
     let mut rng = SplitMix64::seed_from_u64(opts.seed);
     let mut spread = ExtremesSpread::new(&ext, period);
-    let mut v_stats = vec![RunningStats::new(); b];
+    let mut v_stats = vec![RunningStats::new(); v.len()];
     let mut f_stats = vec![RunningStats::new(); windows.len()];
     for _ in 0..opts.bootstrap {
         let picks: Vec<Vec<usize>> = wins
@@ -503,8 +536,11 @@ pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstima
             cf[j] = n_r[q];
         }
         let wts = period_profile_counts(&cf, b, opts.range, h);
-        let (v_r, e) = extremes(&ln_pp_r, &wts, opts.kt, h, opts.fit_half_width);
+        let (v_r, e) = extremes(&ln_pp_r, &wts, opts.kt, h, w);
         spread.push(&e);
+        if let (Some(s), Some(ts)) = (&search, &mut turn_spread) {
+            ts.push(&s.find(&v_r, &wts, h, w));
+        }
         for (s, x) in v_stats.iter_mut().zip(&v_r) {
             s.push(*x);
         }
@@ -513,9 +549,15 @@ pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstima
         }
     }
     let (delta_e_se, phase_min_se, phase_max_se) = spread.se()?;
+    let (wells, saddles) = match &turn_spread {
+        Some(ts) => ts.wells(1.0),
+        None => (Vec::new(), Vec::new()),
+    };
     Ok(WhamEstimate {
         period,
-        bin_centres: (0..b).map(|k| offset + (k as f64 + 0.5) * h).collect(),
+        bin_centres: (0..v.len())
+            .map(|k| offset + (k as f64 + 0.5) * h)
+            .collect(),
         v,
         v_se: v_stats.iter().map(|s| s.variance().sqrt()).collect(),
         counts: weights.iter().map(|&c| c as u64).collect(),
@@ -529,13 +571,17 @@ pub fn wham(windows: &[UmbrellaWindow], opts: &WhamOptions) -> Result<WhamEstima
         iterations,
         samples: big_n.iter().sum::<f64>() as u64,
         bootstrap_used: spread.used(),
+        wells,
+        saddles,
     })
 }
 
-/// Samples per period bin (folded for `Circle`, the period's bins for `Period`).
+/// Samples per period bin (folded for `Circle`, the period's bins for `Period`, all for
+/// `Turn`).
 fn period_profile_counts(full: &[f64], b: usize, range: WhamRange, h: f64) -> Vec<f64> {
     let total = full.len();
     match range {
+        WhamRange::Turn => full.to_vec(),
         WhamRange::Circle => (0..b)
             .map(|k| (0..total / b).map(|m| full[k + m * b]).sum())
             .collect(),
@@ -546,11 +592,12 @@ fn period_profile_counts(full: &[f64], b: usize, range: WhamRange, h: f64) -> Ve
     }
 }
 
-/// The centres φ0_i of `windows` umbrella windows over `range`: `Circle`, φ0_i = 2π i/W;
+/// The centres φ0_i of `windows` umbrella windows over `range`: `Circle` and `Turn`,
+/// φ0_i = 2π i/W;
 /// `Period { start }`, φ0_i = start + (i + ½)(2π/P)/W (rad).
 pub fn window_centres(windows: usize, p: usize, range: WhamRange) -> Vec<f64> {
     match range {
-        WhamRange::Circle => (0..windows)
+        WhamRange::Circle | WhamRange::Turn => (0..windows)
             .map(|i| TAU * i as f64 / windows as f64)
             .collect(),
         WhamRange::Period { start } => {
