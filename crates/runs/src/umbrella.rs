@@ -11,7 +11,9 @@
 //! seed = 0                  # optional, default 0: the plan's seed
 //! windows = 16              # number of windows (≥ 2)
 //! range = "period"          # "period" (default): windows over one period 2π/P from
-//!                           # `start`; "circle": around the whole circle
+//!                           # `start`; "circle": around the whole circle, V folded onto
+//!                           # one period; "turn": around the whole circle, V over the
+//!                           # whole turn with its P wells and saddles (S-start lattices)
 //! start = 0.0               # optional, rad: where the period starts (range = "period")
 //! k = 300.0                 # the windows' stiffness, kB·T0/rad²
 //! steps = 100000            # optional: dynamics.steps of every window
@@ -24,7 +26,7 @@
 //! ```
 //!
 //! Window i restrains φ about φ0_i ([`window_centres`]: `period`, φ0_i = start + (i + ½)
-//! (2π/P)/W; `circle`, φ0_i = 2π i/W). The plan becomes an ordinary sweep plan
+//! (2π/P)/W; `circle` and `turn`, φ0_i = 2π i/W). The plan becomes an ordinary sweep plan
 //! ([`UmbrellaPlan::sweep_text`]) whose `[set]` holds the plan's `[set]`, `bias.kind`,
 //! `bias.k` and `dynamics.steps`, and whose `[grid]` is `bias.phi0` = the centres: the
 //! windows are the sweep's points (run directories under `DIR/points/`), run by the sweep
@@ -39,8 +41,10 @@
 //! column of its replicas' `timeseries.csv`, drops the first `discard` of each series,
 //! and runs WHAM; given plain (unbiased) run directories it also estimates V(φ) from
 //! their histogram ([`polytube_analysis::observables::barrier`]), with bootstrap blocks
-//! of 5 integrated autocorrelation times of cos(Pφ), for comparison. The result is
-//! [`UmbrellaReport`], written as `umbrella.json`.
+//! of 5 integrated autocorrelation times of cos(Pφ), for comparison (over the turn too
+//! when the plan's range is `turn`). The result is [`UmbrellaReport`], written as
+//! `umbrella.json`; with `range = "turn"` its `wham` (and the plain estimate) holds V on
+//! all P·B bins of [0, 2π) and the `wells` and `saddles` of the turn.
 
 use crate::progress::ProgressFactory;
 use crate::sweep::{Base, Plan, RunReport, Sweep};
@@ -234,15 +238,19 @@ impl UmbrellaPlan {
             "period" => WhamRange::Period {
                 start: raw.start.unwrap_or(0.0),
             },
-            "circle" => {
+            name @ ("circle" | "turn") => {
                 if raw.start.is_some() {
                     return Err(err("start: only with range = \"period\"".into()));
                 }
-                WhamRange::Circle
+                if name == "turn" {
+                    WhamRange::Turn
+                } else {
+                    WhamRange::Circle
+                }
             }
             other => {
                 return Err(err(format!(
-                    "range = \"{other}\": expected \"period\" or \"circle\""
+                    "range = \"{other}\": expected \"period\", \"circle\" or \"turn\""
                 )))
             }
         };
@@ -526,8 +534,14 @@ fn discarded(phi: &[f64], discard: f64) -> Vec<f64> {
 }
 
 /// The plain histogram's V(φ) from unbiased run directories `dirs` (each with replicas),
-/// dropping the first `discard` of each series, with `bins` bins per period.
-pub fn plain_estimate(dirs: &[PathBuf], discard: f64, bins: usize) -> Result<PlainInfo> {
+/// dropping the first `discard` of each series, with `bins` bins per period; over the
+/// whole turn when `turn`.
+pub fn plain_estimate(
+    dirs: &[PathBuf],
+    discard: f64,
+    bins: usize,
+    turn: bool,
+) -> Result<PlainInfo> {
     let mut series = Vec::new();
     let mut steps = 0;
     let mut first: Option<RunConfig> = None;
@@ -574,6 +588,7 @@ pub fn plain_estimate(dirs: &[PathBuf], discard: f64, bins: usize) -> Result<Pla
     let mut opts = BarrierOptions::new(p, cfg.dynamics.t);
     opts.bins = bins;
     opts.block_len = block_len;
+    opts.turn = turn;
     let (estimate, unavailable) = match barrier_from_series(&series, opts) {
         Ok(e) => (Some(e), None),
         Err(e) => (None, Some(e.to_string())),
@@ -662,7 +677,12 @@ pub fn analyze(dir: &Path, plain: &[PathBuf]) -> Result<UmbrellaReport> {
     let plain = if plain.is_empty() {
         None
     } else {
-        Some(plain_estimate(plain, plan.discard, plan.bins)?)
+        Some(plain_estimate(
+            plain,
+            plan.discard,
+            plan.bins,
+            plan.range == WhamRange::Turn,
+        )?)
     };
     Ok(UmbrellaReport {
         format: UMBRELLA_FORMAT,

@@ -143,3 +143,91 @@ fn umbrella_windows_and_the_plain_histogram_agree_on_a_small_tube() {
         "χ²/dof pooled without reweighting = {chi_bad}"
     );
 }
+
+const TURN_PLAN: &str = r#"
+name = "t2"
+base = "microtubule-13-3"
+windows = 24
+range = "turn"
+k = 30.0
+steps = 10000
+bins = 7
+seed = 5
+[set]
+"model.N" = 6
+"dynamics.T" = 3.0
+"output.trajectory_every" = 0
+"output.timeseries_every" = 10
+"output.checkpoint_seconds" = 0
+"#;
+
+/// Windows around the whole circle of a 13_3 tube, joined over the turn: V on all P·B bins
+/// of [0, 2π) and the P wells and saddles, written into `umbrella.json`. (The seam gives
+/// this short tube one preferred bending direction, tens of kB·T0 deep: its "wells" are
+/// mostly the lowest points of their periods, not minima of V.)
+#[test]
+fn a_turn_plan_on_a_seamed_lattice_writes_its_wells() {
+    let tmp = tempfile::tempdir().unwrap();
+    let plan = UmbrellaPlan::from_text(TURN_PLAN, "t2.toml", tmp.path(), "t2").unwrap();
+    assert_eq!(plan.range, WhamRange::Turn);
+    let out = tmp.path().join("t2");
+    let sweep = umbrella::setup(&plan, Some(&out)).unwrap();
+    let report = umbrella::run_windows(&sweep, None, &Silent).unwrap();
+    assert!(report.failed.is_empty(), "{:?}", report.failed);
+    let r = umbrella::analyze(&out, &[]).unwrap();
+    let w = &r.wham;
+    assert_eq!((r.p, w.v.len(), w.bin_centres.len()), (13, 13 * 7, 13 * 7));
+    assert_eq!((w.wells.len(), w.saddles.len()), (13, 13));
+    let tau = std::f64::consts::TAU;
+    for (m, (well, saddle)) in w.wells.iter().zip(&w.saddles).enumerate() {
+        assert!((0.0..tau).contains(&well.phase.value), "{m}: {well:?}");
+        assert!(well.v.value >= 0.0 && well.v.se.unwrap().is_finite());
+        // Each saddle is above the wells beside it.
+        let next = &w.wells[(m + 1) % 13];
+        assert!(
+            saddle.v.value >= well.v.value.max(next.v.value),
+            "{m}: {w:?}"
+        );
+    }
+    assert_eq!(
+        w.wells
+            .iter()
+            .map(|x| x.v.value)
+            .fold(f64::INFINITY, f64::min),
+        0.0
+    );
+    let path = umbrella::write_report(&out, &r).unwrap();
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    assert_eq!(j["wham"]["wells"].as_array().unwrap().len(), 13);
+    assert_eq!(j["wham"]["saddles"].as_array().unwrap().len(), 13);
+    assert!(j["wham"]["wells"][0]["v"]["se"].as_f64().is_some());
+}
+
+#[test]
+fn the_plan_range_is_period_circle_or_turn() {
+    let tmp = tempfile::tempdir().unwrap();
+    let parse = |body: &str| UmbrellaPlan::from_text(body, "r.toml", tmp.path(), "r");
+    let base = "windows = 4\nk = 5.0\n";
+    for (range, want) in [
+        ("period", WhamRange::Period { start: 0.0 }),
+        ("circle", WhamRange::Circle),
+        ("turn", WhamRange::Turn),
+    ] {
+        let p = parse(&format!("{base}range = \"{range}\"\n")).unwrap();
+        assert_eq!(p.range, want);
+    }
+    for (body, needle) in [
+        (
+            "range = \"turns\"\n",
+            "range = \"turns\": expected \"period\", \"circle\" or \"turn\"",
+        ),
+        (
+            "range = \"turn\"\nstart = 1.0\n",
+            "start: only with range = \"period\"",
+        ),
+    ] {
+        let e = parse(&format!("{base}{body}")).unwrap_err().to_string();
+        assert!(e.contains(needle) && !e.contains('\n'), "{e}");
+    }
+}
