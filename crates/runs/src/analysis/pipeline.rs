@@ -107,6 +107,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
     let diffusion_report = diffusion(&phis, rows.rows_min, &setup, opts, &mut plots, &mut notes);
     let (barrier, barrier_report) =
         barrier(&phis, rows.rows_min, &setup, opts, &mut plots, &mut notes);
+    let barrier_turn = barrier_turn(&phis, rows.rows_min, &setup, opts, &mut notes);
     let ts_transition_rows: usize = barrier
         .as_ref()
         .map(|b| {
@@ -197,6 +198,7 @@ pub fn analyze(set: &RunSet, opts: &AnalysisOptions) -> Result<Analysis> {
         end_point: rows.end_point,
         diffusion: diffusion_report,
         barrier: barrier_report,
+        barrier_turn,
         transitions: transitions_report,
         curvature: curvature_report,
         deflection: deflection_report,
@@ -554,6 +556,50 @@ fn barrier(
         }
     });
     (barrier, report)
+}
+
+/// Step 4b, S-start lattices only (`model.start` > 0): V(φ) over the whole turn, whose P
+/// wells the seam makes unequal, from the histogram of φ mod 2π (P·`bins` bins, the same
+/// blocks as step 4).
+fn barrier_turn(
+    phis: &[&[f64]],
+    rows_min: usize,
+    setup: &Setup,
+    opts: &AnalysisOptions,
+    notes: &mut Notes,
+) -> Option<TurnBarrierReport> {
+    if setup.model.start == 0 || setup.kt <= 0.0 {
+        return None;
+    }
+    let block_len = (rows_min / BLOCKS_PER_REPLICA).clamp(1, 1000);
+    let bopts = BarrierOptions {
+        bins: opts.bins,
+        block_len,
+        turn: true,
+        ..BarrierOptions::new(setup.model.p, setup.kt)
+    };
+    let b = match barrier_from_series(phis, bopts) {
+        Ok(b) => b,
+        Err(e) => {
+            notes.miss("barrier_turn", e);
+            return None;
+        }
+    };
+    let se = "fewer than two bootstrap replicates";
+    Some(TurnBarrierReport {
+        delta_e_kt: notes.checked("barrier_turn.delta_e_kt", b.delta_e_kt, se),
+        delta_e: notes.checked("barrier_turn.delta_e", b.delta_e, se),
+        wells: b.wells,
+        saddles: b.saddles,
+        bins: opts.bins,
+        block_len,
+        bootstrap_used: b.bootstrap_used,
+        samples: b.samples,
+        se_method: BARRIER_SE,
+        bin_centres: b.bin_centres,
+        v_kt: b.v_kt,
+        counts: b.counts,
+    })
 }
 
 /// Block lengths of the frame averages.

@@ -3,7 +3,7 @@
 
 use super::AnalysisOptions;
 use polytube_analysis::observables::stats::se_keys;
-use polytube_analysis::observables::KinkOrientation;
+use polytube_analysis::observables::{KinkOrientation, Well};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Display;
@@ -273,6 +273,37 @@ pub struct DeflectionReport {
     pub se_method: &'static str,
 }
 
+/// V(φ) over the whole turn [0, 2π), not folded onto one period: the histogram of φ mod
+/// 2π in P·`bins` bins, with the P wells and saddles an S-start lattice makes unequal.
+#[derive(Debug, Clone, Serialize)]
+pub struct TurnBarrierReport {
+    /// ΔE/kT = the turn's highest point above its lowest.
+    pub delta_e_kt: Option<Measured>,
+    /// ΔE, kB·T0.
+    pub delta_e: Option<Measured>,
+    /// The P wells, well m by the protofilament direction θ_m = 2πm/P: absolute φ (rad, in
+    /// [0, 2π)) and V above the lowest well (kB·T0), each with its SE.
+    pub wells: Vec<Well>,
+    /// The P saddles, saddle m the maximum between wells m and m + 1, as `wells`.
+    pub saddles: Vec<Well>,
+    /// Bins per period (the turn has P times as many).
+    pub bins: usize,
+    /// Samples per bootstrap block.
+    pub block_len: usize,
+    /// Bootstrap replicates used.
+    pub bootstrap_used: usize,
+    /// Samples in the histogram.
+    pub samples: u64,
+    /// How the SE is computed.
+    pub se_method: &'static str,
+    /// Bin centres, rad in [0, 2π).
+    pub bin_centres: Vec<f64>,
+    /// V/kT per bin (minimum 0).
+    pub v_kt: Vec<f64>,
+    /// Samples per bin.
+    pub counts: Vec<u64>,
+}
+
 /// Kink density and the barrier it implies.
 #[derive(Debug, Clone, Serialize)]
 pub struct KinkDensityReport {
@@ -443,6 +474,10 @@ pub struct Report {
     pub diffusion: Option<DiffusionReport>,
     /// V(φ) and ΔE.
     pub barrier: Option<BarrierReport>,
+    /// V(φ) over the whole turn with its P wells and saddles, for an S-start lattice
+    /// (`model.start` > 0; not written otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub barrier_turn: Option<TurnBarrierReport>,
     /// The transition states.
     pub transitions: Option<TransitionReport>,
     /// κ.

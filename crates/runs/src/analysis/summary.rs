@@ -1,6 +1,7 @@
 //! The short human summary that `polytube analyze` prints.
 
 use super::report::{Measured, Report};
+use polytube_analysis::observables::Well;
 
 /// `x` with `digits` significant digits: fixed notation between 10⁻³ and 10⁵, else
 /// scientific.
@@ -80,6 +81,29 @@ pub fn summary_text(r: &Report) -> String {
         }
         None => {
             let _ = writeln!(s, "barrier: n/a{}", why("barrier"));
+        }
+    }
+    if r.inputs.model.start > 0 {
+        match &r.barrier_turn {
+            Some(b) => {
+                let list = |ws: &[Well]| {
+                    ws.iter()
+                        .map(|w| format!("{} at {} rad", m(&Some(w.v)), m(&Some(w.phase))))
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                };
+                let _ = writeln!(
+                    s,
+                    "barrier over the turn: Delta E = {} ({} kT)",
+                    m(&b.delta_e),
+                    m(&b.delta_e_kt)
+                );
+                let _ = writeln!(s, "  wells (V above the lowest): {}", list(&b.wells));
+                let _ = writeln!(s, "  saddles: {}", list(&b.saddles));
+            }
+            None => {
+                let _ = writeln!(s, "barrier over the turn: n/a{}", why("barrier_turn"));
+            }
         }
     }
     if let Some(t) = &r.transitions {
