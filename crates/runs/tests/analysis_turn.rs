@@ -15,7 +15,7 @@ const KT: f64 = 3.0;
 
 /// V/kT: P wells, made unequal by the b cos(φ − 0.3) term.
 fn v_kt(phi: f64) -> f64 {
-    -1.0 * (P as f64 * phi).cos() + 1.0 * (phi - 0.3).cos()
+    (phi - 0.3).cos() - (P as f64 * phi).cos()
 }
 
 fn uniform(g: &mut SplitMix64) -> f64 {
@@ -55,9 +55,12 @@ fn synthetic_run(dir: &Path, start: usize, rows: usize) {
     std::fs::write(dir.join("timeseries.csv"), ts).unwrap();
 }
 
+/// Positions and values of extremes.
+type Points = Vec<(f64, f64)>;
+
 /// The exact extremes of V (kB·T0, above the lowest well): wells near 2πm/P, saddles
 /// near 2π(m + ½)/P, each from a fine grid over its period.
-fn exact() -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+fn exact() -> (Points, Points) {
     let period = TAU / P as f64;
     let extreme = |centre: f64, sign: f64| {
         (0..100_000)
