@@ -202,3 +202,48 @@ fn the_example_umbrella_plan_is_valid() {
     ]));
     assert!(text.starts_with("8 windows set up"), "{text}");
 }
+
+/// A plan over the whole turn on a 13_3 tube: the figure spans the turn, the wells and
+/// saddles are printed, in `umbrella.json` and in `umbrella_extremes.csv`.
+#[test]
+fn a_turn_plan_marks_its_wells() {
+    let d = tempfile::tempdir().unwrap();
+    let plan = d.path().join("turn.toml");
+    let text = "name = \"turn\"\nbase = \"microtubule-13-3\"\nwindows = 24\nrange = \"turn\"\n\
+                k = 30.0\nsteps = 10000\nbins = 7\nseed = 5\n[set]\n\"model.N\" = 6\n\
+                \"output.trajectory_every\" = 0\n\"output.timeseries_every\" = 10\n\
+                \"output.progress\" = false\n";
+    std::fs::write(&plan, text).unwrap();
+    let out = d.path().join("u");
+    let (p, o) = (plan.to_str().unwrap(), out.to_str().unwrap());
+    let printed = ok(&polytube(&["umbrella", p, "--out", o]));
+    assert!(printed.contains("wells over the turn"), "{printed}");
+    assert_eq!(
+        printed
+            .lines()
+            .find(|l| l.starts_with("saddles: "))
+            .unwrap()
+            .matches(" at ")
+            .count(),
+        13
+    );
+    for f in [
+        "umbrella.png",
+        "umbrella.svg",
+        "umbrella.csv",
+        "umbrella_extremes.csv",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let csv = std::fs::read_to_string(out.join("umbrella.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 13 * 7);
+    let extremes = std::fs::read_to_string(out.join("umbrella_extremes.csv")).unwrap();
+    assert_eq!(extremes.lines().next(), Some("kind,m,phi,phi_se,v,v_se"));
+    assert_eq!(
+        extremes.lines().filter(|l| l.starts_with("well,")).count(),
+        13
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("umbrella.json")).unwrap()).unwrap();
+    assert_eq!(j["wham"]["wells"].as_array().unwrap().len(), 13);
+}
