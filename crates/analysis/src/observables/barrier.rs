@@ -17,14 +17,16 @@
 //!   replacement (seeded, reproducible) and ΔE and the positions recomputed; SE = sd of the
 //!   replicates. Blocks longer than the correlation time keep the correlation inside them;
 //! - an empty bin makes V infinite: the estimate is then an error asking for fewer bins;
-//!   bootstrap replicates with an empty bin are dropped and counted.
-//!
+//!   bootstrap replicates with an empty bin are dropped and counted;
 //! - **over the whole turn** (`turn`, for an S-start lattice, whose P wells differ): φ mod
-//!   2π in P·`bins` bins of [0, 2π), V not folded; the extremes are also located one per
+//!   2π in P·`bins` bins of [0, 2π), V not folded, bin centres absolute φ; ΔE is the
+//!   turn's highest point above its lowest, and the extremes are also located one per
 //!   period ([`Well`]): well m is the lowest bin of the period-long interval centred on
-//!   θ_m + u0 (u0 ∈ [−π/P, π/P) the folded profile's minimum), saddle m the highest bin from well
-//!   m to well m + 1, each refined by the same parabola; the bootstrap keeps the
-//!   estimate's intervals, so that replicate's well m is the estimate's.
+//!   θ_m + u0 (u0 ∈ [−π/P, π/P) the phase of the folded profile's minimum), saddle m the
+//!   highest bin from well m to well m + 1, each refined by the same parabola, V above
+//!   the lowest well. The bootstrap keeps the estimate's intervals, so that each
+//!   replicate's well m is the estimate's, and drops replicates with an empty bin on the
+//!   turn.
 //!
 //! Transition states: frames with φ within ±0.05 rad (mod 2π/P) of the maximum.
 //! To add another barrier estimator (e.g. from a Fourier fit of V), compute it from the

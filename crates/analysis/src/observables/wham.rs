@@ -137,8 +137,7 @@ pub struct WhamEstimate {
     /// Samples per bin (all windows).
     pub counts: Vec<u64>,
     /// ΔE = max V − min V from the refined extremes (over the turn for `Turn`), and its
-    /// bootstrap SE, kB·T0 (keys
-    /// `delta_e`, `delta_e_se`, as the phases').
+    /// bootstrap SE, kB·T0 (keys `delta_e`, `delta_e_se`, as the phases').
     #[serde(flatten, with = "se_keys::delta_e")]
     pub delta_e: Measured,
     /// Phase of the minimum of V relative to the nearest protofilament direction θ_j,
@@ -163,8 +162,7 @@ pub struct WhamEstimate {
     /// Bootstrap replicates used (those without an empty bin on the period).
     pub bootstrap_used: usize,
     /// `Turn`: the P wells, well m near θ_m = 2πm/P plus the folded profile's minimum
-    /// phase (in [−π/P, π/P)); empty (and
-    /// not written) otherwise.
+    /// phase (in [−π/P, π/P)); empty (and not written) otherwise.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub wells: Vec<Well>,
     /// `Turn`: the P saddles, saddle m the maximum between wells m and m + 1; empty (and
