@@ -13,8 +13,9 @@
 //!   N* = πℓ/2 and the plateau 8C̃p/ℓ, each with its SE from the fit's curvature;
 //! - D_φ at N = 8 … 20 from unbiased replicas (`examples/nscan-diffusion.toml`), fitted
 //!   past the barrier-free crossing time t0 = (2π/P)²/(2 D_φ0) of each N (the rigid
-//!   rotor's D_φ0 from a first pass of the analysis): the mobility's exponent in N (the
-//!   paper's Fig. 8 at this point), the scaled D̃ with the measured ΔE(N) (its Fig. 10),
+//!   rotor's D_φ0 from a first pass of the analysis; `past_t0` says whether the run was
+//!   long enough for a fit window from t0 on, and is false where the window had to be cut
+//!   below t0): the mobility's exponent in N (the paper's Fig. 8 at this point), the scaled D̃ with the measured ΔE(N) (its Fig. 10),
 //!   D_φ/D_φ0 against I0(ΔE/2kT)⁻², and √⟨y²(s)⟩ of the transition states over all
 //!   frames' (the paper's transition states are kinks, about 2.7 times all frames);
 //! - a screen of other points at N = 8 and 16 (the target of the paper's regime:
@@ -502,6 +503,14 @@ struct Mobility {
     report: Report,
     fit: (f64, f64),
     t0: Option<f64>,
+}
+
+impl Mobility {
+    /// Whether D_φ was fitted from t0 on (a short run's window is cut below t0, towards
+    /// the wobble inside one well).
+    fn past_t0(&self) -> bool {
+        self.t0.is_some_and(|t0| self.fit.0 >= t0)
+    }
 }
 
 /// The sweep of the unbiased replicas, run (or resumed) to its end or as it stands, and
@@ -1036,6 +1045,7 @@ pub fn nscan(ctx: &Ctx) -> Result<Value> {
                 "steps_reached": r.inputs.replicas.iter().filter_map(|x| x.last_step).min(),
                 "fit_range": [x.fit.0, x.fit.1],
                 "t0": x.t0,
+                "past_t0": x.past_t0(),
                 "D_phi": r.diffusion.as_ref().and_then(|d| d.d_phi).map(m),
                 "mobility_over_rotor": ClampedPoint::of(r).mobility_over_rotor.map(m),
                 "delta_e_histogram": r.barrier.as_ref().and_then(|b| b.delta_e).map(m),
