@@ -232,6 +232,85 @@ fn quick_reproduction_of_every_figure() {
     for p in pts {
         assert!(p["D_scaled"].as_f64().is_some_and(|x| x > 0.0), "{p}");
     }
+    // The seam: 13_3 against 13_0 in every part, its files, the S = 3 model consistent
+    // (a stress-free reference, forces the gradient of the energy), and the finite
+    // numbers each part must have.
+    let dir = out.join("seam");
+    for f in [
+        "seam_ground_states.csv",
+        "seam_flip.csv",
+        "seam_fold.csv",
+        "seam_diffusion.csv",
+        "seam_handedness.csv",
+        "seam_flip.png",
+        "seam_fold.png",
+        "seam_diffusion.png",
+        "seam_handedness.png",
+    ] {
+        assert!(dir.join(f).is_file(), "seam: no {f}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let res = &summary["results"];
+    let finite = |v: &serde_json::Value| v.as_f64().is_some_and(f64::is_finite);
+    let points = res["ground_states"]["points"].as_array().expect("points");
+    assert_eq!(points.len(), 2, "{points:?}");
+    for p in points {
+        assert_eq!(p["N"], 2, "{p}");
+        assert!(finite(&p["seam_minus_symmetric"]), "{p}");
+        let s: Vec<u64> = p["cases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["S"].as_u64().unwrap())
+            .collect();
+        assert_eq!(s, [0, 3], "{p}");
+    }
+    let flips = res["flip"]["cases"].as_array().expect("flip cases");
+    assert_eq!(flips.len(), 4);
+    for c in flips {
+        let cols = c["columns"].as_array().unwrap();
+        assert_eq!(cols.len(), 3, "{c}");
+        for x in cols {
+            assert!(finite(&x["path_barrier"]) && finite(&x["cost"]), "{x}");
+        }
+    }
+    // S = 0 is symmetric: every column costs the same.
+    for c in flips.iter().filter(|c| c["S"] == 0) {
+        assert!(c["spread"].as_f64().unwrap().abs() < 1e-6, "{c}");
+    }
+    let cons = &res["fold"]["consistency"];
+    assert!(
+        cons["reference_energy"].as_f64().unwrap().abs() < 1e-12,
+        "{cons}"
+    );
+    assert!(
+        cons["reference_max_force"].as_f64().unwrap() < 1e-8,
+        "{cons}"
+    );
+    assert!(
+        cons["frame_force_relative_error"].as_f64().unwrap() < 1e-6,
+        "{cons}"
+    );
+    for c in res["fold"]["cases"].as_array().unwrap() {
+        assert_eq!(c["replicas"], 8, "{c}");
+        assert!(finite(&c["energy_at_t3"][0]), "{c}");
+    }
+    assert!(
+        finite(&res["diffusion"]["ratio_13_3_over_13_0"][0]),
+        "{res}"
+    );
+    let hands = res["handedness"]["cases"].as_array().unwrap();
+    assert_eq!(hands.len(), 6);
+    for c in hands {
+        let n = ["right", "left", "undetermined"]
+            .iter()
+            .map(|k| c[*k].as_u64().unwrap())
+            .sum::<u64>();
+        assert_eq!(n, 2, "{c}");
+        let p = c["binomial_p_50_50"].as_f64().unwrap();
+        assert!(p > 0.0 && p <= 1.0, "{c}");
+    }
     // Done figures are not recomputed.
     let o = polytube(&["reproduce", "all", "--quick", "--out", &out_s]);
     assert!(o.status.success());

@@ -305,7 +305,7 @@ fn finite(x: f64) -> Option<f64> {
 }
 
 /// a/b with the SE of independent a and b.
-fn quotient(a: Measured, b: Measured) -> Measured {
+pub(crate) fn quotient(a: Measured, b: Measured) -> Measured {
     let q = a.value / b.value;
     let (ea, eb) = (a.se.unwrap_or(0.0), b.se.unwrap_or(0.0));
     Measured::new(
@@ -519,11 +519,11 @@ fn diffusion_plan(f: Fidelity) -> String {
 
 /// One analysed point of the mobility: N, the report, the fit range used and the
 /// barrier-free crossing time t0.
-struct Mobility {
-    n: usize,
-    report: Report,
-    fit: (f64, f64),
-    t0: Option<f64>,
+pub(crate) struct Mobility {
+    pub(crate) n: usize,
+    pub(crate) report: Report,
+    pub(crate) fit: (f64, f64),
+    pub(crate) t0: Option<f64>,
 }
 
 /// The sweep of the unbiased replicas, run (or resumed) to its end or as it stands, and
@@ -560,7 +560,7 @@ fn diffusion_sets(ctx: &Ctx, run: Runs) -> Result<Vec<RunSet>> {
 /// Runs (or resumes) the unbiased replicas and analyses each N twice: once to get the
 /// rotor's D_φ0 (so t0), then with D_φ fitted over [t0, 3 t0], cut to at most half a
 /// block of the SE (a tenth of the run) so that every block holds two such lags.
-fn mobility(ctx: &Ctx, run: Runs) -> Result<Vec<Mobility>> {
+pub(crate) fn mobility(ctx: &Ctx, run: Runs) -> Result<Vec<Mobility>> {
     let mut out = Vec::new();
     for set in diffusion_sets(ctx, run)? {
         let n = set.config.model.n;

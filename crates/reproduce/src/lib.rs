@@ -17,6 +17,7 @@ mod figs_diffusion;
 mod figs_nscan;
 mod figs_precision;
 mod figs_regime;
+mod figs_seam;
 mod figs_static;
 mod figs_wobble;
 mod measured;
@@ -298,6 +299,12 @@ pub fn figures() -> Vec<FigureDef> {
             paper: "beyond",
             what: "the barrier against N where the barrier is (wobble-barrier, N = 8 … 40, umbrella windows) with the kink theory fitted (W, Cp, the crossover N*, the plateau), the mobility against N with ΔE(N) (Figs. 8 and 10 there), the transition states' deflection over all frames', and a screen of other points at N = 8 and 16 against the paper's regime",
             run: figs_nscan::nscan,
+        },
+        FigureDef {
+            id: "seam",
+            paper: "beyond",
+            what: "the seam of the 13_3 lattice against 13_0: ground states and the cost of one curved hinge by column, the first fold of the straight cylinder at T = 3, D_φ at wobble-barrier (N = 8), and the superhelix handedness of Fig. 3b–d's tubes",
+            run: figs_seam::seam,
         },
     ]
 }

@@ -1,0 +1,1246 @@
+//! `seam`: what the seam of the 13_3 lattice (`model.start` = 3) does to confoplexes,
+//! confostacks and the wobbling tube (beyond the paper, which has no seam).
+//!
+//! Protofilament j lies between vertex columns j and j+1; the last, P−1, closes onto
+//! column 0 three monomers higher, so that the seam runs along vertex column 0 between
+//! protofilaments P−1 and 0. A protofilament's distance from the seam is min(j, P−1−j):
+//! 0 for the two beside it, 6 for the one opposite.
+//!
+//! - `ground_states`: T = 0 searches ([`search`]) of 13_3 against 13_0 at the ring
+//!   preset's values (μs = 4·10⁴, μc = 0) and at `wobble-barrier`'s (μs = 7·10⁴,
+//!   μc = 1600), free tubes of N = 2 (the shortest that holds S = 3, S ≤ 2N) and a short
+//!   tube: the energies, the ring states and where the curved hinges sit relative to the
+//!   seam;
+//! - `flip`: the energy of ONE hinge of the middle hinge ring held at its curved minimum
+//!   s* in an otherwise straight tube (the rest minimised, clamped as `wobble`), in every
+//!   column, at `wobble`'s values and at `wobble-barrier`'s;
+//! - `fold`: the straight clamped N = 4 cylinder at `wobble`'s values and T = 3, replicas
+//!   in SIMD lanes: the time of the first fold (a hinge's sine beyond the barrier of its
+//!   double well) and the protofilament where it happens, for S = 0 and S = 3; and the
+//!   consistency of the S = 3 model at the configurations it reaches (the reference's
+//!   energy and forces, the forces against central differences of the energy);
+//! - `diffusion`: D_φ of 13_3 against 13_0 at `wobble-barrier`, N = 8, T = 3 (13_0: the
+//!   `nscan` figure's unbiased replicas as they stand, with its fit window; 13_3: replicas
+//!   of its own, fitted over the same window);
+//! - `handedness`: the cooperative tubes of Fig. 3b–d from independent random starts,
+//!   S = 0 and S = 3: each replica's superhelix handedness by the sign of its mean twist
+//!   (beyond 2 SE; undetermined otherwise), the fractions and an exact two-sided binomial
+//!   test of 50/50 among the determined ones.
+//!
+//! Everything is in the figure's CSV files and `summary.json`.
+
+use super::figs_conformation::conformation_of;
+use super::figs_nscan::{mobility, quotient};
+use super::{num, write_csv, Ctx, Fidelity, Runs};
+use anyhow::{Context, Result};
+use polytube_analysis::observables::stats::{circular_mean, Measured};
+use polytube_core::energy::Scratch;
+use polytube_core::ground_state::{curved_minimum, is_curved, search, SearchOptions};
+use polytube_core::laws::Hinge;
+use polytube_core::minimize::MinimizeOptions;
+use polytube_core::vec3::{cross, dot, norm2, sub, V3};
+use polytube_core::{Ensemble, ForceField, ModelParams};
+use polytube_io::config::RunConfig;
+use polytube_io::presets::preset;
+use polytube_io::run_files::{names, RunState};
+use polytube_runs::analysis::{analyze, discover, AnalysisOptions};
+use polytube_runs::launch::prepare_dir;
+use polytube_runs::schedule::{run_jobs, Job};
+use polytube_runs::sweep::{Plan, Sweep};
+use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
+use serde_json::{json, Value};
+use std::f64::consts::TAU;
+use std::path::PathBuf;
+
+/// Protofilaments (every tube of the study has the default P).
+const P: usize = 13;
+/// The start number of the seam lattice.
+const SEAM: usize = 3;
+/// The temperature of the runs.
+const T: f64 = 3.0;
+
+/// The settings of one fidelity.
+struct Settings {
+    /// N of the ground-state searches: the shortest 13_3 tube and a short one.
+    gs_n: Vec<usize>,
+    /// Random starts of a search beside the systematic ones.
+    random: usize,
+    /// Force tolerance of every minimisation.
+    ftol: f64,
+    /// N of the flip costs, and the columns where a hinge is flipped.
+    flip_n: usize,
+    flip_columns: Vec<usize>,
+    /// Steps M of the path of the flipped hinge from 0 to s*.
+    flip_path: usize,
+    /// Replicas of the fold times, and how long each runs at most (τ).
+    fold_replicas: usize,
+    fold_t_max: f64,
+    /// N, replicas and steps of the 13_3 mobility.
+    diff: (usize, usize, u64),
+    /// N (None: the presets'), replicas and steps of the handedness runs.
+    hand: (Option<usize>, usize, u64),
+}
+
+fn settings(f: Fidelity) -> Settings {
+    match f {
+        Fidelity::Quick => Settings {
+            gs_n: vec![2],
+            random: 0,
+            ftol: 1e-3,
+            flip_n: 3,
+            flip_columns: vec![0, 6, 12],
+            flip_path: 3,
+            fold_replicas: 8,
+            fold_t_max: 0.5,
+            diff: (4, 2, 4000),
+            hand: (Some(6), 2, 2000),
+        },
+        Fidelity::Standard => Settings {
+            gs_n: vec![2, 4],
+            random: 8,
+            ftol: 1e-6,
+            flip_n: 4,
+            flip_columns: (0..P).collect(),
+            flip_path: 8,
+            fold_replicas: 64,
+            fold_t_max: 20.0,
+            diff: (8, 8, 2_000_000),
+            hand: (None, 16, 80_000),
+        },
+        Fidelity::Full => Settings {
+            gs_n: vec![2, 4, 6],
+            random: 16,
+            ftol: 1e-6,
+            flip_n: 6,
+            flip_columns: (0..P).collect(),
+            flip_path: 16,
+            fold_replicas: 256,
+            fold_t_max: 40.0,
+            diff: (8, 8, 6_000_000),
+            hand: (None, 64, 400_000),
+        },
+    }
+}
+
+/// A protofilament's distance from the seam (between protofilaments P−1 and 0).
+fn seam_distance(j: usize) -> usize {
+    j.min(P - 1 - j)
+}
+
+/// The model of a preset with N and S set.
+fn model_of(name: &str, n: usize, start: usize) -> Result<ModelParams> {
+    let mut m = preset(name)?.model;
+    m.n = n;
+    m.start = start;
+    Ok(m)
+}
+
+/// `[value, SE]` for JSON (nulls where not finite).
+fn pair(m: Option<Measured>) -> Value {
+    let fin = |x: f64| x.is_finite().then_some(x);
+    match m {
+        Some(m) => json!([fin(m.value), m.se.and_then(fin)]),
+        None => json!([null, null]),
+    }
+}
+
+// ---------------------------------------------------------------- 1. ground states
+
+/// The curved columns of every ring of a hinge pattern (`C` curved), with each ring's
+/// circular mean column (None for a cylinder or a full ring).
+fn curved_columns(pattern: &[String]) -> Vec<(Vec<usize>, Option<f64>)> {
+    pattern
+        .iter()
+        .map(|ring| {
+            let cols: Vec<usize> = ring
+                .chars()
+                .enumerate()
+                .filter(|(_, c)| *c == 'C')
+                .map(|(j, _)| j)
+                .collect();
+            let centre = (!cols.is_empty() && cols.len() < P)
+                .then(|| {
+                    // The centre of protofilament j is at column j + ½.
+                    circular_mean(cols.iter().map(|&j| TAU * (j as f64 + 0.5) / P as f64))
+                })
+                .flatten()
+                .map(|a| (a.rem_euclid(TAU) * P as f64 / TAU - 0.5).rem_euclid(P as f64));
+            (cols, centre)
+        })
+        .collect()
+}
+
+/// A ring centre's distance from the seam, in protofilaments: from the seam line at
+/// column 0 (between protofilaments P−1 and 0, i.e. at position −½).
+fn centre_distance(c: f64) -> f64 {
+    let x = (c + 0.5).rem_euclid(P as f64);
+    x.min(P as f64 - x)
+}
+
+fn ground_states(ctx: &Ctx, s: &Settings) -> Result<Value> {
+    let sets = [
+        ("ring values (mu_s = 4e4, mu_c = 0)", "ring"),
+        (
+            "wobble-barrier values (mu_s = 7e4, mu_c = 1600)",
+            "wobble-barrier",
+        ),
+    ];
+    let mut rows = Vec::new();
+    let mut out = Vec::new();
+    for (label, base) in sets {
+        for &n in &s.gs_n {
+            let mut pair_e = [f64::NAN; 2];
+            let mut cases = Vec::new();
+            for (k, start) in [0, SEAM].into_iter().enumerate() {
+                let model = model_of(base, n, start)?;
+                let gs = search(
+                    &model,
+                    &SearchOptions {
+                        random_starts: s.random,
+                        minimize: MinimizeOptions {
+                            ftol: s.ftol,
+                            ..MinimizeOptions::default()
+                        },
+                        ..SearchOptions::default()
+                    },
+                )?;
+                let b = gs.best();
+                let per_dimer = b.energy.total / (n * P) as f64;
+                pair_e[k] = b.energy.total;
+                let cols = curved_columns(&b.pattern);
+                let mut dist_hist = [0usize; 7];
+                for (c, _) in &cols {
+                    for &j in c {
+                        dist_hist[seam_distance(j)] += 1;
+                    }
+                }
+                let curved: usize = cols.iter().map(|(c, _)| c.len()).sum();
+                let states: Vec<String> = b
+                    .rings
+                    .iter()
+                    .map(|r| format!("{r:?}").to_lowercase())
+                    .collect();
+                let centres: Vec<Option<f64>> = cols.iter().map(|(_, c)| *c).collect();
+                rows.push(vec![
+                    base.to_string(),
+                    n.to_string(),
+                    start.to_string(),
+                    num(b.energy.total),
+                    num(per_dimer),
+                    curved.to_string(),
+                    states.join(" "),
+                    b.pattern.join("|"),
+                    centres
+                        .iter()
+                        .map(|c| c.map_or("-".into(), |c| format!("{c:.2}")))
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                    b.start.clone(),
+                    b.minimize.converged.to_string(),
+                ]);
+                cases.push(json!({
+                    "S": start,
+                    "energy": b.energy.total,
+                    "energy_per_dimer": per_dimer,
+                    "converged": b.minimize.converged,
+                    "found_from": b.start,
+                    "ring_states": states,
+                    "pattern": b.pattern,
+                    "curved_hinges": curved,
+                    "curved_by_seam_distance": dist_hist,
+                    "ring_centres_column": centres,
+                    "ring_centres_seam_distance": centres.iter().map(|c| c.map(centre_distance)).collect::<Vec<_>>(),
+                }));
+            }
+            out.push(json!({
+                "values": label,
+                "preset": base,
+                "N": n,
+                "cases": cases,
+                "seam_minus_symmetric": pair_e[1] - pair_e[0],
+                "seam_minus_symmetric_per_dimer": (pair_e[1] - pair_e[0]) / (n * P) as f64,
+            }));
+        }
+    }
+    write_csv(
+        &ctx.dir.join("seam_ground_states.csv"),
+        &[
+            "preset",
+            "N",
+            "S",
+            "energy",
+            "energy_per_dimer",
+            "curved_hinges",
+            "ring_states",
+            "pattern",
+            "ring_centre_columns",
+            "found_from",
+            "converged",
+        ],
+        &rows,
+    )?;
+    Ok(json!({
+        "note": "free tubes (no clamping), lowest of the search's starts; N = 2 is the shortest 13_3 tube (S ≤ 2N); the seam lies between protofilaments 12 and 0 (distance min(j, 12 − j))",
+        "points": out,
+    }))
+}
+
+// ---------------------------------------------------------------- 2a. flip costs
+
+/// The mean sine of hinge `h` over the meshes and its gradient (vertex, ∂s/∂x) on the
+/// vertices it depends on, from the dihedral geometry of docs/model.md: ∂θ/∂wa =
+/// −|e| Na/|Na|², ∂θ/∂wb = −|e| Nb/|Nb|², the edge ends sharing the rest by the wings'
+/// projections, ∂s = cos θ ∂θ.
+fn hinge_sine(ff: &ForceField, x: &[V3], h: usize) -> (f64, Vec<(usize, V3)>) {
+    let meshes = &ff.lattice().meshes;
+    let w = 1.0 / meshes.len() as f64;
+    let mut s_mean = 0.0;
+    let mut grad = Vec::new();
+    for mesh in meshes {
+        let e = mesh.b2[h];
+        let normal = |t: u32| {
+            let tri = mesh.triangles[t as usize];
+            let a = x[tri[0] as usize];
+            cross(sub(x[tri[1] as usize], a), sub(x[tri[2] as usize], a))
+        };
+        let (na, nb) = (normal(e.ta), normal(e.tb));
+        let (u, v) = (x[e.u as usize], x[e.v as usize]);
+        let ed = sub(v, u);
+        let l2 = norm2(ed);
+        let l = l2.sqrt();
+        let (ia2, ib2) = (1.0 / norm2(na), 1.0 / norm2(nb));
+        let inv_ab = (ia2 * ib2).sqrt();
+        let s = dot(cross(na, nb), ed) / l * inv_ab;
+        let c = dot(na, nb) * inv_ab;
+        let ga = na.map(|q| -l * ia2 * q);
+        let gb = nb.map(|q| -l * ib2 * q);
+        let ta = dot(sub(x[e.wa as usize], u), ed) / l2;
+        let tb = dot(sub(x[e.wb as usize], u), ed) / l2;
+        let k = c * w;
+        let comb = |p: f64, q: f64| -> V3 { std::array::from_fn(|i| k * (p * ga[i] + q * gb[i])) };
+        grad.push((e.wa as usize, comb(1.0, 0.0)));
+        grad.push((e.wb as usize, comb(0.0, 1.0)));
+        grad.push((e.u as usize, comb(ta - 1.0, tb - 1.0)));
+        grad.push((e.v as usize, comb(-ta, -tb)));
+        s_mean += w * s;
+    }
+    (s_mean, grad)
+}
+
+/// What a restrained minimisation reached.
+struct Held {
+    /// The lattice's energy (the restraint's not counted).
+    energy: f64,
+    /// The held hinge's sine at the end.
+    s: f64,
+    /// Hinges curved at the end (the held one included).
+    curved: usize,
+    converged: bool,
+}
+
+/// Minimises the lattice's energy with hinge `h` held near `target` by ½ k (s − target)²
+/// (FIRE, the first `fixed` vertices still), from `x`.
+fn minimise_held(
+    ff: &ForceField,
+    x: &mut [V3],
+    fixed: usize,
+    h: usize,
+    target: f64,
+    ftol: f64,
+) -> Held {
+    const K: f64 = 2e5;
+    let nv = x.len();
+    let mut f = vec![[0.0; 3]; nv];
+    let mut v = vec![[0.0; 3]; nv];
+    let mut scratch = Scratch::default();
+    let mut force = |x: &[V3], f: &mut [V3]| -> f64 {
+        let e = ff.compute(x, f, &mut scratch).total;
+        let (s, g) = hinge_sine(ff, x, h);
+        let k = K * (s - target);
+        for (i, d) in g {
+            for c in 0..3 {
+                f[i][c] -= k * d[c];
+            }
+        }
+        e
+    };
+    let fmax = |f: &[V3]| {
+        f[fixed..]
+            .iter()
+            .flat_map(|q| q.iter())
+            .fold(0.0f64, |m, c| m.max(c.abs()))
+    };
+    let (mut dt, dt_max, mut alpha, mut since) = (1e-3, 5e-3, 0.1, 0usize);
+    let mut energy = force(x, &mut f);
+    let mut steps = 0usize;
+    while steps < 400_000 && fmax(&f) >= ftol && energy.is_finite() {
+        for i in fixed..nv {
+            for c in 0..3 {
+                v[i][c] += dt * f[i][c];
+                x[i][c] += dt * v[i][c];
+            }
+        }
+        energy = force(x, &mut f);
+        let (mut pw, mut vv, mut ff2) = (0.0, 0.0, 0.0);
+        for i in fixed..nv {
+            pw += dot(f[i], v[i]);
+            vv += norm2(v[i]);
+            ff2 += norm2(f[i]);
+        }
+        if pw > 0.0 {
+            let k = if ff2 > 0.0 {
+                alpha * (vv / ff2).sqrt()
+            } else {
+                0.0
+            };
+            for i in fixed..nv {
+                for c in 0..3 {
+                    v[i][c] = (1.0 - alpha) * v[i][c] + k * f[i][c];
+                }
+            }
+            since += 1;
+            if since > 5 {
+                dt = (dt * 1.1f64).min(dt_max);
+                alpha *= 0.99;
+            }
+        } else {
+            for i in fixed..nv {
+                for c in 0..3 {
+                    x[i][c] -= 0.5 * dt * v[i][c];
+                }
+                v[i] = [0.0; 3];
+            }
+            energy = force(x, &mut f);
+            dt *= 0.5;
+            alpha = 0.1;
+            since = 0;
+        }
+        steps += 1;
+    }
+    let p = ff.params();
+    let sc = curved_minimum(p.a, p.b, p.c);
+    let s2 = ff.hinge_sines(x);
+    Held {
+        energy: ff.energy(x).total,
+        s: s2[h],
+        curved: s2.iter().filter(|&&q| is_curved(q, sc)).count(),
+        converged: fmax(&f) < ftol && energy.is_finite(),
+    }
+}
+
+/// The cost of one curved hinge in the middle hinge ring, column by column.
+fn flip(ctx: &Ctx, s: &Settings) -> Result<Value> {
+    let n = s.flip_n;
+    let ring = n / 2;
+    let mut out = Vec::new();
+    let mut rows = Vec::new();
+    let mut fig = Figure::new(
+        &format!("One hinge curved in the straight tube (N = {n}, hinge ring {ring}, clamped)"),
+        "protofilament j (the seam between 12 and 0)",
+        "highest energy on the path of one hinge to s* (kB T0)",
+    );
+    fig.legend = LegendPosition::Outside;
+    let mut series = 0;
+    for base in ["wobble", "wobble-barrier"] {
+        let clamp = preset(base)?.dynamics.clamp_rings;
+        for start in [0, SEAM] {
+            let model = model_of(base, n, start)?;
+            let ff = ForceField::new(&model)?;
+            let sc = curved_minimum(model.a, model.b, model.c)
+                .context("the hinge has no curved state")?;
+            let fixed = ff.lattice().clamped(clamp);
+            let e0 = ff.energy(&ff.lattice().reference).total;
+            let mut costs = Vec::new();
+            for &j in &s.flip_columns {
+                let h = ring * P + j;
+                // Quasi-statically from the cylinder to s*: the hinge held at s* k/M,
+                // each minimisation from the last.
+                let mut x = ff.lattice().reference.clone();
+                let mut path = Vec::new();
+                let mut held = None;
+                for k in 1..=s.flip_path {
+                    let target = sc * k as f64 / s.flip_path as f64;
+                    let tol = if k == s.flip_path {
+                        s.ftol.max(1e-5)
+                    } else {
+                        1e-3
+                    };
+                    let r = minimise_held(&ff, &mut x, fixed, h, target, tol);
+                    path.push((target, r.energy - e0, r.curved));
+                    held = Some(r);
+                }
+                let held = held.context("a path of no steps")?;
+                let (s_top, barrier, _) = path
+                    .iter()
+                    .copied()
+                    .max_by(|a, b| a.1.total_cmp(&b.1))
+                    .context("a path of no steps")?;
+                // Released: does the curved hinge stay curved on its own?
+                let mut free = x.clone();
+                let rep = polytube_core::minimize::minimize(
+                    &ff,
+                    &mut free,
+                    fixed,
+                    &MinimizeOptions {
+                        ftol: s.ftol.max(1e-5),
+                        ..MinimizeOptions::default()
+                    },
+                );
+                let s2 = ff.hinge_sines(&free);
+                let released_curved = s2.iter().filter(|&&q| is_curved(q, Some(sc))).count();
+                let cost = held.energy - e0;
+                rows.push(vec![
+                    base.to_string(),
+                    start.to_string(),
+                    j.to_string(),
+                    seam_distance(j).to_string(),
+                    num(barrier),
+                    num(s_top),
+                    num(cost),
+                    num(held.s),
+                    held.curved.to_string(),
+                    held.converged.to_string(),
+                    num(rep.energy.total - e0),
+                    released_curved.to_string(),
+                ]);
+                costs.push(json!({
+                    "j": j,
+                    "seam_distance": seam_distance(j),
+                    "path_barrier": barrier,
+                    "path_barrier_at_s": s_top,
+                    "path": path.iter().map(|p| json!({"s": p.0, "energy": p.1, "curved": p.2})).collect::<Vec<_>>(),
+                    "cost": cost,
+                    "held_s": held.s,
+                    "curved_while_held": held.curved,
+                    "converged": held.converged,
+                    "released_energy": rep.energy.total - e0,
+                    "released_curved": released_curved,
+                }));
+            }
+            let (xs, ys): (Vec<f64>, Vec<f64>) = costs
+                .iter()
+                .map(|c| {
+                    (
+                        c["j"].as_f64().unwrap_or(f64::NAN),
+                        c["path_barrier"].as_f64().unwrap_or(f64::NAN),
+                    )
+                })
+                .unzip();
+            let spread = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                - ys.iter().copied().fold(f64::INFINITY, f64::min);
+            let cheapest = costs
+                .iter()
+                .min_by(|a, b| {
+                    a["path_barrier"]
+                        .as_f64()
+                        .unwrap_or(f64::INFINITY)
+                        .total_cmp(&b["path_barrier"].as_f64().unwrap_or(f64::INFINITY))
+                })
+                .map(|c| c["j"].clone());
+            fig = fig.with(
+                Series::line(&format!("{base}, S = {start}"), xs, ys)
+                    .with_color(PALETTE[series % PALETTE.len()]),
+            );
+            series += 1;
+            out.push(json!({
+                "preset": base,
+                "S": start,
+                "N": n,
+                "hinge_ring": ring,
+                "clamp_rings": clamp,
+                "s_star": sc,
+                "columns": costs,
+                "spread": spread,
+                "lowest_barrier_column": cheapest,
+            }));
+        }
+    }
+    ctx.save(&fig, "seam_flip")?;
+    write_csv(
+        &ctx.dir.join("seam_flip.csv"),
+        &[
+            "preset",
+            "S",
+            "j",
+            "seam_distance",
+            "path_barrier",
+            "path_barrier_at_s",
+            "cost",
+            "held_s",
+            "curved_while_held",
+            "converged",
+            "released_energy",
+            "released_curved",
+        ],
+        &rows,
+    )?;
+    Ok(json!({
+        "note": "one hinge of the middle hinge ring held at s = s* k/M, k = 1 … M (restraint 2e5 (s − target)²/2, not counted), the rest minimised with the preset's clamped rings, each step from the last: path_barrier = the highest lattice energy on that path over the cylinder's (an upper bound of the nucleation barrier at that column), cost = the energy at s*; curved_while_held counts the hinges curved then (neighbours that followed); released: minimised again without the restraint",
+        "cases": out,
+    }))
+}
+
+// ---------------------------------------------------------------- 2b. fold times
+
+/// The first fold of every replica: (time, protofilament, hinge ring) or None when none
+/// folded by `t_max`, with each replica's energy and kinetic temperature at t = 3 (or at
+/// the end if earlier).
+#[allow(clippy::type_complexity)]
+fn fold_times(
+    model: &ModelParams,
+    cfg: &RunConfig,
+    replicas: usize,
+    t_max: f64,
+) -> Result<(Vec<Option<(f64, usize, usize)>>, Vec<(f64, f64)>, Vec<V3>)> {
+    let hinge = Hinge::<f64>::new(model.a, model.b, model.c)
+        .stationary()
+        .context("the hinge has no barrier")?;
+    let mut dynamics = cfg.dynamics.clone();
+    dynamics.t = T;
+    dynamics.steps = (t_max / dynamics.dt).ceil() as u64;
+    let ids: Vec<u64> = (0..replicas as u64).collect();
+    let mut ens = Ensemble::new(model, &dynamics, &ids, None)?;
+    let every = 10u64;
+    let at3 = (3.0 / dynamics.dt).round() as u64;
+    let mut first: Vec<Option<(f64, usize, usize)>> = vec![None; replicas];
+    let mut probe = vec![(f64::NAN, f64::NAN); replicas];
+    let mut last = Vec::new();
+    let mut step = 0;
+    while step < dynamics.steps {
+        ens.run(every)?;
+        step += every;
+        for (r, f) in first.iter_mut().enumerate() {
+            let frame = ens.frame(r);
+            if step <= at3 {
+                probe[r] = (frame.energy().total, frame.kinetic_temperature());
+            }
+            if f.is_some() {
+                continue;
+            }
+            let s2 = frame.hinge_sines();
+            if let Some((h, _)) = s2
+                .iter()
+                .enumerate()
+                .filter(|(_, &s)| s < hinge.barrier)
+                .min_by(|a, b| a.1.total_cmp(b.1))
+            {
+                *f = Some((frame.time(), h % P, h / P));
+                if last.is_empty() && model.start > 0 {
+                    last = frame.positions().to_vec();
+                }
+            }
+        }
+        if first.iter().all(Option::is_some) && step >= at3 {
+            break;
+        }
+    }
+    if last.is_empty() {
+        last = ens.frame(0).positions().to_vec();
+    }
+    Ok((first, probe, last))
+}
+
+/// max |F − (−∇E by central differences)| over max |F| at `x`, over every free vertex.
+fn force_check(ff: &ForceField, x: &[V3], fixed: usize) -> (f64, f64) {
+    let (_, f) = ff.energy_forces(x);
+    let h = 1e-6;
+    let mut y = x.to_vec();
+    let (mut err, mut big) = (0.0f64, 0.0f64);
+    for i in fixed..x.len() {
+        for c in 0..3 {
+            y[i][c] = x[i][c] + h;
+            let ep = ff.energy(&y).total;
+            y[i][c] = x[i][c] - h;
+            let em = ff.energy(&y).total;
+            y[i][c] = x[i][c];
+            let num = -(ep - em) / (2.0 * h);
+            err = err.max((num - f[i][c]).abs());
+            big = big.max(f[i][c].abs());
+        }
+    }
+    (err, big)
+}
+
+fn fold(ctx: &Ctx, s: &Settings) -> Result<Value> {
+    let cfg = preset("wobble")?;
+    let n = 4;
+    let mut out = Vec::new();
+    let mut rows = Vec::new();
+    let mut hist_fig = Figure::new(
+        &format!("First fold of the straight cylinder (wobble, N = {n}, T = 3)"),
+        "protofilament j of the first fold (the seam between 12 and 0)",
+        "replicas",
+    );
+    let mut consistency = Value::Null;
+    for (k, start) in [0, SEAM].into_iter().enumerate() {
+        let mut model = cfg.model.clone();
+        model.n = n;
+        model.start = start;
+        let (first, probe, frame) = fold_times(&model, &cfg, s.fold_replicas, s.fold_t_max)?;
+        let times: Vec<f64> = first.iter().filter_map(|f| f.map(|f| f.0)).collect();
+        let folded = times.len();
+        let mut by_col = [0usize; P];
+        for (r, f) in first.iter().enumerate() {
+            if let Some((t, j, ring)) = f {
+                by_col[*j] += 1;
+                rows.push(vec![
+                    start.to_string(),
+                    r.to_string(),
+                    num(*t),
+                    j.to_string(),
+                    seam_distance(*j).to_string(),
+                    ring.to_string(),
+                    num(probe[r].0),
+                    num(probe[r].1),
+                ]);
+            } else {
+                rows.push(vec![
+                    start.to_string(),
+                    r.to_string(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    num(probe[r].0),
+                    num(probe[r].1),
+                ]);
+            }
+        }
+        let mean = |xs: &[f64]| -> Option<Measured> {
+            (xs.len() >= 2).then(|| {
+                let m = xs.iter().sum::<f64>() / xs.len() as f64;
+                let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64;
+                Measured::new(m, (v / xs.len() as f64).sqrt())
+            })
+        };
+        let mut sorted = times.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = (!sorted.is_empty()).then(|| sorted[sorted.len() / 2]);
+        // With every replica folded the mean is that of all; otherwise the rate of the
+        // censored exponential, folds over the total time watched.
+        let watched: f64 = first.iter().map(|f| f.map_or(s.fold_t_max, |f| f.0)).sum();
+        let rate = (folded > 0).then(|| {
+            let r = folded as f64 / watched;
+            Measured::new(r, r / (folded as f64).sqrt())
+        });
+        let at_seam = by_col[0] + by_col[P - 1];
+        let frac_seam = if folded > 0 {
+            let p = at_seam as f64 / folded as f64;
+            Some(Measured::new(p, (p * (1.0 - p) / folded as f64).sqrt()))
+        } else {
+            None
+        };
+        let e3: Vec<f64> = probe.iter().map(|p| p.0).collect();
+        let t3: Vec<f64> = probe.iter().map(|p| p.1).collect();
+        hist_fig = hist_fig.with(
+            Series::line(
+                &format!("S = {start}: {folded}/{} folded", s.fold_replicas),
+                (0..P).map(|j| j as f64).collect(),
+                by_col.iter().map(|&c| c as f64).collect(),
+            )
+            .with_color(PALETTE[k]),
+        );
+        // Is the straight cylinder a minimum? Minimised from it nudged by 10⁻³ d.
+        let ff = ForceField::new(&model)?;
+        let fixed = ff.lattice().clamped(cfg.dynamics.clamp_rings);
+        let mut nudged = ff.lattice().reference.clone();
+        for (i, v) in nudged.iter_mut().enumerate().skip(fixed) {
+            for (c, q) in v.iter_mut().enumerate() {
+                *q += 1e-3 * ((1 + 3 * i + c) as f64 * 0.618_034).sin();
+            }
+        }
+        let rep = polytube_core::minimize::minimize(
+            &ff,
+            &mut nudged,
+            fixed,
+            &MinimizeOptions {
+                ftol: s.ftol.max(1e-5),
+                ..MinimizeOptions::default()
+            },
+        );
+        let sc = curved_minimum(model.a, model.b, model.c);
+        let nudged_curved = ff
+            .hinge_sines(&nudged)
+            .iter()
+            .filter(|&&q| is_curved(q, sc))
+            .count();
+        if start > 0 {
+            let (e_ref, f_ref) = ff.energy_forces(&ff.lattice().reference);
+            let f_ref_max = f_ref
+                .iter()
+                .flat_map(|q| q.iter())
+                .fold(0.0f64, |m, c| m.max(c.abs()));
+            let (err, big) = force_check(&ff, &frame, fixed);
+            consistency = json!({
+                "S": start,
+                "reference_energy": e_ref.total,
+                "reference_max_force": f_ref_max,
+                "frame_energy": ff.energy(&frame).total,
+                "frame_force_error_max": err,
+                "frame_force_max": big,
+                "frame_force_relative_error": err / big,
+                "note": "the S = 3 reference and the frame of the first fold seen (else replica 0's last): energy and forces, the forces against central differences (h = 1e-6)",
+            });
+        }
+        out.push(json!({
+            "S": start,
+            "replicas": s.fold_replicas,
+            "t_max": s.fold_t_max,
+            "folded": folded,
+            "mean_first_fold_time": pair(if folded == s.fold_replicas { mean(&times) } else { None }),
+            "median_first_fold_time": median,
+            "fold_rate": pair(rate),
+            "first_fold_by_column": by_col,
+            "at_the_seam_fraction": pair(frac_seam),
+            "at_the_seam_expected_if_uniform": 2.0 / P as f64,
+            "nudged_cylinder_minimised": {"energy": rep.energy.total, "curved_hinges": nudged_curved, "converged": rep.converged},
+            "energy_at_t3": pair(mean(&e3)),
+            "kinetic_T_at_t3": pair(mean(&t3)),
+        }));
+    }
+    ctx.save(&hist_fig, "seam_fold")?;
+    write_csv(
+        &ctx.dir.join("seam_fold.csv"),
+        &[
+            "S",
+            "replica",
+            "first_fold_time",
+            "j",
+            "seam_distance",
+            "hinge_ring",
+            "energy_at_t3",
+            "kinetic_T_at_t3",
+        ],
+        &rows,
+    )?;
+    Ok(json!({
+        "note": "wobble's values, N = 4, T = 3, two rings clamped, from the straight cylinder at rest; a fold is a hinge's sine beyond the barrier s_b of its double well; checked every 10 steps",
+        "cases": out,
+        "consistency": consistency,
+    }))
+}
+
+// ---------------------------------------------------------------- 4. D_φ
+
+fn diffusion(ctx: &Ctx, s: &Settings) -> Result<Value> {
+    let (n, replicas, steps) = s.diff;
+    let quick = ctx.fidelity == Fidelity::Quick;
+    // 13_0: the nscan figure's replicas at this N, as they stand, with its fit window.
+    let nscan: Vec<_> = if quick {
+        Vec::new()
+    } else {
+        mobility(ctx, Runs::AsTheyStand)?
+            .into_iter()
+            .filter(|m| m.n == n)
+            .collect()
+    };
+    let starts: Vec<usize> = if nscan.is_empty() {
+        vec![0, SEAM]
+    } else {
+        vec![SEAM]
+    };
+    // One plan per S: a sweep's grid cannot hold `model.start` = 0, which a resolved
+    // configuration leaves out.
+    std::fs::create_dir_all(&ctx.runs)
+        .with_context(|| format!("cannot create `{}`", ctx.runs.display()))?;
+    let mut reports = Vec::new();
+    for &start in &starts {
+        let name = format!("seam-diffusion-S{start}");
+        let start_line = if start > 0 {
+            format!("\"model.start\" = {start}\n")
+        } else {
+            String::new()
+        };
+        let text = format!(
+            "version = 1\nname = \"{name}\"\nbase = \"wobble-barrier\"\nreplicas = {replicas}\nseed = 13\n\n[set]\n\
+             \"model.N\" = {n}\n{start_line}\"dynamics.steps\" = {steps}\n\"output.timeseries_every\" = {}\n\
+             \"output.trajectory_every\" = {}\n\"output.checkpoint_seconds\" = 300\n\"output.progress\" = false\n",
+            if quick { 10 } else { 100 },
+            if quick { 100 } else { 5000 },
+        );
+        let plan_path = ctx.runs.join(format!("{name}.toml"));
+        polytube_io::fsio::write_atomic(&plan_path, ctx.plan_text(&text).as_bytes())?;
+        let sweep = Sweep::new(Plan::from_file(&plan_path)?, Some(&ctx.runs.join(&name)))?;
+        ctx.run_sweep(&sweep, &plan_path)?;
+        reports.push((start, discover(&[sweep.point_dir(0)])?));
+    }
+    let fit = nscan.first().map(|m| m.fit);
+    let opts = AnalysisOptions {
+        fit_range: fit.filter(|f| f.0.is_finite() && f.1 > f.0),
+        ..AnalysisOptions::default()
+    };
+    let mut d = [None, None];
+    let mut rows = Vec::new();
+    let mut cases = Vec::new();
+    if let Some(m) = nscan.first() {
+        d[0] = m.report.diffusion.as_ref().and_then(|x| x.d_phi);
+        cases.push(json!({
+            "S": 0,
+            "source": "nscan's unbiased replicas (nscan-diffusion), as they stand",
+            "replicas": m.report.inputs.replicas.len(),
+            "steps_reached": m.report.inputs.replicas.iter().filter_map(|x| x.last_step).min(),
+            "D_phi": pair(d[0]),
+            "warnings": m.report.warnings,
+        }));
+    }
+    for (start, set) in &reports {
+        let r = analyze(set, &opts)
+            .with_context(|| format!("analysing S = {start}"))?
+            .report;
+        let dp = r.diffusion.as_ref().and_then(|x| x.d_phi);
+        d[usize::from(*start > 0)] = dp;
+        cases.push(json!({
+            "S": start,
+            "source": "replicas of this figure",
+            "replicas": r.inputs.replicas.len(),
+            "steps_reached": r.inputs.replicas.iter().filter_map(|x| x.last_step).min(),
+            "D_phi": pair(dp),
+            "fit_range": r.diffusion.as_ref().map(|x| [x.fit_t_min, x.fit_t_max]),
+            "warnings": r.warnings,
+        }));
+    }
+    let ratio = d[1].zip(d[0]).map(|(a, b)| quotient(a, b));
+    for (k, start) in [0, SEAM].into_iter().enumerate() {
+        let (v, e) = d[k].map_or((f64::NAN, f64::NAN), |m| (m.value, m.se_or_nan()));
+        rows.push(vec![start.to_string(), num(v), num(e)]);
+    }
+    write_csv(
+        &ctx.dir.join("seam_diffusion.csv"),
+        &["S", "D_phi", "se"],
+        &rows,
+    )?;
+    let mut fig = Figure::new(
+        &format!("D_φ at wobble-barrier, N = {n}, T = 3: 13_0 and 13_3"),
+        "S",
+        "D_φ (rad²/τ)",
+    );
+    let pts: Vec<(f64, f64, f64)> = [0, SEAM]
+        .iter()
+        .zip(&d)
+        .filter_map(|(s, m)| m.map(|m| (*s as f64, m.value, m.se_or_nan())))
+        .collect();
+    fig = fig.with(
+        Series::points(
+            &format!(
+                "D_φ{}",
+                ratio.map_or(String::new(), |r| format!(
+                    ": 13_3/13_0 = {:.3} ± {:.3}",
+                    r.value,
+                    r.se_or_nan()
+                ))
+            ),
+            pts.iter().map(|p| p.0).collect(),
+            pts.iter().map(|p| p.1).collect(),
+        )
+        .with_errors(pts.iter().map(|p| p.2).collect()),
+    );
+    ctx.save(&fig, "seam_diffusion")?;
+    Ok(json!({
+        "preset": "wobble-barrier",
+        "N": n,
+        "T": T,
+        "steps_per_replica_13_3": steps,
+        "fit_range": fit,
+        "cases": cases,
+        "ratio_13_3_over_13_0": pair(ratio),
+    }))
+}
+
+// ---------------------------------------------------------------- 5. handedness
+
+/// Runs every (directory, configuration) to its end, resuming what was started and
+/// skipping what is done, fresh runs of one model and step count in shared SIMD lanes
+/// (their configurations may differ in the seed: independent starts).
+fn run_all(ctx: &Ctx, runs: &[(PathBuf, RunConfig)]) -> Result<()> {
+    let mut jobs = Vec::new();
+    for (dir, cfg) in runs {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create `{}`", dir.display()))?;
+        let cfg_path = dir.join(names::CONFIG);
+        let same = RunConfig::from_file(&cfg_path)
+            .ok()
+            .is_some_and(|old| old == *cfg);
+        let cp = dir.join(names::CHECKPOINT);
+        let resume = same && cp.exists();
+        if resume {
+            let state = RunState::read(&cp)?;
+            if state.sim.step >= cfg.dynamics.steps && dir.join(names::SUMMARY).exists() {
+                continue;
+            }
+        } else {
+            drop(prepare_dir(dir, true)?);
+            let text = cfg
+                .to_toml_string()
+                .map_err(polytube_io::error::InputError::from)?;
+            polytube_io::fsio::write_atomic(&cfg_path, text.as_bytes())?;
+        }
+        jobs.push(Job {
+            dir: dir.clone(),
+            replica: 0,
+            config: cfg,
+            resume,
+        });
+    }
+    if jobs.is_empty() {
+        return Ok(());
+    }
+    let total: u64 = jobs.iter().map(|j| j.config.dynamics.steps).sum();
+    let report = ctx.progress.start(total, jobs.len(), false);
+    let results = run_jobs(&jobs, ctx.threads, report.as_ref(), &|_, _| {})?;
+    report.finish();
+    for r in results {
+        r?;
+    }
+    Ok(())
+}
+
+/// The exact two-sided binomial test of p = ½: the probability of counts at most as
+/// likely as `k` of `n`.
+fn binomial_two_sided(k: usize, n: usize) -> f64 {
+    if n == 0 {
+        return 1.0;
+    }
+    let ln_choose =
+        |m: usize| -> f64 { (1..=m).map(|i| ((n - m + i) as f64 / i as f64).ln()).sum() };
+    let p = |m: usize| (ln_choose(m) - n as f64 * std::f64::consts::LN_2).exp();
+    let pk = p(k);
+    (0..=n)
+        .map(p)
+        .filter(|&q| q <= pk * (1.0 + 1e-9))
+        .sum::<f64>()
+        .min(1.0)
+}
+
+/// The handedness of a tube by fig3bcd's sign rule: the mean twist beyond 2 SE.
+fn handedness(slope: Option<Measured>) -> &'static str {
+    match slope {
+        Some(Measured {
+            value: m,
+            se: Some(e),
+        }) if m.abs() > 2.0 * e => {
+            if m > 0.0 {
+                "right"
+            } else {
+                "left"
+            }
+        }
+        _ => "undetermined",
+    }
+}
+
+fn handedness_study(ctx: &Ctx, s: &Settings) -> Result<Value> {
+    let (n, replicas, steps) = s.hand;
+    let presets = ["coop-helix-300", "coop-helix-200", "coop-arc-0"];
+    let mut runs = Vec::new();
+    for name in presets {
+        for start in [0, SEAM] {
+            for r in 0..replicas {
+                let mut sets = vec![
+                    "dynamics.initial=random".to_string(),
+                    format!("model.start={start}"),
+                    format!("dynamics.seed={}", 1000 + r),
+                ];
+                if let Some(n) = n {
+                    sets.push(format!("model.N={n}"));
+                }
+                let cfg = super::figs_conformation::sized(name, steps, &sets)?;
+                let dir = ctx
+                    .runs
+                    .join("seam-handedness")
+                    .join(format!("{name}-S{start}"))
+                    .join(format!("seed-{:03}", r));
+                runs.push((dir, ctx.config(&cfg)));
+            }
+        }
+    }
+    run_all(ctx, &runs)?;
+    let mut rows = Vec::new();
+    let mut out = Vec::new();
+    let mut k = 0;
+    for name in presets {
+        for start in [0, SEAM] {
+            let mut count = [0usize; 3];
+            for r in 0..replicas {
+                let (dir, cfg) = &runs[k];
+                k += 1;
+                let (sum, _) = conformation_of(dir, cfg, 0.25)?;
+                let hand = handedness(sum.mean_slope);
+                count[match hand {
+                    "right" => 0,
+                    "left" => 1,
+                    _ => 2,
+                }] += 1;
+                let (v, e) = sum
+                    .mean_slope
+                    .map_or((f64::NAN, f64::NAN), |m| (m.value, m.se_or_nan()));
+                rows.push(vec![
+                    name.to_string(),
+                    start.to_string(),
+                    r.to_string(),
+                    num(v),
+                    num(e),
+                    hand.to_string(),
+                ]);
+            }
+            let frac = |c: usize| {
+                let p = c as f64 / replicas as f64;
+                json!([p, (p * (1.0 - p) / replicas as f64).sqrt()])
+            };
+            let det = count[0] + count[1];
+            out.push(json!({
+                "preset": name,
+                "S": start,
+                "replicas": replicas,
+                "right": count[0],
+                "left": count[1],
+                "undetermined": count[2],
+                "right_fraction": frac(count[0]),
+                "left_fraction": frac(count[1]),
+                "undetermined_fraction": frac(count[2]),
+                "binomial_p_50_50": binomial_two_sided(count[0], det),
+            }));
+        }
+    }
+    write_csv(
+        &ctx.dir.join("seam_handedness.csv"),
+        &["preset", "S", "replica", "mean_twist", "se", "handedness"],
+        &rows,
+    )?;
+    let mut fig = Figure::new(
+        "Superhelix handedness from random starts (T = 3, μc = 50)",
+        "case (presets 300, 200, 0 by μb1; S = 0 then 3)",
+        "fraction of replicas",
+    );
+    fig.legend = LegendPosition::Outside;
+    fig.y_range = Some((-0.05, 1.05));
+    for (i, key) in ["right_fraction", "left_fraction", "undetermined_fraction"]
+        .iter()
+        .enumerate()
+    {
+        let xs: Vec<f64> = (0..out.len()).map(|c| c as f64).collect();
+        let ys: Vec<f64> = out
+            .iter()
+            .map(|c| c[key][0].as_f64().unwrap_or(f64::NAN))
+            .collect();
+        let es: Vec<f64> = out
+            .iter()
+            .map(|c| c[key][1].as_f64().unwrap_or(f64::NAN))
+            .collect();
+        fig = fig.with(
+            Series::points(key.trim_end_matches("_fraction"), xs, ys)
+                .with_errors(es)
+                .with_color(PALETTE[i]),
+        );
+    }
+    ctx.save(&fig, "seam_handedness")?;
+    Ok(json!({
+        "note": "independent random starts (dynamics.seed 1000 + replica), the frames after the first quarter; handedness by the sign of the mean twist beyond 2 SE (fig3bcd's rule); binomial_p_50_50: exact two-sided test of right against left among the determined",
+        "steps": steps,
+        "N": n,
+        "cases": out,
+    }))
+}
+
+/// The figure.
+pub fn seam(ctx: &Ctx) -> Result<Value> {
+    let s = settings(ctx.fidelity);
+    let gs = ground_states(ctx, &s)?;
+    let flips = flip(ctx, &s)?;
+    let folds = fold(ctx, &s)?;
+    let diff = diffusion(ctx, &s)?;
+    let hand = handedness_study(ctx, &s)?;
+    Ok(json!({
+        "P": P,
+        "seam_start": SEAM,
+        "ground_states": gs,
+        "flip": flips,
+        "fold": folds,
+        "diffusion": diff,
+        "handedness": hand,
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hinge sine and its gradient agree with the force field's sines and with
+    /// central differences, on a perturbed 13_3 tube, in both splits that differ.
+    #[test]
+    fn hinge_sine_and_gradient_are_exact() {
+        for d in [
+            polytube_core::Diagonals::Crossed,
+            polytube_core::Diagonals::Zigzag,
+        ] {
+            let model = ModelParams {
+                n: 3,
+                start: SEAM,
+                diagonals: d,
+                ..ModelParams::default()
+            };
+            let ff = ForceField::new(&model).unwrap();
+            let mut x = ff.lattice().reference.clone();
+            for (i, v) in x.iter_mut().enumerate() {
+                for (c, q) in v.iter_mut().enumerate() {
+                    *q += 0.03 * ((i * 7 + c * 3) as f64).sin();
+                }
+            }
+            let all = ff.hinge_sines(&x);
+            for h in [0, 12, 13, 25, 38] {
+                let (s, g) = hinge_sine(&ff, &x, h);
+                assert!((s - all[h]).abs() < 1e-12, "{d:?} {h}: {s} {}", all[h]);
+                let mut grad = vec![[0.0; 3]; x.len()];
+                for (i, q) in g {
+                    for c in 0..3 {
+                        grad[i][c] += q[c];
+                    }
+                }
+                let e = 1e-6;
+                for i in 0..x.len() {
+                    for c in 0..3 {
+                        let mut y = x.clone();
+                        y[i][c] += e;
+                        let sp = hinge_sine(&ff, &y, h).0;
+                        y[i][c] -= 2.0 * e;
+                        let sm = hinge_sine(&ff, &y, h).0;
+                        let fd = (sp - sm) / (2.0 * e);
+                        assert!(
+                            (fd - grad[i][c]).abs() < 1e-7,
+                            "{d:?} {h} {i} {c}: {fd} {}",
+                            grad[i][c]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn binomial_test_matches_exact_values() {
+        // 8 of 16: p = 1; 0 of 16: 2/2^16; 3 of 10: 2·(1 + 10 + 45 + 120)/1024.
+        assert!((binomial_two_sided(8, 16) - 1.0).abs() < 1e-12);
+        assert!((binomial_two_sided(0, 16) - 2.0 / 65536.0).abs() < 1e-15);
+        assert!((binomial_two_sided(3, 10) - 2.0 * 176.0 / 1024.0).abs() < 1e-12);
+        assert!((binomial_two_sided(7, 10) - 2.0 * 176.0 / 1024.0).abs() < 1e-12);
+        assert_eq!(binomial_two_sided(0, 0), 1.0);
+    }
+
+    #[test]
+    fn seam_distances_and_ring_centres() {
+        assert_eq!(seam_distance(0), 0);
+        assert_eq!(seam_distance(12), 0);
+        assert_eq!(seam_distance(6), 6);
+        assert_eq!(seam_distance(5), 5);
+        // A cluster 11, 12, 0, 1 is centred on the seam.
+        let c = curved_columns(&["CC.........CC".to_string()]);
+        let centre = c[0].1.unwrap();
+        assert!(centre_distance(centre).abs() < 1e-9, "{centre}");
+        // A cluster 5, 6, 7 is opposite it.
+        let c = curved_columns(&[".....CCC.....".to_string()]);
+        assert!((c[0].1.unwrap() - 6.0).abs() < 1e-9);
+        assert!((centre_distance(6.0) - 6.5).abs() < 1e-12);
+        assert!(curved_columns(&["CCCCCCCCCCCCC".to_string()])[0]
+            .1
+            .is_none());
+    }
+}
