@@ -311,6 +311,15 @@ fn quick_reproduction_of_every_figure() {
         let p = c["binomial_p_50_50"].as_f64().unwrap();
         assert!(p > 0.0 && p <= 1.0, "{c}");
     }
+    // V(φ) over the turn: S = 0 and S = 3, each with P wells and P saddles.
+    let turns = res["turn"]["cases"].as_array().unwrap();
+    assert_eq!(turns.len(), 2);
+    for c in turns {
+        assert!(finite(&c["delta_e_turn"][0]), "{c}");
+        assert_eq!(c["wells"].as_array().map(Vec::len), Some(13), "{c}");
+        assert_eq!(c["saddles"].as_array().map(Vec::len), Some(13), "{c}");
+    }
+    assert!(dir.join("seam_turn.csv").is_file() && dir.join("seam_turn.png").is_file());
     // Done figures are not recomputed.
     let o = polytube(&["reproduce", "all", "--quick", "--out", &out_s]);
     assert!(o.status.success());

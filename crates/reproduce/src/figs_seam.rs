@@ -29,11 +29,13 @@
 //!
 //! Everything is in the figure's CSV files and `summary.json`.
 
+use super::figs_barrier_scan::{stiffness, umbrella_point};
 use super::figs_conformation::conformation_of;
 use super::figs_nscan::{mobility, quotient};
 use super::{num, write_csv, Ctx, Fidelity, Runs};
 use anyhow::{Context, Result};
 use polytube_analysis::observables::stats::{circular_mean, Measured};
+use polytube_analysis::observables::wham::{wham, UmbrellaWindow, WhamOptions, WhamRange};
 use polytube_core::energy::Scratch;
 use polytube_core::ground_state::{curved_minimum, is_curved, search, SearchOptions};
 use polytube_core::laws::Hinge;
@@ -47,6 +49,7 @@ use polytube_runs::analysis::{analyze, discover, AnalysisOptions};
 use polytube_runs::launch::prepare_dir;
 use polytube_runs::schedule::{run_jobs, Job};
 use polytube_runs::sweep::{Plan, Sweep};
+use polytube_runs::umbrella::read_phi;
 use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
 use serde_json::{json, Value};
 use std::f64::consts::TAU;
@@ -79,6 +82,9 @@ struct Settings {
     diff: (usize, usize, u64),
     /// N (None: the presets'), replicas and steps of the handedness runs.
     hand: (Option<usize>, usize, u64),
+    /// V(φ) over the turn: N, windows a period, steps a window, WHAM bins a period and
+    /// steps between time-series rows.
+    turn: (usize, usize, u64, usize, u64),
 }
 
 fn settings(f: Fidelity) -> Settings {
@@ -94,6 +100,7 @@ fn settings(f: Fidelity) -> Settings {
             fold_t_max: 0.5,
             diff: (4, 2, 4000),
             hand: (Some(6), 2, 2000),
+            turn: (4, 3, 1200, 7, 5),
         },
         Fidelity::Standard => Settings {
             gs_n: vec![2, 4],
@@ -104,8 +111,9 @@ fn settings(f: Fidelity) -> Settings {
             flip_path: 8,
             fold_replicas: 64,
             fold_t_max: 20.0,
-            diff: (8, 8, 2_000_000),
-            hand: (None, 16, 80_000),
+            diff: (8, 8, 1_000_000),
+            hand: (None, 16, 40_000),
+            turn: (8, 8, 30_000, 30, 20),
         },
         Fidelity::Full => Settings {
             gs_n: vec![2, 4, 6],
@@ -118,6 +126,7 @@ fn settings(f: Fidelity) -> Settings {
             fold_t_max: 40.0,
             diff: (8, 8, 6_000_000),
             hand: (None, 64, 400_000),
+            turn: (8, 8, 400_000, 50, 20),
         },
     }
 }
@@ -1141,6 +1150,272 @@ fn handedness_study(ctx: &Ctx, s: &Settings) -> Result<Value> {
     }))
 }
 
+// ---------------------------------------------------------------- 3. V(φ) over the turn
+
+/// The windows of an umbrella folder `dir` (its `points/*`), each replica's samples of φ
+/// after the first `discard` of them.
+fn windows_of(dir: &std::path::Path, discard: f64) -> Result<Vec<UmbrellaWindow>> {
+    let points = dir.join("points");
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(&points)
+        .with_context(|| format!("cannot read `{}`", points.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    let mut out = Vec::new();
+    for d in dirs {
+        let cfg = RunConfig::from_file(&d.join(names::CONFIG))?;
+        let bias = cfg
+            .bias
+            .with_context(|| format!("`{}` has no [bias]", d.display()))?;
+        let mut series: Vec<PathBuf> = std::fs::read_dir(&d)
+            .with_context(|| format!("cannot read `{}`", d.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path().join(names::TIMESERIES)))
+            .filter(|p| p.is_file())
+            .collect();
+        if d.join(names::TIMESERIES).is_file() {
+            series.push(d.join(names::TIMESERIES));
+        }
+        series.sort();
+        for path in series {
+            let (phi, _) = read_phi(&path)?;
+            let skip = (phi.len() as f64 * discard) as usize;
+            out.push(UmbrellaWindow {
+                phi0: bias.phi0,
+                k: bias.k,
+                samples: phi[skip..].to_vec(),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// A protofilament direction's distance from the seam: φ in units of 2π/P from column 0,
+/// folded to [0, P/2].
+fn phase_from_seam(phi: f64) -> f64 {
+    let x = phi.rem_euclid(TAU) * P as f64 / TAU;
+    x.min(P as f64 - x)
+}
+
+/// The spread of `xs` (values with SEs): their SD, max − min and χ² about their mean
+/// weighted by 1/SE² (with P − 1 degrees of freedom when every SE is there).
+fn spread(xs: &[Measured]) -> Value {
+    if xs.len() < 2 {
+        return Value::Null;
+    }
+    let n = xs.len() as f64;
+    let m = xs.iter().map(|x| x.value).sum::<f64>() / n;
+    let sd = (xs.iter().map(|x| (x.value - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let (lo, hi) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x.value), b.max(x.value))
+        });
+    let ses: Option<Vec<f64>> = xs.iter().map(|x| x.se.filter(|e| *e > 0.0)).collect();
+    let chi2 = ses.map(|ses| {
+        let w: Vec<f64> = ses.iter().map(|e| 1.0 / (e * e)).collect();
+        let wm = xs.iter().zip(&w).map(|(x, w)| x.value * w).sum::<f64>() / w.iter().sum::<f64>();
+        xs.iter()
+            .zip(&w)
+            .map(|(x, w)| (x.value - wm).powi(2) * w)
+            .sum::<f64>()
+    });
+    let mean_se = xs.iter().map(|x| x.se_or_nan()).sum::<f64>() / n;
+    json!({
+        "mean": m,
+        "sd": sd,
+        "max_minus_min": hi - lo,
+        "mean_se": mean_se,
+        "chi2": chi2,
+        "dof": xs.len() - 1,
+    })
+}
+
+fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
+    let (n, per_period, steps, bins, every) = s.turn;
+    let windows = per_period * P;
+    let k = stiffness(T, per_period);
+    let mut out = Vec::new();
+    let mut fig = Figure::new(
+        &format!("V(φ) over the turn at wobble-barrier, N = {n}, T = 3 ({windows} windows)"),
+        "φ (rad; the seam at 0)",
+        "V (kB T0)",
+    );
+    fig.legend = LegendPosition::Outside;
+    let mut profiles: Vec<(usize, Vec<f64>, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut well_rows = Vec::new();
+    for (c, start) in [0, SEAM].into_iter().enumerate() {
+        let name = format!("seam-turn-S{start}");
+        let mut text = format!(
+            "version = 1\nname = \"{name}\"\nbase = \"wobble-barrier\"\nwindows = {windows}\nrange = \"circle\"\nk = {k:?}\nsteps = {steps}\nbins = {bins}\n[set]\n\"model.N\" = {n}\n\"dynamics.T\" = {T:?}\n"
+        );
+        if start > 0 {
+            text.push_str(&format!("\"model.start\" = {start}\n"));
+        }
+        for (key, v) in [
+            ("output.trajectory_every", "0".to_string()),
+            ("output.timeseries_every", every.to_string()),
+            ("output.checkpoint_seconds", "300".into()),
+            ("output.progress", "false".into()),
+        ] {
+            text.push_str(&format!("\"{key}\" = {v}\n"));
+        }
+        let (circle, report) =
+            umbrella_point(ctx, "seam-turn", &name, &text, (n, T), &[], Runs::ToTheEnd)?;
+        let discard = report.as_ref().map_or(0.1, |r| r.discard);
+        let dir = ctx.runs.join("seam-turn").join(&name);
+        let mut opts = WhamOptions::new(P, T, WhamRange::Turn);
+        opts.bins_per_period = bins;
+        let est = windows_of(&dir, discard).and_then(|w| Ok(wham(&w, &opts)?));
+        let est = match est {
+            Ok(e) => e,
+            Err(e) => {
+                out.push(json!({"S": start, "circle": circle, "unavailable": format!("{e:#}")}));
+                continue;
+            }
+        };
+        let wells: Vec<Measured> = est.wells.iter().map(|w| w.v).collect();
+        let saddles: Vec<Measured> = est.saddles.iter().map(|w| w.v).collect();
+        let deepest = est
+            .wells
+            .iter()
+            .min_by(|a, b| a.v.value.total_cmp(&b.v.value));
+        let highest = est
+            .saddles
+            .iter()
+            .max_by(|a, b| a.v.value.total_cmp(&b.v.value));
+        // The barrier of each well: the lower of its two saddles above it.
+        let barriers: Vec<Measured> = (0..est.wells.len().min(est.saddles.len()))
+            .map(|m| {
+                let w = est.wells[m].v;
+                let l = est.saddles[(m + est.saddles.len() - 1) % est.saddles.len()].v;
+                let r = est.saddles[m].v;
+                let sd = if l.value < r.value { l } else { r };
+                Measured::new(
+                    sd.value - w.value,
+                    (sd.se_or_nan().powi(2) + w.se_or_nan().powi(2)).sqrt(),
+                )
+            })
+            .collect();
+        for (kind, list) in [("well", &est.wells), ("saddle", &est.saddles)] {
+            for (m, w) in list.iter().enumerate() {
+                well_rows.push(vec![
+                    start.to_string(),
+                    kind.to_string(),
+                    m.to_string(),
+                    num(w.phase.value),
+                    num(w.phase.se_or_nan()),
+                    num(phase_from_seam(w.phase.value)),
+                    num(w.v.value),
+                    num(w.v.se_or_nan()),
+                ]);
+            }
+        }
+        let wj = |w: &polytube_analysis::observables::barrier::Well| {
+            json!({
+                "phase": pair(Some(w.phase)),
+                "from_seam_protofilaments": phase_from_seam(w.phase.value),
+                "v": pair(Some(w.v)),
+            })
+        };
+        fig = fig.with(
+            Series::line(
+                &format!(
+                    "S = {start}: ΔE over the turn {:.2} ± {:.2}",
+                    est.delta_e.value,
+                    est.delta_e.se_or_nan()
+                ),
+                est.bin_centres.clone(),
+                est.v.clone(),
+            )
+            .with_errors(est.v_se.clone())
+            .with_color(PALETTE[c]),
+        );
+        fig = fig.with(
+            Series::circles(
+                &format!("S = {start}: wells and saddles"),
+                est.wells
+                    .iter()
+                    .chain(&est.saddles)
+                    .map(|w| w.phase.value)
+                    .collect(),
+                est.wells
+                    .iter()
+                    .chain(&est.saddles)
+                    .map(|w| w.v.value)
+                    .collect(),
+            )
+            .with_color(PALETTE[c]),
+        );
+        profiles.push((
+            start,
+            est.bin_centres.clone(),
+            est.v.clone(),
+            est.v_se.clone(),
+        ));
+        out.push(json!({
+            "S": start,
+            "circle": circle,
+            "delta_e_turn": pair(Some(est.delta_e)),
+            "wells": est.wells.iter().map(wj).collect::<Vec<_>>(),
+            "saddles": est.saddles.iter().map(wj).collect::<Vec<_>>(),
+            "well_barriers": barriers.iter().map(|b| pair(Some(*b))).collect::<Vec<_>>(),
+            "well_spread": spread(&wells),
+            "saddle_spread": spread(&saddles),
+            "barrier_spread": spread(&barriers),
+            "deepest_well": deepest.map(wj),
+            "highest_saddle": highest.map(wj),
+        }));
+    }
+    if !profiles.is_empty() {
+        ctx.save(&fig, "seam_turn")?;
+    }
+    let mut rows = Vec::new();
+    if let Some((_, xs, _, _)) = profiles.first() {
+        for (i, x) in xs.iter().enumerate() {
+            let mut r = vec![num(*x)];
+            for (_, px, v, e) in &profiles {
+                let ok = px.get(i).is_some_and(|p| (p - x).abs() < 1e-12);
+                r.push(if ok { num(v[i]) } else { String::new() });
+                r.push(if ok { num(e[i]) } else { String::new() });
+            }
+            rows.push(r);
+        }
+    }
+    let mut header = vec!["phi".to_string()];
+    for (start, ..) in &profiles {
+        header.push(format!("v_S{start}"));
+        header.push("se".into());
+    }
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    write_csv(&ctx.dir.join("seam_turn.csv"), &header, &rows)?;
+    write_csv(
+        &ctx.dir.join("seam_turn_wells.csv"),
+        &[
+            "S",
+            "kind",
+            "m",
+            "phase",
+            "se",
+            "from_seam_protofilaments",
+            "v",
+            "se",
+        ],
+        &well_rows,
+    )?;
+    Ok(json!({
+        "preset": "wobble-barrier",
+        "N": n,
+        "T": T,
+        "windows": windows,
+        "k": k,
+        "steps_per_window": steps,
+        "bins_per_period": bins,
+        "note": "windows around the circle (range circle), joined over the whole turn (WhamRange::Turn): V above the turn's lowest point; well m near 2πm/P; a well's barrier is the lower of its two saddles above it; from_seam_protofilaments: φ from column 0 in units of 2π/P, folded to [0, 6.5]; chi2 of the wells about their weighted mean with dof P − 1 tests their agreement",
+        "cases": out,
+    }))
+}
+
 /// The figure.
 pub fn seam(ctx: &Ctx) -> Result<Value> {
     let s = settings(ctx.fidelity);
@@ -1149,6 +1424,7 @@ pub fn seam(ctx: &Ctx) -> Result<Value> {
     let folds = fold(ctx, &s)?;
     let diff = diffusion(ctx, &s)?;
     let hand = handedness_study(ctx, &s)?;
+    let turn = turn_profile(ctx, &s)?;
     Ok(json!({
         "P": P,
         "seam_start": SEAM,
@@ -1157,6 +1433,7 @@ pub fn seam(ctx: &Ctx) -> Result<Value> {
         "fold": folds,
         "diffusion": diff,
         "handedness": hand,
+        "turn": turn,
     }))
 }
 
