@@ -25,7 +25,11 @@
 //! - `handedness`: the cooperative tubes of Fig. 3b–d from independent random starts,
 //!   S = 0 and S = 3: each replica's superhelix handedness by the sign of its mean twist
 //!   (beyond 2 SE; undetermined otherwise), the fractions and an exact two-sided binomial
-//!   test of 50/50 among the determined ones.
+//!   test of 50/50 among the determined ones;
+//! - `turn`: V(φ) over the whole turn at `wobble-barrier`, N = 8, T = 3, S = 0 (the
+//!   control, whose P wells are alike) and S = 3: umbrella windows around the circle,
+//!   joined over the turn by WHAM ([`WhamRange::Turn`]) from the windows' time series, with
+//!   the P wells and saddles, their spread and the deepest well's distance from the seam.
 //!
 //! Everything is in the figure's CSV files and `summary.json`.
 
@@ -1164,7 +1168,7 @@ fn windows_of(dir: &std::path::Path, discard: f64) -> Result<Vec<UmbrellaWindow>
     dirs.sort();
     let mut out = Vec::new();
     for d in dirs {
-        let cfg = RunConfig::from_file(&d.join(names::CONFIG))?;
+        let cfg = RunConfig::from_file(d.join(names::CONFIG))?;
         let bias = cfg
             .bias
             .with_context(|| format!("`{}` has no [bias]", d.display()))?;
@@ -1242,7 +1246,9 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
         "V (kB T0)",
     );
     fig.legend = LegendPosition::Outside;
-    let mut profiles: Vec<(usize, Vec<f64>, Vec<f64>, Vec<f64>)> = Vec::new();
+    // (S, φ of the bins, V, SE).
+    type Profile = (usize, Vec<f64>, Vec<f64>, Vec<f64>);
+    let mut profiles: Vec<Profile> = Vec::new();
     let mut well_rows = Vec::new();
     for (c, start) in [0, SEAM].into_iter().enumerate() {
         let name = format!("seam-turn-S{start}");
