@@ -595,19 +595,35 @@ fn flip(ctx: &Ctx, s: &Settings) -> Result<Value> {
 
 // ---------------------------------------------------------------- 2b. fold times
 
-/// The first fold of every replica: (time, protofilament, hinge ring) or None when none
-/// folded by `t_max`, with each replica's energy and kinetic temperature at t = 3 (or at
-/// the end if earlier).
-#[allow(clippy::type_complexity)]
+/// The events watched in one replica of the straight cylinder: each the first time it
+/// happened (with the protofilament and hinge ring of the hinge where it did), or None
+/// when it did not by the end.
+#[derive(Debug, Clone, Copy, Default)]
+struct Watch {
+    /// A hinge's sine beyond the barrier s_b of its double well.
+    crossed: Option<(f64, usize, usize)>,
+    /// A hinge curved: nearer s* than the straight state (the rule of ring states).
+    curved: Option<(f64, usize, usize)>,
+    /// The collapse: the lattice's energy below 0 (the straight tube holds about +400
+    /// kB·T0 at T = 3 by equipartition; a folded one about −1700).
+    collapse: Option<f64>,
+    /// Energy and kinetic temperature at t = 3 (or at the end if earlier).
+    at3: (f64, f64),
+}
+
+/// [`Watch`] of every replica of the straight clamped cylinder, at rest at first, up to
+/// `t_max` (checked every 10 steps); and a frame for the consistency check (the first
+/// collapse seen, else replica 0's last).
 fn fold_times(
     model: &ModelParams,
     cfg: &RunConfig,
     replicas: usize,
     t_max: f64,
-) -> Result<(Vec<Option<(f64, usize, usize)>>, Vec<(f64, f64)>, Vec<V3>)> {
+) -> Result<(Vec<Watch>, Vec<V3>)> {
     let hinge = Hinge::<f64>::new(model.a, model.b, model.c)
         .stationary()
         .context("the hinge has no barrier")?;
+    let sc = Some(hinge.curved);
     let mut dynamics = cfg.dynamics.clone();
     dynamics.t = T;
     dynamics.steps = (t_max / dynamics.dt).ceil() as u64;
@@ -615,42 +631,93 @@ fn fold_times(
     let mut ens = Ensemble::new(model, &dynamics, &ids, None)?;
     let every = 10u64;
     let at3 = (3.0 / dynamics.dt).round() as u64;
-    let mut first: Vec<Option<(f64, usize, usize)>> = vec![None; replicas];
-    let mut probe = vec![(f64::NAN, f64::NAN); replicas];
+    let mut w = vec![Watch::default(); replicas];
     let mut last = Vec::new();
     let mut step = 0;
+    let deepest = |s2: &[f64], pick: &dyn Fn(f64) -> bool| {
+        s2.iter()
+            .enumerate()
+            .filter(|(_, &s)| pick(s))
+            .min_by(|a, b| a.1.total_cmp(b.1))
+            .map(|(h, _)| h)
+    };
     while step < dynamics.steps {
         ens.run(every)?;
         step += every;
-        for (r, f) in first.iter_mut().enumerate() {
+        for (r, x) in w.iter_mut().enumerate() {
             let frame = ens.frame(r);
+            let e = frame.energy().total;
             if step <= at3 {
-                probe[r] = (frame.energy().total, frame.kinetic_temperature());
+                x.at3 = (e, frame.kinetic_temperature());
             }
-            if f.is_some() {
-                continue;
-            }
+            let t = frame.time();
             let s2 = frame.hinge_sines();
-            if let Some((h, _)) = s2
-                .iter()
-                .enumerate()
-                .filter(|(_, &s)| s < hinge.barrier)
-                .min_by(|a, b| a.1.total_cmp(b.1))
-            {
-                *f = Some((frame.time(), h % P, h / P));
-                if last.is_empty() && model.start > 0 {
+            if x.crossed.is_none() {
+                if let Some(h) = deepest(&s2, &|s| s < hinge.barrier) {
+                    x.crossed = Some((t, h % P, h / P));
+                }
+            }
+            if x.curved.is_none() {
+                if let Some(h) = deepest(&s2, &|s| is_curved(s, sc)) {
+                    x.curved = Some((t, h % P, h / P));
+                }
+            }
+            if x.collapse.is_none() && e < 0.0 {
+                x.collapse = Some(t);
+                if last.is_empty() {
                     last = frame.positions().to_vec();
                 }
             }
         }
-        if first.iter().all(Option::is_some) && step >= at3 {
+        if w.iter().all(|x| x.collapse.is_some()) && step >= at3 {
             break;
         }
     }
     if last.is_empty() {
         last = ens.frame(0).positions().to_vec();
     }
-    Ok((first, probe, last))
+    Ok((w, last))
+}
+
+/// The statistics of one event over the replicas: how many saw it, its rate (events
+/// over the time watched, a censored exponential, SE rate/√events), the mean and median
+/// time when every replica saw it, and the protofilaments where it happened.
+fn event_stats(times: &[Option<(f64, Option<usize>)>], t_max: f64) -> Value {
+    let seen: Vec<f64> = times.iter().filter_map(|x| x.map(|x| x.0)).collect();
+    let k = seen.len();
+    let watched: f64 = times.iter().map(|x| x.map_or(t_max, |x| x.0)).sum();
+    let rate = (k > 0).then(|| {
+        let r = k as f64 / watched;
+        Measured::new(r, r / (k as f64).sqrt())
+    });
+    let mean = (k == times.len() && k >= 2).then(|| {
+        let m = seen.iter().sum::<f64>() / k as f64;
+        let v = seen.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (k - 1) as f64;
+        Measured::new(m, (v / k as f64).sqrt())
+    });
+    let mut sorted = seen.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = (k * 2 > times.len()).then(|| sorted[times.len() / 2]);
+    let mut by_col = [0usize; P];
+    for j in times.iter().filter_map(|x| x.and_then(|x| x.1)) {
+        by_col[j] += 1;
+    }
+    let located: usize = by_col.iter().sum();
+    let seam = by_col[0] + by_col[P - 1];
+    let frac = (located > 0).then(|| {
+        let p = seam as f64 / located as f64;
+        Measured::new(p, (p * (1.0 - p) / located as f64).sqrt())
+    });
+    json!({
+        "replicas_seen": k,
+        "rate": pair(rate),
+        "mean_time": pair(mean),
+        "median_time": median,
+        "by_column": by_col,
+        "beside_the_seam_fraction": pair(frac),
+        "beside_the_seam_expected_if_uniform": 2.0 / P as f64,
+        "at_column_12_fraction": (located > 0).then(|| by_col[P - 1] as f64 / located as f64),
+    })
 }
 
 /// max |F − (−∇E by central differences)| over max |F| at `x`, over every free vertex.
@@ -680,8 +747,8 @@ fn fold(ctx: &Ctx, s: &Settings) -> Result<Value> {
     let mut out = Vec::new();
     let mut rows = Vec::new();
     let mut hist_fig = Figure::new(
-        &format!("First fold of the straight cylinder (wobble, N = {n}, T = 3)"),
-        "protofilament j of the first fold (the seam between 12 and 0)",
+        &format!("First curved hinge of the straight cylinder (wobble, N = {n}, T = 3)"),
+        "protofilament j of the first curved hinge (the seam between 12 and 0)",
         "replicas",
     );
     let mut consistency = Value::Null;
@@ -689,36 +756,29 @@ fn fold(ctx: &Ctx, s: &Settings) -> Result<Value> {
         let mut model = cfg.model.clone();
         model.n = n;
         model.start = start;
-        let (first, probe, frame) = fold_times(&model, &cfg, s.fold_replicas, s.fold_t_max)?;
-        let times: Vec<f64> = first.iter().filter_map(|f| f.map(|f| f.0)).collect();
-        let folded = times.len();
-        let mut by_col = [0usize; P];
-        for (r, f) in first.iter().enumerate() {
-            if let Some((t, j, ring)) = f {
-                by_col[*j] += 1;
-                rows.push(vec![
-                    start.to_string(),
-                    r.to_string(),
-                    num(*t),
-                    j.to_string(),
-                    seam_distance(*j).to_string(),
-                    ring.to_string(),
-                    num(probe[r].0),
-                    num(probe[r].1),
-                ]);
-            } else {
-                rows.push(vec![
-                    start.to_string(),
-                    r.to_string(),
-                    String::new(),
-                    String::new(),
-                    String::new(),
-                    String::new(),
-                    num(probe[r].0),
-                    num(probe[r].1),
-                ]);
-            }
+        let (watch, frame) = fold_times(&model, &cfg, s.fold_replicas, s.fold_t_max)?;
+        let cell = |x: Option<(f64, usize, usize)>| -> [String; 3] {
+            x.map_or(
+                [String::new(), String::new(), String::new()],
+                |(t, j, n)| [num(t), j.to_string(), n.to_string()],
+            )
+        };
+        for (r, x) in watch.iter().enumerate() {
+            let mut row = vec![start.to_string(), r.to_string()];
+            row.extend(cell(x.crossed));
+            row.extend(cell(x.curved));
+            row.push(x.collapse.map_or(String::new(), num));
+            row.push(num(x.at3.0));
+            row.push(num(x.at3.1));
+            rows.push(row);
         }
+        let with_col = |x: Option<(f64, usize, usize)>| x.map(|(t, j, _)| (t, Some(j)));
+        let crossed: Vec<_> = watch.iter().map(|x| with_col(x.crossed)).collect();
+        let curved: Vec<_> = watch.iter().map(|x| with_col(x.curved)).collect();
+        let collapse: Vec<_> = watch
+            .iter()
+            .map(|x| x.collapse.map(|t| (t, None)))
+            .collect();
         let mean = |xs: &[f64]| -> Option<Measured> {
             (xs.len() >= 2).then(|| {
                 let m = xs.iter().sum::<f64>() / xs.len() as f64;
@@ -726,28 +786,19 @@ fn fold(ctx: &Ctx, s: &Settings) -> Result<Value> {
                 Measured::new(m, (v / xs.len() as f64).sqrt())
             })
         };
-        let mut sorted = times.clone();
-        sorted.sort_by(f64::total_cmp);
-        let median = (!sorted.is_empty()).then(|| sorted[sorted.len() / 2]);
-        // With every replica folded the mean is that of all; otherwise the rate of the
-        // censored exponential, folds over the total time watched.
-        let watched: f64 = first.iter().map(|f| f.map_or(s.fold_t_max, |f| f.0)).sum();
-        let rate = (folded > 0).then(|| {
-            let r = folded as f64 / watched;
-            Measured::new(r, r / (folded as f64).sqrt())
-        });
-        let at_seam = by_col[0] + by_col[P - 1];
-        let frac_seam = if folded > 0 {
-            let p = at_seam as f64 / folded as f64;
-            Some(Measured::new(p, (p * (1.0 - p) / folded as f64).sqrt()))
-        } else {
-            None
-        };
-        let e3: Vec<f64> = probe.iter().map(|p| p.0).collect();
-        let t3: Vec<f64> = probe.iter().map(|p| p.1).collect();
+        let e3: Vec<f64> = watch.iter().map(|x| x.at3.0).collect();
+        let t3: Vec<f64> = watch.iter().map(|x| x.at3.1).collect();
+        let mut by_col = [0usize; P];
+        for j in curved.iter().filter_map(|x| x.and_then(|x| x.1)) {
+            by_col[j] += 1;
+        }
+        let collapsed = collapse.iter().filter(|x| x.is_some()).count();
         hist_fig = hist_fig.with(
             Series::line(
-                &format!("S = {start}: {folded}/{} folded", s.fold_replicas),
+                &format!(
+                    "S = {start}: first curved hinge; {collapsed}/{} collapsed",
+                    s.fold_replicas
+                ),
                 (0..P).map(|j| j as f64).collect(),
                 by_col.iter().map(|&c| c as f64).collect(),
             )
@@ -792,20 +843,16 @@ fn fold(ctx: &Ctx, s: &Settings) -> Result<Value> {
                 "frame_force_error_max": err,
                 "frame_force_max": big,
                 "frame_force_relative_error": err / big,
-                "note": "the S = 3 reference and the frame of the first fold seen (else replica 0's last): energy and forces, the forces against central differences (h = 1e-6)",
+                "note": "the S = 3 reference and the frame of the first collapse seen (else replica 0's last): energy and forces, the forces against central differences (h = 1e-6)",
             });
         }
         out.push(json!({
             "S": start,
             "replicas": s.fold_replicas,
             "t_max": s.fold_t_max,
-            "folded": folded,
-            "mean_first_fold_time": pair(if folded == s.fold_replicas { mean(&times) } else { None }),
-            "median_first_fold_time": median,
-            "fold_rate": pair(rate),
-            "first_fold_by_column": by_col,
-            "at_the_seam_fraction": pair(frac_seam),
-            "at_the_seam_expected_if_uniform": 2.0 / P as f64,
+            "barrier_crossed": event_stats(&crossed, s.fold_t_max),
+            "hinge_curved": event_stats(&curved, s.fold_t_max),
+            "collapse": event_stats(&collapse, s.fold_t_max),
             "nudged_cylinder_minimised": {"energy": rep.energy.total, "curved_hinges": nudged_curved, "converged": rep.converged},
             "energy_at_t3": pair(mean(&e3)),
             "kinetic_T_at_t3": pair(mean(&t3)),
@@ -817,17 +864,20 @@ fn fold(ctx: &Ctx, s: &Settings) -> Result<Value> {
         &[
             "S",
             "replica",
-            "first_fold_time",
+            "barrier_crossed_time",
             "j",
-            "seam_distance",
             "hinge_ring",
+            "curved_time",
+            "j",
+            "hinge_ring",
+            "collapse_time",
             "energy_at_t3",
             "kinetic_T_at_t3",
         ],
         &rows,
     )?;
     Ok(json!({
-        "note": "wobble's values, N = 4, T = 3, two rings clamped, from the straight cylinder at rest; a fold is a hinge's sine beyond the barrier s_b of its double well; checked every 10 steps",
+        "note": "wobble's values, N = 4, T = 3, two rings clamped, from the straight cylinder at rest, checked every 10 steps: barrier_crossed, the first time a hinge's sine is beyond the barrier s_b of its double well (thermal excursions reach it); hinge_curved, the first time one is nearer s* than 0; collapse, the first time the lattice's energy is below 0; rates are events over the time watched (censored at t_max)",
         "cases": out,
         "consistency": consistency,
     }))
@@ -908,6 +958,7 @@ fn diffusion(ctx: &Ctx, s: &Settings) -> Result<Value> {
             "replicas": r.inputs.replicas.len(),
             "steps_reached": r.inputs.replicas.iter().filter_map(|x| x.last_step).min(),
             "D_phi": pair(dp),
+            "diffuses": dp.map(|d| d.value > 2.0 * d.se_or_nan()),
             "fit_range": r.diffusion.as_ref().map(|x| [x.fit_t_min, x.fit_t_max]),
             "warnings": r.warnings,
         }));
@@ -956,6 +1007,7 @@ fn diffusion(ctx: &Ctx, s: &Settings) -> Result<Value> {
         "fit_range": fit,
         "cases": cases,
         "ratio_13_3_over_13_0": pair(ratio),
+        "note": "diffuses: D_φ above 2 SE over the fit window; where it is not, the ratio bounds the mobility and is no rate",
     }))
 }
 

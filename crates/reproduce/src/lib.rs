@@ -303,7 +303,7 @@ pub fn figures() -> Vec<FigureDef> {
         FigureDef {
             id: "seam",
             paper: "beyond",
-            what: "the seam of the 13_3 lattice against 13_0: ground states and the cost of one curved hinge by column, the first fold of the straight cylinder at T = 3, D_φ at wobble-barrier (N = 8), and the superhelix handedness of Fig. 3b–d's tubes",
+            what: "the seam of the 13_3 lattice against 13_0: ground states and the cost of one curved hinge by column, the first fold of the straight cylinder at T = 3, D_φ and V(φ) over the whole turn at wobble-barrier (N = 8), and the superhelix handedness of Fig. 3b–d's tubes",
             run: figs_seam::seam,
         },
     ]
