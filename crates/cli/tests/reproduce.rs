@@ -275,9 +275,16 @@ fn quick_reproduction_of_every_figure() {
             assert!(finite(&x["path_barrier"]) && finite(&x["cost"]), "{x}");
         }
     }
-    // S = 0 is symmetric: every column costs the same.
+    // S = 0 is symmetric: every column costs the same, to the minimiser's tolerance (a
+    // part in 10⁶ of the barrier at --quick's force tolerance of 10⁻³).
     for c in flips.iter().filter(|c| c["S"] == 0) {
-        assert!(c["spread"].as_f64().unwrap().abs() < 1e-6, "{c}");
+        let top = c["columns"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x["path_barrier"].as_f64().unwrap().abs())
+            .fold(0.0, f64::max);
+        assert!(c["spread"].as_f64().unwrap().abs() < 1e-6 * top, "{c}");
     }
     let cons = &res["fold"]["consistency"];
     assert!(
