@@ -246,10 +246,23 @@ fn canonical(key: &str, value: &toml::Value) -> Result<toml::Value, String> {
         })?;
     let doc = toml::Value::try_from(&c).map_err(|e| one_line(&e.to_string()))?;
     let (table, name) = key.split_once('.').unwrap_or((key, ""));
-    doc.get(table)
-        .and_then(|t| t.get(name))
-        .cloned()
-        .ok_or_else(|| format!("{key}: not found in the configuration"))
+    let stored = |doc: &toml::Value| doc.get(table).and_then(|t| t.get(name)).cloned();
+    if let Some(v) = stored(&doc) {
+        return Ok(v);
+    }
+    // A key the configuration leaves out at its default (`model.start = 0`, `model.mu_l =
+    // 0`), type-checked by `apply_set`: stored in the type the key has when written out.
+    let mut probe = RunConfig::default();
+    let float = probe.apply_set(&format!("{key}=1")).is_ok()
+        && toml::Value::try_from(&probe)
+            .ok()
+            .as_ref()
+            .and_then(stored)
+            .is_some_and(|v| v.is_float());
+    Ok(match value {
+        toml::Value::Integer(i) if float => toml::Value::Float(*i as f64),
+        v => v.clone(),
+    })
 }
 
 fn short(s: &str) -> String {

@@ -26,6 +26,19 @@ fn grid_order_indices_and_slugs() {
 }
 
 #[test]
+fn keys_left_out_at_their_default_can_be_swept() {
+    // `model.start` and `model.mu_l` are not written out at 0; a grid may still hold 0.
+    let p = plan("[grid]\n\"model.start\" = [0, 3]\n\"model.mu_l\" = [0, 100]\n").unwrap();
+    let pts = p.points();
+    assert_eq!(pts.len(), 4);
+    assert_eq!(pts[0].params_text(), "model.start=0 model.mu_l=0.0");
+    let c = p.point_config(&pts[3]).unwrap();
+    assert_eq!((c.model.start, c.model.mu_l), (3, 100.0));
+    let same = plan("[grid]\n\"model.start\" = [0, 3]\n\"model.mu_l\" = [0.0, 100]\n").unwrap();
+    assert_eq!(same.points()[0].seed, pts[0].seed);
+}
+
+#[test]
 fn seeds_follow_values_not_indices() {
     let a = plan("seed = 1\n[grid]\n\"model.N\" = [2, 3]\n\"dynamics.T\" = [1.0]\n").unwrap();
     let b = plan("seed = 1\n[grid]\n\"dynamics.T\" = [1, 4.0]\n\"model.N\" = [5, 3, 2]\n").unwrap();
