@@ -77,6 +77,31 @@ pub fn minimize_observed(
     opts: &MinimizeOptions,
     observe: &mut dyn FnMut(usize, f64),
 ) -> MinimizeReport {
+    fire(ff, x, fixed, opts, observe, &mut |_, _| {})
+}
+
+/// [`minimize`] of the energy plus a restraint: `restraint(x, f)` adds the restraint's
+/// forces to the lattice's forces `f` at `x` (a hinge held near a sine, say). The report's
+/// energy is the lattice's alone; convergence is on the total force.
+pub fn minimize_restrained(
+    ff: &ForceField,
+    x: &mut [V3],
+    fixed: usize,
+    opts: &MinimizeOptions,
+    restraint: &mut dyn FnMut(&[V3], &mut [V3]),
+) -> MinimizeReport {
+    fire(ff, x, fixed, opts, &mut |_, _| {}, restraint)
+}
+
+/// The FIRE loop of [`minimize_observed`] and [`minimize_restrained`].
+fn fire(
+    ff: &ForceField,
+    x: &mut [V3],
+    fixed: usize,
+    opts: &MinimizeOptions,
+    observe: &mut dyn FnMut(usize, f64),
+    restraint: &mut dyn FnMut(&[V3], &mut [V3]),
+) -> MinimizeReport {
     const N_MIN: usize = 5;
     const F_INC: f64 = 1.1;
     const F_DEC: f64 = 0.5;
@@ -87,6 +112,7 @@ pub fn minimize_observed(
     let mut v = vec![[0.0; 3]; nv];
     let mut scratch = Scratch::default();
     let mut energy = ff.compute(x, &mut f, &mut scratch);
+    restraint(x, &mut f);
     let mut dt = opts.dt;
     let mut alpha = ALPHA0;
     let mut since_negative = 0usize;
@@ -102,6 +128,7 @@ pub fn minimize_observed(
             }
         }
         energy = ff.compute(x, &mut f, &mut scratch);
+        restraint(x, &mut f);
         fmax = max_component(&f[fixed..]);
         let (mut power, mut vv, mut ff2) = (0.0, 0.0, 0.0);
         for i in fixed..nv {
@@ -134,6 +161,7 @@ pub fn minimize_observed(
                 v[i] = [0.0; 3];
             }
             energy = ff.compute(x, &mut f, &mut scratch);
+            restraint(x, &mut f);
             fmax = max_component(&f[fixed..]);
             dt *= F_DEC;
             alpha = ALPHA0;

@@ -1,7 +1,10 @@
 //! The observer of `minimize_observed` sees the iterations as they go, and observing
-//! changes nothing: the same positions and report as `minimize`.
+//! changes nothing: the same positions and report as `minimize`; `minimize_restrained`
+//! adds a restraint's forces and nothing else.
 
-use polytube_core::minimize::{minimize, minimize_observed, MinimizeOptions, OBSERVE_EVERY};
+use polytube_core::minimize::{
+    minimize, minimize_observed, minimize_restrained, MinimizeOptions, OBSERVE_EVERY,
+};
 use polytube_core::{ForceField, ModelParams};
 
 #[test]
@@ -38,4 +41,40 @@ fn observing_a_minimisation_changes_nothing() {
     assert_eq!(steps, expected);
     assert!(!steps.is_empty());
     assert!(seen.iter().all(|s| s.1.is_finite() && s.1 > 0.0));
+}
+
+/// A restraint's forces enter the minimisation: a zero restraint changes nothing, and a
+/// spring pulling one free vertex holds it off the restraint-free minimum, where the
+/// lattice's force on it balances the spring's.
+#[test]
+fn a_restraint_adds_its_forces_and_nothing_else() {
+    let model = ModelParams {
+        n: 2,
+        ..ModelParams::default()
+    };
+    let ff = ForceField::new(&model).unwrap();
+    let fixed = 2 * model.p;
+    let opts = MinimizeOptions {
+        ftol: 1e-9,
+        ..MinimizeOptions::default()
+    };
+    let start = ff.lattice().reference.clone();
+    let mut a = start.clone();
+    let ra = minimize(&ff, &mut a, fixed, &opts);
+    let mut b = start.clone();
+    let rb = minimize_restrained(&ff, &mut b, fixed, &opts, &mut |_, _| {});
+    assert_eq!((ra, a), (rb, b));
+
+    let (i, k, pull) = (start.len() - 1, 50.0, [0.2, 0.0, 0.0]);
+    let target = [start[i][0] + pull[0], start[i][1], start[i][2]];
+    let mut c = start;
+    let rc = minimize_restrained(&ff, &mut c, fixed, &opts, &mut |x, f| {
+        f[i][0] -= k * (x[i][0] - target[0]);
+    });
+    assert!(rc.converged);
+    let moved = c[i][0] - ff.lattice().reference[i][0];
+    assert!(moved > 1e-3 && moved < pull[0], "moved {moved}");
+    let (_, f) = ff.energy_forces(&c);
+    let spring = -k * (c[i][0] - target[0]);
+    assert!((f[i][0] + spring).abs() < 1e-8, "{} {}", f[i][0], spring);
 }

@@ -138,6 +138,18 @@ fn fmt_pm(m: Option<Measured>) -> String {
 }
 
 /// Fig. 3b–d: cooperative tubes, μc = 50, N = 40, T = 3, μb1 = 300, 200, 0.
+/// The superhelix's sense from the mean twist per ring: "right" or "left" where it is
+/// beyond 2 SE of 0, `None` where it is not (or has no SE).
+pub(crate) fn twist_sense(slope: Option<Measured>) -> Option<&'static str> {
+    match slope {
+        Some(Measured {
+            value: m,
+            se: Some(e),
+        }) if m.abs() > 2.0 * e => Some(if m > 0.0 { "right" } else { "left" }),
+        _ => None,
+    }
+}
+
 pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
     let steps = ctx.fidelity.pick(20_000, 400_000, 4_000_000);
     let cases = [
@@ -176,19 +188,10 @@ pub fn fig3bcd(ctx: &Ctx) -> Result<Value> {
         let dir = ctx.runs.join(name);
         let (s, last) = conformation_of(&dir, cfg, 0.25)?;
         let ff = ForceField::new(&cfg.model)?;
-        let hand = match s.mean_slope {
-            Some(Measured {
-                value: m,
-                se: Some(e),
-            }) if m.abs() > 2.0 * e => {
-                if m > 0.0 {
-                    "right"
-                } else {
-                    "left"
-                }
-            }
-            Some(_) => "both (no net handedness)",
-            None => "undefined",
+        let hand = match (twist_sense(s.mean_slope), s.mean_slope) {
+            (Some(sense), _) => sense,
+            (None, Some(_)) => "both (no net handedness)",
+            (None, None) => "undefined",
         };
         // 2π/⟨|slope|⟩, its SE by the relative SE of ⟨|slope|⟩.
         let pitch = s.mean_abs_slope.filter(|a| a.value > 0.0).map(|a| {

@@ -34,16 +34,15 @@
 //! Everything is in the figure's CSV files and `summary.json`.
 
 use super::figs_barrier_scan::{stiffness, umbrella_point};
-use super::figs_conformation::conformation_of;
+use super::figs_conformation::{conformation_of, twist_sense};
 use super::figs_nscan::{mobility, quotient};
 use super::{num, write_csv, Ctx, Fidelity, Runs};
 use anyhow::{Context, Result};
 use polytube_analysis::observables::stats::{circular_mean, Measured};
 use polytube_analysis::observables::wham::{wham, UmbrellaWindow, WhamOptions, WhamRange};
-use polytube_core::energy::Scratch;
 use polytube_core::ground_state::{curved_minimum, is_curved, search, SearchOptions};
 use polytube_core::laws::Hinge;
-use polytube_core::minimize::MinimizeOptions;
+use polytube_core::minimize::{minimize_restrained, MinimizeOptions};
 use polytube_core::vec3::{cross, dot, norm2, sub, V3};
 use polytube_core::{Ensemble, ForceField, ModelParams};
 use polytube_io::config::RunConfig;
@@ -362,12 +361,12 @@ fn minimise_held(
     ftol: f64,
 ) -> Held {
     const K: f64 = 2e5;
-    let nv = x.len();
-    let mut f = vec![[0.0; 3]; nv];
-    let mut v = vec![[0.0; 3]; nv];
-    let mut scratch = Scratch::default();
-    let mut force = |x: &[V3], f: &mut [V3]| -> f64 {
-        let e = ff.compute(x, f, &mut scratch).total;
+    let opts = MinimizeOptions {
+        ftol,
+        max_steps: 400_000,
+        ..MinimizeOptions::default()
+    };
+    let rep = minimize_restrained(ff, x, fixed, &opts, &mut |x, f| {
         let (s, g) = hinge_sine(ff, x, h);
         let k = K * (s - target);
         for (i, d) in g {
@@ -375,61 +374,7 @@ fn minimise_held(
                 f[i][c] -= k * d[c];
             }
         }
-        e
-    };
-    let fmax = |f: &[V3]| {
-        f[fixed..]
-            .iter()
-            .flat_map(|q| q.iter())
-            .fold(0.0f64, |m, c| m.max(c.abs()))
-    };
-    let (mut dt, dt_max, mut alpha, mut since) = (1e-3, 5e-3, 0.1, 0usize);
-    let mut energy = force(x, &mut f);
-    let mut steps = 0usize;
-    while steps < 400_000 && fmax(&f) >= ftol && energy.is_finite() {
-        for i in fixed..nv {
-            for c in 0..3 {
-                v[i][c] += dt * f[i][c];
-                x[i][c] += dt * v[i][c];
-            }
-        }
-        energy = force(x, &mut f);
-        let (mut pw, mut vv, mut ff2) = (0.0, 0.0, 0.0);
-        for i in fixed..nv {
-            pw += dot(f[i], v[i]);
-            vv += norm2(v[i]);
-            ff2 += norm2(f[i]);
-        }
-        if pw > 0.0 {
-            let k = if ff2 > 0.0 {
-                alpha * (vv / ff2).sqrt()
-            } else {
-                0.0
-            };
-            for i in fixed..nv {
-                for c in 0..3 {
-                    v[i][c] = (1.0 - alpha) * v[i][c] + k * f[i][c];
-                }
-            }
-            since += 1;
-            if since > 5 {
-                dt = (dt * 1.1f64).min(dt_max);
-                alpha *= 0.99;
-            }
-        } else {
-            for i in fixed..nv {
-                for c in 0..3 {
-                    x[i][c] -= 0.5 * dt * v[i][c];
-                }
-                v[i] = [0.0; 3];
-            }
-            energy = force(x, &mut f);
-            dt *= 0.5;
-            alpha = 0.1;
-            since = 0;
-        }
-        steps += 1;
-    }
+    });
     let p = ff.params();
     let sc = curved_minimum(p.a, p.b, p.c);
     let s2 = ff.hinge_sines(x);
@@ -437,7 +382,7 @@ fn minimise_held(
         energy: ff.energy(x).total,
         s: s2[h],
         curved: s2.iter().filter(|&&q| is_curved(q, sc)).count(),
-        converged: fmax(&f) < ftol && energy.is_finite(),
+        converged: rep.converged,
     }
 }
 
@@ -1076,21 +1021,10 @@ fn binomial_two_sided(k: usize, n: usize) -> f64 {
         .min(1.0)
 }
 
-/// The handedness of a tube by fig3bcd's sign rule: the mean twist beyond 2 SE.
+/// The handedness of a tube by fig3bcd's sign rule ([`twist_sense`]), "undetermined"
+/// where the rule does not decide.
 fn handedness(slope: Option<Measured>) -> &'static str {
-    match slope {
-        Some(Measured {
-            value: m,
-            se: Some(e),
-        }) if m.abs() > 2.0 * e => {
-            if m > 0.0 {
-                "right"
-            } else {
-                "left"
-            }
-        }
-        _ => "undetermined",
-    }
+    twist_sense(slope).unwrap_or("undetermined")
 }
 
 fn handedness_study(ctx: &Ctx, s: &Settings) -> Result<Value> {
