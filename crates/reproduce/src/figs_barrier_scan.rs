@@ -124,28 +124,44 @@ fn settings(f: Fidelity) -> Settings {
     }
 }
 
-/// The stiffness of the windows: σ = √(kT/k) of a window equal to the spacing of the
-/// centres, so that neighbours overlap.
+/// Protofilaments P of every preset whose windows the figures run.
+const P: usize = 13;
+
+/// The stiffness of `windows` windows a period: σ = √(kT/k) of a window equal to the
+/// spacing of the centres, so that neighbours overlap.
 pub(crate) fn stiffness(t: f64, windows: usize) -> f64 {
-    let spacing = std::f64::consts::TAU / 13.0 / windows as f64;
+    let spacing = std::f64::consts::TAU / P as f64 / windows as f64;
     t / (spacing * spacing)
 }
 
-/// The text of an umbrella plan named `name` on the preset `base`: `windows` windows over
-/// one period at temperature `t` (stiffness [`stiffness`]), `steps` a window, `bins` bins
-/// of WHAM, and the `[set]` lines `model.N` = `n`, `dynamics.T` = `t` and then `set`
-/// (key, TOML value).
+/// Where a figure's umbrella windows sit.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Windows {
+    /// Over one period (`range = "period"`): V on the period.
+    Period,
+    /// Around the whole circle, P periods (`range = "turn"`): V over the whole turn.
+    Turn,
+}
+
+/// The text of an umbrella plan named `name` on the preset `base`: `per_period` windows a
+/// period over `range` at temperature `t` (stiffness [`stiffness`]), `steps` a window,
+/// `bins` bins of WHAM a period, and the `[set]` lines `model.N` = `n`, `dynamics.T` = `t`
+/// and then `set` (key, TOML value).
 pub(crate) fn umbrella_plan_text(
     name: &str,
     base: &str,
-    n: usize,
-    t: f64,
-    (windows, steps, bins): (usize, u64, usize),
+    (n, t): (usize, f64),
+    range: Windows,
+    (per_period, steps, bins): (usize, u64, usize),
     set: &[(&str, String)],
 ) -> String {
+    let (windows, range) = match range {
+        Windows::Period => (per_period, "period"),
+        Windows::Turn => (per_period * P, "turn"),
+    };
     let mut text = format!(
-        "version = 1\nname = \"{name}\"\nbase = \"{base}\"\nwindows = {windows}\nrange = \"period\"\nk = {:?}\nsteps = {steps}\nbins = {bins}\n[set]\n\"model.N\" = {n}\n\"dynamics.T\" = {t:?}\n",
-        stiffness(t, windows),
+        "version = 1\nname = \"{name}\"\nbase = \"{base}\"\nwindows = {windows}\nrange = \"{range}\"\nk = {:?}\nsteps = {steps}\nbins = {bins}\n[set]\n\"model.N\" = {n}\n\"dynamics.T\" = {t:?}\n",
+        stiffness(t, per_period),
     );
     for (k, v) in set {
         text.push_str(&format!("\"{k}\" = {v}\n"));
@@ -157,8 +173,8 @@ fn plan_text(n: usize, t: f64, s: &Settings, name: &str) -> String {
     umbrella_plan_text(
         name,
         "wobble",
-        n,
-        t,
+        (n, t),
+        Windows::Period,
         (s.windows, s.steps, s.bins),
         &[
             ("output.trajectory_every", "0".into()),

@@ -28,7 +28,7 @@
 //! Everything is in `nscan.csv`, `search.csv` and `summary.json`.
 
 use super::clamped::{paper_line, ClampedPoint, PAPER_BARRIER};
-use super::figs_barrier_scan::{umbrella_plan_text, umbrella_point};
+use super::figs_barrier_scan::{umbrella_plan_text, umbrella_point, Windows};
 use super::figs_wobble::{fig7_barrier, fig9_barrier};
 use super::measured::{barrier_slowdown, scaled_mobility, val};
 use super::Runs;
@@ -216,7 +216,14 @@ fn scan_point(
     plain: &[PathBuf],
 ) -> Result<(Value, Option<UmbrellaReport>)> {
     let name = format!("umbrella-N{n}-T3");
-    let text = umbrella_plan_text(&name, BASE, n, T, s.scan, &window_lines(s.every));
+    let text = umbrella_plan_text(
+        &name,
+        BASE,
+        (n, T),
+        Windows::Period,
+        s.scan,
+        &window_lines(s.every),
+    );
     let run = if n == s.n_pair.0 || n == s.n_pair.1 {
         Runs::ToTheEnd
     } else {
@@ -258,7 +265,7 @@ fn screen(ctx: &Ctx, s: &Settings) -> Result<Vec<Value>> {
             let mut lines: Vec<(&str, String)> =
                 c.set.iter().map(|(k, v)| (*k, v.to_string())).collect();
             lines.extend(window_lines(s.every));
-            let text = umbrella_plan_text(&name, BASE, n, T, s.screen, &lines);
+            let text = umbrella_plan_text(&name, BASE, (n, T), Windows::Period, s.screen, &lines);
             let (_, r) = umbrella_point(ctx, "nscan-search", &name, &text, (n, T), &[], s.rest)?;
             barriers.push(r.map(|r| r.delta_e));
         }

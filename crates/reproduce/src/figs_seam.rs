@@ -27,19 +27,18 @@
 //!   (beyond 2 SE; undetermined otherwise), the fractions and an exact two-sided binomial
 //!   test of 50/50 among the determined ones;
 //! - `turn`: V(φ) over the whole turn at `wobble-barrier`, N = 8, T = 3, S = 0 (the
-//!   control, whose P wells are alike) and S = 3: umbrella windows around the circle,
-//!   joined over the turn by WHAM ([`WhamRange::Turn`]) from the windows' time series, with
-//!   the P wells and saddles, their spread and the deepest well's distance from the seam.
+//!   control, whose P wells are alike) and S = 3: an umbrella plan around the circle
+//!   (`range = "turn"`), its windows joined over the whole turn by WHAM, with the P wells
+//!   and saddles, their spread and the deepest well's distance from the seam.
 //!
 //! Everything is in the figure's CSV files and `summary.json`.
 
-use super::figs_barrier_scan::{stiffness, umbrella_point};
+use super::figs_barrier_scan::{stiffness, umbrella_plan_text, umbrella_point, Windows};
 use super::figs_conformation::{conformation_of, twist_sense};
 use super::figs_nscan::{mobility, quotient};
 use super::{num, write_csv, Ctx, Fidelity, Runs};
 use anyhow::{Context, Result};
 use polytube_analysis::observables::stats::{circular_mean, Measured};
-use polytube_analysis::observables::wham::{wham, UmbrellaWindow, WhamOptions, WhamRange};
 use polytube_core::ground_state::{curved_minimum, is_curved, search, SearchOptions};
 use polytube_core::laws::Hinge;
 use polytube_core::minimize::{minimize_restrained, MinimizeOptions};
@@ -52,7 +51,6 @@ use polytube_runs::analysis::{analyze, discover, AnalysisOptions};
 use polytube_runs::launch::prepare_dir;
 use polytube_runs::schedule::{run_jobs, Job};
 use polytube_runs::sweep::{Plan, Sweep};
-use polytube_runs::umbrella::read_phi;
 use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
 use serde_json::{json, Value};
 use std::f64::consts::TAU;
@@ -116,7 +114,7 @@ fn settings(f: Fidelity) -> Settings {
             fold_t_max: 20.0,
             diff: (8, 8, 1_000_000),
             hand: (None, 16, 40_000),
-            turn: (8, 8, 30_000, 30, 20),
+            turn: (8, 8, 300_000, 30, 20),
         },
         Fidelity::Full => Settings {
             gs_n: vec![2, 4, 6],
@@ -129,7 +127,7 @@ fn settings(f: Fidelity) -> Settings {
             fold_t_max: 40.0,
             diff: (8, 8, 6_000_000),
             hand: (None, 64, 400_000),
-            turn: (8, 8, 400_000, 50, 20),
+            turn: (8, 8, 1_000_000, 50, 20),
         },
     }
 }
@@ -1142,44 +1140,6 @@ fn handedness_study(ctx: &Ctx, s: &Settings) -> Result<Value> {
 
 // ---------------------------------------------------------------- 3. V(φ) over the turn
 
-/// The windows of an umbrella folder `dir` (its `points/*`), each replica's samples of φ
-/// after the first `discard` of them.
-fn windows_of(dir: &std::path::Path, discard: f64) -> Result<Vec<UmbrellaWindow>> {
-    let points = dir.join("points");
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(&points)
-        .with_context(|| format!("cannot read `{}`", points.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir())
-        .collect();
-    dirs.sort();
-    let mut out = Vec::new();
-    for d in dirs {
-        let cfg = RunConfig::from_file(d.join(names::CONFIG))?;
-        let bias = cfg
-            .bias
-            .with_context(|| format!("`{}` has no [bias]", d.display()))?;
-        let mut series: Vec<PathBuf> = std::fs::read_dir(&d)
-            .with_context(|| format!("cannot read `{}`", d.display()))?
-            .filter_map(|e| e.ok().map(|e| e.path().join(names::TIMESERIES)))
-            .filter(|p| p.is_file())
-            .collect();
-        if d.join(names::TIMESERIES).is_file() {
-            series.push(d.join(names::TIMESERIES));
-        }
-        series.sort();
-        for path in series {
-            let (phi, _) = read_phi(&path)?;
-            let skip = (phi.len() as f64 * discard) as usize;
-            out.push(UmbrellaWindow {
-                phi0: bias.phi0,
-                k: bias.k,
-                samples: phi[skip..].to_vec(),
-            });
-        }
-    }
-    Ok(out)
-}
-
 /// A protofilament direction's distance from the seam: φ in units of 2π/P from column 0,
 /// folded to [0, P/2].
 fn phase_from_seam(phi: f64) -> f64 {
@@ -1238,33 +1198,28 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
     let mut well_rows = Vec::new();
     for (c, start) in [0, SEAM].into_iter().enumerate() {
         let name = format!("seam-turn-S{start}");
-        let mut text = format!(
-            "version = 1\nname = \"{name}\"\nbase = \"wobble-barrier\"\nwindows = {windows}\nrange = \"circle\"\nk = {k:?}\nsteps = {steps}\nbins = {bins}\n[set]\n\"model.N\" = {n}\n\"dynamics.T\" = {T:?}\n"
-        );
-        if start > 0 {
-            text.push_str(&format!("\"model.start\" = {start}\n"));
-        }
-        for (key, v) in [
+        let mut set = vec![
             ("output.trajectory_every", "0".to_string()),
             ("output.timeseries_every", every.to_string()),
             ("output.checkpoint_seconds", "300".into()),
             ("output.progress", "false".into()),
-        ] {
-            text.push_str(&format!("\"{key}\" = {v}\n"));
+        ];
+        if start > 0 {
+            set.insert(0, ("model.start", start.to_string()));
         }
-        let (circle, report) =
+        let text = umbrella_plan_text(
+            &name,
+            "wobble-barrier",
+            (n, T),
+            Windows::Turn,
+            (per_period, steps, bins),
+            &set,
+        );
+        let (umbrella, report) =
             umbrella_point(ctx, "seam-turn", &name, &text, (n, T), &[], Runs::ToTheEnd)?;
-        let discard = report.as_ref().map_or(0.1, |r| r.discard);
-        let dir = ctx.runs.join("seam-turn").join(&name);
-        let mut opts = WhamOptions::new(P, T, WhamRange::Turn);
-        opts.bins_per_period = bins;
-        let est = windows_of(&dir, discard).and_then(|w| Ok(wham(&w, &opts)?));
-        let est = match est {
-            Ok(e) => e,
-            Err(e) => {
-                out.push(json!({"S": start, "circle": circle, "unavailable": format!("{e:#}")}));
-                continue;
-            }
+        let Some(est) = report.map(|r| r.wham) else {
+            out.push(json!({"S": start, "umbrella": umbrella}));
+            continue;
         };
         let wells: Vec<Measured> = est.wells.iter().map(|w| w.v).collect();
         let saddles: Vec<Measured> = est.saddles.iter().map(|w| w.v).collect();
@@ -1347,7 +1302,7 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
         ));
         out.push(json!({
             "S": start,
-            "circle": circle,
+            "umbrella": umbrella,
             "delta_e_turn": pair(Some(est.delta_e)),
             "wells": est.wells.iter().map(wj).collect::<Vec<_>>(),
             "saddles": est.saddles.iter().map(wj).collect::<Vec<_>>(),
@@ -1403,7 +1358,7 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
         "k": k,
         "steps_per_window": steps,
         "bins_per_period": bins,
-        "note": "windows around the circle (range circle), joined over the whole turn (WhamRange::Turn): V above the turn's lowest point; well m near 2πm/P; a well's barrier is the lower of its two saddles above it; from_seam_protofilaments: φ from column 0 in units of 2π/P, folded to [0, 6.5]; chi2 of the wells about their weighted mean with dof P − 1 tests their agreement",
+        "note": "windows around the circle, joined over the whole turn (umbrella range turn): V above the turn's lowest point; well m near 2πm/P; a well's barrier is the lower of its two saddles above it; from_seam_protofilaments: φ from column 0 in units of 2π/P, folded to [0, 6.5]; chi2 of the wells about their weighted mean with dof P − 1 tests their agreement",
         "cases": out,
     }))
 }

@@ -19,9 +19,14 @@
 //!
 //!   with c_ij = ⟨exp(−βU_i)⟩ over bin j,
 //!
-//!   iterated from f = 0 (in log-sum-exp form, f_0 pinned at 0) until max_i |Δf_i| <
-//!   `tolerance` (in units of kB·T), at most `max_iterations` times; not converging is an
-//!   error. β = 1/kT, one temperature for every window. Empty bins have p_j = 0.
+//!   solved as the minimum of the convex A(f) = Σ_j n_j ln Σ_i N_i exp(f_i) c_ij −
+//!   Σ_i N_i f_i (Zhu & Hummer 2012), whose stationary point is that pair of equations:
+//!   by Newton's method from f = 0 (f_0 pinned at 0, sums in log-sum-exp form), each step
+//!   halved until A falls (Armijo), until the step's max_i |Δf_i| < `tolerance` (in units
+//!   of kB·T), at most `max_iterations` steps; not converging is an error. Newton takes a
+//!   handful of steps where the plain self-consistent iteration takes hundreds to
+//!   thousands (its slowest mode relaxes along the chain of windows). β = 1/kT, one
+//!   temperature for every window. Empty bins have p_j = 0.
 //! - **The profile on one period.** `Circle` (windows around the whole circle): p is
 //!   folded, p(b) = Σ_m p(b + mB), since V has period 2π/P. `Period { start }` (windows
 //!   over one period): the B bins from the bin of `start` on, which must all be visited
@@ -90,9 +95,10 @@ pub struct WhamOptions {
     pub bins_per_period: usize,
     /// What the windows cover.
     pub range: WhamRange,
-    /// Convergence of the self-consistent free energies, max |Δf_i| in kB·T (default 1e-10).
+    /// Convergence of the windows' free energies: the Newton step's max |Δf_i| in kB·T
+    /// (default 1e-10).
     pub tolerance: f64,
-    /// Most WHAM iterations (default 100 000).
+    /// Most Newton steps (default 200).
     pub max_iterations: usize,
     /// Samples per bootstrap block; `None` (default) picks 5 τ_int per window.
     pub block_len: Option<usize>,
@@ -113,7 +119,7 @@ impl WhamOptions {
             bins_per_period: 50,
             range,
             tolerance: 1e-10,
-            max_iterations: 100_000,
+            max_iterations: 200,
             block_len: None,
             bootstrap: 200,
             seed: 0x3a3,
@@ -155,7 +161,7 @@ pub struct WhamEstimate {
     pub block_len: Vec<usize>,
     /// Each window's integrated autocorrelation time of φ, samples.
     pub tau_int: Vec<f64>,
-    /// WHAM iterations of the estimate.
+    /// Newton steps of the estimate.
     pub iterations: usize,
     /// Samples of all windows.
     pub samples: u64,
@@ -227,9 +233,42 @@ fn logsumexp(it: impl Iterator<Item = f64> + Clone) -> f64 {
 }
 
 impl Problem {
+    /// ln D_j = ln Σ_i N_i exp(f_i) c_ij for every occupied bin (−∞ where no window
+    /// with samples reaches it).
+    fn ln_denominators(&self, ln_n: &[f64], f: &[f64], out: &mut [f64]) {
+        let m = self.bins.len();
+        for (j, d) in out.iter_mut().enumerate() {
+            *d = logsumexp(
+                (0..self.windows)
+                    .filter(|&i| ln_n[i].is_finite())
+                    .map(|i| ln_n[i] + f[i] + self.neg_beta_u[i * m + j]),
+            );
+        }
+    }
+
+    /// The WHAM objective A(f) = Σ_j n_j ln D_j − Σ_i N_i f_i (convex; its minimum is the
+    /// self-consistent solution), with the ln D_j it used.
+    fn objective(
+        &self,
+        n: &[f64],
+        big_n: &[f64],
+        ln_n: &[f64],
+        f: &[f64],
+        ln_d: &mut [f64],
+    ) -> f64 {
+        self.ln_denominators(ln_n, f, ln_d);
+        let bins: f64 = n
+            .iter()
+            .zip(ln_d.iter())
+            .filter(|(c, _)| **c > 0.0)
+            .map(|(c, d)| c * d)
+            .sum();
+        bins - big_n.iter().zip(f).map(|(c, x)| c * x).sum::<f64>()
+    }
+
     /// Solves WHAM for counts `n` (per occupied bin) and `big_n` (per window), from `f`
-    /// (updated in place, in units of kT). Returns ln p per occupied bin (−∞ when empty)
-    /// and the iterations used.
+    /// (updated in place, in units of kT, f_0 = 0). Returns ln p per occupied bin (−∞ when
+    /// empty) and the Newton iterations used.
     fn solve(
         &self,
         n: &[f64],
@@ -239,44 +278,118 @@ impl Problem {
         max_it: usize,
     ) -> Result<(Vec<f64>, usize)> {
         let (w, m) = (self.windows, self.bins.len());
-        let ln_n: Vec<f64> = big_n.iter().map(|&x| x.ln()).collect();
-        let mut ln_p = vec![f64::NEG_INFINITY; m];
-        let mut denom = vec![0.0; w];
+        let disconnected = || {
+            ObservablesError::Undefined(
+                "WHAM free energies (a window shares no bin with the others)".into(),
+            )
+        };
+        let ln_n: Vec<f64> = big_n
+            .iter()
+            .map(|&x| if x > 0.0 { x.ln() } else { f64::NEG_INFINITY })
+            .collect();
+        // The free variables: every window with samples but the first, whose f is the
+        // gauge (the objective does not change when all f shift together).
+        let vars: Vec<usize> = (0..w).filter(|&i| big_n[i] > 0.0).skip(1).collect();
+        let nv = vars.len();
+        let mut ln_d = vec![0.0; m];
+        let mut trial_d = vec![0.0; m];
+        let mut a = self.objective(n, big_n, &ln_n, f, &mut ln_d);
+        let mut nz: Vec<(usize, f64)> = Vec::with_capacity(nv);
+        let mut converged = None;
         for it in 1..=max_it {
+            if nv == 0 {
+                converged = Some(it);
+                break;
+            }
+            // Gradient g_i = Σ_j n_j w_ij − N_i and Hessian H_ik = Σ_j n_j w_ij (δ_ik − w_kj)
+            // of the objective, w_ij = N_i exp(f_i) c_ij / D_j (Σ_i w_ij = 1).
+            let mut g = nalgebra::DVector::<f64>::zeros(nv);
+            let mut h = nalgebra::DMatrix::<f64>::zeros(nv, nv);
+            for (q, &i) in vars.iter().enumerate() {
+                g[q] = -big_n[i];
+            }
             for j in 0..m {
-                ln_p[j] = if n[j] > 0.0 {
-                    n[j].ln()
-                        - logsumexp(
-                            (0..w)
-                                .filter(|&i| big_n[i] > 0.0)
-                                .map(|i| ln_n[i] + f[i] + self.neg_beta_u[i * m + j]),
-                        )
-                } else {
-                    f64::NEG_INFINITY
-                };
+                if n[j] <= 0.0 {
+                    continue;
+                }
+                nz.clear();
+                for (q, &i) in vars.iter().enumerate() {
+                    let wq = (ln_n[i] + f[i] + self.neg_beta_u[i * m + j] - ln_d[j]).exp();
+                    if wq > 0.0 {
+                        nz.push((q, wq));
+                    }
+                }
+                for &(q, wq) in &nz {
+                    let nw = n[j] * wq;
+                    g[q] += nw;
+                    h[(q, q)] += nw;
+                    for &(r, wr) in &nz {
+                        h[(q, r)] -= nw * wr;
+                    }
+                }
             }
-            for i in 0..w {
-                denom[i] = -logsumexp((0..m).map(|j| ln_p[j] + self.neg_beta_u[i * m + j]));
+            if !g.iter().all(|x| x.is_finite()) {
+                return Err(disconnected());
             }
-            let shift = denom[0];
-            let mut change = 0.0f64;
-            for i in 0..w {
-                let new = denom[i] - shift;
-                change = change.max((new - f[i]).abs());
-                f[i] = new;
+            let Some(chol) = h.cholesky() else {
+                return Err(disconnected());
+            };
+            let step = -chol.solve(&g);
+            let size = step.amax();
+            if size < tol {
+                converged = Some(it);
+                break;
             }
-            if !change.is_finite() {
-                return Err(ObservablesError::Undefined(
-                    "WHAM free energies (a window shares no bin with the others)".into(),
-                ));
-            }
-            if change < tol {
-                return Ok((ln_p, it));
+            // Damped Newton: halve the step until the objective falls by 10⁻⁴ of the
+            // linear prediction (Armijo); the full step once the predicted fall λ²/2 is
+            // below 0.005 (the quadratic phase, where comparing A rounds to noise).
+            let slope = g.dot(&step);
+            let mut t = 1.0;
+            let mut trial = f.to_vec();
+            loop {
+                for (q, &i) in vars.iter().enumerate() {
+                    trial[i] = f[i] + t * step[q];
+                }
+                let at = self.objective(n, big_n, &ln_n, &trial, &mut trial_d);
+                if at <= a + 1e-4 * t * slope || (t == 1.0 && -slope < 1e-2) {
+                    a = at;
+                    std::mem::swap(&mut ln_d, &mut trial_d);
+                    f.copy_from_slice(&trial);
+                    break;
+                }
+                t *= 0.5;
+                if t < 1e-12 {
+                    return Err(disconnected());
+                }
             }
         }
-        Err(ObservablesError::Undefined(format!(
-            "WHAM did not converge to {tol:e} kT in {max_it} iterations (windows overlap too little)"
-        )))
+        let Some(iterations) = converged else {
+            return Err(ObservablesError::Undefined(format!(
+                "WHAM did not converge to {tol:e} kT in {max_it} iterations (windows overlap too little)"
+            )));
+        };
+        // ln p from the solution, and every window's f from p (windows without samples
+        // too), f_0 = 0.
+        let ln_p: Vec<f64> = (0..m)
+            .map(|j| {
+                if n[j] > 0.0 {
+                    n[j].ln() - ln_d[j]
+                } else {
+                    f64::NEG_INFINITY
+                }
+            })
+            .collect();
+        for i in 0..w {
+            f[i] = -logsumexp((0..m).map(|j| ln_p[j] + self.neg_beta_u[i * m + j]));
+        }
+        let shift = f[0];
+        for x in f.iter_mut() {
+            *x -= shift;
+        }
+        if !f.iter().all(|x| x.is_finite()) {
+            return Err(disconnected());
+        }
+        Ok((ln_p, iterations))
     }
 }
 
@@ -650,6 +763,85 @@ mod tests {
             wham(&[w.clone(), w], &o),
             Err(ObservablesError::EmptyBin { .. })
         ));
+    }
+
+    /// Newton's solution satisfies the self-consistent WHAM equations to rounding, from a
+    /// cold start and from a warm one, over a chain of windows whose free energies span
+    /// many kT; too few steps, or two windows that share no bin, are errors.
+    #[test]
+    fn newton_solves_the_self_consistent_equations() {
+        let (w, m) = (40, 400);
+        let h = TAU / m as f64;
+        let k = 300.0;
+        let mut neg_beta_u = Vec::new();
+        for i in 0..w {
+            let c = TAU * i as f64 / w as f64;
+            for j in 0..m {
+                let d = wrap_pi((j as f64 + 0.5) * h - c);
+                neg_beta_u.push(-0.5 * k * d * d);
+            }
+        }
+        let prob = Problem {
+            bins: (0..m).collect(),
+            neg_beta_u,
+            windows: w,
+        };
+        // Counts of a profile with a 12 kT swing over the turn, biased by each window.
+        let v = |j: usize| {
+            6.0 * ((j as f64 + 0.5) * h).cos() + 1.5 * (5.0 * (j as f64 + 0.5) * h).cos()
+        };
+        let mut n = vec![0.0; m];
+        let mut big_n = vec![0.0; w];
+        for i in 0..w {
+            let row: Vec<f64> = (0..m)
+                .map(|j| (prob.neg_beta_u[i * m + j] - v(j)).exp())
+                .collect();
+            let z: f64 = row.iter().sum();
+            for j in 0..m {
+                let c = (5000.0 * row[j] / z).round();
+                n[j] += c;
+                big_n[i] += c;
+            }
+        }
+        let residual = |f: &[f64], ln_p: &[f64]| {
+            let g: Vec<f64> = (0..w)
+                .map(|i| -logsumexp((0..m).map(|j| ln_p[j] + prob.neg_beta_u[i * m + j])))
+                .collect();
+            (0..w)
+                .map(|i| (g[i] - g[0] - f[i]).abs())
+                .fold(0.0, f64::max)
+        };
+        let mut f = vec![0.0; w];
+        let (ln_p, it) = prob.solve(&n, &big_n, &mut f, 1e-10, 200).unwrap();
+        assert!(it < 30, "{it} Newton steps");
+        assert_eq!(f[0], 0.0);
+        let r = residual(&f, &ln_p);
+        assert!(r < 1e-9, "self-consistency residual {r}");
+        // p_j = n_j / Σ_i N_i exp(f_i) c_ij.
+        for j in 0..m {
+            let d = logsumexp((0..w).map(|i| big_n[i].ln() + f[i] + prob.neg_beta_u[i * m + j]));
+            assert!((ln_p[j] - (n[j].ln() - d)).abs() < 1e-9);
+        }
+        // The recovered profile is the one sampled, to the counts' noise.
+        let spread = f.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        assert!(spread > 5.0, "the windows' f span only {spread} kT");
+        let mut warm = f.clone();
+        let (ln_p2, it2) = prob.solve(&n, &big_n, &mut warm, 1e-10, 200).unwrap();
+        assert!(it2 <= 2, "warm start took {it2} steps");
+        assert!(residual(&warm, &ln_p2) < 1e-9);
+        // Too few steps allowed is an error, not a wrong answer.
+        let mut cold = vec![0.0; w];
+        assert!(prob.solve(&n, &big_n, &mut cold, 1e-10, 1).is_err());
+        // Two windows on opposite sides with no shared bin.
+        let far = Problem {
+            bins: vec![0, 1],
+            neg_beta_u: vec![0.0, f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0],
+            windows: 2,
+        };
+        let mut f = vec![0.0; 2];
+        assert!(far
+            .solve(&[10.0, 10.0], &[10.0, 10.0], &mut f, 1e-10, 200)
+            .is_err());
     }
 
     #[test]
