@@ -6,8 +6,12 @@
 //! this lattice (μs ≈ 10⁴–10⁵ against bending ≈ 10³), and its convergence test is the
 //! largest force component over the free vertices, the criterion the issue asks for.
 
+use crate::bend::{bend_geometry, BendGeom};
 use crate::energy::{EnergyTerms, ForceField, Scratch};
-use crate::vec3::{dot, norm2, V3};
+use crate::lattice::BendEdge;
+use crate::params::ParamError;
+use crate::reference::scatter;
+use crate::vec3::{cross, dot, norm2, sub, V3};
 use serde::{Deserialize, Serialize};
 
 /// Settings of the minimiser.
@@ -91,6 +95,84 @@ pub fn minimize_restrained(
     restraint: &mut dyn FnMut(&[V3], &mut [V3]),
 ) -> MinimizeReport {
     fire(ff, x, fixed, opts, &mut |_, _| {}, restraint)
+}
+
+/// A harmonic restraint ½ k (s_h − target)² on the sine s_h of one hinge h (the mean over
+/// the meshes, as [`ForceField::hinge_sines`]), for [`minimize_restrained`]: it holds a
+/// hinge on a path while the rest of the lattice relaxes. Its gradient is the hinge law's,
+/// the dihedral geometry of docs/model.md through the same code as the forces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HingeRestraint {
+    hinge: usize,
+    k: f64,
+    target: f64,
+}
+
+impl HingeRestraint {
+    /// The restraint of hinge `hinge` (`n·P + j` of [`crate::Lattice::hinge`]) of
+    /// `lattice` towards the sine `target`, stiffness `k` (kB·T0); an error names what is
+    /// out of range.
+    pub fn new(
+        lattice: &crate::Lattice,
+        hinge: usize,
+        k: f64,
+        target: f64,
+    ) -> Result<HingeRestraint, ParamError> {
+        let count = lattice.hinge_count();
+        if hinge >= count {
+            return Err(ParamError {
+                key: "hinge".into(),
+                value: hinge.to_string(),
+                expected: format!("a hinge index below the lattice's {count}"),
+            });
+        }
+        for (key, x, ok) in [
+            ("k", k, k.is_finite() && k >= 0.0),
+            ("target", target, (-1.0..=1.0).contains(&target)),
+        ] {
+            if !ok {
+                return Err(ParamError {
+                    key: key.into(),
+                    value: x.to_string(),
+                    expected: if key == "k" {
+                        "a finite number ≥ 0".into()
+                    } else {
+                        "a sine, from −1 to 1".into()
+                    },
+                });
+            }
+        }
+        Ok(HingeRestraint { hinge, k, target })
+    }
+
+    /// Adds the restraint's forces at `x` to `forces`; returns its energy and the hinge's
+    /// sine.
+    pub fn apply(&self, ff: &ForceField, x: &[V3], forces: &mut [V3]) -> (f64, f64) {
+        let meshes = &ff.lattice().meshes;
+        let w = 1.0 / meshes.len() as f64;
+        let geom: Vec<(BendEdge, BendGeom)> = meshes
+            .iter()
+            .map(|mesh| {
+                let e = mesh.b2[self.hinge];
+                let normal = |t: u32| {
+                    let tri = mesh.triangles[t as usize];
+                    let a = x[tri[0] as usize];
+                    cross(sub(x[tri[1] as usize], a), sub(x[tri[2] as usize], a))
+                };
+                let (na, nb) = (normal(e.ta), normal(e.tb));
+                // The edge's two triangles as a mesh of two.
+                let local = BendEdge { ta: 0, tb: 1, ..e };
+                let g = bend_geometry(x, &[na, nb], &[1.0 / norm2(na), 1.0 / norm2(nb)], &local);
+                (local, g)
+            })
+            .collect();
+        let s = geom.iter().map(|(_, g)| g.s).sum::<f64>() * w;
+        let d = s - self.target;
+        for (e, g) in &geom {
+            scatter(forces, e, g, self.k * d * w);
+        }
+        (0.5 * self.k * d * d, s)
+    }
 }
 
 /// The FIRE loop of [`minimize_observed`] and [`minimize_restrained`].

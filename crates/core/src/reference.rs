@@ -14,7 +14,7 @@ use crate::vec3::{add_scaled, cross, norm2, sub, V3};
 
 /// Adds −dE/ds · ∂s/∂x to the four vertices of the edge.
 #[inline(always)]
-fn scatter(f: &mut [V3], e: &BendEdge, g: &BendGeom, de_ds: f64) {
+pub(crate) fn scatter(f: &mut [V3], e: &BendEdge, g: &BendGeom, de_ds: f64) {
     let k = -de_ds * g.c;
     add_scaled(&mut f[e.wa as usize], k, g.ga);
     add_scaled(&mut f[e.wb as usize], k, g.gb);

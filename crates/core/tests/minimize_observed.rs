@@ -1,11 +1,15 @@
 //! The observer of `minimize_observed` sees the iterations as they go, and observing
 //! changes nothing: the same positions and report as `minimize`; `minimize_restrained`
-//! adds a restraint's forces and nothing else.
+//! adds a restraint's forces and nothing else; a hinge restraint's forces are its exact
+//! gradient.
+
+mod common;
 
 use polytube_core::minimize::{
-    minimize, minimize_observed, minimize_restrained, MinimizeOptions, OBSERVE_EVERY,
+    minimize, minimize_observed, minimize_restrained, HingeRestraint, MinimizeOptions,
+    OBSERVE_EVERY,
 };
-use polytube_core::{ForceField, ModelParams};
+use polytube_core::{Diagonals, ForceField, ModelParams};
 
 #[test]
 fn observing_a_minimisation_changes_nothing() {
@@ -77,4 +81,51 @@ fn a_restraint_adds_its_forces_and_nothing_else() {
     let (_, f) = ff.energy_forces(&c);
     let spring = -k * (c[i][0] - target[0]);
     assert!((f[i][0] + spring).abs() < 1e-8, "{} {}", f[i][0], spring);
+}
+
+/// The hinge restraint: its sine is the force field's, its forces are −∇ of its energy
+/// (central differences) on a perturbed 13_3 tube in every split, at hinges beside the
+/// seam, in the middle and at the ends; out-of-range input is an error naming the key.
+#[test]
+fn a_hinge_restraint_is_its_own_exact_gradient() {
+    for diagonals in [Diagonals::Crossed, Diagonals::Zigzag, Diagonals::Uniform] {
+        let model = ModelParams {
+            n: 3,
+            start: 3,
+            diagonals,
+            ..ModelParams::default()
+        };
+        let ff = ForceField::new(&model).unwrap();
+        let lat = ff.lattice();
+        let x = common::perturbed(lat, 0.03, 11);
+        let sines = ff.hinge_sines(&x);
+        for h in [0, 12, 13, 25, lat.hinge_count() - 1] {
+            let r = HingeRestraint::new(lat, h, 400.0, 0.3).unwrap();
+            let mut f = vec![[0.0; 3]; x.len()];
+            let (e, s) = r.apply(&ff, &x, &mut f);
+            assert!(
+                (s - sines[h]).abs() < 1e-14,
+                "{diagonals:?} {h}: {s} {}",
+                sines[h]
+            );
+            assert!((e - 200.0 * (s - 0.3).powi(2)).abs() < 1e-12);
+            let fmax = f.iter().flatten().fold(0.0f64, |m, c| m.max(c.abs()));
+            assert!(fmax > 1.0, "{diagonals:?} {h}: no force");
+            let worst = common::worst_force_error(&x, &f, |y| {
+                r.apply(&ff, y, &mut vec![[0.0; 3]; y.len()]).0
+            });
+            assert!(worst < 1e-7 * fmax, "{diagonals:?} {h}: {worst} of {fmax}");
+        }
+    }
+    let lat = ForceField::new(&ModelParams::default()).unwrap();
+    let lat = lat.lattice();
+    for (h, k, t, key) in [
+        (lat.hinge_count(), 1.0, 0.0, "`hinge`"),
+        (0, -1.0, 0.0, "`k`"),
+        (0, f64::NAN, 0.0, "`k`"),
+        (0, 1.0, 1.5, "`target`"),
+    ] {
+        let e = HingeRestraint::new(lat, h, k, t).unwrap_err().to_string();
+        assert!(e.starts_with(key), "{e}");
+    }
 }

@@ -41,8 +41,8 @@ use anyhow::{Context, Result};
 use polytube_analysis::observables::stats::{circular_mean, Measured};
 use polytube_core::ground_state::{curved_minimum, is_curved, search, SearchOptions};
 use polytube_core::laws::Hinge;
-use polytube_core::minimize::{minimize_restrained, MinimizeOptions};
-use polytube_core::vec3::{cross, dot, norm2, sub, V3};
+use polytube_core::minimize::{minimize_restrained, HingeRestraint, MinimizeOptions};
+use polytube_core::vec3::V3;
 use polytube_core::{Ensemble, ForceField, ModelParams};
 use polytube_io::config::RunConfig;
 use polytube_io::presets::preset;
@@ -297,46 +297,6 @@ fn ground_states(ctx: &Ctx, s: &Settings) -> Result<Value> {
 
 // ---------------------------------------------------------------- 2a. flip costs
 
-/// The mean sine of hinge `h` over the meshes and its gradient (vertex, ∂s/∂x) on the
-/// vertices it depends on, from the dihedral geometry of docs/model.md: ∂θ/∂wa =
-/// −|e| Na/|Na|², ∂θ/∂wb = −|e| Nb/|Nb|², the edge ends sharing the rest by the wings'
-/// projections, ∂s = cos θ ∂θ.
-fn hinge_sine(ff: &ForceField, x: &[V3], h: usize) -> (f64, Vec<(usize, V3)>) {
-    let meshes = &ff.lattice().meshes;
-    let w = 1.0 / meshes.len() as f64;
-    let mut s_mean = 0.0;
-    let mut grad = Vec::new();
-    for mesh in meshes {
-        let e = mesh.b2[h];
-        let normal = |t: u32| {
-            let tri = mesh.triangles[t as usize];
-            let a = x[tri[0] as usize];
-            cross(sub(x[tri[1] as usize], a), sub(x[tri[2] as usize], a))
-        };
-        let (na, nb) = (normal(e.ta), normal(e.tb));
-        let (u, v) = (x[e.u as usize], x[e.v as usize]);
-        let ed = sub(v, u);
-        let l2 = norm2(ed);
-        let l = l2.sqrt();
-        let (ia2, ib2) = (1.0 / norm2(na), 1.0 / norm2(nb));
-        let inv_ab = (ia2 * ib2).sqrt();
-        let s = dot(cross(na, nb), ed) / l * inv_ab;
-        let c = dot(na, nb) * inv_ab;
-        let ga = na.map(|q| -l * ia2 * q);
-        let gb = nb.map(|q| -l * ib2 * q);
-        let ta = dot(sub(x[e.wa as usize], u), ed) / l2;
-        let tb = dot(sub(x[e.wb as usize], u), ed) / l2;
-        let k = c * w;
-        let comb = |p: f64, q: f64| -> V3 { std::array::from_fn(|i| k * (p * ga[i] + q * gb[i])) };
-        grad.push((e.wa as usize, comb(1.0, 0.0)));
-        grad.push((e.wb as usize, comb(0.0, 1.0)));
-        grad.push((e.u as usize, comb(ta - 1.0, tb - 1.0)));
-        grad.push((e.v as usize, comb(-ta, -tb)));
-        s_mean += w * s;
-    }
-    (s_mean, grad)
-}
-
 /// What a restrained minimisation reached.
 struct Held {
     /// The lattice's energy (the restraint's not counted).
@@ -357,31 +317,26 @@ fn minimise_held(
     h: usize,
     target: f64,
     ftol: f64,
-) -> Held {
+) -> Result<Held> {
     const K: f64 = 2e5;
     let opts = MinimizeOptions {
         ftol,
         max_steps: 400_000,
         ..MinimizeOptions::default()
     };
+    let hold = HingeRestraint::new(ff.lattice(), h, K, target)?;
     let rep = minimize_restrained(ff, x, fixed, &opts, &mut |x, f| {
-        let (s, g) = hinge_sine(ff, x, h);
-        let k = K * (s - target);
-        for (i, d) in g {
-            for c in 0..3 {
-                f[i][c] -= k * d[c];
-            }
-        }
+        hold.apply(ff, x, f);
     });
     let p = ff.params();
     let sc = curved_minimum(p.a, p.b, p.c);
     let s2 = ff.hinge_sines(x);
-    Held {
+    Ok(Held {
         energy: ff.energy(x).total,
         s: s2[h],
         curved: s2.iter().filter(|&&q| is_curved(q, sc)).count(),
         converged: rep.converged,
-    }
+    })
 }
 
 /// The cost of one curved hinge in the middle hinge ring, column by column.
@@ -421,7 +376,7 @@ fn flip(ctx: &Ctx, s: &Settings) -> Result<Value> {
                     } else {
                         1e-3
                     };
-                    let r = minimise_held(&ff, &mut x, fixed, h, target, tol);
+                    let r = minimise_held(&ff, &mut x, fixed, h, target, tol)?;
                     path.push((target, r.energy - e0, r.curved));
                     held = Some(r);
                 }
@@ -1387,57 +1342,6 @@ pub fn seam(ctx: &Ctx) -> Result<Value> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The hinge sine and its gradient agree with the force field's sines and with
-    /// central differences, on a perturbed 13_3 tube, in both splits that differ.
-    #[test]
-    fn hinge_sine_and_gradient_are_exact() {
-        for d in [
-            polytube_core::Diagonals::Crossed,
-            polytube_core::Diagonals::Zigzag,
-        ] {
-            let model = ModelParams {
-                n: 3,
-                start: SEAM,
-                diagonals: d,
-                ..ModelParams::default()
-            };
-            let ff = ForceField::new(&model).unwrap();
-            let mut x = ff.lattice().reference.clone();
-            for (i, v) in x.iter_mut().enumerate() {
-                for (c, q) in v.iter_mut().enumerate() {
-                    *q += 0.03 * ((i * 7 + c * 3) as f64).sin();
-                }
-            }
-            let all = ff.hinge_sines(&x);
-            for h in [0, 12, 13, 25, 38] {
-                let (s, g) = hinge_sine(&ff, &x, h);
-                assert!((s - all[h]).abs() < 1e-12, "{d:?} {h}: {s} {}", all[h]);
-                let mut grad = vec![[0.0; 3]; x.len()];
-                for (i, q) in g {
-                    for c in 0..3 {
-                        grad[i][c] += q[c];
-                    }
-                }
-                let e = 1e-6;
-                for i in 0..x.len() {
-                    for c in 0..3 {
-                        let mut y = x.clone();
-                        y[i][c] += e;
-                        let sp = hinge_sine(&ff, &y, h).0;
-                        y[i][c] -= 2.0 * e;
-                        let sm = hinge_sine(&ff, &y, h).0;
-                        let fd = (sp - sm) / (2.0 * e);
-                        assert!(
-                            (fd - grad[i][c]).abs() < 1e-7,
-                            "{d:?} {h} {i} {c}: {fd} {}",
-                            grad[i][c]
-                        );
-                    }
-                }
-            }
-        }
-    }
 
     #[test]
     fn binomial_test_matches_exact_values() {
