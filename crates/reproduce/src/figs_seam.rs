@@ -46,15 +46,14 @@ use polytube_core::vec3::V3;
 use polytube_core::{Ensemble, ForceField, ModelParams};
 use polytube_io::config::RunConfig;
 use polytube_io::presets::preset;
-use polytube_io::run_files::{names, RunState};
+
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions};
-use polytube_runs::launch::prepare_dir;
-use polytube_runs::schedule::{run_jobs, Job};
+use polytube_runs::launch::ensure_runs;
+
 use polytube_runs::sweep::{Plan, Sweep};
 use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
 use serde_json::{json, Value};
 use std::f64::consts::TAU;
-use std::path::PathBuf;
 
 /// Protofilaments (every tube of the study has the default P).
 const P: usize = 13;
@@ -911,52 +910,6 @@ fn diffusion(ctx: &Ctx, s: &Settings) -> Result<Value> {
 
 // ---------------------------------------------------------------- 5. handedness
 
-/// Runs every (directory, configuration) to its end, resuming what was started and
-/// skipping what is done, fresh runs of one model and step count in shared SIMD lanes
-/// (their configurations may differ in the seed: independent starts).
-fn run_all(ctx: &Ctx, runs: &[(PathBuf, RunConfig)]) -> Result<()> {
-    let mut jobs = Vec::new();
-    for (dir, cfg) in runs {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create `{}`", dir.display()))?;
-        let cfg_path = dir.join(names::CONFIG);
-        let same = RunConfig::from_file(&cfg_path)
-            .ok()
-            .is_some_and(|old| old == *cfg);
-        let cp = dir.join(names::CHECKPOINT);
-        let resume = same && cp.exists();
-        if resume {
-            let state = RunState::read(&cp)?;
-            if state.sim.step >= cfg.dynamics.steps && dir.join(names::SUMMARY).exists() {
-                continue;
-            }
-        } else {
-            drop(prepare_dir(dir, true)?);
-            let text = cfg
-                .to_toml_string()
-                .map_err(polytube_io::error::InputError::from)?;
-            polytube_io::fsio::write_atomic(&cfg_path, text.as_bytes())?;
-        }
-        jobs.push(Job {
-            dir: dir.clone(),
-            replica: 0,
-            config: cfg,
-            resume,
-        });
-    }
-    if jobs.is_empty() {
-        return Ok(());
-    }
-    let total: u64 = jobs.iter().map(|j| j.config.dynamics.steps).sum();
-    let report = ctx.progress.start(total, jobs.len(), false);
-    let results = run_jobs(&jobs, ctx.threads, report.as_ref(), &|_, _| {})?;
-    report.finish();
-    for r in results {
-        r?;
-    }
-    Ok(())
-}
-
 /// The exact two-sided binomial test of p = ½: the probability of counts at most as
 /// likely as `k` of `n`.
 fn binomial_two_sided(k: usize, n: usize) -> f64 {
@@ -1005,7 +958,7 @@ fn handedness_study(ctx: &Ctx, s: &Settings) -> Result<Value> {
             }
         }
     }
-    run_all(ctx, &runs)?;
+    ensure_runs(&runs, ctx.threads, ctx.progress)?;
     let mut rows = Vec::new();
     let mut out = Vec::new();
     let mut k = 0;

@@ -486,9 +486,55 @@ pub fn ensure_run(
     threads: Option<usize>,
     progress: &dyn ProgressFactory,
 ) -> Result<()> {
+    let (_lock, jobs) = plan_ensured(dir, config, replicas)?;
+    if jobs.is_empty() {
+        return Ok(());
+    }
+    first_error(execute(config, jobs, threads, progress)?)
+}
+
+/// [`ensure_run`] of many run directories at once, one replica each with its own
+/// configuration (seeds or parameters that differ): their jobs run together, scheduled as
+/// a sweep's are (those whose configurations differ only in the seed share SIMD lanes
+/// where lanes pay off).
+pub fn ensure_runs(
+    runs: &[(PathBuf, RunConfig)],
+    threads: Option<usize>,
+    progress: &dyn ProgressFactory,
+) -> Result<()> {
+    let mut locks = Vec::new();
+    let mut jobs = Vec::new();
+    for (dir, config) in runs {
+        let (lock, planned) = plan_ensured(dir, config, 1)?;
+        locks.push(lock);
+        jobs.extend(planned.into_iter().map(|(dir, replica, resume)| Job {
+            dir,
+            replica,
+            config,
+            resume,
+        }));
+    }
+    if jobs.is_empty() {
+        return Ok(());
+    }
+    let total: u64 = jobs.iter().map(|j| j.config.dynamics.steps).sum();
+    let report = progress.start(total, jobs.len(), false);
+    let results = run_jobs(&jobs, threads, report.as_ref(), &|_, _| {})?;
+    report.finish();
+    results.into_iter().try_for_each(|r| r.map(drop))
+}
+
+/// What [`ensure_run`] does before it runs: `dir` set up for `config` (replaced when it
+/// holds another configuration), and the replicas still to run, with the directory's
+/// lock.
+fn plan_ensured(
+    dir: &Path,
+    config: &RunConfig,
+    replicas: usize,
+) -> Result<(DirLock, Vec<Planned>)> {
     let cfg_path = dir.join(names::CONFIG);
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
-    let _lock = DirLock::acquire(dir)?;
+    let lock = DirLock::acquire(dir)?;
     let same = RunConfig::from_file(&cfg_path).ok().is_some_and(|old| {
         let mut a = old.clone();
         a.dynamics.steps = config.dynamics.steps;
@@ -514,8 +560,5 @@ pub fn ensure_run(
         }
         jobs.push((d, r as u64, resume));
     }
-    if jobs.is_empty() {
-        return Ok(());
-    }
-    first_error(execute(config, jobs, threads, progress)?)
+    Ok((lock, jobs))
 }

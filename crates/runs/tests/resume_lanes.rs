@@ -163,3 +163,48 @@ fn a_run_planned_fresh_leaves_a_run_made_since_as_it_is() {
         .collect();
     assert!(before == after, "a finished run was changed");
 }
+
+/// `ensure_runs` of directories whose configurations differ only in the seed runs them
+/// together, byte for byte as `ensure_run` of each alone; run again it leaves
+/// them, and given more steps it extends them.
+#[test]
+fn ensured_runs_of_many_seeds_match_each_run_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let seeded = |seed: u64, steps: u64| {
+        let mut c = config(steps);
+        c.dynamics.seed = seed;
+        c
+    };
+    let runs: Vec<(PathBuf, RunConfig)> = (0..3)
+        .map(|s| (tmp.path().join(format!("many/s{s}")), seeded(40 + s, 300)))
+        .collect();
+    polytube_runs::launch::ensure_runs(&runs, Some(1), &Silent).unwrap();
+    for (dir, cfg) in &runs {
+        let alone = tmp.path().join("alone").join(dir.file_name().unwrap());
+        polytube_runs::launch::ensure_run(&alone, cfg, 1, Some(1), &Silent).unwrap();
+        for ((_, a), (_, b)) in files(dir).into_iter().zip(files(&alone)) {
+            assert!(a == b, "{} differs from its run alone", dir.display());
+        }
+    }
+    // Done: nothing is run again.
+    let before = files(&runs[0].0);
+    let stamp = std::fs::metadata(runs[0].0.join("final.xyz"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    polytube_runs::launch::ensure_runs(&runs, Some(1), &Silent).unwrap();
+    let after = std::fs::metadata(runs[0].0.join("final.xyz"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(stamp, after);
+    assert!(before == files(&runs[0].0));
+    // More steps: extended from the checkpoint.
+    let longer: Vec<(PathBuf, RunConfig)> = runs
+        .iter()
+        .map(|(d, c)| (d.clone(), seeded(c.dynamics.seed, 500)))
+        .collect();
+    polytube_runs::launch::ensure_runs(&longer, Some(1), &Silent).unwrap();
+    let state = polytube_io::run_files::RunState::read(&runs[0].0.join("checkpoint.bin")).unwrap();
+    assert_eq!(state.sim.step, 500);
+}
