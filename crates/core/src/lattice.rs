@@ -22,7 +22,6 @@
 //! interior edges and their orientation follow from the triangles.
 
 use crate::params::Diagonals;
-use std::collections::HashMap;
 
 /// The four edge types (docs/model.md, *Edges*).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -250,20 +249,38 @@ impl Lattice {
                     }
                 }
             }
-            // Directed edge → (triangle, third vertex), from each triangle's cyclic order.
-            let mut directed: HashMap<(u32, u32), (u32, u32)> = HashMap::new();
+            // Directed edge → (triangle, third vertex), from each triangle's cyclic order:
+            // the edges out of each vertex, listed by tail (a vertex has a few).
+            let nv = reference.len();
+            let mut first = vec![0usize; nv + 1];
+            for tri in &triangles {
+                for &x in tri {
+                    first[x as usize + 1] += 1;
+                }
+            }
+            for i in 0..nv {
+                first[i + 1] += first[i];
+            }
+            let mut fill = first.clone();
+            let mut out_edges = vec![(0u32, 0u32, 0u32); first[nv]];
             for (t, tri) in triangles.iter().enumerate() {
                 for r in 0..3 {
                     let (x, y, w) = (tri[r], tri[(r + 1) % 3], tri[(r + 2) % 3]);
-                    directed.insert((x, y), (t as u32, w));
+                    out_edges[fill[x as usize]] = (y, t as u32, w);
+                    fill[x as usize] += 1;
                 }
             }
+            let find = |(u, v): (u32, u32)| -> Option<(u32, u32)> {
+                let list = &out_edges[first[u as usize]..first[u as usize + 1]];
+                debug_assert!(list.iter().filter(|e| e.0 == v).count() <= 1);
+                list.iter().find(|e| e.0 == v).map(|e| (e.1, e.2))
+            };
             // An edge is interior (a bending edge) where two triangles meet on it.
             let bend = |list: &[[u32; 2]]| -> Vec<BendEdge> {
                 list.iter()
                     .filter_map(|&[u, v]| {
-                        let (ta, wa) = *directed.get(&(u, v))?;
-                        let (tb, wb) = *directed.get(&(v, u))?;
+                        let (ta, wa) = find((u, v))?;
+                        let (tb, wb) = find((v, u))?;
                         Some(BendEdge {
                             u,
                             v,
