@@ -162,7 +162,10 @@ def umbrella(
     extremes, written as ``umbrella.json`` in the folder (``sweeps/NAME`` unless
     ``out``); ``plain`` run directories give the plain histogram's estimate beside it.
     ``setup_only`` only writes the folder (None is returned), ``analyze_only`` joins
-    windows already run. Returns ``umbrella.json`` as a dict, with ``"folder"`` added."""
+    windows already run. The figure ``umbrella.png``/``.svg`` and the table
+    ``umbrella.csv`` (over the turn also ``umbrella_extremes.csv``) are written beside it,
+    as the command writes them. Returns ``umbrella.json`` as a dict, with ``"folder"``
+    added."""
     folder, text = _umbrella(
         _plan_arg(plan),
         None if out is None else os.fspath(out),

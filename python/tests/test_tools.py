@@ -111,5 +111,9 @@ def test_umbrella_is_polytube_umbrella(polytube_bin, tmp_path):
     ours = json.loads((tmp_path / "py" / "umbrella.json").read_text())
     assert ours["delta_e"] == cli["delta_e"] and ours["wham"] == cli["wham"]
     assert rep["delta_e"] == cli["delta_e"] and rep["folder"] == str(tmp_path / "py")
+    # The figure and tables, as the command writes them, to the byte.
+    for name in ("umbrella.png", "umbrella.svg", "umbrella.csv"):
+        ours, theirs = tmp_path / "py" / name, tmp_path / "cli" / name
+        assert ours.read_bytes() == theirs.read_bytes(), name
     again = polytube.umbrella(plan, out=tmp_path / "py", analyze_only=True)
     assert again["delta_e"] == rep["delta_e"]

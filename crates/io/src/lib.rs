@@ -2,8 +2,8 @@
 //! configuration and the presets of the paper's experiments ([`config`], [`presets`]), the
 //! frame formats ([`xyz`], [`vtk`]), the files of a run directory ([`run_files`]), the
 //! checkpoint container of every snapshot ([`checkpoint`]), the one frame a tool reads
-//! with its model ([`frames`]), crash-safe writes ([`fsio`]) and the error classes that
-//! tell bad input from failures ([`error`]).
+//! with its model ([`frames`]), crash-safe writes ([`fsio`]), CSV tables ([`table`]) and
+//! the error classes that tell bad input from failures ([`error`]).
 //!
 //! Nothing here runs a simulation: `polytube-runs` does, over these formats.
 
@@ -14,6 +14,7 @@ pub mod frames;
 pub mod fsio;
 pub mod presets;
 pub mod run_files;
+pub mod table;
 pub mod util;
 pub mod vtk;
 pub mod xyz;

@@ -181,8 +181,9 @@ pub fn _collect(py: Python<'_>, dir: PathBuf) -> PyResult<String> {
 
 /// `polytube.umbrella`'s work: the windows of an umbrella plan set up (`setup_only`: only
 /// that), run (unless `analyze_only`) and joined by WHAM into `umbrella.json`, as
-/// `polytube umbrella PLAN`, with `plain` run directories' histogram beside it. Returns
-/// the folder and the report (`umbrella.json`) as JSON text.
+/// `polytube umbrella PLAN`, with `plain` run directories' histogram beside it, and its
+/// figure and tables as the command draws them. Returns the folder and the report
+/// (`umbrella.json`) as JSON text.
 #[pyfunction]
 #[pyo3(signature = (plan, out=None, threads=None, plain=Vec::new(), setup_only=false, analyze_only=false, progress=false))]
 #[allow(clippy::too_many_arguments)]
@@ -218,6 +219,7 @@ pub fn _umbrella(
         .detach(|| -> anyhow::Result<String> {
             let report = umbrella::analyze(&sweep.out, &plain)?;
             umbrella::write_report(&sweep.out, &report)?;
+            polytube_viz::umbrella_plots::write_outputs(&report, &sweep.out)?;
             Ok(serde_json::to_string(&report)?)
         })
         .map_err(|e| run_err(&e))?;

@@ -2,8 +2,7 @@
 //! along φ joined by WHAM ([`polytube_runs::umbrella`]), against T (1, 2, 3, 6) and
 //! against N (8 … 30), with the cost (steps, wall seconds) of every point; and, at the
 //! smallest point, V(φ) from the windows beside the plain histogram of an unbiased run of
-//! the same total steps. Also the figure of one umbrella folder ([`plot_profile`]), which
-//! `polytube umbrella` draws.
+//! the same total steps.
 
 use crate::{num, write_csv, Ctx, Fidelity, Runs};
 use anyhow::Result;
@@ -11,77 +10,10 @@ use polytube_io::config::RunConfig;
 use polytube_runs::launch::ensure_run;
 use polytube_runs::umbrella::{self, UmbrellaPlan, UmbrellaReport};
 use polytube_viz::plot::{Figure, Series};
+use polytube_viz::umbrella_plots::plot_profile;
 use serde_json::{json, Value};
 use std::path::Path;
 use std::time::Instant;
-
-/// Draws V(φ) of an umbrella report (with its bootstrap errors), beside the plain
-/// histogram's V(φ) when the report has one, into `dir/stem.png` and `.svg`, and writes
-/// the numbers to `dir/stem.csv` (φ, V, SE, and the plain V and SE where available).
-pub fn plot_profile(report: &UmbrellaReport, dir: &Path, stem: &str, title: &str) -> Result<()> {
-    let w = &report.wham;
-    let xs = w.bin_centres.clone();
-    let mut fig = Figure::new(title, "φ (rad)", "V (kB T0)").with(
-        Series::line(
-            &format!(
-                "windows (WHAM): ΔE = {:.3} ± {:.3}",
-                report.delta_e.value,
-                report.delta_e.se_or_nan()
-            ),
-            xs.clone(),
-            w.v.clone(),
-        )
-        .with_errors(w.v_se.clone()),
-    );
-    // The plain histogram, on the same phases (its bins start at a protofilament
-    // direction; shift them onto the windows' period).
-    let plain = report
-        .plain
-        .as_ref()
-        .and_then(|p| p.estimate.as_ref())
-        .map(|e| {
-            let start = xs.first().copied().unwrap_or(0.0) - 0.5 * (w.period / xs.len() as f64);
-            let px: Vec<f64> = e
-                .bin_centres
-                .iter()
-                .map(|c| start + (c - start).rem_euclid(e.period))
-                .collect();
-            let mut pts: Vec<(f64, f64)> = px
-                .iter()
-                .zip(&e.v_kt)
-                .map(|(x, v)| (*x, v * report.t))
-                .collect();
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            (pts, e.delta_e)
-        });
-    if let Some((pts, de)) = &plain {
-        let (px, py): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
-        fig = fig.with(Series::dashed(
-            &format!(
-                "plain histogram: ΔE = {:.3} ± {:.3}",
-                de.value,
-                de.se_or_nan()
-            ),
-            px,
-            py,
-        ));
-    }
-    fig.save(dir, stem)?;
-    let mut rows = Vec::new();
-    for i in 0..xs.len() {
-        rows.push(vec![num(xs[i]), num(w.v[i]), num(w.v_se[i])]);
-    }
-    write_csv(
-        &dir.join(format!("{stem}.csv")),
-        &["phi", "v", "v_se"],
-        &rows,
-    )?;
-    if let Some((pts, _)) = &plain {
-        let rows: Vec<Vec<String>> = pts.iter().map(|(x, v)| vec![num(*x), num(*v)]).collect();
-        write_csv(&dir.join(format!("{stem}_plain.csv")), &["phi", "v"], &rows)?;
-    }
-    Ok(())
-}
 
 /// The settings of one fidelity.
 struct Settings {

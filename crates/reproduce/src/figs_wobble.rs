@@ -1,7 +1,6 @@
 //! The clamped wobbling tube (Figs. 6, 7, 9): runs at N = 20 and T = 3, 10, shared by the
 //! three figures, analysed with [`polytube_runs::analysis`].
 
-use super::figs_barrier_scan::plot_profile;
 use super::figs_conformation::sized;
 use super::figs_nscan::{barrier_point, deflection_ratio, BarrierPoint};
 use super::figs_static::snapshot;
@@ -17,6 +16,7 @@ use polytube_runs::launch::ensure_run;
 use polytube_viz::analysis_plots::write_outputs;
 use polytube_viz::plot::{Figure, LegendPosition, Marker, Series, PALETTE};
 use polytube_viz::render::View;
+use polytube_viz::umbrella_plots::plot_profile;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 

@@ -27,6 +27,7 @@ use polytube_core::Precision;
 use polytube_io::config::RunConfig;
 use polytube_io::error::InputError;
 use polytube_io::fsio::write_atomic;
+pub use polytube_io::table::{num, write_csv};
 use polytube_runs::progress::ProgressFactory;
 use polytube_runs::sweep::{emit_slurm, PointStatus, SlurmOptions, Sweep};
 use serde::Serialize;
@@ -328,26 +329,6 @@ pub(crate) fn quick_plan_line(line: &str) -> Option<&'static str> {
     .into_iter()
     .find(|(key, _)| line.starts_with(key))
     .map(|(_, quick)| quick)
-}
-
-/// Writes a CSV file atomically: a header line and rows of numbers or strings.
-pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
-    let mut text = header.join(",");
-    text.push('\n');
-    for r in rows {
-        text.push_str(&r.join(","));
-        text.push('\n');
-    }
-    write_atomic(path, text.as_bytes())
-}
-
-/// A number for CSV and JSON: full precision, `nan` written as empty.
-pub fn num(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:?}")
-    } else {
-        String::new()
-    }
 }
 
 /// How a reproduction runs: the fidelity, the precision of its runs, and where.

@@ -12,7 +12,7 @@ use anyhow::Result;
 use clap::Args;
 use polytube_analysis::observables::Well;
 use polytube_runs::umbrella::{self, UmbrellaPlan};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `polytube umbrella`.
 #[derive(Debug, Args)]
@@ -90,18 +90,8 @@ pub fn run(args: &UmbrellaArgs) -> Result<()> {
     }
     let report = umbrella::analyze(&out, &args.plain)?;
     let json = umbrella::write_report(&out, &report)?;
-    let title = format!(
-        "V(phi) from {} umbrella windows, N = {}, T = {}",
-        report.windows.len(),
-        report.n,
-        report.t
-    );
+    polytube_viz::umbrella_plots::write_outputs(&report, &out)?;
     let w = &report.wham;
-    if w.wells.is_empty() {
-        polytube_reproduce::figs_barrier_scan::plot_profile(&report, &out, "umbrella", &title)?;
-    } else {
-        write_turn_outputs(&report, &out, &title)?;
-    }
     println!(
         "ΔE = {:.4} ± {:.4} kB·T0 (minimum at {:.4} ± {:.4} rad, maximum at {:.4} ± {:.4} rad from a protofilament), {} windows, {} steps → {}",
         report.delta_e.value,
@@ -150,48 +140,6 @@ pub fn run(args: &UmbrellaArgs) -> Result<()> {
                 why.as_deref().unwrap_or("unavailable")
             ),
         }
-    }
-    Ok(())
-}
-
-/// The outputs of a join over the whole turn: `umbrella.png`/`.svg` (V on [0, 2π) with
-/// the wells and saddles marked), `umbrella.csv` (φ, V, SE per bin),
-/// `umbrella_extremes.csv` (the wells and saddles) and, with plain runs,
-/// `umbrella_plain.csv`.
-fn write_turn_outputs(report: &umbrella::UmbrellaReport, out: &Path, title: &str) -> Result<()> {
-    use polytube_reproduce::{num, write_csv};
-    polytube_viz::umbrella_plots::plot_turn_profile(report, out, "umbrella", title)?;
-    let w = &report.wham;
-    let rows: Vec<Vec<String>> = (0..w.v.len())
-        .map(|i| vec![num(w.bin_centres[i]), num(w.v[i]), num(w.v_se[i])])
-        .collect();
-    write_csv(&out.join("umbrella.csv"), &["phi", "v", "v_se"], &rows)?;
-    let mut rows = Vec::new();
-    for (kind, list) in [("well", &w.wells), ("saddle", &w.saddles)] {
-        for (m, e) in list.iter().enumerate() {
-            rows.push(vec![
-                kind.to_string(),
-                m.to_string(),
-                num(e.phase.value),
-                num(e.phase.se_or_nan()),
-                num(e.v.value),
-                num(e.v.se_or_nan()),
-            ]);
-        }
-    }
-    write_csv(
-        &out.join("umbrella_extremes.csv"),
-        &["kind", "m", "phi", "phi_se", "v", "v_se"],
-        &rows,
-    )?;
-    if let Some(e) = report.plain.as_ref().and_then(|p| p.estimate.as_ref()) {
-        let rows: Vec<Vec<String>> = e
-            .bin_centres
-            .iter()
-            .zip(&e.v_kt)
-            .map(|(x, v)| vec![num(*x), num(v * report.t)])
-            .collect();
-        write_csv(&out.join("umbrella_plain.csv"), &["phi", "v"], &rows)?;
     }
     Ok(())
 }
