@@ -239,14 +239,7 @@ impl Ensemble {
 
     #[setter]
     fn set_reporters(&mut self, reporters: Bound<'_, PyAny>) -> PyResult<()> {
-        let list = PyList::empty(reporters.py());
-        for r in reporters
-            .try_iter()
-            .map_err(|_| bad("reporters: expected a list of reporters"))?
-        {
-            list.append(r?)?;
-        }
-        self.reporters = list.unbind();
+        self.reporters = stepping::reporter_list(&reporters)?.unbind();
         Ok(())
     }
 

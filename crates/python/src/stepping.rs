@@ -274,3 +274,15 @@ pub fn step<T: Stepped>(slf: &Bound<'_, T>, n: i64) -> PyResult<()> {
     let n = convert::count("n", n)? as u64;
     run(slf, Some(n as i64), None, None, None).map(|_| ())
 }
+
+/// A new list of the reporters in `reporters` (any iterable), for a `reporters` setter.
+pub fn reporter_list<'py>(reporters: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(reporters.py());
+    for r in reporters
+        .try_iter()
+        .map_err(|_| bad("reporters: expected a list of reporters"))?
+    {
+        list.append(r?)?;
+    }
+    Ok(list)
+}
