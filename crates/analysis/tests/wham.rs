@@ -10,6 +10,7 @@ use polytube_analysis::observables::barrier::Well;
 use polytube_analysis::observables::wham::{
     wham, window_centres, UmbrellaWindow, WhamEstimate, WhamOptions, WhamRange,
 };
+use polytube_analysis::testing::{assert_extremes_match, exact_turn_extremes};
 use polytube_core::bias::wrap_pi;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
@@ -197,32 +198,6 @@ fn the_number_of_windows_does_not_change_the_profile_beyond_errors() {
 
 const PT: usize = 5;
 
-/// Positions and values of extremes.
-type Points = Vec<(f64, f64)>;
-
-/// The exact wells and saddles of `v` over the turn, each from a fine grid over its period
-/// (wells near 2πm/P, saddles near 2π(m + ½)/P), V above the lowest well.
-fn exact_turn(v: impl Fn(f64) -> f64) -> (Points, Points) {
-    let period = TAU / PT as f64;
-    let extreme = |centre: f64, sign: f64| {
-        let n = 200_000;
-        (0..n)
-            .map(|i| centre + period * (i as f64 / n as f64 - 0.5))
-            .map(|x| (x.rem_euclid(TAU), v(x)))
-            .min_by(|a, b| (sign * a.1).total_cmp(&(sign * b.1)))
-            .unwrap()
-    };
-    let mut wells: Vec<_> = (0..PT).map(|m| extreme(m as f64 * period, 1.0)).collect();
-    let mut saddles: Vec<_> = (0..PT)
-        .map(|m| extreme((m as f64 + 0.5) * period, -1.0))
-        .collect();
-    let lo = wells.iter().map(|w| w.1).fold(f64::INFINITY, f64::min);
-    for e in wells.iter_mut().chain(saddles.iter_mut()) {
-        e.1 -= lo;
-    }
-    (wells, saddles)
-}
-
 /// The options of WHAM over the turn (or the circle): 25 bins per period, 60 replicates.
 fn turn_options(range: WhamRange) -> WhamOptions {
     WhamOptions {
@@ -251,34 +226,20 @@ fn turn_estimate(a: f64, b: f64, seed: u64) -> WhamEstimate {
     est
 }
 
-/// Asserts that `found` matches `truth` within 4 of its SEs (the position within 4 SE
-/// and a tenth of a bin).
-fn assert_matches(found: &[Well], truth: &[(f64, f64)], h: f64) {
-    assert_eq!(found.len(), truth.len());
-    for (m, (f, t)) in found.iter().zip(truth).enumerate() {
-        let dv = f.v.value - t.1;
-        let dp = (f.phase.value - t.0 + PI).rem_euclid(TAU) - PI;
-        let (sv, sp) = (f.v.se.unwrap(), f.phase.se.unwrap());
-        eprintln!(
-            "  {m}: φ {:.4} ± {sp:.4} (exact {:.4}), V {:.4} ± {sv:.4} (exact {:.4})",
-            f.phase.value, t.0, f.v.value, t.1
-        );
-        assert!((0.0..TAU).contains(&f.phase.value));
-        assert!(dv.abs() <= 4.0 * sv + 1e-12, "{m}: V off by {dv} ± {sv}");
-        assert!(dp.abs() < 4.0 * sp + 0.1 * h, "{m}: φ off by {dp} ± {sp}");
-    }
-}
-
 #[test]
 fn turn_windows_recover_wells_of_different_depths() {
     let (a, b) = (2.0, 1.5);
     let est = turn_estimate(a, b, 1000);
     let h = TAU / (PT * 25) as f64;
-    let (wells, saddles) = exact_turn(|x| -a * (PT as f64 * x).cos() + b * (x - 0.3).cos());
+    let (wells, saddles) = exact_turn_extremes(
+        |x| -a * (PT as f64 * x).cos() + b * (x - 0.3).cos(),
+        PT,
+        200_000,
+    );
     eprintln!("WHAM over the turn: wells");
-    assert_matches(&est.wells, &wells, h);
+    assert_extremes_match(&est.wells, &wells, 1.0, h);
     eprintln!("saddles");
-    assert_matches(&est.saddles, &saddles, h);
+    assert_extremes_match(&est.saddles, &saddles, 1.0, h);
     // The profile is not folded: all P·B bins, absolute φ in [0, 2π).
     assert_eq!(est.v.len(), PT * 25);
     assert_eq!(est.v_se.len(), PT * 25);

@@ -3,11 +3,11 @@
 //! the wells and saddles of `barrier_turn` lie within 4 of their bootstrap SEs of the
 //! exact ones; a symmetric lattice's report has no `barrier_turn`.
 
-use polytube_analysis::observables::Well;
+use polytube_analysis::testing::{assert_extremes_match, exact_turn_extremes};
 use polytube_core::seeding::{RngCore, SeedableRng, SplitMix64};
 use polytube_io::config::RunConfig;
 use polytube_runs::analysis::{self, AnalysisOptions};
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 use std::path::Path;
 
 const P: usize = 13;
@@ -55,42 +55,6 @@ fn synthetic_run(dir: &Path, start: usize, rows: usize) {
     std::fs::write(dir.join("timeseries.csv"), ts).unwrap();
 }
 
-/// Positions and values of extremes.
-type Points = Vec<(f64, f64)>;
-
-/// The exact extremes of V (kB·T0, above the lowest well): wells near 2πm/P, saddles
-/// near 2π(m + ½)/P, each from a fine grid over its period.
-fn exact() -> (Points, Points) {
-    let period = TAU / P as f64;
-    let extreme = |centre: f64, sign: f64| {
-        (0..100_000)
-            .map(|i| centre + period * (i as f64 / 1e5 - 0.5))
-            .map(|x| (x.rem_euclid(TAU), KT * v_kt(x)))
-            .min_by(|a, b| (sign * a.1).total_cmp(&(sign * b.1)))
-            .unwrap()
-    };
-    let mut wells: Vec<_> = (0..P).map(|m| extreme(m as f64 * period, 1.0)).collect();
-    let mut saddles: Vec<_> = (0..P)
-        .map(|m| extreme((m as f64 + 0.5) * period, -1.0))
-        .collect();
-    let lo = wells.iter().map(|w| w.1).fold(f64::INFINITY, f64::min);
-    for e in wells.iter_mut().chain(saddles.iter_mut()) {
-        e.1 -= lo;
-    }
-    (wells, saddles)
-}
-
-fn assert_matches(found: &[Well], truth: &[(f64, f64)], h: f64) {
-    assert_eq!(found.len(), truth.len());
-    for (m, (f, t)) in found.iter().zip(truth).enumerate() {
-        let dv = f.v.value - t.1;
-        let dp = (f.phase.value - t.0 + PI).rem_euclid(TAU) - PI;
-        let (sv, sp) = (f.v.se.unwrap(), f.phase.se.unwrap());
-        assert!(dv.abs() <= 4.0 * sv + 1e-12, "{m}: V {f:?}, exact {t:?}");
-        assert!(dp.abs() < 4.0 * sp + 0.1 * h, "{m}: φ {f:?}, exact {t:?}");
-    }
-}
-
 #[test]
 fn an_s_start_run_gets_its_wells_over_the_turn() {
     let dir = tempfile::tempdir().unwrap();
@@ -109,10 +73,10 @@ fn an_s_start_run_gets_its_wells_over_the_turn() {
         (t.bins, t.v_kt.len(), t.bin_centres.len()),
         (20, P * 20, P * 20)
     );
-    let (wells, saddles) = exact();
+    let (wells, saddles) = exact_turn_extremes(|x| KT * v_kt(x), P, 100_000);
     let h = TAU / (P * 20) as f64;
-    assert_matches(&t.wells, &wells, h);
-    assert_matches(&t.saddles, &saddles, h);
+    assert_extremes_match(&t.wells, &wells, 1.0, h);
+    assert_extremes_match(&t.saddles, &saddles, 1.0, h);
     // The folded estimate is still there, and the summary lists the wells.
     assert!(a.report.barrier.is_some());
     let text = analysis::summary_text(&a.report);

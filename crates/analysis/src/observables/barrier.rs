@@ -679,6 +679,7 @@ fn sparse(counts: &[u64]) -> Vec<(usize, u64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::{assert_extremes_match, exact_turn_extremes};
     use rand::{Rng, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
     use std::f64::consts::TAU;
@@ -822,32 +823,6 @@ mod tests {
         -a * (PT as f64 * phi).cos() + b * (phi - 0.3).cos()
     }
 
-    /// Positions and values of extremes.
-    type Points = Vec<(f64, f64)>;
-
-    /// The exact wells and saddles of `v_turn`, each from a fine grid over its period
-    /// (wells near 2πm/P, saddles near 2π(m + ½)/P), V above the lowest well.
-    fn exact_turn(v: impl Fn(f64) -> f64, p: usize) -> (Points, Points) {
-        let period = TAU / p as f64;
-        let extreme = |centre: f64, sign: f64| {
-            let n = 200_000;
-            (0..n)
-                .map(|i| centre + period * (i as f64 / n as f64 - 0.5))
-                .map(|x| (x.rem_euclid(TAU), v(x)))
-                .min_by(|a, b| (sign * a.1).total_cmp(&(sign * b.1)))
-                .unwrap()
-        };
-        let mut wells: Vec<_> = (0..p).map(|m| extreme(m as f64 * period, 1.0)).collect();
-        let mut saddles: Vec<_> = (0..p)
-            .map(|m| extreme((m as f64 + 0.5) * period, -1.0))
-            .collect();
-        let lo = wells.iter().map(|w| w.1).fold(f64::INFINITY, f64::min);
-        for e in wells.iter_mut().chain(saddles.iter_mut()) {
-            e.1 -= lo;
-        }
-        (wells, saddles)
-    }
-
     /// `n` independent samples of exp(−v_turn) (rejection sampling), on random branches.
     fn iid_turn(n: usize, a: f64, b: f64, seed: u64) -> Vec<f64> {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
@@ -862,29 +837,6 @@ mod tests {
         out
     }
 
-    /// Asserts that `found` (wells or saddles) matches `truth` within 4 of its SEs (and
-    /// the position within 4 SE + a tenth of a bin).
-    fn assert_matches(found: &[Well], truth: &[(f64, f64)], scale: f64, h: f64) {
-        assert_eq!(found.len(), truth.len());
-        for (m, (f, t)) in found.iter().zip(truth).enumerate() {
-            let (dv, dp) = (
-                f.v.value - scale * t.1,
-                wrap_period(f.phase.value - t.0, TAU),
-            );
-            let (sv, sp) = (f.v.se.unwrap(), f.phase.se.unwrap());
-            eprintln!(
-                "  {m}: φ {:.4} ± {sp:.4} (exact {:.4}), V {:.4} ± {sv:.4} (exact {:.4})",
-                f.phase.value,
-                t.0,
-                f.v.value,
-                scale * t.1
-            );
-            assert!((0.0..TAU).contains(&f.phase.value));
-            assert!(dv.abs() <= 4.0 * sv + 1e-12, "{m}: V off by {dv} ± {sv}");
-            assert!(dp.abs() < 4.0 * sp + 0.1 * h, "{m}: φ off by {dp} ± {sp}");
-        }
-    }
-
     #[test]
     fn wells_of_different_depths_are_recovered_over_the_turn() {
         let (a, b, kt) = (2.0, 0.5, 2.0);
@@ -894,12 +846,12 @@ mod tests {
             ..BarrierOptions::new(PT, kt)
         };
         let est = barrier_from_series(std::slice::from_ref(&phis), opts).unwrap();
-        let (wells, saddles) = exact_turn(|x| v_turn(x, a, b), PT);
+        let (wells, saddles) = exact_turn_extremes(|x| v_turn(x, a, b), PT, 200_000);
         let h = TAU / (PT * 50) as f64;
         eprintln!("histogram over the turn: wells");
-        assert_matches(&est.wells, &wells, kt, h);
+        assert_extremes_match(&est.wells, &wells, kt, h);
         eprintln!("saddles");
-        assert_matches(&est.saddles, &saddles, kt, h);
+        assert_extremes_match(&est.saddles, &saddles, kt, h);
         // The profile over the turn: all P·B bins, absolute φ, increasing.
         assert_eq!(est.bin_centres.len(), PT * 50);
         assert!((est.bin_centres[0] - 0.5 * h).abs() < 1e-15);
