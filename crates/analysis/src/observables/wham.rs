@@ -359,7 +359,9 @@ impl Problem {
                 }
                 t *= 0.5;
                 if t < 1e-12 {
-                    return Err(disconnected());
+                    return Err(ObservablesError::Undefined(format!(
+                        "WHAM free energies: no Newton step lowers the objective at step {it} (windows overlap too little)"
+                    )));
                 }
             }
         }
