@@ -109,7 +109,7 @@ pub struct HingeRestraint {
 }
 
 impl HingeRestraint {
-    /// The restraint of hinge `hinge` (`n·P + j` of [`crate::Lattice::hinge`]) of
+    /// The restraint of hinge `hinge` (an index of [`crate::Lattice::hinge_ring`]) of
     /// `lattice` towards the sine `target`, stiffness `k` (kB·T0); an error names what is
     /// out of range.
     pub fn new(
