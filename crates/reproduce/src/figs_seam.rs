@@ -46,11 +46,14 @@ use polytube_core::vec3::V3;
 use polytube_core::{Ensemble, ForceField, ModelParams};
 use polytube_io::config::RunConfig;
 use polytube_io::presets::preset;
+use polytube_io::run_files::names;
 
 use polytube_runs::analysis::{analyze, discover, AnalysisOptions};
 use polytube_runs::launch::ensure_runs;
 
+use polytube_core::bias::wrap_pi;
 use polytube_runs::sweep::{Plan, Sweep};
+use polytube_runs::umbrella::read_column;
 use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
 use serde_json::{json, Value};
 use std::f64::consts::TAU;
@@ -1089,6 +1092,58 @@ fn spread(xs: &[Measured]) -> Value {
     })
 }
 
+/// How one umbrella window held its tube.
+struct WindowHeld {
+    /// The restraint's centre, rad.
+    phi0: f64,
+    /// Whether it ran to its end.
+    finished: bool,
+    /// The last step in its time series.
+    last_step: u64,
+    /// The median of its φ (wrapped to (−π, π]) and of the end's distance ρ from the axis,
+    /// and the least ρ, d.
+    phi_median: f64,
+    rho_median: f64,
+    rho_min: f64,
+}
+
+/// The windows of the umbrella folder `dir`, in window order.
+fn window_table(dir: &std::path::Path) -> Result<Vec<WindowHeld>> {
+    let points = dir.join("points");
+    let mut dirs: Vec<std::path::PathBuf> = std::fs::read_dir(&points)
+        .with_context(|| format!("cannot read `{}`", points.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    let mut out = Vec::new();
+    for d in dirs {
+        let cfg = RunConfig::from_file(d.join(names::CONFIG))?;
+        let phi0 = cfg.bias.map_or(f64::NAN, |b| b.phi0);
+        let series = d.join(names::TIMESERIES);
+        let (phi, rho, last_step) = if series.is_file() {
+            let (phi, last) = read_column(&series, "phi")?;
+            let (rho, _) = read_column(&series, "rho")?;
+            (phi, rho, last)
+        } else {
+            (Vec::new(), Vec::new(), 0)
+        };
+        out.push(WindowHeld {
+            phi0,
+            finished: d.join(names::SUMMARY).is_file(),
+            last_step,
+            phi_median: median(phi.iter().map(|&p| wrap_pi(p)).collect()),
+            rho_min: rho.iter().copied().fold(f64::INFINITY, f64::min),
+            rho_median: median(rho),
+        });
+    }
+    Ok(out)
+}
+
 fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
     let (n, per_period, steps, bins, every) = s.turn;
     let windows = per_period * P;
@@ -1104,6 +1159,7 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
     type Profile = (usize, Vec<f64>, Vec<f64>, Vec<f64>);
     let mut profiles: Vec<Profile> = Vec::new();
     let mut well_rows = Vec::new();
+    let mut window_rows = Vec::new();
     for (c, start) in [0, SEAM].into_iter().enumerate() {
         let name = format!("seam-turn-S{start}");
         let mut set = vec![
@@ -1123,8 +1179,56 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
             (per_period, steps, bins),
             &set,
         );
-        let (umbrella, report) =
-            umbrella_point(ctx, "seam-turn", &name, &text, (n, T), &[], Runs::ToTheEnd)?;
+        let point = umbrella_point(ctx, "seam-turn", &name, &text, (n, T), &[], Runs::ToTheEnd);
+        // How each window held its tube: where the end pointed and how far off the axis.
+        let held = window_table(&ctx.runs.join("seam-turn").join(&name))?;
+        for w in &held {
+            window_rows.push(vec![
+                start.to_string(),
+                num(w.phi0),
+                w.finished.to_string(),
+                w.last_step.to_string(),
+                num(w.phi_median),
+                num(w.rho_median),
+                num(w.rho_min),
+            ]);
+        }
+        let failed: Vec<&WindowHeld> = held.iter().filter(|w| !w.finished).collect();
+        let (umbrella, report) = match point {
+            Ok(p) => p,
+            // Windows that blew up: the turn cannot be joined; say where and how.
+            Err(e) if !failed.is_empty() => {
+                let (lo, hi) = failed
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |a, w| {
+                        (a.0.min(w.phi0), a.1.max(w.phi0))
+                    });
+                let median = |f: &dyn Fn(&WindowHeld) -> bool| {
+                    let mut r: Vec<f64> =
+                        held.iter().filter(|w| f(w)).map(|w| w.rho_median).collect();
+                    r.sort_by(f64::total_cmp);
+                    r.get(r.len() / 2).copied().unwrap_or(f64::NAN)
+                };
+                let first = format!("{e:#}");
+                out.push(json!({
+                    "S": start,
+                    "unavailable": format!(
+                        "{} of {} windows did not finish (phi0 from {lo:.3} to {hi:.3} rad): {}",
+                        failed.len(),
+                        held.len(),
+                        first
+                            .find("the run blew up")
+                            .map_or(first.as_str(), |i| &first[i..])
+                    ),
+                    "failed_windows": failed.len(),
+                    "failed_phi0_range": [lo, hi],
+                    "rho_median_of_failed": median(&|w| !w.finished),
+                    "rho_median_of_finished": median(&|w| w.finished),
+                }));
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
         let Some(est) = report.map(|r| r.wham) else {
             out.push(json!({"S": start, "umbrella": umbrella}));
             continue;
@@ -1244,6 +1348,19 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
     }
     let header: Vec<&str> = header.iter().map(String::as_str).collect();
     write_csv(&ctx.dir.join("seam_turn.csv"), &header, &rows)?;
+    write_csv(
+        &ctx.dir.join("seam_turn_windows.csv"),
+        &[
+            "S",
+            "phi0",
+            "finished",
+            "last_step",
+            "phi_median",
+            "rho_median",
+            "rho_min",
+        ],
+        &window_rows,
+    )?;
     write_csv(
         &ctx.dir.join("seam_turn_wells.csv"),
         &[

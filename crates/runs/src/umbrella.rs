@@ -469,17 +469,22 @@ impl UmbrellaReport {
 
 /// The `phi` column of a time series, and its `step` column's last value.
 pub fn read_phi(path: &Path) -> Result<(Vec<f64>, u64), InputError> {
+    read_column(path, "phi")
+}
+
+/// The column `name` of a time series, and its `step` column's last value.
+pub fn read_column(path: &Path, name: &str) -> Result<(Vec<f64>, u64), InputError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError::new(format!("cannot read `{}`: {e}", path.display())))?;
     let mut lines = text.lines();
     let header = lines.next().unwrap_or("");
     let cols: Vec<&str> = header.split(',').collect();
-    let find = |name: &str| {
+    let find = |col: &str| {
         cols.iter()
-            .position(|c| *c == name)
-            .ok_or_else(|| InputError::new(format!("`{}` has no `{name}` column", path.display())))
+            .position(|c| *c == col)
+            .ok_or_else(|| InputError::new(format!("`{}` has no `{col}` column", path.display())))
     };
-    let (ip, is) = (find("phi")?, find("step")?);
+    let (ip, is) = (find(name)?, find("step")?);
     let mut phi = Vec::new();
     let mut last = 0;
     for (n, line) in lines.enumerate() {
