@@ -38,7 +38,7 @@ use super::figs_conformation::{conformation_of, twist_sense};
 use super::figs_nscan::{mobility, quotient};
 use super::{num, write_csv, Ctx, Fidelity, Runs};
 use anyhow::{Context, Result};
-use polytube_analysis::observables::stats::{circular_mean, Measured};
+use polytube_analysis::observables::stats::{block_means, circular_mean, mean_se, Measured};
 use polytube_core::ground_state::{curved_minimum, is_curved, search, SearchOptions};
 use polytube_core::laws::Hinge;
 use polytube_core::minimize::{minimize_restrained, HingeRestraint, MinimizeOptions};
@@ -56,7 +56,7 @@ use polytube_runs::sweep::{Plan, Sweep};
 use polytube_runs::umbrella::read_column;
 use polytube_viz::plot::{Figure, LegendPosition, Series, PALETTE};
 use serde_json::{json, Value};
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
 /// Protofilaments (every tube of the study has the default P).
 const P: usize = 13;
@@ -1105,6 +1105,58 @@ struct WindowHeld {
     phi_median: f64,
     rho_median: f64,
     rho_min: f64,
+    /// The mean of wrap(φ − φ0) after the first tenth of the series, with its SE from 10
+    /// blocks, rad.
+    offset: Option<Measured>,
+    /// The restraint's stiffness, kB·T0/rad².
+    k: f64,
+}
+
+impl WindowHeld {
+    /// The mean force dV/dφ = k (φ0 − φ̄) at the window's mean φ̄ = φ0 + offset (the
+    /// umbrella-integration estimate of a stiff window), kB·T0/rad.
+    fn mean_force(&self) -> Option<Measured> {
+        self.offset
+            .map(|o| Measured::new(-self.k * o.value, self.k * o.se_or_nan()))
+    }
+}
+
+/// V(φ̄) by the trapezoid rule over the mean forces of the finished windows next to
+/// window 0 (φ0 = 0), going up in φ0 and then down (wrapping), each way until the first
+/// window that did not finish or one already reached: (window, φ̄ unwrapped from 0, V, SE
+/// from the mean forces' SEs), window 0 first at V = 0.
+fn integrated_profile(held: &[WindowHeld]) -> Vec<(usize, f64, Measured)> {
+    let w = held.len();
+    let mut out = Vec::new();
+    let Some(f0) = held
+        .first()
+        .filter(|h| h.finished)
+        .and_then(|h| h.mean_force())
+    else {
+        return out;
+    };
+    let o0 = held[0].offset.map_or(0.0, |o| o.value);
+    out.push((0, o0, Measured::new(0.0, 0.0)));
+    for dir in [1isize, -1] {
+        let (mut v, mut var, mut prev, mut x_prev) = (0.0, 0.0, f0, o0);
+        for step in 1..w {
+            let i = (dir * step as isize).rem_euclid(w as isize) as usize;
+            if !held[i].finished || out.iter().any(|e| e.0 == i) {
+                break;
+            }
+            let (Some(f), Some(o)) = (held[i].mean_force(), held[i].offset) else {
+                break;
+            };
+            // φ̄ unwrapped from window 0: the windows below it sit just under 2π.
+            let x = held[i].phi0 + o.value - if dir < 0 { TAU } else { 0.0 };
+            let dx = x - x_prev;
+            v += 0.5 * dx * (f.value + prev.value);
+            var += (0.5 * dx).powi(2) * (f.se_or_nan().powi(2) + prev.se_or_nan().powi(2));
+            out.push((i, x, Measured::new(v, var.sqrt())));
+            (prev, x_prev) = (f, x);
+        }
+    }
+    out
 }
 
 /// The windows of the umbrella folder `dir`, in window order.
@@ -1123,8 +1175,9 @@ fn window_table(dir: &std::path::Path) -> Result<Vec<WindowHeld>> {
     let mut out = Vec::new();
     for d in dirs {
         let cfg = RunConfig::from_file(d.join(names::CONFIG))?;
-        let phi0 = cfg.bias.map_or(f64::NAN, |b| b.phi0);
+        let phi0 = cfg.bias.as_ref().map_or(f64::NAN, |b| b.phi0);
         let series = d.join(names::TIMESERIES);
+        let k = cfg.bias.as_ref().map_or(f64::NAN, |b| b.k);
         let (phi, rho, last_step) = if series.is_file() {
             let (phi, last) = read_column(&series, "phi")?;
             let (rho, _) = read_column(&series, "rho")?;
@@ -1132,8 +1185,15 @@ fn window_table(dir: &std::path::Path) -> Result<Vec<WindowHeld>> {
         } else {
             (Vec::new(), Vec::new(), 0)
         };
+        let offsets: Vec<f64> = phi[phi.len() / 10..]
+            .iter()
+            .map(|&p| wrap_pi(p - phi0))
+            .collect();
+        let offset = block_means(&offsets, 10).and_then(|b| mean_se(&b)).ok();
         out.push(WindowHeld {
             phi0,
+            k,
+            offset,
             finished: d.join(names::SUMMARY).is_file(),
             last_step,
             phi_median: median(phi.iter().map(|&p| wrap_pi(p)).collect()),
@@ -1182,7 +1242,10 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
         let point = umbrella_point(ctx, "seam-turn", &name, &text, (n, T), &[], Runs::ToTheEnd);
         // How each window held its tube: where the end pointed and how far off the axis.
         let held = window_table(&ctx.runs.join("seam-turn").join(&name))?;
-        for w in &held {
+        let integrated = integrated_profile(&held);
+        for (i, w) in held.iter().enumerate() {
+            let f = w.mean_force();
+            let v = integrated.iter().find(|e| e.0 == i);
             window_rows.push(vec![
                 start.to_string(),
                 num(w.phi0),
@@ -1191,8 +1254,26 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
                 num(w.phi_median),
                 num(w.rho_median),
                 num(w.rho_min),
+                num(f.map_or(f64::NAN, |f| f.value)),
+                num(f.map_or(f64::NAN, |f| f.se_or_nan())),
+                num(v.map_or(f64::NAN, |v| v.1)),
+                num(v.map_or(f64::NAN, |v| v.2.value)),
+                num(v.map_or(f64::NAN, |v| v.2.se_or_nan())),
             ]);
         }
+        // The highest V the mean forces reach on each side of φ0 = 0, with where.
+        let side = |up: bool| {
+            integrated
+                .iter()
+                .filter(|e| (held[e.0].phi0 < PI) == up && e.0 != 0)
+                .max_by(|a, b| a.2.value.total_cmp(&b.2.value))
+                .map(|e| json!({"phi": e.1, "v": pair(Some(e.2)), "window": e.0}))
+        };
+        let mean_force = json!({
+            "windows": integrated.len(),
+            "highest_above": side(true),
+            "highest_below": side(false),
+        });
         let failed: Vec<&WindowHeld> = held.iter().filter(|w| !w.finished).collect();
         let (umbrella, report) = match point {
             Ok(p) => p,
@@ -1224,13 +1305,14 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
                     "failed_phi0_range": [lo, hi],
                     "rho_median_of_failed": median(&|w| !w.finished),
                     "rho_median_of_finished": median(&|w| w.finished),
+                    "mean_force_profile": mean_force,
                 }));
                 continue;
             }
             Err(e) => return Err(e),
         };
         let Some(est) = report.map(|r| r.wham) else {
-            out.push(json!({"S": start, "umbrella": umbrella}));
+            out.push(json!({"S": start, "umbrella": umbrella, "mean_force_profile": mean_force}));
             continue;
         };
         let wells: Vec<Measured> = est.wells.iter().map(|w| w.v).collect();
@@ -1315,6 +1397,7 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
         out.push(json!({
             "S": start,
             "umbrella": umbrella,
+            "mean_force_profile": mean_force,
             "delta_e_turn": pair(Some(est.delta_e)),
             "wells": est.wells.iter().map(wj).collect::<Vec<_>>(),
             "saddles": est.saddles.iter().map(wj).collect::<Vec<_>>(),
@@ -1358,6 +1441,11 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
             "phi_median",
             "rho_median",
             "rho_min",
+            "mean_force",
+            "mean_force_se",
+            "phi_mean_from_0",
+            "v_integrated",
+            "v_integrated_se",
         ],
         &window_rows,
     )?;
