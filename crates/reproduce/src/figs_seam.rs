@@ -29,7 +29,11 @@
 //! - `turn`: V(φ) over the whole turn at `wobble-barrier`, N = 8, T = 3, S = 0 (the
 //!   control, whose P wells are alike) and S = 3: an umbrella plan around the circle
 //!   (`range = "turn"`), its windows joined over the whole turn by WHAM, with the P wells
-//!   and saddles, their spread and the deepest well's distance from the seam.
+//!   and saddles, their spread and the deepest well's distance from the seam; and each
+//!   window's hold on its tube (where φ sat, the end's distance ρ from the axis, whether
+//!   it ran to its end), with V(φ̄) by umbrella integration of the windows' mean forces
+//!   k(φ0 − φ̄) from φ0 = 0 each way, which stands where windows that blow up leave WHAM
+//!   nothing to join.
 //!
 //! Everything is in the figure's CSV files and `summary.json`.
 
