@@ -1245,7 +1245,14 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
         );
         let point = umbrella_point(ctx, "seam-turn", &name, &text, (n, T), &[], Runs::ToTheEnd);
         // How each window held its tube: where the end pointed and how far off the axis.
-        let held = window_table(&ctx.runs.join("seam-turn").join(&name))?;
+        let held = match window_table(&ctx.runs.join("seam-turn").join(&name)) {
+            Ok(held) => held,
+            // No windows to read: the plan's own error comes first.
+            Err(e) => {
+                point?;
+                return Err(e);
+            }
+        };
         let integrated = integrated_profile(&held);
         for (i, w) in held.iter().enumerate() {
             let f = w.mean_force();
@@ -1281,8 +1288,9 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
         let failed: Vec<&WindowHeld> = held.iter().filter(|w| !w.finished).collect();
         let (umbrella, report) = match point {
             Ok(p) => p,
-            // Windows that blew up: the turn cannot be joined; say where and how.
-            Err(e) if !failed.is_empty() => {
+            // Windows that blew up: the turn cannot be joined; say where and how (any
+            // other failure, an interruption say, is the figure's error).
+            Err(e) if !failed.is_empty() && format!("{e:#}").contains("the run blew up") => {
                 let (lo, hi) = failed
                     .iter()
                     .fold((f64::INFINITY, f64::NEG_INFINITY), |a, w| {
@@ -1475,7 +1483,7 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
         "k": k,
         "steps_per_window": steps,
         "bins_per_period": bins,
-        "note": "windows around the circle, joined over the whole turn (umbrella range turn): V above the turn's lowest point; well m near 2πm/P; a well's barrier is the lower of its two saddles above it; from_seam_protofilaments: φ from column 0 in units of 2π/P, folded to [0, 6.5]; chi2 of the wells about their weighted mean with dof P − 1 tests their agreement",
+        "note": "windows around the circle, joined over the whole turn (umbrella range turn): V above the turn's lowest point; well m near 2πm/P; a well's barrier is the lower of its two saddles above it; from_seam_protofilaments: φ from column 0 in units of 2π/P, folded to [0, 6.5]; chi2 of the wells about their weighted mean with dof P − 1 tests their agreement; mean_force_profile: V(φ̄) by umbrella integration of the windows' mean forces k(φ0 − φ̄) (trapezoid rule from φ0 = 0 each way to the first window that did not finish; SEs from the forces' 10-block SEs only), its highest point on each side (φ0 below and above π); unavailable: windows that blew up, where and how",
         "cases": out,
     }))
 }
