@@ -30,7 +30,7 @@
 use super::clamped::{paper_line, ClampedPoint, PAPER_BARRIER};
 use super::figs_barrier_scan::{umbrella_plan_text, umbrella_point, Windows};
 use super::figs_wobble::{fig7_barrier, fig9_barrier};
-use super::measured::{barrier_slowdown, scaled_mobility, val};
+use super::measured::{barrier_slowdown, pair_json, scaled_mobility, val};
 use super::Runs;
 use super::{num, write_csv, Ctx, Fidelity};
 use anyhow::{Context, Result};
@@ -302,12 +302,6 @@ fn screen(ctx: &Ctx, s: &Settings) -> Result<Vec<Value>> {
 /// A JSON number, NaN for anything else.
 fn json_f(v: &Value) -> f64 {
     v.as_f64().unwrap_or(f64::NAN)
-}
-
-/// `[value, SE]`, nulls for what is missing.
-fn pair_json(m: &Option<Measured>) -> Value {
-    let (v, e) = val(m);
-    json!([finite(v), finite(e)])
 }
 
 fn finite(x: f64) -> Option<f64> {

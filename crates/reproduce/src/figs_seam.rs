@@ -40,9 +40,11 @@
 use super::figs_barrier_scan::{stiffness, umbrella_plan_text, umbrella_point, Windows};
 use super::figs_conformation::{conformation_of, twist_sense};
 use super::figs_nscan::{mobility, quotient};
+use super::measured::pair_json;
 use super::{num, write_csv, Ctx, Fidelity, Runs};
 use anyhow::{Context, Result};
-use polytube_analysis::observables::stats::{block_means, circular_mean, mean_se, Measured};
+use polytube_analysis::observables::stats::{circular_mean, Measured};
+use polytube_analysis::observables::wham::{integrate_mean_forces, mean_force, UmbrellaWindow};
 use polytube_core::ground_state::{curved_minimum, is_curved, search, SearchOptions};
 use polytube_core::laws::Hinge;
 use polytube_core::minimize::{minimize_restrained, HingeRestraint, MinimizeOptions};
@@ -149,15 +151,6 @@ fn model_of(name: &str, n: usize, start: usize) -> Result<ModelParams> {
     m.n = n;
     m.start = start;
     Ok(m)
-}
-
-/// `[value, SE]` for JSON (nulls where not finite).
-fn pair(m: Option<Measured>) -> Value {
-    let fin = |x: f64| x.is_finite().then_some(x);
-    match m {
-        Some(m) => json!([fin(m.value), m.se.and_then(fin)]),
-        None => json!([null, null]),
-    }
 }
 
 // ---------------------------------------------------------------- 1. ground states
@@ -614,11 +607,11 @@ fn event_stats(times: &[Option<(f64, Option<usize>)>], t_max: f64) -> Value {
     });
     json!({
         "replicas_seen": k,
-        "rate": pair(rate),
-        "mean_time": pair(mean),
+        "rate": pair_json(&rate),
+        "mean_time": pair_json(&mean),
         "median_time": median,
         "by_column": by_col,
-        "beside_the_seam_fraction": pair(frac),
+        "beside_the_seam_fraction": pair_json(&frac),
         "beside_the_seam_expected_if_uniform": 2.0 / P as f64,
         "at_column_12_fraction": (located > 0).then(|| by_col[P - 1] as f64 / located as f64),
     })
@@ -758,8 +751,8 @@ fn fold(ctx: &Ctx, s: &Settings) -> Result<Value> {
             "hinge_curved": event_stats(&curved, s.fold_t_max),
             "collapse": event_stats(&collapse, s.fold_t_max),
             "nudged_cylinder_minimised": {"energy": rep.energy.total, "curved_hinges": nudged_curved, "converged": rep.converged},
-            "energy_at_t3": pair(mean(&e3)),
-            "kinetic_T_at_t3": pair(mean(&t3)),
+            "energy_at_t3": pair_json(&mean(&e3)),
+            "kinetic_T_at_t3": pair_json(&mean(&t3)),
         }));
     }
     ctx.save(&hist_fig, "seam_fold")?;
@@ -846,7 +839,7 @@ fn diffusion(ctx: &Ctx, s: &Settings) -> Result<Value> {
             "source": "nscan's unbiased replicas (nscan-diffusion), as they stand",
             "replicas": m.report.inputs.replicas.len(),
             "steps_reached": m.report.inputs.replicas.iter().filter_map(|x| x.last_step).min(),
-            "D_phi": pair(d[0]),
+            "D_phi": pair_json(&d[0]),
             "warnings": m.report.warnings,
         }));
     }
@@ -861,7 +854,7 @@ fn diffusion(ctx: &Ctx, s: &Settings) -> Result<Value> {
             "source": "replicas of this figure",
             "replicas": r.inputs.replicas.len(),
             "steps_reached": r.inputs.replicas.iter().filter_map(|x| x.last_step).min(),
-            "D_phi": pair(dp),
+            "D_phi": pair_json(&dp),
             "diffuses": dp.map(|d| d.value > 2.0 * d.se_or_nan()),
             "fit_range": r.diffusion.as_ref().map(|x| [x.fit_t_min, x.fit_t_max]),
             "warnings": r.warnings,
@@ -910,7 +903,7 @@ fn diffusion(ctx: &Ctx, s: &Settings) -> Result<Value> {
         "steps_per_replica_13_3": steps,
         "fit_range": fit,
         "cases": cases,
-        "ratio_13_3_over_13_0": pair(ratio),
+        "ratio_13_3_over_13_0": pair_json(&ratio),
         "note": "diffuses: D_φ above 2 SE over the fit window; where it is not, the ratio bounds the mobility and is no rate",
     }))
 }
@@ -1109,56 +1102,38 @@ struct WindowHeld {
     phi_median: f64,
     rho_median: f64,
     rho_min: f64,
-    /// The mean of wrap(φ − φ0) after the first tenth of the series, with its SE from 10
-    /// blocks, rad.
-    offset: Option<Measured>,
-    /// The restraint's stiffness, kB·T0/rad².
-    k: f64,
+    /// The window's mean φ̄ and the mean force dV/dφ there ([`mean_force`]: the first
+    /// tenth of the series left out, SE from 10 blocks).
+    mean: Option<(f64, Measured)>,
 }
 
-impl WindowHeld {
-    /// The mean force dV/dφ = k (φ0 − φ̄) at the window's mean φ̄ = φ0 + offset (the
-    /// umbrella-integration estimate of a stiff window), kB·T0/rad.
-    fn mean_force(&self) -> Option<Measured> {
-        self.offset
-            .map(|o| Measured::new(-self.k * o.value, self.k * o.se_or_nan()))
-    }
-}
-
-/// V(φ̄) by the trapezoid rule over the mean forces of the finished windows next to
-/// window 0 (φ0 = 0), going up in φ0 and then down (wrapping), each way until the first
-/// window that did not finish or one already reached: (window, φ̄ unwrapped from 0, V, SE
-/// from the mean forces' SEs), window 0 first at V = 0.
+/// V(φ̄) by umbrella integration ([`integrate_mean_forces`]) over the finished windows
+/// next to window 0 (φ0 = 0), going up in φ0 and then down (wrapping), each way until the
+/// first window that did not finish or one already reached: (window, φ̄ unwrapped from 0,
+/// V), window 0 first at V = 0.
 fn integrated_profile(held: &[WindowHeld]) -> Vec<(usize, f64, Measured)> {
     let w = held.len();
     let mut out = Vec::new();
-    let Some(f0) = held
-        .first()
-        .filter(|h| h.finished)
-        .and_then(|h| h.mean_force())
-    else {
+    let Some((x0, f0)) = held.first().filter(|h| h.finished).and_then(|h| h.mean) else {
         return out;
     };
-    let o0 = held[0].offset.map_or(0.0, |o| o.value);
-    out.push((0, o0, Measured::new(0.0, 0.0)));
+    out.push((0, x0, Measured::new(0.0, 0.0)));
     for dir in [1isize, -1] {
-        let (mut v, mut var, mut prev, mut x_prev) = (0.0, 0.0, f0, o0);
+        let mut chain = vec![(0, x0, f0)];
         for step in 1..w {
             let i = (dir * step as isize).rem_euclid(w as isize) as usize;
             if !held[i].finished || out.iter().any(|e| e.0 == i) {
                 break;
             }
-            let (Some(f), Some(o)) = (held[i].mean_force(), held[i].offset) else {
+            let Some((x, f)) = held[i].mean else {
                 break;
             };
             // φ̄ unwrapped from window 0: the windows below it sit just under 2π.
-            let x = held[i].phi0 + o.value - if dir < 0 { TAU } else { 0.0 };
-            let dx = x - x_prev;
-            v += 0.5 * dx * (f.value + prev.value);
-            var += (0.5 * dx).powi(2) * (f.se_or_nan().powi(2) + prev.se_or_nan().powi(2));
-            out.push((i, x, Measured::new(v, var.sqrt())));
-            (prev, x_prev) = (f, x);
+            chain.push((i, x - if dir < 0 { TAU } else { 0.0 }, f));
         }
+        let forces: Vec<(f64, Measured)> = chain.iter().map(|c| (c.1, c.2)).collect();
+        let v = integrate_mean_forces(&forces);
+        out.extend(chain.iter().zip(v).skip(1).map(|(c, v)| (c.0, c.1, v)));
     }
     out
 }
@@ -1189,15 +1164,16 @@ fn window_table(dir: &std::path::Path) -> Result<Vec<WindowHeld>> {
         } else {
             (Vec::new(), Vec::new(), 0)
         };
-        let offsets: Vec<f64> = phi[phi.len() / 10..]
-            .iter()
-            .map(|&p| wrap_pi(p - phi0))
-            .collect();
-        let offset = block_means(&offsets, 10).and_then(|b| mean_se(&b)).ok();
-        out.push(WindowHeld {
+        let window = UmbrellaWindow {
             phi0,
             k,
-            offset,
+            samples: phi,
+        };
+        let mean = mean_force(&window, 0.1, 10);
+        let phi = window.samples;
+        out.push(WindowHeld {
+            phi0,
+            mean,
             finished: d.join(names::SUMMARY).is_file(),
             last_step,
             phi_median: median(phi.iter().map(|&p| wrap_pi(p)).collect()),
@@ -1255,7 +1231,7 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
         };
         let integrated = integrated_profile(&held);
         for (i, w) in held.iter().enumerate() {
-            let f = w.mean_force();
+            let f = w.mean.map(|m| m.1);
             let v = integrated.iter().find(|e| e.0 == i);
             window_rows.push(vec![
                 start.to_string(),
@@ -1278,7 +1254,7 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
                 .iter()
                 .filter(|e| (held[e.0].phi0 < PI) == up && e.0 != 0)
                 .max_by(|a, b| a.2.value.total_cmp(&b.2.value))
-                .map(|e| json!({"phi": e.1, "v": pair(Some(e.2)), "window": e.0}))
+                .map(|e| json!({"phi": e.1, "v": pair_json(&Some(e.2)), "window": e.0}))
         };
         let mean_force = json!({
             "windows": integrated.len(),
@@ -1366,9 +1342,9 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
         }
         let wj = |w: &polytube_analysis::observables::barrier::Well| {
             json!({
-                "phase": pair(Some(w.phase)),
+                "phase": pair_json(&Some(w.phase)),
                 "from_seam_protofilaments": phase_from_seam(w.phase.value),
-                "v": pair(Some(w.v)),
+                "v": pair_json(&Some(w.v)),
             })
         };
         fig = fig.with(
@@ -1410,10 +1386,10 @@ fn turn_profile(ctx: &Ctx, s: &Settings) -> Result<Value> {
             "S": start,
             "umbrella": umbrella,
             "mean_force_profile": mean_force,
-            "delta_e_turn": pair(Some(est.delta_e)),
+            "delta_e_turn": pair_json(&Some(est.delta_e)),
             "wells": est.wells.iter().map(wj).collect::<Vec<_>>(),
             "saddles": est.saddles.iter().map(wj).collect::<Vec<_>>(),
-            "well_barriers": barriers.iter().map(|b| pair(Some(*b))).collect::<Vec<_>>(),
+            "well_barriers": barriers.iter().map(|b| pair_json(&Some(*b))).collect::<Vec<_>>(),
             "well_spread": spread(&wells),
             "saddle_spread": spread(&saddles),
             "barrier_spread": spread(&barriers),

@@ -11,6 +11,13 @@ pub(crate) fn val(m: &Option<Measured>) -> (f64, f64) {
     m.map_or((f64::NAN, f64::NAN), |m| (m.value, m.se_or_nan()))
 }
 
+/// A measured number as the summaries' `[value, SE]`, `null` for what is missing.
+pub(crate) fn pair_json(m: &Option<Measured>) -> serde_json::Value {
+    let (v, e) = val(m);
+    let finite = |x: f64| x.is_finite().then_some(x);
+    serde_json::json!([finite(v), finite(e)])
+}
+
 /// The paper's scaled mobility D̃ = D_φ/kT · I0(ΔE/2kT)² of a D_φ (rad²/τ, or its SE:
 /// D̃ is linear in D_φ), by the library's [`rotor::scaled_mobility`]; NaN where that is
 /// undefined (a missing D_φ or ΔE, ΔE < 0, kT ≤ 0).

@@ -50,7 +50,9 @@
 use serde::Serialize;
 
 use super::barrier::{shifted_extremes, Extremes, ExtremesSpread, TurnSearch, TurnSpread, Well};
-use super::stats::{below, se_keys, wrap_period, Measured, RunningStats, SplitMix64};
+use super::stats::{
+    below, block_means, mean_se, se_keys, wrap_period, Measured, RunningStats, SplitMix64,
+};
 use super::{ObservablesError, Result};
 use polytube_core::bias::wrap_pi;
 use polytube_core::seeding::SeedableRng;
@@ -705,6 +707,44 @@ fn period_profile_counts(full: &[f64], b: usize, range: WhamRange, h: f64) -> Ve
     }
 }
 
+/// Umbrella integration (Kästner & Thiel 2005) for a stiff window: the window's mean φ̄
+/// (φ0 plus the mean of wrap(φ − φ0) over the samples after the first `discard` fraction)
+/// and the slope of the free energy there, dV/dφ = k (φ0 − φ̄), kB·T0/rad, with its SE from
+/// `blocks` block means. It stands where WHAM cannot join (a gap in the windows). `None`
+/// with fewer samples than blocks.
+pub fn mean_force(w: &UmbrellaWindow, discard: f64, blocks: usize) -> Option<(f64, Measured)> {
+    let skip = (w.samples.len() as f64 * discard) as usize;
+    let offsets: Vec<f64> = w.samples[skip.min(w.samples.len())..]
+        .iter()
+        .map(|&p| wrap_pi(p - w.phi0))
+        .collect();
+    let o = block_means(&offsets, blocks)
+        .and_then(|b| mean_se(&b))
+        .ok()?;
+    Some((
+        w.phi0 + o.value,
+        Measured::new(-w.k * o.value, w.k * o.se_or_nan()),
+    ))
+}
+
+/// V along a chain of windows ordered along φ (unwrapped), from their mean forces
+/// ([`mean_force`]): V = 0 at the first and the trapezoid rule on, each V with the SE its
+/// (independent) forces' SEs give.
+pub fn integrate_mean_forces(chain: &[(f64, Measured)]) -> Vec<Measured> {
+    let mut out = Vec::with_capacity(chain.len());
+    let (mut v, mut var) = (0.0, 0.0);
+    for (i, &(x, f)) in chain.iter().enumerate() {
+        if i > 0 {
+            let (x_prev, prev) = chain[i - 1];
+            let dx = x - x_prev;
+            v += 0.5 * dx * (f.value + prev.value);
+            var += (0.5 * dx).powi(2) * (f.se_or_nan().powi(2) + prev.se_or_nan().powi(2));
+        }
+        out.push(Measured::new(v, var.sqrt()));
+    }
+    out
+}
+
 /// The centres φ0_i of `windows` umbrella windows over `range`: `Circle` and `Turn`,
 /// φ0_i = 2π i/W;
 /// `Period { start }`, φ0_i = start + (i + ½)(2π/P)/W (rad).
@@ -844,6 +884,48 @@ mod tests {
         assert!(far
             .solve(&[10.0, 10.0], &[10.0, 10.0], &mut f, 1e-10, 200)
             .is_err());
+    }
+
+    /// The mean force of a window held off its centre by a steady offset, and the
+    /// trapezoid rule, exact for a force linear in φ: V = φ² from dV/dφ = 2φ, with the SEs
+    /// of independent forces added in quadrature.
+    #[test]
+    fn umbrella_integration_of_mean_forces() {
+        let w = UmbrellaWindow {
+            phi0: 1.0,
+            k: 100.0,
+            samples: (0..1000)
+                .map(|i| 1.0 - 0.02 + 0.001 * ((i % 2) as f64 - 0.5) + TAU * (i % 3) as f64)
+                .collect(),
+        };
+        let (at, f) = mean_force(&w, 0.1, 10).unwrap();
+        assert!((at - 0.98).abs() < 1e-12, "{at}");
+        assert!((f.value - 2.0).abs() < 1e-9, "{f:?}");
+        assert!(f.se.unwrap() < 1e-9);
+        assert!(mean_force(
+            &UmbrellaWindow {
+                samples: vec![1.0; 5],
+                ..w
+            },
+            0.0,
+            10
+        )
+        .is_none());
+        let chain: Vec<(f64, Measured)> = (0..11)
+            .map(|i| {
+                let x = 0.1 * i as f64;
+                (x, Measured::new(2.0 * x, 0.3))
+            })
+            .collect();
+        let v = integrate_mean_forces(&chain);
+        assert_eq!(v[0], Measured::new(0.0, 0.0));
+        for (i, m) in v.iter().enumerate() {
+            let x = 0.1 * i as f64;
+            assert!((m.value - x * x).abs() < 1e-12, "{i}: {m:?}");
+        }
+        // Ten steps of 0.1: SE² = Σ (0.05)² (0.3² + 0.3²).
+        let se = (10.0 * 0.05f64.powi(2) * 2.0 * 0.09).sqrt();
+        assert!((v[10].se.unwrap() - se).abs() < 1e-12);
     }
 
     #[test]
